@@ -1,0 +1,154 @@
+"""The configuration schema: every key, its type, default and meaning.
+
+These pydantic models are both the YAML schema and the Python API. They are frozen and
+forbid unknown keys; numbers are strict, so a YAML ``1e-3`` (which PyYAML reads as the
+string ``'1e-3'``) is an error that names its path instead of a silent string.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+class EnvConfig(_Frozen):
+    """The gymnasium env of a leaf. In YAML, a bare string is shorthand for ``{id: ...}``."""
+
+    id: str = Field(description="gymnasium env id, e.g. CartPole-v1")
+    kwargs: dict[str, Any] = Field(default_factory=dict, description="passed to gymnasium.make")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_string(cls, data: Any) -> Any:
+        return {"id": data} if isinstance(data, str) else data
+
+
+class LearnerConfig(_Frozen):
+    """One node's SB3 algorithm."""
+
+    algo: str = Field(description="registered algorithm: dqn, ppo, a2c, sac, td3, ddpg")
+    policy: str = Field(default="MlpPolicy", description="SB3 policy name")
+    net_arch: list[int] | None = Field(
+        default=None, description="hidden layer sizes of the acting network; null = SB3's default"
+    )
+    kwargs: dict[str, Any] = Field(
+        default_factory=dict, description="passed straight to the SB3 constructor"
+    )
+
+
+class ReferenceScores(_Frozen):
+    """Scores that map a leaf's return to [0, 1] for per-env normalisation."""
+
+    random: float = Field(description="score of a random policy")
+    solved: float = Field(description="score at which the env counts as solved")
+
+
+class OuterConfig(_Frozen):
+    """How a parent node acts on its children (its outer environment)."""
+
+    horizon: int = Field(default=16, ge=1, description="outer episode length in meta-steps")
+    action_mode: Literal["absolute", "offset"] = Field(
+        default="absolute",
+        description="absolute: weight = scale*a; offset: weight = initial weight + scale*a",
+    )
+    action_scale: float = Field(default=1.0, gt=0, description="scale of the [-1, 1] action")
+    aggregate: Literal["mean", "min", "weighted"] = Field(
+        default="mean", description="how the children's scores become one reward"
+    )
+    child_weights: dict[str, float] | None = Field(
+        default=None, description="per-child weights for aggregate: weighted"
+    )
+    normalize: bool = Field(
+        default=False, description="normalise each child's score: (score-random)/(solved-random)"
+    )
+
+
+class NodeConfig(_Frozen):
+    """One learner in the hierarchy."""
+
+    id: str = Field(min_length=1, description="unique node name")
+    learner: LearnerConfig
+    env: EnvConfig | None = Field(default=None, description="leaves only: the inner env")
+    trainable: bool = Field(
+        default=True, description="meta-learners with a parent: also learn from their own reward"
+    )
+    outer: OuterConfig = Field(default_factory=OuterConfig, description="meta-learners only")
+    reference: ReferenceScores | None = Field(
+        default=None, description="leaves only: override the built-in normalisation scores"
+    )
+
+
+class StrategyConfig(_Frozen):
+    """Which of the child's weights the parent writes (the paper's RBV and friends)."""
+
+    name: str = Field(default="random", description="random, layerwise, output_first, full")
+    fraction: float | None = Field(
+        default=None, gt=0, le=1, description="share of the child's weights (default 0.01)"
+    )
+    size: int | None = Field(default=None, ge=1, description="exact number of weights")
+
+    @model_validator(mode="after")
+    def _one_of(self) -> StrategyConfig:
+        if self.fraction is not None and self.size is not None:
+            raise ValueError("give either fraction or size, not both")
+        return self
+
+
+class EdgeConfig(_Frozen):
+    """parent -> child: the parent's action writes the child's weight subset."""
+
+    parent: str
+    child: str
+    strategy: StrategyConfig = Field(default_factory=StrategyConfig)
+
+
+class HierarchyConfig(_Frozen):
+    """The forest of learners."""
+
+    nodes: list[NodeConfig] = Field(min_length=1)
+    edges: list[EdgeConfig] = Field(default_factory=list)
+
+
+class EvaluationConfig(_Frozen):
+    """How generated agents are scored."""
+
+    backend: str = Field(default="vector", description="serial, vector or ray")
+    episodes: int = Field(default=10, ge=1, description="N: greedy episodes per generated agent")
+    recheck_episodes: int = Field(
+        default=20, ge=1, description="fresh episodes that confirm a new best agent"
+    )
+    final_episodes: int = Field(
+        default=100, ge=1, description="fresh episodes that score the best agent at the end"
+    )
+    address: str | None = Field(default=None, description="ray only: cluster address")
+    num_workers: int = Field(default=2, ge=1, description="ray only: number of actors")
+
+
+class TrainConfig(_Frozen):
+    """Run length, schedule, logging and checkpoints."""
+
+    meta_steps: int = Field(default=1000, ge=1, description="meta-steps of the top learners")
+    block_steps: int = Field(
+        default=64, ge=1, description="factory: meta-steps one agent trains before the next"
+    )
+    checkpoint_every: int = Field(default=250, ge=1, description="meta-steps between checkpoints")
+    out_dir: str = Field(default="runs", description="parent folder of run directories")
+    log_formats: list[Literal["stdout", "csv", "tensorboard", "log", "json"]] = Field(
+        default_factory=lambda: ["stdout", "csv", "tensorboard"]
+    )
+    progress_bar: bool = True
+
+
+class RunConfig(_Frozen):
+    """A whole run: the hierarchy plus evaluation and training settings."""
+
+    name: str = Field(default="rein2", description="run name; the run directory is out_dir/name")
+    seed: int = Field(default=0, ge=0)
+    hierarchy: HierarchyConfig
+    evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig)
+    train: TrainConfig = Field(default_factory=TrainConfig)

@@ -1,0 +1,1 @@
+"""Environments: the outer env (one parent), the factory (the whole hierarchy), batched inner envs."""

@@ -1,0 +1,121 @@
+"""The whole hierarchy as one PettingZoo ``ParallelEnv`` (the paper's proposed "factory").
+
+Agents are the learning nodes (every root, and every middle node with ``trainable: true``).
+One ``step`` walks the tiers bottom-up: each meta-learner acts (an agent with the action it
+was given; a non-trainable node with its own generated weights), writes its children and
+scores them. A leaf is scored at once with its new weights; a meta-learner child's score is
+the reward it earned this step, with the weights it had before its parent's write, so a
+parent's write takes effect at the child's next action. All outer envs share the reset seed,
+so every generated agent of one meta-step faces the same evaluation episodes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from pettingzoo import ParallelEnv
+
+from rein2_tiers.envs.children import MetaChild
+from rein2_tiers.hierarchy import children, learning_nodes, parent, roots, tiers
+from rein2_tiers.system import System
+
+
+class FactoryEnv(ParallelEnv):
+    """One agent per learning node; spaces and rewards are those of the node's outer env.
+
+    ``infos[agent]`` holds ``scores`` (its children's raw scores) and ``inner_steps`` (the
+    inner-environment steps of the node's whole subtree this step). Every node's latest
+    reward is in ``self.last_rewards``, the total inner steps of a step in ``self.last_inner_steps``.
+    """
+
+    metadata: dict[str, Any] = {"name": "rein2_factory_v0", "render_modes": []}
+
+    def __init__(self, system: System) -> None:
+        self.system = system
+        graph = system.graph
+        self.possible_agents = learning_nodes(graph)
+        self.agents: list[str] = []
+        self._order = [n for level in tiers(graph)[1:] for n in level]
+        self._roots = roots(graph)
+        self._fixed = {  # non-trainable middle nodes, acting with their generated weights
+            n: self._meta_child(n) for n in self._order if n not in self.possible_agents
+        }
+        self._obs: dict[str, np.ndarray] = {}
+        self.last_rewards: dict[str, float] = {}
+        self.last_steps: dict[str, int] = {}
+        self.last_infos: dict[str, dict[str, Any]] = {}
+        self.last_inner_steps = 0
+        self.num_steps = 0
+
+    def _meta_child(self, node: str) -> MetaChild:
+        owner = parent(self.system.graph, node)
+        assert owner is not None
+        child = self.system.outer_envs[owner].children[children(self.system.graph, owner).index(node)]
+        assert isinstance(child, MetaChild)
+        return child
+
+    def observation_space(self, agent: str) -> gym.Space:
+        return self.system.outer_envs[agent].observation_space
+
+    def action_space(self, agent: str) -> gym.Space:
+        return self.system.outer_envs[agent].action_space
+
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        self.agents = list(self.possible_agents)
+        self._obs = {n: self.system.outer_envs[n].reset(seed=seed)[0] for n in self._order}
+        self._t = 0
+        return {a: self._obs[a] for a in self.agents}, {a: {} for a in self.agents}
+
+    def observe(self, node: str) -> np.ndarray:
+        return self._obs[node]
+
+    def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
+        envs, backend = self.system.outer_envs, self.system.backend
+        truncated = False
+        for level in tiers(self.system.graph)[1:]:
+            nodes = [n for n in level if n in envs]
+            jobs_per_node = [envs[n].prepare(self._action(n, actions)) for n in nodes]
+            results = backend.evaluate([job for jobs in jobs_per_node for job in jobs])
+            start = 0
+            for node, jobs in zip(nodes, jobs_per_node):
+                external = {c: (self.last_rewards[c], self.last_steps[c]) for c in children(self.system.graph, node)
+                            if c in self.last_rewards}
+                obs, reward, _, trunc, info = envs[node].finish(results[start : start + len(jobs)], external)
+                start += len(jobs)
+                self._obs[node] = obs
+                self.last_rewards[node] = reward
+                self.last_steps[node] = int(info["inner_steps"])
+                self.last_infos[node] = info
+                truncated = truncated or (trunc and node in self._roots)
+        self.num_steps += 1
+        self.last_inner_steps = sum(self.last_steps[r] for r in self._roots)
+        agents = self.agents
+        obs = {a: self._obs[a] for a in agents}
+        rewards = {a: self.last_rewards[a] for a in agents}
+        terms = {a: False for a in agents}
+        truncs = {a: truncated for a in agents}
+        infos = {a: {"scores": self.last_infos[a]["scores"], "inner_steps": self.last_steps[a]} for a in agents}
+        if truncated:
+            self.agents = []
+        return obs, rewards, terms, truncs, infos
+
+    def _action(self, node: str, actions: dict[str, np.ndarray]) -> np.ndarray:
+        if node in self._fixed:
+            return self._fixed[node].act(self._obs[node])
+        if node not in actions:
+            raise KeyError(f"no action given for agent {node!r}")
+        return np.asarray(actions[node], dtype=np.float32)
+
+    def leaf_weights(self) -> dict[str, np.ndarray]:
+        """The weights each leaf was last scored with, by leaf name."""
+        out: dict[str, np.ndarray] = {}
+        for info in self.last_infos.values():
+            out.update(info["generated"])
+        return out
+
+    def close(self) -> None:
+        pass

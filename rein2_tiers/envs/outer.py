@@ -1,0 +1,132 @@
+"""The outer environment: the paper's conversion layer, one parent acting on its children.
+
+``step(action)``: write the action into each child's weight subset, score every child
+(leaves by greedy episodes through the backend, meta-learners by a deterministic rollout
+of their own outer env), reward = aggregate of the scores, observation = the difference
+between this generated subset and the previous one (``s_t = a_t - a_{t-1}``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from rein2_tiers.config.schema import OuterConfig
+from rein2_tiers.envs.children import Child, LeafChild, MetaChild, aggregate, normalize
+from rein2_tiers.errors import EvaluationError
+from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult
+
+_SEED_HIGH = 2**31 - 1
+
+
+class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
+    """A gymnasium env whose actions, in [-1, 1], are weights of the children's subsets.
+
+    ``info`` carries ``scores`` (raw score per child), ``inner_steps`` (inner-environment
+    steps this meta-step consumed) and ``generated`` (each leaf's full weight vector).
+    Evaluation seeds come from ``self.np_random``, so ``reset(seed=s)`` fixes the run.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self,
+        node: str,
+        children: Sequence[Child],
+        cfg: OuterConfig,
+        backend: Backend,
+        episodes: int,
+    ) -> None:
+        if not children:
+            raise ValueError(f"node {node!r} has no children to act on")
+        self.node = node
+        self.children = list(children)
+        self.cfg = cfg
+        self.backend = backend
+        self.episodes = episodes
+        self._slices = _slices([len(c.indices) for c in self.children])
+        self._initial = np.concatenate([c.subset() for c in self.children]).astype(np.float32)
+        size = self._initial.size
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
+        bound = 2.0 * cfg.action_scale
+        if cfg.action_mode == "absolute":
+            bound = cfg.action_scale + max(cfg.action_scale, float(np.abs(self._initial).max()))
+        self.observation_space = gym.spaces.Box(-bound, bound, (size,), np.float32)
+        self._prev = self._initial.copy()
+        self._t = 0
+
+    @property
+    def horizon(self) -> int:
+        return self.cfg.horizon
+
+    def weights_for(self, action: np.ndarray) -> np.ndarray:
+        """The subset values an action generates (absolute, or offset from the initial weights)."""
+        scaled = self.cfg.action_scale * np.clip(action, -1.0, 1.0).astype(np.float32)
+        return scaled + self._initial if self.cfg.action_mode == "offset" else scaled
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        self._t = 0
+        self._prev = self._initial.copy()
+        return np.zeros(self.observation_space.shape, np.float32), {}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        return self.finish(self.backend.evaluate(self.prepare(action)))
+
+    def prepare(self, action: np.ndarray) -> list[EvalJob]:
+        """Write the generated weights into the children; return the leaf evaluation jobs."""
+        action = np.asarray(action, dtype=np.float32).reshape(self.action_space.shape)
+        if not np.all(np.isfinite(action)):
+            raise EvaluationError(f"node {self.node!r} received a NaN or inf action")
+        self._values = self.weights_for(action)
+        for child, sl in zip(self.children, self._slices):
+            child.write(self._values[sl])
+        self._seeds = self.np_random.integers(0, _SEED_HIGH, size=self.episodes)
+        return [c.job(self._seeds) for c in self.children if isinstance(c, LeafChild)]
+
+    def finish(
+        self, results: Sequence[EvalResult], external: Mapping[str, tuple[float, int]] | None = None
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Score the children (leaf ``results`` in order; ``external`` scores for meta children)."""
+        leaf_results = iter(results)
+        scores: dict[str, float] = {}
+        steps = 0
+        for child in self.children:
+            if isinstance(child, LeafChild):
+                result = next(leaf_results)
+                score, used = result.mean, result.steps
+            elif external is not None and child.node in external:
+                score, used = external[child.node]
+            else:
+                score, used = child.rollout(int(self._seeds[0]))
+            scores[child.node] = score
+            steps += used
+        reward = aggregate(self._reward_scores(scores), self.cfg)
+        obs = np.clip(self._values - self._prev, self.observation_space.low, self.observation_space.high)
+        self._prev = self._values
+        self._t += 1
+        info = {
+            "scores": scores,
+            "inner_steps": steps,
+            "generated": {c.node: c.weights.copy() for c in self.children if isinstance(c, LeafChild)},
+        }
+        return obs.astype(np.float32), reward, False, self._t >= self.cfg.horizon, info
+
+    def _reward_scores(self, scores: dict[str, float]) -> dict[str, float]:
+        if not self.cfg.normalize:
+            return scores
+        return {
+            c.node: normalize(scores[c.node], c.reference, c.env.id if isinstance(c, LeafChild) else None)
+            for c in self.children
+        }
+
+
+def _slices(sizes: Sequence[int]) -> list[slice]:
+    ends = np.cumsum(sizes)
+    return [slice(int(e - s), int(e)) for s, e in zip(sizes, ends)]
+
+
+__all__ = ["MetaChild", "OuterEnv"]

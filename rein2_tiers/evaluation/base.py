@@ -1,0 +1,65 @@
+"""The evaluation contract shared by every backend.
+
+A job is "run these greedy episodes of this acting network with these weights in this
+env"; every episode ``i`` starts from ``env.reset(seed=seeds[i])``, so two backends given
+the same job return the same per-episode returns.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from rein2_tiers.config.schema import EnvConfig
+from rein2_tiers.errors import EvaluationError
+from rein2_tiers.learners.forward import MLPSpec
+
+
+@dataclass(frozen=True, eq=False)
+class EvalJob:
+    """Greedy episodes of one generated agent."""
+
+    env: EnvConfig
+    spec: MLPSpec
+    weights: np.ndarray
+    seeds: tuple[int, ...]
+    name: str = field(default="agent")
+
+    def __post_init__(self) -> None:
+        if not np.all(np.isfinite(self.weights)):
+            raise EvaluationError(f"generated agent {self.name!r} has NaN or inf weights")
+
+
+@dataclass(frozen=True)
+class EvalResult:
+    """Per-episode returns and the inner-environment steps they cost."""
+
+    returns: np.ndarray
+    steps: int
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.returns))
+
+
+class Backend(Protocol):
+    """Runs evaluation jobs. ``evaluate`` returns one result per job, in order."""
+
+    def evaluate(self, jobs: Sequence[EvalJob]) -> list[EvalResult]: ...
+
+    def close(self) -> None: ...
+
+
+def check_actions(actions: np.ndarray, name: str) -> np.ndarray:
+    """Refuse NaN actions with an error that names the agent (they would corrupt the env)."""
+    if actions.dtype.kind == "f" and not np.all(np.isfinite(actions)):
+        raise EvaluationError(f"generated agent {name!r} produced NaN or inf actions")
+    return actions
+
+
+def env_key(env: EnvConfig) -> tuple[str, str]:
+    """A hashable identity for an env config (kwargs may hold unhashable values)."""
+    return env.id, repr(sorted(env.kwargs.items()))

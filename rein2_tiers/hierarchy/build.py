@@ -1,0 +1,92 @@
+"""Validated config -> networkx forest, with errors that name the YAML path of the culprit."""
+
+from __future__ import annotations
+
+import networkx as nx
+
+from rein2_tiers import registry
+from rein2_tiers.config.schema import HierarchyConfig, RunConfig
+from rein2_tiers.errors import ConfigError
+
+
+def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
+    """Build and validate the hierarchy graph.
+
+    Node attribute ``config`` holds the NodeConfig and ``path`` its YAML path; edge
+    attribute ``config`` holds the EdgeConfig, ``order`` its position in the config.
+    """
+    hierarchy = cfg.hierarchy if isinstance(cfg, RunConfig) else cfg
+    graph = nx.DiGraph()
+    for i, node in enumerate(hierarchy.nodes):
+        path = f"hierarchy.nodes[{i}]"
+        if node.id in graph:
+            raise ConfigError(f"{path}.id", f"duplicate node id {node.id!r}")
+        if not registry.is_registered("algorithm", node.learner.algo):
+            known = ", ".join(registry.names("algorithm"))
+            raise ConfigError(f"{path}.learner.algo", f"unknown algorithm {node.learner.algo!r}; known: {known}")
+        graph.add_node(node.id, config=node, path=path)
+    for j, edge in enumerate(hierarchy.edges):
+        path = f"hierarchy.edges[{j}]"
+        for end in ("parent", "child"):
+            if getattr(edge, end) not in graph:
+                raise ConfigError(f"{path}.{end}", f"unknown node {getattr(edge, end)!r}")
+        if edge.parent == edge.child:
+            raise ConfigError(path, f"node {edge.parent!r} cannot be its own parent")
+        if graph.has_edge(edge.parent, edge.child):
+            raise ConfigError(path, f"duplicate edge {edge.parent!r} -> {edge.child!r}")
+        if graph.in_degree(edge.child) > 0:
+            first = next(iter(graph.predecessors(edge.child)))
+            raise ConfigError(
+                f"{path}.child", f"node {edge.child!r} already has parent {first!r}; a node has at most one"
+            )
+        if not registry.is_registered("strategy", edge.strategy.name):
+            known = ", ".join(registry.names("strategy"))
+            raise ConfigError(f"{path}.strategy.name", f"unknown strategy {edge.strategy.name!r}; known: {known}")
+        graph.add_edge(edge.parent, edge.child, config=edge, path=path, order=j)
+    _check_acyclic(graph)
+    for node in graph.nodes:
+        _check_node(graph, node)
+    if isinstance(cfg, RunConfig) and not registry.is_registered("backend", cfg.evaluation.backend):
+        known = ", ".join(registry.names("backend"))
+        raise ConfigError("evaluation.backend", f"unknown backend {cfg.evaluation.backend!r}; known: {known}")
+    return graph
+
+
+def _check_acyclic(graph: nx.DiGraph) -> None:
+    try:
+        cycle = nx.find_cycle(graph)
+    except nx.NetworkXNoCycle:
+        return
+    names = " -> ".join([u for u, _ in cycle] + [cycle[0][0]])
+    raise ConfigError(graph.edges[cycle[-1]]["path"], f"the hierarchy has a cycle: {names}")
+
+
+def _check_node(graph: nx.DiGraph, node: str) -> None:
+    cfg, path = graph.nodes[node]["config"], graph.nodes[node]["path"]
+    leaf = graph.out_degree(node) == 0
+    if leaf and cfg.env is None:
+        raise ConfigError(f"{path}.env", f"leaf {node!r} needs an env (it has no children to act on)")
+    if not leaf and cfg.env is not None:
+        raise ConfigError(f"{path}.env", f"node {node!r} has children, so it cannot have an env")
+    if not leaf and cfg.reference is not None:
+        raise ConfigError(f"{path}.reference", "reference scores belong to leaves")
+    if leaf:
+        _check_env_id(cfg.env.id, f"{path}.env.id")
+    if graph.in_degree(node) == 0 and leaf:
+        raise ConfigError(path, f"node {node!r} has neither parent nor children")
+    weights = cfg.outer.child_weights
+    if weights is not None:
+        unknown = sorted(set(weights) - set(graph.successors(node)))
+        if unknown:
+            raise ConfigError(f"{path}.outer.child_weights", f"{unknown} are not children of {node!r}")
+    if cfg.outer.aggregate == "weighted" and weights is None:
+        raise ConfigError(f"{path}.outer.child_weights", "aggregate: weighted needs child_weights")
+
+
+def _check_env_id(env_id: str, path: str) -> None:
+    import gymnasium as gym
+
+    try:
+        gym.spec(env_id)
+    except gym.error.Error as err:
+        raise ConfigError(path, f"unknown gymnasium env {env_id!r} ({err})") from None

@@ -1,0 +1,60 @@
+"""Name -> object tables for every extension point, imported lazily.
+
+Each table maps a short name (used in YAML) to ``"module:attr"``; ``register`` lets a
+plugin add its own entry, with an object or a ``"module:attr"`` string.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any, Literal
+
+Kind = Literal["algorithm", "strategy", "backend"]
+
+_TABLES: dict[str, dict[str, Any]] = {
+    "algorithm": {
+        "dqn": "stable_baselines3:DQN",
+        "ppo": "stable_baselines3:PPO",
+        "a2c": "stable_baselines3:A2C",
+        "sac": "stable_baselines3:SAC",
+        "td3": "stable_baselines3:TD3",
+        "ddpg": "stable_baselines3:DDPG",
+    },
+    "strategy": {
+        "random": "rein2_tiers.strategies.subsets:RandomSubset",
+        "layerwise": "rein2_tiers.strategies.subsets:LayerwiseSubset",
+        "output_first": "rein2_tiers.strategies.subsets:OutputFirstSubset",
+        "full": "rein2_tiers.strategies.subsets:FullSubset",
+    },
+    "backend": {
+        "serial": "rein2_tiers.evaluation.serial:SerialBackend",
+        "vector": "rein2_tiers.evaluation.vector:VectorBackend",
+        "ray": "rein2_tiers.evaluation.ray:RayBackend",
+    },
+}
+
+
+def names(kind: Kind) -> list[str]:
+    """The registered names of one kind, sorted (for error messages and docs)."""
+    return sorted(_TABLES[kind])
+
+
+def is_registered(kind: Kind, name: str) -> bool:
+    return name.lower() in _TABLES[kind]
+
+
+def register(kind: Kind, name: str, target: Any) -> None:
+    """Add (or replace) an entry; ``target`` is an object or a ``"module:attr"`` string."""
+    _TABLES[kind][name.lower()] = target
+
+
+def resolve(kind: Kind, name: str) -> Any:
+    """Return the object registered under ``name``, importing its module on first use."""
+    try:
+        target = _TABLES[kind][name.lower()]
+    except KeyError:
+        raise KeyError(f"unknown {kind} {name!r}; known: {', '.join(names(kind))}") from None
+    if isinstance(target, str):
+        module_name, _, attr = target.partition(":")
+        target = getattr(importlib.import_module(module_name), attr)
+    return target

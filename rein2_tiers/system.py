@@ -1,0 +1,108 @@
+"""Config -> live hierarchy: learners built bottom-up, one outer env per meta-learner.
+
+A leaf's SB3 model is built on its gymnasium env; a meta-learner's on its own outer env,
+whose spaces follow from its children's weight subsets. Seeds for models and subsets are
+derived from the run seed and the node/edge names, so adding a node changes no other seed.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import networkx as nx
+import numpy as np
+
+from rein2_tiers.config.schema import RunConfig
+from rein2_tiers.envs.children import Child, LeafChild, MetaChild
+from rein2_tiers.envs.outer import OuterEnv
+from rein2_tiers.errors import ConfigError
+from rein2_tiers.evaluation import Backend, make_backend
+from rein2_tiers.hierarchy import build_graph, children, is_leaf, parent, tiers
+from rein2_tiers.learners.sb3 import SB3Learner, build_model
+from rein2_tiers.strategies import make_strategy, subset_size
+
+
+def derived_seed(seed: int, *names: str) -> int:
+    """A stable 31-bit seed for one named part of the run."""
+    key = [zlib.crc32(n.encode()) for n in names]
+    return int(np.random.SeedSequence([seed, *key]).generate_state(1)[0] >> 1)
+
+
+@dataclass
+class System:
+    """The live hierarchy of one run."""
+
+    cfg: RunConfig
+    graph: nx.DiGraph
+    backend: Backend
+    learners: dict[str, SB3Learner] = field(default_factory=dict)
+    outer_envs: dict[str, OuterEnv] = field(default_factory=dict)
+    subsets: dict[tuple[str, str], np.ndarray] = field(default_factory=dict)
+
+    def close(self) -> None:
+        self.backend.close()
+
+
+def make_system_backend(cfg: RunConfig) -> Backend:
+    kwargs = {}
+    if cfg.evaluation.backend == "ray":
+        kwargs = {"address": cfg.evaluation.address, "num_workers": cfg.evaluation.num_workers}
+    return make_backend(cfg.evaluation.backend, **kwargs)
+
+
+def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_children: bool = False) -> System:
+    """Build every learner and outer env of the hierarchy.
+
+    ``live_children``: meta-learner children that are trainable keep their weights in their
+    SB3 model (the factory); otherwise each parent's child holds a copy of the weights.
+    """
+    graph = build_graph(cfg)
+    system = System(cfg, graph, backend or make_system_backend(cfg))
+    for level in tiers(graph):
+        for node in level:
+            node_cfg = graph.nodes[node]["config"]
+            seed = derived_seed(cfg.seed, "model", node)
+            if is_leaf(graph, node):
+                env: gym.Env = gym.make(node_cfg.env.id, **node_cfg.env.kwargs)
+                model = build_model(node_cfg.learner, env, seed, leaf=True)
+            else:
+                env = OuterEnv(
+                    node,
+                    [_child(system, node, c, live_children) for c in children(graph, node)],
+                    node_cfg.outer,
+                    system.backend,
+                    cfg.evaluation.episodes,
+                )
+                system.outer_envs[node] = env
+                model = build_model(node_cfg.learner, env, seed)
+            system.learners[node] = SB3Learner(model)
+    return system
+
+
+def _child(system: System, node: str, child: str, live: bool) -> Child:
+    graph, cfg = system.graph, system.cfg
+    edge = graph.edges[node, child]
+    learner = system.learners[child]
+    strategy = edge["config"].strategy
+    try:
+        k = subset_size(learner.n_weights, strategy.fraction, strategy.size)
+    except ValueError as err:
+        raise ConfigError(f"{edge['path']}.strategy.size", f"{err} ({child!r})") from None
+    rng = np.random.default_rng(derived_seed(cfg.seed, "subset", node, child))
+    indices = make_strategy(strategy.name).select(learner.spec.tensor_sizes, k, rng)
+    system.subsets[(node, child)] = indices
+    child_cfg = graph.nodes[child]["config"]
+    weights = learner.get_flat()
+    if is_leaf(graph, child):
+        return LeafChild(child, child_cfg.env, learner.spec, weights, indices, child_cfg.reference)
+    trainable = live and child_cfg.trainable and parent(graph, child) is not None
+    return MetaChild(
+        child,
+        learner.spec,
+        system.outer_envs[child],
+        indices,
+        own_weights=None if trainable else weights,
+        learner=learner if trainable else None,
+    )

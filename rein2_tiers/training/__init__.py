@@ -1,0 +1,1 @@
+"""Training: the round-robin schedule, best-agent tracking, checkpoints and export."""

@@ -1,0 +1,80 @@
+"""Atomic, verified checkpoints: a folder written aside, checked by hashes, swapped in.
+
+A checkpoint holds JSON state, numpy arrays, SB3 model zips and copies of the logs. It is
+written to ``checkpoint.tmp`` and renamed over ``checkpoint`` only when complete, so a
+SIGKILL leaves either the old checkpoint or the new one. ``manifest.json`` lists the
+sha256 of every file; loading refuses any file that does not match.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rein2_tiers.errors import CheckpointError
+
+MANIFEST = "manifest.json"
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def save_checkpoint(
+    folder: Path,
+    state: dict[str, Any],
+    arrays: dict[str, np.ndarray],
+    save_models: dict[str, Any],
+    logs: dict[str, Path],
+) -> None:
+    """Write a checkpoint; ``save_models`` maps a name to a callable ``save(path)``."""
+    tmp = folder.with_name(folder.name + ".tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    (tmp / "models").mkdir(parents=True)
+    (tmp / "logs").mkdir()
+    (tmp / "state.json").write_text(json.dumps(state))
+    np.savez(tmp / "arrays.npz", **arrays)
+    for name, save in save_models.items():
+        save(tmp / "models" / f"{name}.zip")
+    for name, src in logs.items():
+        if src.exists():
+            shutil.copyfile(src, tmp / "logs" / name)
+    files = sorted(p for p in tmp.rglob("*") if p.is_file())
+    manifest = {str(p.relative_to(tmp)): _sha256(p) for p in files}
+    (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1))
+    old = folder.with_name(folder.name + ".old")
+    if folder.exists():
+        shutil.rmtree(old, ignore_errors=True)
+        folder.rename(old)
+    tmp.rename(folder)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.ndarray]]:
+    """Verify and read a checkpoint: (the folder read, state, arrays); models stay in it."""
+    if not folder.is_dir():
+        old = folder.with_name(folder.name + ".old")
+        if old.is_dir():  # killed between the two renames: the previous checkpoint is complete
+            folder = old
+        else:
+            raise CheckpointError(f"no checkpoint at {folder}")
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text())
+    except (OSError, ValueError) as err:
+        raise CheckpointError(f"checkpoint {folder} has no readable manifest ({err})") from None
+    for rel, digest in manifest.items():
+        path = folder / rel
+        if not path.is_file() or _sha256(path) != digest:
+            raise CheckpointError(f"checkpoint {folder} is corrupt: {rel} is missing or altered")
+    try:
+        state = json.loads((folder / "state.json").read_text())
+        with np.load(folder / "arrays.npz") as data:
+            arrays = {k: data[k] for k in data.files}
+    except (OSError, ValueError) as err:
+        raise CheckpointError(f"checkpoint {folder} cannot be read ({err})") from None
+    return folder, state, arrays

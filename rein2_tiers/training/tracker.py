@@ -1,0 +1,63 @@
+"""Keeps the best generated agent of one leaf, confirmed on fresh episodes.
+
+A 10-episode score is optimistic for the luckiest of thousands of agents, so a candidate
+that matches or beats the best screening score is re-scored on ``recheck`` fresh episodes,
+and the best is the agent with the highest re-checked score.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from rein2_tiers.config.schema import EnvConfig
+from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult
+from rein2_tiers.learners.forward import MLPSpec
+
+
+@dataclass
+class BestTracker:
+    leaf: str
+    env: EnvConfig
+    spec: MLPSpec
+    recheck: int
+    rng: np.random.Generator
+    best_weights: np.ndarray | None = None
+    best_screen: float = -np.inf
+    best_score: float = -np.inf
+    rechecks: int = field(default=0)
+
+    def fresh_seeds(self, n: int) -> tuple[int, ...]:
+        return tuple(int(s) for s in self.rng.integers(0, 2**31 - 1, size=n))
+
+    def score(self, backend: Backend, weights: np.ndarray, episodes: int) -> EvalResult:
+        return backend.evaluate([EvalJob(self.env, self.spec, weights, self.fresh_seeds(episodes), self.leaf)])[0]
+
+    def offer(self, backend: Backend, weights: np.ndarray, screen: float) -> bool:
+        """Consider a generated agent; return True when it becomes the new best."""
+        if screen < self.best_screen:
+            return False
+        self.rechecks += 1
+        confirmed = self.score(backend, weights, self.recheck).mean
+        self.best_screen = max(self.best_screen, screen)
+        if confirmed <= self.best_score:
+            return False
+        self.best_score, self.best_weights = confirmed, weights.copy()
+        return True
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "best_screen": self.best_screen,
+            "best_score": self.best_score,
+            "rechecks": self.rechecks,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    def load_state(self, state: dict[str, Any], best_weights: np.ndarray | None) -> None:
+        self.best_screen = float(state["best_screen"])
+        self.best_score = float(state["best_score"])
+        self.rechecks = int(state["rechecks"])
+        self.rng.bit_generator.state = state["rng"]
+        self.best_weights = best_weights

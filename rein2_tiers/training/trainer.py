@@ -1,0 +1,292 @@
+"""The training loop: every learning node trains with its own SB3 algorithm, in turns.
+
+Schedule (round-robin blocks): the agents of the factory take turns; the agent whose turn
+it is runs ``model.learn`` for one block while the others act with their current
+deterministic policies. A single-agent hierarchy (the paper's two tiers) is one agent
+whose blocks simply follow each other. Blocks end on checkpoint boundaries.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.logger import Logger, configure
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from rein2_tiers.config.schema import RunConfig
+from rein2_tiers.envs.children import LeafChild, MetaChild
+from rein2_tiers.envs.factory import FactoryEnv
+from rein2_tiers.errors import CheckpointError
+from rein2_tiers.evaluation import Backend
+from rein2_tiers.hierarchy import leaves
+from rein2_tiers.system import System, build_system, derived_seed
+from rein2_tiers.training.agent_env import AgentEnv
+from rein2_tiers.training.checkpoint import load_checkpoint, save_checkpoint
+from rein2_tiers.training.tracker import BestTracker
+
+
+@dataclass
+class LeafResult:
+    """The prepared agent of one leaf."""
+
+    leaf: str
+    env_id: str
+    mean: float
+    std: float
+    episodes: int
+    path: str
+
+
+@dataclass
+class RunResult:
+    run_dir: Path
+    meta_steps: int
+    inner_steps: int
+    wall_time: float
+    leaves: dict[str, LeafResult]
+
+    def summary(self) -> str:
+        lines = [f"run {self.run_dir}: {self.meta_steps} meta-steps, {self.inner_steps} inner-env steps, "
+                 f"{self.wall_time:.1f} s"]
+        for r in self.leaves.values():
+            lines.append(f"  prepared {r.leaf} ({r.env_id}): {r.mean:.2f} ± {r.std:.2f} over {r.episodes} "
+                         f"fresh episodes -> {r.path}")
+        return "\n".join(lines)
+
+
+def config_fingerprint(cfg: RunConfig) -> str:
+    """What a checkpoint must match to be resumed: everything but the run length and logging."""
+    data = cfg.model_dump(mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}})
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+class Trainer:
+    """Trains one run in ``run_dir`` (created by the caller)."""
+
+    def __init__(self, cfg: RunConfig, run_dir: Path, backend: Backend | None = None) -> None:
+        self.cfg, self.run_dir = cfg, run_dir
+        self.system: System = build_system(cfg, backend, live_children=True)
+        self.factory = FactoryEnv(self.system)
+        self.agents = self.factory.possible_agents
+        self.models: dict[str, BaseAlgorithm] = {a: self.system.learners[a].model for a in self.agents}
+        self.trackers = {leaf: self._tracker(leaf) for leaf in leaves(self.system.graph)}
+        self.inner_steps = 0
+        self.node_steps = dict.fromkeys(self.system.outer_envs, 0)
+        formats = list(cfg.train.log_formats)
+        self.meta_logger: Logger = configure(str(run_dir / "meta_steps"), [f for f in formats if f != "stdout"] or ["csv"])
+        policies = {a: self._deterministic(a) for a in self.agents}
+        for agent, model in self.models.items():
+            env = AgentEnv(self.factory, agent, policies, on_step=self._on_factory_step)
+            model.set_env(DummyVecEnv([lambda env=env: env]))
+            model.env.seed(cfg.seed)
+            model.set_logger(configure(str(run_dir / "sb3" / agent), formats))
+        self._bar: Any = None
+        self._start = time.time()
+        self._elapsed_before = 0.0
+
+    def _tracker(self, leaf: str) -> BestTracker:
+        learner = self.system.learners[leaf]
+        env = self.system.graph.nodes[leaf]["config"].env
+        rng = np.random.default_rng(derived_seed(self.cfg.seed, "fresh", leaf))
+        return BestTracker(leaf, env, learner.spec, self.cfg.evaluation.recheck_episodes, rng)
+
+    def _deterministic(self, agent: str) -> Any:
+        return lambda obs: self.models[agent].predict(obs, deterministic=True)[0]
+
+    # -- one factory step -------------------------------------------------------------
+    def _on_factory_step(self, factory: FactoryEnv) -> None:
+        backend, log = self.system.backend, self.meta_logger
+        self.inner_steps += factory.last_inner_steps
+        log.record("meta_step", factory.num_steps)
+        log.record("inner_steps", self.inner_steps)
+        for node, env in self.system.outer_envs.items():
+            info = factory.last_infos[node]
+            self.node_steps[node] += int(info["inner_steps"])
+            log.record(f"{node}/reward", factory.last_rewards[node])
+            log.record(f"{node}/inner_steps", self.node_steps[node])
+            for leaf, weights in info["generated"].items():
+                tracker = self.trackers[leaf]
+                tracker.offer(backend, weights, info["scores"][leaf])
+                log.record(f"{leaf}/score", info["scores"][leaf])
+                log.record(f"{leaf}/best", tracker.best_score)
+        log.dump(factory.num_steps)
+        for agent, model in self.models.items():
+            model.logger.record("rein2/meta_step", factory.num_steps)
+            model.logger.record("rein2/reward", factory.last_rewards[agent])
+            model.logger.record("rein2/inner_steps", self.inner_steps)
+            for leaf, tracker in self.trackers.items():
+                model.logger.record(f"rein2/{leaf}_best", tracker.best_score)
+        if self._bar is not None:
+            self._bar.update(1)
+
+    # -- the loop ---------------------------------------------------------------------
+    def _block(self, agent: str, size: int) -> int:
+        model = self.models[agent]
+        if isinstance(model, OnPolicyAlgorithm):  # learn() always finishes a whole rollout
+            rollout = model.n_steps * model.n_envs
+            size = math.ceil(size / rollout) * rollout
+        return size
+
+    def run(self, meta_steps: int) -> RunResult:
+        train = self.cfg.train
+        every = train.checkpoint_every
+        if self.factory.num_steps >= meta_steps:
+            return self.finish()
+        self._bar = _progress_bar(meta_steps, self.factory.num_steps) if train.progress_bar else None
+        turn = 0
+        next_ckpt = (self.factory.num_steps // every + 1) * every
+        try:
+            while self.factory.num_steps < meta_steps:
+                agent = self.agents[turn % len(self.agents)]
+                turn += 1
+                block = train.block_steps if len(self.agents) > 1 else every
+                size = min(block, next_ckpt - self.factory.num_steps, meta_steps - self.factory.num_steps)
+                model = self.models[agent]
+                model.learn(self._block(agent, size), reset_num_timesteps=False, log_interval=1)
+                if self.factory.num_steps >= next_ckpt or self.factory.num_steps >= meta_steps:
+                    self.checkpoint()
+                    next_ckpt = (self.factory.num_steps // every + 1) * every
+        finally:
+            if self._bar is not None:
+                self._bar.close()
+        return self.finish()
+
+    # -- checkpoint -------------------------------------------------------------------
+    def _state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        arrays: dict[str, np.ndarray] = {}
+        envs_state = {}
+        for node, env in self.system.outer_envs.items():
+            envs_state[node] = {"rng": env.np_random.bit_generator.state, "t": env._t}
+            arrays[f"prev/{node}"] = env._prev
+            for child in env.children:
+                if isinstance(child, LeafChild) or child.learner is None:
+                    arrays[f"weights/{node}/{child.node}"] = child.weights
+        for (p, c), idx in self.system.subsets.items():
+            arrays[f"subset/{p}/{c}"] = idx
+        for node, obs in self.factory._obs.items():
+            arrays[f"obs/{node}"] = obs
+        trackers = {}
+        for leaf, tracker in self.trackers.items():
+            trackers[leaf] = tracker.state()
+            if tracker.best_weights is not None:
+                arrays[f"best/{leaf}"] = tracker.best_weights
+        state = {
+            "fingerprint": config_fingerprint(self.cfg),
+            "meta_steps": self.factory.num_steps,
+            "inner_steps": self.inner_steps,
+            "node_steps": self.node_steps,
+            "elapsed": self._elapsed_before + time.time() - self._start,
+            "agents": {a: {"num_timesteps": m.num_timesteps, "n_updates": getattr(m, "_n_updates", 0)}
+                       for a, m in self.models.items()},
+            "envs": envs_state,
+            "trackers": trackers,
+            "last_rewards": self.factory.last_rewards,
+            "last_steps": self.factory.last_steps,
+        }
+        return state, arrays
+
+    def _log_files(self) -> dict[str, Path]:
+        logs = {"meta_steps.csv": self.run_dir / "meta_steps" / "progress.csv"}
+        for agent in self.agents:
+            logs[f"sb3_{agent}.csv"] = self.run_dir / "sb3" / agent / "progress.csv"
+        return logs
+
+    def checkpoint(self) -> None:
+        state, arrays = self._state()
+        saves = {a: m.save for a, m in self.models.items()}
+        save_checkpoint(self.run_dir / "checkpoint", state, arrays, saves, self._log_files())
+
+    def restore(self) -> None:
+        """Continue from ``run_dir/checkpoint``; raises CheckpointError and changes nothing on mismatch."""
+        folder, state, arrays = load_checkpoint(self.run_dir / "checkpoint")
+        if state.get("fingerprint") != config_fingerprint(self.cfg):
+            raise CheckpointError(f"checkpoint in {folder} was made with a different config")
+        for (p, c), idx in self.system.subsets.items():
+            if not np.array_equal(arrays.get(f"subset/{p}/{c}"), idx):
+                raise CheckpointError(f"checkpoint in {folder} has other weight subsets for {p} -> {c}")
+        for agent, model in self.models.items():
+            try:
+                model.set_parameters(str(folder / "models" / f"{agent}.zip"), exact_match=True)
+            except Exception as err:  # SB3 raises many kinds on a foreign zip
+                raise CheckpointError(f"checkpoint model for {agent!r} cannot be loaded: {err}") from None
+            model.num_timesteps = state["agents"][agent]["num_timesteps"]
+            if hasattr(model, "_n_updates"):
+                model._n_updates = state["agents"][agent]["n_updates"]
+        for node, env in self.system.outer_envs.items():
+            env.np_random.bit_generator.state = state["envs"][node]["rng"]
+            env._t = state["envs"][node]["t"]
+            env._prev = arrays[f"prev/{node}"]
+            for child in env.children:
+                key = f"weights/{node}/{child.node}"
+                if key in arrays:
+                    child.weights[:] = arrays[key]
+        for leaf, tracker in self.trackers.items():
+            tracker.load_state(state["trackers"][leaf], arrays.get(f"best/{leaf}"))
+        self.factory.num_steps = state["meta_steps"]
+        self.factory.last_rewards = state["last_rewards"]
+        self.factory.last_steps = state["last_steps"]
+        self.inner_steps = state["inner_steps"]
+        self.node_steps = state["node_steps"]
+        self._elapsed_before = state["elapsed"]
+        for name, dst in self._log_files().items():
+            src = folder / "logs" / name
+            if src.exists():
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                dst.write_bytes(src.read_bytes())
+        self._reopen_loggers()
+
+    def _reopen_loggers(self) -> None:
+        """SB3's CSV writer was opened before the logs were restored: reopen it in append mode."""
+        formats = list(self.cfg.train.log_formats)
+        self.meta_logger.close()
+        self.meta_logger = configure(str(self.run_dir / "meta_steps"), [f for f in formats if f != "stdout"] or ["csv"])
+        for agent, model in self.models.items():
+            model.logger.close()
+            model.set_logger(configure(str(self.run_dir / "sb3" / agent), formats))
+
+    # -- the prepared agents ----------------------------------------------------------
+    def finish(self) -> RunResult:
+        backend, out = self.system.backend, self.run_dir
+        results: dict[str, LeafResult] = {}
+        (out / "prepared").mkdir(exist_ok=True)
+        (out / "models").mkdir(exist_ok=True)
+        for leaf, tracker in self.trackers.items():
+            weights = tracker.best_weights if tracker.best_weights is not None else self.system.learners[leaf].get_flat()
+            final = tracker.score(backend, weights, self.cfg.evaluation.final_episodes)
+            learner = self.system.learners[leaf]
+            learner.set_flat(weights)
+            path = out / "prepared" / f"{leaf}.zip"
+            learner.model.save(path)
+            results[leaf] = LeafResult(leaf, tracker.env.id, final.mean, float(np.std(final.returns)),
+                                       len(final.returns), str(path))
+        for agent, model in self.models.items():
+            model.save(out / "models" / f"{agent}.zip")
+        result = RunResult(out, self.factory.num_steps, self.inner_steps,
+                           self._elapsed_before + time.time() - self._start, results)
+        (out / "result.json").write_text(json.dumps({
+            "meta_steps": result.meta_steps, "inner_steps": result.inner_steps, "wall_time": result.wall_time,
+            "leaves": {k: vars(v) for k, v in results.items()},
+        }, indent=2))
+        self.meta_logger.close()
+        return result
+
+    def close(self) -> None:
+        self.system.close()
+
+
+def _progress_bar(total: int, done: int) -> Any:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from tqdm.rich import tqdm
+
+        return tqdm(total=total, initial=done, desc="meta-steps", unit="step")
