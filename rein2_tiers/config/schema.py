@@ -90,7 +90,7 @@ class StrategyConfig(_Frozen):
     fraction: float | None = Field(
         default=None, gt=0, le=1, description="share of the child's weights (default 0.01)"
     )
-    size: int | None = Field(default=None, ge=1, description="exact number of weights")
+    size: int | None = Field(default=None, ge=1, description="exact number of weights (instead of fraction)")
 
     @model_validator(mode="after")
     def _one_of(self) -> StrategyConfig:

@@ -1,0 +1,32 @@
+# REIN-2, the paper's setting: a2c meta-learner -> DQN inner-learner on Acrobot-v1.
+# RBV 1 % of the Q-network's weights (random, drawn once), N = 10 greedy evaluation episodes.
+# Every key is documented in docs/config.md; values left out take their documented defaults.
+name: acrobot_a2c_dqn
+seed: 0
+hierarchy:
+  nodes:
+    - id: meta
+      learner:
+        algo: a2c
+        net_arch: [64, 64]
+        kwargs: {n_steps: 8, learning_rate: 7.0e-4, gamma: 0.9, gae_lambda: 1.0, ent_coef: 0.0}
+      outer:
+        horizon: 16            # meta-steps per outer episode (the paper leaves it open)
+        action_mode: absolute  # the action is the weight value itself ...
+        action_scale: 1.0      # ... in [-1, 1]
+    - id: inner
+      learner: {algo: dqn}     # SB3 DQN MlpPolicy: Q-net [64, 64], SB3's initialisation
+      env: Acrobot-v1
+  edges:
+    - parent: meta
+      child: inner
+      strategy: {name: random, fraction: 0.01}   # the paper's RBV 1 %
+evaluation:
+  backend: vector
+  episodes: 10
+  recheck_episodes: 20
+  final_episodes: 100
+train:
+  meta_steps: 10000
+  checkpoint_every: 250
+  out_dir: runs

@@ -1,0 +1,32 @@
+# REIN-2, the paper's setting: ppo meta-learner -> DQN inner-learner on MountainCar-v0.
+# RBV 1 % of the Q-network's weights (random, drawn once), N = 10 greedy evaluation episodes.
+# Every key is documented in docs/config.md; values left out take their documented defaults.
+name: mountaincar_ppo_dqn
+seed: 0
+hierarchy:
+  nodes:
+    - id: meta
+      learner:
+        algo: ppo
+        net_arch: [64, 64]
+        kwargs: {n_steps: 64, batch_size: 64, n_epochs: 10, learning_rate: 3.0e-4, gamma: 0.9, gae_lambda: 0.95, ent_coef: 0.0}
+      outer:
+        horizon: 16            # meta-steps per outer episode (the paper leaves it open)
+        action_mode: absolute  # the action is the weight value itself ...
+        action_scale: 1.0      # ... in [-1, 1]
+    - id: inner
+      learner: {algo: dqn}     # SB3 DQN MlpPolicy: Q-net [64, 64], SB3's initialisation
+      env: MountainCar-v0
+  edges:
+    - parent: meta
+      child: inner
+      strategy: {name: random, fraction: 0.01}   # the paper's RBV 1 %
+evaluation:
+  backend: vector
+  episodes: 10
+  recheck_episodes: 20
+  final_episodes: 100
+train:
+  meta_steps: 150000
+  checkpoint_every: 250
+  out_dir: runs

@@ -1,0 +1,41 @@
+"""Shared fixtures: tiny configs built in Python, so every test runs in seconds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from rein2_tiers.config import RunConfig, load_config, parse_config
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+
+
+def tiny_dict(env: str = "CartPole-v1", backend: str = "vector", meta_algo: str = "ppo") -> dict[str, Any]:
+    kwargs = {"n_steps": 8, "batch_size": 8, "n_epochs": 1} if meta_algo == "ppo" else {"n_steps": 4}
+    return {
+        "name": "tiny",
+        "seed": 0,
+        "hierarchy": {
+            "nodes": [
+                {"id": "meta", "learner": {"algo": meta_algo, "net_arch": [16], "kwargs": kwargs},
+                 "outer": {"horizon": 4}},
+                {"id": "inner", "learner": {"algo": "dqn", "net_arch": [16]}, "env": env},
+            ],
+            "edges": [{"parent": "meta", "child": "inner", "strategy": {"name": "random", "fraction": 0.05}}],
+        },
+        "evaluation": {"backend": backend, "episodes": 3, "recheck_episodes": 3, "final_episodes": 5},
+        "train": {"meta_steps": 16, "checkpoint_every": 8, "log_formats": ["csv"], "progress_bar": False},
+    }
+
+
+@pytest.fixture
+def tiny_cfg() -> RunConfig:
+    return parse_config(tiny_dict())
+
+
+@pytest.fixture
+def tiny_yaml() -> RunConfig:
+    return load_config(CONFIGS / "tiny_two_tier.yaml")
