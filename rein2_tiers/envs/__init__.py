@@ -1,0 +1,1 @@
+"""Environment helpers for evaluating generated agents at batch speed."""
