@@ -32,15 +32,17 @@ class BestTracker:
     def fresh_seeds(self, n: int) -> tuple[int, ...]:
         return tuple(int(s) for s in self.rng.integers(0, 2**31 - 1, size=n))
 
-    def score(self, backend: Backend, weights: np.ndarray, episodes: int) -> EvalResult:
-        return backend.evaluate([EvalJob(self.env, self.spec, weights, self.fresh_seeds(episodes), self.leaf)])[0]
+    def score(self, backend: Backend, weights: np.ndarray, episodes: int) -> tuple[EvalResult, tuple[int, ...]]:
+        """Score on fresh episodes; returns the result and the episode seeds it used."""
+        seeds = self.fresh_seeds(episodes)
+        return backend.evaluate([EvalJob(self.env, self.spec, weights, seeds, self.leaf)])[0], seeds
 
     def offer(self, backend: Backend, weights: np.ndarray, screen: float) -> bool:
         """Consider a generated agent; return True when it becomes the new best."""
         if screen < self.best_screen:
             return False
         self.rechecks += 1
-        confirmed = self.score(backend, weights, self.recheck).mean
+        confirmed = self.score(backend, weights, self.recheck)[0].mean
         self.best_screen = max(self.best_screen, screen)
         if confirmed <= self.best_score:
             return False

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.logger import Logger, configure
+from stable_baselines3.common.logger import CSVOutputFormat, Logger, configure
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -45,6 +45,7 @@ class LeafResult:
     std: float
     episodes: int
     path: str
+    seeds: list[int]
 
 
 @dataclass
@@ -82,14 +83,13 @@ class Trainer:
         self.trackers = {leaf: self._tracker(leaf) for leaf in leaves(self.system.graph)}
         self.inner_steps = 0
         self.node_steps = dict.fromkeys(self.system.outer_envs, 0)
-        formats = list(cfg.train.log_formats)
-        self.meta_logger: Logger = configure(str(run_dir / "meta_steps"), [f for f in formats if f != "stdout"] or ["csv"])
         policies = {a: self._deterministic(a) for a in self.agents}
         for agent, model in self.models.items():
             env = AgentEnv(self.factory, agent, policies, on_step=self._on_factory_step)
             model.set_env(DummyVecEnv([lambda env=env: env]))
             model.env.seed(cfg.seed)
-            model.set_logger(configure(str(run_dir / "sb3" / agent), formats))
+        self._restored_logs: dict[str, str] = {}
+        self.meta_logger: Logger | None = None
         self._bar: Any = None
         self._start = time.time()
         self._elapsed_before = 0.0
@@ -106,6 +106,7 @@ class Trainer:
     # -- one factory step -------------------------------------------------------------
     def _on_factory_step(self, factory: FactoryEnv) -> None:
         backend, log = self.system.backend, self.meta_logger
+        assert log is not None
         self.inner_steps += factory.last_inner_steps
         log.record("meta_step", factory.num_steps)
         log.record("inner_steps", self.inner_steps)
@@ -140,6 +141,7 @@ class Trainer:
     def run(self, meta_steps: int) -> RunResult:
         train = self.cfg.train
         every = train.checkpoint_every
+        self._open_loggers()
         if self.factory.num_steps >= meta_steps:
             return self.finish()
         self._bar = _progress_bar(meta_steps, self.factory.num_steps) if train.progress_bar else None
@@ -238,21 +240,18 @@ class Trainer:
         self.inner_steps = state["inner_steps"]
         self.node_steps = state["node_steps"]
         self._elapsed_before = state["elapsed"]
-        for name, dst in self._log_files().items():
-            src = folder / "logs" / name
-            if src.exists():
-                dst.parent.mkdir(parents=True, exist_ok=True)
-                dst.write_bytes(src.read_bytes())
-        self._reopen_loggers()
+        self._restored_logs = {
+            name: (folder / "logs" / name).read_text() for name in self._log_files() if (folder / "logs" / name).exists()
+        }
 
-    def _reopen_loggers(self) -> None:
-        """SB3's CSV writer was opened before the logs were restored: reopen it in append mode."""
+    def _open_loggers(self) -> None:
+        """Open SB3 loggers (which truncate their CSV files) with the restored rows written back first."""
         formats = list(self.cfg.train.log_formats)
-        self.meta_logger.close()
-        self.meta_logger = configure(str(self.run_dir / "meta_steps"), [f for f in formats if f != "stdout"] or ["csv"])
+        files = self._log_files()
+        self.meta_logger = _logger(self.run_dir / "meta_steps", [f for f in formats if f != "stdout"] or ["csv"],
+                                   self._restored_logs.get("meta_steps.csv"))
         for agent, model in self.models.items():
-            model.logger.close()
-            model.set_logger(configure(str(self.run_dir / "sb3" / agent), formats))
+            model.set_logger(_logger(files[f"sb3_{agent}.csv"].parent, formats, self._restored_logs.get(f"sb3_{agent}.csv")))
 
     # -- the prepared agents ----------------------------------------------------------
     def finish(self) -> RunResult:
@@ -262,13 +261,13 @@ class Trainer:
         (out / "models").mkdir(exist_ok=True)
         for leaf, tracker in self.trackers.items():
             weights = tracker.best_weights if tracker.best_weights is not None else self.system.learners[leaf].get_flat()
-            final = tracker.score(backend, weights, self.cfg.evaluation.final_episodes)
+            final, seeds = tracker.score(backend, weights, self.cfg.evaluation.final_episodes)
             learner = self.system.learners[leaf]
             learner.set_flat(weights)
             path = out / "prepared" / f"{leaf}.zip"
             learner.model.save(path)
             results[leaf] = LeafResult(leaf, tracker.env.id, final.mean, float(np.std(final.returns)),
-                                       len(final.returns), str(path))
+                                       len(final.returns), str(path), list(seeds))
         for agent, model in self.models.items():
             model.save(out / "models" / f"{agent}.zip")
         result = RunResult(out, self.factory.num_steps, self.inner_steps,
@@ -277,11 +276,23 @@ class Trainer:
             "meta_steps": result.meta_steps, "inner_steps": result.inner_steps, "wall_time": result.wall_time,
             "leaves": {k: vars(v) for k, v in results.items()},
         }, indent=2))
-        self.meta_logger.close()
+        if self.meta_logger is not None:
+            self.meta_logger.close()
         return result
 
     def close(self) -> None:
         self.system.close()
+
+
+def _logger(folder: Path, formats: list[str], restored_csv: str | None) -> Logger:
+    logger = configure(str(folder), formats)
+    if restored_csv:
+        for fmt in logger.output_formats:
+            if isinstance(fmt, CSVOutputFormat):
+                fmt.file.write(restored_csv)
+                fmt.file.flush()
+                fmt.keys = restored_csv.splitlines()[0].split(",")
+    return logger
 
 
 def _progress_bar(total: int, done: int) -> Any:

@@ -1,0 +1,97 @@
+"""The outer environment: the checkers pass, seeds fix everything, info tells the cost."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from conftest import CONFIGS, tiny_dict
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import rein2_tiers
+from rein2_tiers.config import parse_config
+from rein2_tiers.errors import EvaluationError
+from rein2_tiers.evaluation.serial import SerialBackend
+from rein2_tiers.system import build_system
+
+
+def _env(**outer):
+    data = tiny_dict()
+    data["hierarchy"]["nodes"][0]["outer"].update(outer)
+    return build_system(parse_config(data)).outer_envs["meta"]
+
+
+@pytest.mark.parametrize("mode", ["absolute", "offset"])
+def test_outer_env_passes_gymnasium_and_sb3_checkers(mode: str) -> None:
+    env = _env(action_mode=mode)
+    gym_check_env(env, skip_render_check=True)
+    sb3_check_env(env)
+
+
+def test_registered_with_gymnasium() -> None:
+    env = gym.make("rein2_tiers:Rein2Outer-v0", config=str(CONFIGS / "tiny_two_tier.yaml"))
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == env.observation_space.shape
+    env.close()
+
+
+def test_step_semantics() -> None:
+    env = _env(horizon=3)
+    obs, _ = env.reset(seed=1)
+    assert np.all(obs == 0)
+    child = env.children[0]
+    a1 = np.full(env.action_space.shape, 0.5, np.float32)
+    obs1, r1, term, trunc, info = env.step(a1)
+    np.testing.assert_allclose(child.subset(), 0.5)  # absolute mode, scale 1: weight = action
+    np.testing.assert_allclose(obs1, 0.5 - env._initial)  # s_t = a_t - a_{t-1}
+    assert r1 == info["scores"]["inner"] and info["inner_steps"] >= 3 and not term and not trunc
+    np.testing.assert_array_equal(info["generated"]["inner"], child.weights)
+    obs2, *_ = env.step(-a1)
+    np.testing.assert_allclose(obs2, -1.0)
+    *_, trunc, _ = env.step(a1)
+    assert trunc  # horizon 3
+
+
+def test_offset_mode_and_scale() -> None:
+    env = _env(action_mode="offset", action_scale=0.1)
+    env.reset(seed=0)
+    before = env.children[0].subset().copy()
+    env.step(np.ones(env.action_space.shape, np.float32))
+    np.testing.assert_allclose(env.children[0].subset(), before + 0.1, rtol=1e-6)
+
+
+def test_unchosen_weights_keep_their_initial_values() -> None:
+    env = _env()
+    child = env.children[0]
+    start = child.weights.copy()
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    rest = np.setdiff1d(np.arange(start.size), child.indices)
+    np.testing.assert_array_equal(child.weights[rest], start[rest])
+
+
+def test_nan_action_is_a_clear_error() -> None:
+    env = _env()
+    env.reset(seed=0)
+    with pytest.raises(EvaluationError, match="node 'meta' received a NaN"):
+        env.step(np.full(env.action_space.shape, np.nan, np.float32))
+
+
+def test_same_seed_same_rewards_any_backend() -> None:
+    cfg = parse_config(tiny_dict())
+    actions = np.random.default_rng(0).uniform(-1, 1, (6, build_system(cfg).outer_envs["meta"].action_space.shape[0]))
+
+    def rollout(backend=None) -> list[float]:
+        env = build_system(cfg, backend).outer_envs["meta"]
+        env.reset(seed=7)
+        return [env.step(a.astype(np.float32))[1] for a in actions]
+
+    first = rollout()
+    assert rollout() == first
+    assert rollout(SerialBackend()) == first
+
+
+def test_public_api_exports() -> None:
+    for name in rein2_tiers.__all__:
+        assert hasattr(rein2_tiers, name)

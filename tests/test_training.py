@@ -1,0 +1,152 @@
+"""Training end to end: logs, determinism, the exported prepared agent, checkpoints, resume."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import CONFIGS, ROOT, tiny_dict
+
+from rein2_tiers import cli
+from rein2_tiers.config import parse_config
+from rein2_tiers.errors import CheckpointError
+from rein2_tiers.run import train
+
+
+def _rows(run_dir: Path) -> list[dict[str, str]]:
+    with open(run_dir / "meta_steps" / "progress.csv") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory: pytest.TempPathFactory):
+    out = tmp_path_factory.mktemp("runs")
+    return train(parse_config(tiny_dict()), out_dir=out)
+
+
+def test_every_meta_step_is_logged_with_both_axes(finished_run) -> None:
+    rows = _rows(finished_run.run_dir)
+    assert [int(r["meta_step"]) for r in rows] == list(range(1, 17))
+    inner = [int(r["inner_steps"]) for r in rows]
+    assert all(b > a for a, b in zip(inner, inner[1:])) and inner[-1] == finished_run.inner_steps
+    best = [float(r["inner/best"]) for r in rows]
+    assert best == sorted(best)
+    assert {"inner/score", "meta/reward", "meta/inner_steps"} <= set(rows[0])
+    assert (finished_run.run_dir / "sb3" / "meta" / "progress.csv").exists()
+
+
+def test_same_config_and_seed_give_identical_logs(finished_run, tmp_path: Path) -> None:
+    again = train(parse_config(tiny_dict()), out_dir=tmp_path)
+    strip = lambda rows: [{k: v for k, v in r.items() if not k.startswith("time")} for r in rows]  # noqa: E731
+    assert strip(_rows(again.run_dir)) == strip(_rows(finished_run.run_dir))
+    other = parse_config({**tiny_dict(), "seed": 1})
+    assert strip(_rows(train(other, out_dir=tmp_path).run_dir)) != strip(_rows(finished_run.run_dir))
+
+
+def test_prepared_agent_loads_without_rein2_and_reproduces_the_score(finished_run) -> None:
+    """A fresh Python that never imports rein2_tiers loads the zip and scores it with SB3."""
+    leaf = finished_run.leaves["inner"]
+    result = json.loads((finished_run.run_dir / "result.json").read_text())
+    assert result["leaves"]["inner"]["mean"] == pytest.approx(leaf.mean)
+    script = f"""
+import sys, numpy as np, gymnasium as gym
+from stable_baselines3 import DQN
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.vec_env import DummyVecEnv
+model = DQN.load({leaf.path!r})
+scores = []
+for s in {leaf.seeds!r}:
+    venv = DummyVecEnv([lambda: gym.make("CartPole-v1")])
+    venv.seed(s)
+    r, _ = evaluate_policy(model, venv, n_eval_episodes=1, deterministic=True, return_episode_rewards=True)
+    scores.append(r[0])
+assert "rein2_tiers" not in sys.modules
+print(np.mean(scores))
+"""
+    assert result["leaves"]["inner"]["seeds"] == leaf.seeds
+    out = subprocess.run([sys.executable, "-c", script],
+                         capture_output=True, text=True, check=True, cwd="/")
+    assert float(out.stdout.strip()) == pytest.approx(leaf.mean)
+
+
+def test_cli_train_and_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = cli.main(["train", str(CONFIGS / "tiny_two_tier.yaml"), "--out", str(tmp_path), "--meta-steps", "8",
+                     "--seed", "3"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "prepared inner (CartPole-v1)" in out
+    zip_path = tmp_path / "tiny_two_tier" / "prepared" / "inner.zip"
+    assert cli.main(["evaluate", str(zip_path), "--env", "CartPole-v1", "--episodes", "5"]) == 0
+    assert "±" in capsys.readouterr().out
+    assert cli.main(["evaluate", str(tmp_path / "nope.zip"), "--env", "CartPole-v1"]) == 2
+    meta = tmp_path / "tiny_two_tier" / "models" / "meta.zip"
+    assert meta.exists()
+
+
+def test_corrupt_checkpoint_is_refused_and_nothing_else_is_touched(finished_run, tmp_path: Path) -> None:
+    import shutil
+
+    run = tmp_path / "copy"
+    shutil.copytree(finished_run.run_dir, run)
+    (run / "checkpoint" / "arrays.npz").write_bytes(b"garbage")
+    before = {p: p.read_bytes() for p in run.rglob("*") if p.is_file()}
+    with pytest.raises(CheckpointError, match="corrupt: arrays.npz"):
+        train(parse_config(tiny_dict()), resume=run)
+    assert {p: p.read_bytes() for p in run.rglob("*") if p.is_file()} == before
+
+
+def test_mismatched_checkpoint_is_refused(finished_run, tmp_path: Path, capsys) -> None:
+    import shutil
+
+    run = tmp_path / "copy"
+    shutil.copytree(finished_run.run_dir, run)
+    other = tmp_path / "other.yaml"
+    import yaml
+
+    data = tiny_dict()
+    data["seed"] = 5
+    other.write_text(yaml.safe_dump(data))
+    assert cli.main(["train", str(other), "--resume", str(run)]) == 2
+    assert "different config" in capsys.readouterr().err
+
+
+def test_resume_after_sigkill(tmp_path: Path) -> None:
+    """Kill a CLI run with SIGKILL after its first checkpoint; --resume finishes it."""
+    import yaml
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=400, checkpoint_every=16)
+    data["evaluation"]["episodes"] = 2
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path)],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    run = tmp_path / "tiny"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (run / "checkpoint" / "state.json").exists():
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (run / "result.json").exists(), "the run finished before it could be killed"
+    saved = json.loads((run / "checkpoint" / "state.json").read_text())["meta_steps"]
+    assert saved % 16 == 0 and saved > 0
+    data["train"]["meta_steps"] = saved + 32
+    config.write_text(yaml.safe_dump(data))
+    assert cli.main(["train", str(config), "--resume", str(run)]) == 0
+    rows = _rows(run)
+    assert [int(r["meta_step"]) for r in rows] == list(range(1, saved + 33))
+    assert json.loads((run / "result.json").read_text())["meta_steps"] == saved + 32
+
+
+def test_console_script_smoke() -> None:
+    out = subprocess.run(["rein2", "validate", str(CONFIGS / "tiny_two_tier.yaml")], capture_output=True, text=True)
+    assert out.returncode == 0 and "config OK" in out.stdout
