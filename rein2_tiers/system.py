@@ -1,7 +1,8 @@
 """Config -> live hierarchy: learners built bottom-up, one outer env per meta-learner.
 
 A leaf's SB3 model is built on its gymnasium env; a meta-learner's on its own outer env,
-whose spaces follow from its children's weight subsets. Seeds for models and subsets are
+whose spaces follow from its children's weight subsets (or on ``train.n_envs`` copies of
+it, as an ``OuterVecEnv``). Seeds for models and subsets are
 derived from the run seed and the node/edge names, so adding a node changes no other seed.
 """
 
@@ -17,9 +18,10 @@ import numpy as np
 from rein2_tiers.config.schema import RunConfig
 from rein2_tiers.envs.children import Child, LeafChild, MetaChild
 from rein2_tiers.envs.outer import OuterEnv
+from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, make_backend
-from rein2_tiers.hierarchy import build_graph, children, is_leaf, parent, tiers
+from rein2_tiers.hierarchy import build_graph, children, is_leaf, leaves, parent, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
 from rein2_tiers.strategies import make_strategy, subset_size
 
@@ -76,9 +78,19 @@ def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_childre
                     cfg.evaluation.episodes,
                 )
                 system.outer_envs[node] = env
-                model = build_model(node_cfg.learner, env, seed)
+                model = build_model(node_cfg.learner, _model_env(system, env), seed)
             system.learners[node] = SB3Learner(model)
     return system
+
+
+def _model_env(system: System, env: OuterEnv) -> OuterEnv | OuterVecEnv:
+    """What a meta-learner's SB3 model steps: its outer env, or ``train.n_envs`` copies of it."""
+    n_envs = system.cfg.train.n_envs
+    if n_envs == 1:
+        return env
+    if len(system.graph) - len(leaves(system.graph)) > 1:
+        raise ConfigError("train.n_envs", "n_envs > 1 needs two tiers: one meta-learner whose children are leaves")
+    return OuterVecEnv.copies(env, n_envs)
 
 
 def _child(system: System, node: str, child: str, live: bool) -> Child:

@@ -137,6 +137,12 @@ class TrainConfig(_Frozen):
         default=64, ge=1, description="factory: meta-steps one agent trains before the next"
     )
     checkpoint_every: int = Field(default=250, ge=1, description="meta-steps between checkpoints")
+    n_envs: int = Field(
+        default=1,
+        ge=1,
+        description="two tiers only: SB3 n_envs of the meta-learner; its n outer-env copies' agents are "
+        "evaluated as one population batch per step, and each copy's step counts as a meta-step",
+    )
     out_dir: str = Field(default="runs", description="parent folder of run directories")
     log_formats: list[Literal["stdout", "csv", "tensorboard", "log", "json"]] = Field(
         default_factory=lambda: ["stdout", "csv", "tensorboard"]

@@ -7,7 +7,7 @@ Each child keeps its own flat weight vector, so several copies of one outer envi
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -48,6 +48,10 @@ class LeafChild:
     def job(self, seeds: Sequence[int]) -> EvalJob:
         return EvalJob(self.env, self.spec, self.weights.copy(), tuple(int(s) for s in seeds), self.node)
 
+    def copy(self) -> LeafChild:
+        """The same child (subset, env, spec) with its own weight vector."""
+        return replace(self, weights=self.weights.copy())
+
 
 @dataclass(eq=False)
 class MetaChild:
@@ -84,6 +88,13 @@ class MetaChild:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self.spec.act(self.weights, obs[None])[0]
+
+    def copy(self) -> MetaChild:
+        """The same child with its own weights and its own copy of its outer env."""
+        if self.learner is not None:
+            raise ValueError(f"meta-learner child {self.node!r} keeps its weights in its SB3 model; copies would share them")
+        assert self.own_weights is not None
+        return replace(self, own_weights=self.own_weights.copy(), outer=self.outer.copy())
 
     def rollout(self, seed: int) -> tuple[float, int]:
         """Mean reward of one deterministic outer episode, and the inner steps it cost."""

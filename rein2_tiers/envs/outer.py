@@ -67,6 +67,17 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         scaled = self.cfg.action_scale * np.clip(action, -1.0, 1.0).astype(np.float32)
         return scaled + self._initial if self.cfg.action_mode == "offset" else scaled
 
+    def copy(self) -> OuterEnv:
+        """An independent copy, as SB3's ``n_envs`` needs.
+
+        Same subsets, config, backend and initial weights; its children own their weight
+        vectors. It is unseeded until its first ``reset(seed=...)``.
+        """
+        children = [child.copy() for child in self.children]
+        for child, sl in zip(children, self._slices):
+            child.write(self._initial[sl])
+        return OuterEnv(self.node, children, self.cfg, self.backend, self.episodes)
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self._t = 0

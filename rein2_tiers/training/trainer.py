@@ -21,11 +21,12 @@ import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.logger import CSVOutputFormat, Logger, configure
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
-from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from rein2_tiers.config.schema import RunConfig
 from rein2_tiers.envs.children import LeafChild, MetaChild
 from rein2_tiers.envs.factory import FactoryEnv
+from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.hierarchy import leaves
@@ -85,8 +86,7 @@ class Trainer:
         self.node_steps = dict.fromkeys(self.system.outer_envs, 0)
         policies = {a: self._deterministic(a) for a in self.agents}
         for agent, model in self.models.items():
-            env = AgentEnv(self.factory, agent, policies, on_step=self._on_factory_step)
-            model.set_env(DummyVecEnv([lambda env=env: env]))
+            model.set_env(self._training_env(agent, policies))
             model.env.seed(cfg.seed)
         self._restored_logs: dict[str, str] = {}
         self.meta_logger: Logger | None = None
@@ -103,32 +103,54 @@ class Trainer:
     def _deterministic(self, agent: str) -> Any:
         return lambda obs: self.models[agent].predict(obs, deterministic=True)[0]
 
+    def _training_env(self, agent: str, policies: dict[str, Any]) -> VecEnv:
+        """The factory as ``agent`` sees it; with ``train.n_envs`` > 1, copies of its outer env in one batch."""
+        venv = self.models[agent].get_env()
+        if isinstance(venv, OuterVecEnv):  # build_system made it for train.n_envs > 1
+            venv.on_step = self._on_vec_step
+            return venv
+        env = AgentEnv(self.factory, agent, policies, on_step=self._on_factory_step)
+        return DummyVecEnv([lambda: env])
+
     # -- one factory step -------------------------------------------------------------
     def _on_factory_step(self, factory: FactoryEnv) -> None:
-        backend, log = self.system.backend, self.meta_logger
+        nodes = self.system.outer_envs
+        self._record(1, factory.last_inner_steps, {n: [factory.last_infos[n]] for n in nodes},
+                     {n: [factory.last_rewards[n]] for n in nodes})
+
+    def _on_vec_step(self, venv: OuterVecEnv) -> None:
+        """Each copy's step is a meta-step: the trackers see every copy's agent, logs the mean."""
+        self.factory.num_steps += venv.num_envs
+        self._record(venv.num_envs, sum(int(i["inner_steps"]) for i in venv.last_infos),
+                     {venv.envs[0].node: venv.last_infos}, {venv.envs[0].node: [float(r) for r in venv.last_rewards]})
+
+    def _record(self, steps: int, inner_steps: int, infos: dict[str, list[dict[str, Any]]],
+                rewards: dict[str, list[float]]) -> None:
+        """Offer the generated leaves to the trackers and log one row (means over SB3's env copies)."""
+        backend, log, num_steps = self.system.backend, self.meta_logger, self.factory.num_steps
         assert log is not None
-        self.inner_steps += factory.last_inner_steps
-        log.record("meta_step", factory.num_steps)
+        self.inner_steps += inner_steps
+        log.record("meta_step", num_steps)
         log.record("inner_steps", self.inner_steps)
-        for node, env in self.system.outer_envs.items():
-            info = factory.last_infos[node]
-            self.node_steps[node] += int(info["inner_steps"])
-            log.record(f"{node}/reward", factory.last_rewards[node])
+        for node, node_infos in infos.items():
+            self.node_steps[node] += sum(int(info["inner_steps"]) for info in node_infos)
+            log.record(f"{node}/reward", float(np.mean(rewards[node])))
             log.record(f"{node}/inner_steps", self.node_steps[node])
-            for leaf, weights in info["generated"].items():
+            for leaf in node_infos[0]["generated"]:
                 tracker = self.trackers[leaf]
-                tracker.offer(backend, weights, info["scores"][leaf])
-                log.record(f"{leaf}/score", info["scores"][leaf])
+                for info in node_infos:
+                    tracker.offer(backend, info["generated"][leaf], info["scores"][leaf])
+                log.record(f"{leaf}/score", float(np.mean([info["scores"][leaf] for info in node_infos])))
                 log.record(f"{leaf}/best", tracker.best_score)
-        log.dump(factory.num_steps)
+        log.dump(num_steps)
         for agent, model in self.models.items():
-            model.logger.record("rein2/meta_step", factory.num_steps)
-            model.logger.record("rein2/reward", factory.last_rewards[agent])
+            model.logger.record("rein2/meta_step", num_steps)
+            model.logger.record("rein2/reward", float(np.mean(rewards[agent])))
             model.logger.record("rein2/inner_steps", self.inner_steps)
             for leaf, tracker in self.trackers.items():
                 model.logger.record(f"rein2/{leaf}_best", tracker.best_score)
         if self._bar is not None:
-            self._bar.update(1)
+            self._bar.update(steps)
 
     # -- the loop ---------------------------------------------------------------------
     def _block(self, agent: str, size: int) -> int:

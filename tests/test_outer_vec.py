@@ -1,0 +1,136 @@
+"""OuterVecEnv: n copies of an outer env, one backend call per step, equal to n separate envs."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from conftest import tiny_dict
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from rein2_tiers.config import parse_config
+from rein2_tiers.errors import ConfigError
+from rein2_tiers.evaluation.serial import SerialBackend
+from rein2_tiers.evaluation.vector import VectorBackend
+from rein2_tiers.envs.outer_vec import OuterVecEnv
+from rein2_tiers.run import train
+from rein2_tiers.system import build_system
+from rein2_tiers.training.tracker import BestTracker
+
+N_ENVS = 3
+
+
+class CountingBackend(VectorBackend):
+    """Records how many jobs each ``evaluate`` call got."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.calls: list[int] = []
+
+    def evaluate(self, jobs):  # type: ignore[no-untyped-def]
+        self.calls.append(len(jobs))
+        return super().evaluate(jobs)
+
+
+def _outer(backend=None, **outer):  # type: ignore[no-untyped-def]
+    data = tiny_dict()
+    data["hierarchy"]["nodes"][0]["outer"].update(outer)
+    return build_system(parse_config(data), backend).outer_envs["meta"]
+
+
+def _actions(env, steps: int) -> np.ndarray:  # type: ignore[no-untyped-def]
+    return np.random.default_rng(0).uniform(-1, 1, (steps, N_ENVS, *env.action_space.shape)).astype(np.float32)
+
+
+def test_vec_env_conventions() -> None:
+    """What SB3 expects of a VecEnv: shapes, dtypes, spaces, auto-reset with terminal_observation."""
+    backend = CountingBackend()
+    venv = OuterVecEnv.copies(_outer(backend, horizon=2), N_ENVS)
+    venv.seed(5)
+    obs = venv.reset()
+    assert obs.shape == (N_ENVS, *venv.observation_space.shape) and obs.dtype == np.float32
+    assert all(venv.observation_space.contains(o) for o in obs)
+    for t, actions in enumerate(_actions(venv, 4)):
+        obs, rewards, dones, infos = venv.step(actions)
+        assert obs.shape[0] == rewards.shape[0] == dones.shape[0] == len(infos) == N_ENVS
+        assert rewards.dtype == np.float32 and dones.dtype == bool
+        assert all(venv.observation_space.contains(o) for o in obs)
+        assert dones.all() == (t % 2 == 1)  # horizon 2
+        if dones.all():
+            assert all(i["TimeLimit.truncated"] and "terminal_observation" in i for i in infos)
+            assert not obs.any()  # freshly reset: s_0 = 0
+    assert backend.calls == [N_ENVS] * 4  # one call per step, with every copy's agent
+    assert venv.get_attr("node") == ["meta"] * N_ENVS and venv.env_is_wrapped(DummyVecEnv) == [False] * N_ENVS
+
+
+def test_equals_separate_outer_envs_with_the_same_actions_and_seeds() -> None:
+    venv = OuterVecEnv.copies(_outer(horizon=3), N_ENVS)
+    separate = [_outer(SerialBackend(), horizon=3) for _ in range(N_ENVS)]
+    venv.seed(11)
+    venv.reset()
+    for i, env in enumerate(separate):
+        env.reset(seed=11 + i)
+    for actions in _actions(venv, 7):  # crosses two auto-resets
+        obs, rewards, dones, infos = venv.step(actions)
+        for i, env in enumerate(separate):
+            o, r, _, trunc, info = env.step(actions[i])
+            if trunc:
+                np.testing.assert_array_equal(infos[i]["terminal_observation"], o)
+                o, _ = env.reset()
+            np.testing.assert_array_equal(obs[i], o)
+            assert rewards[i] == np.float32(r) and dones[i] == trunc
+            assert infos[i]["scores"] == info["scores"] and infos[i]["inner_steps"] == info["inner_steps"]
+            np.testing.assert_array_equal(infos[i]["generated"]["inner"], info["generated"]["inner"])
+
+
+def test_copies_share_subsets_but_own_their_weights() -> None:
+    env = _outer()
+    venv = OuterVecEnv.copies(env, 2)
+    first, second = (e.children[0] for e in venv.envs)
+    assert venv.envs[0] is env and first.indices is second.indices
+    before = second.weights.copy()
+    venv.reset()
+    venv.step(np.stack([np.ones(env.action_space.shape, np.float32), -np.ones(env.action_space.shape, np.float32)]))
+    np.testing.assert_array_equal(first.subset(), 1.0)
+    np.testing.assert_array_equal(second.subset(), -1.0)
+    rest = np.setdiff1d(np.arange(before.size), second.indices)
+    np.testing.assert_array_equal(second.weights[rest], before[rest])
+
+
+def test_ppo_learns_on_it() -> None:
+    venv = OuterVecEnv.copies(_outer(), 2)
+    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=8, n_epochs=1, policy_kwargs={"net_arch": [16]},
+                seed=0, device="cpu")
+    model.learn(32)
+    assert model.num_timesteps == 32
+
+
+def test_trainer_uses_it_for_n_envs(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    data = tiny_dict()
+    data["train"]["n_envs"] = 2
+    data["hierarchy"]["nodes"][0]["learner"]["kwargs"]["n_steps"] = 4  # 2 copies x 4 = one rollout of 8
+    offered: list[float] = []
+    offer = BestTracker.offer
+    monkeypatch.setattr(BestTracker, "offer", lambda self, b, w, screen: offered.append(screen) or offer(self, b, w, screen))
+    result = train(parse_config(data), out_dir=tmp_path)
+    assert len(offered) == 16  # every copy's generated agent, every step
+    with open(result.run_dir / "meta_steps" / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["meta_step"]) for r in rows] == list(range(2, 17, 2))  # each SB3 step: 2 meta-steps
+    inner = [int(r["inner_steps"]) for r in rows]
+    assert all(b > a for a, b in zip(inner, inner[1:])) and result.inner_steps == inner[-1]
+    assert result.meta_steps == 16 and result.leaves["inner"].mean > 0
+
+
+def test_n_envs_needs_a_two_tier_hierarchy(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    data = tiny_dict()
+    data["train"]["n_envs"] = 2
+    data["hierarchy"]["nodes"].append({"id": "top", "learner": {"algo": "ppo", "net_arch": [16],
+                                                                "kwargs": {"n_steps": 8, "batch_size": 8}},
+                                       "outer": {"horizon": 2}})
+    data["hierarchy"]["nodes"][0]["trainable"] = False
+    data["hierarchy"]["edges"].append({"parent": "top", "child": "meta", "strategy": {"size": 4}})
+    with pytest.raises(ConfigError, match="n_envs"):
+        train(parse_config(data), out_dir=tmp_path)
