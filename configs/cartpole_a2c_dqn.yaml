@@ -1,6 +1,8 @@
 # REIN-2, the paper's setting: a2c meta-learner -> DQN inner-learner on CartPole-v1.
 # RBV 1 % of the Q-network's weights (random, drawn once), N = 10 greedy evaluation episodes.
 # Every key is documented in docs/config.md; values left out take their documented defaults.
+# gamma 0: the outer reward depends on the current action only (each step is a fresh generated agent).
+# log_std_init -1: SB3's default std of 1 saturates most actions at the [-1, 1] bounds.
 name: cartpole_a2c_dqn
 seed: 0
 hierarchy:
@@ -9,11 +11,12 @@ hierarchy:
       learner:
         algo: a2c
         net_arch: [64, 64]
-        kwargs: {n_steps: 8, learning_rate: 7.0e-4, gamma: 0.9, gae_lambda: 1.0, ent_coef: 0.0}
+        kwargs: {n_steps: 8, learning_rate: 1.0e-3, gamma: 0.0, ent_coef: 0.0,
+                 policy_kwargs: {log_std_init: -1.0}}
       outer:
         horizon: 16            # meta-steps per outer episode (the paper leaves it open)
-        action_mode: absolute  # the action is the weight value itself ...
-        action_scale: 1.0      # ... in [-1, 1]
+        action_mode: offset    # weight = initial weight + scale * action (learns faster than absolute here)
+        action_scale: 1.0      # action in [-1, 1]
     - id: inner
       learner: {algo: dqn}     # SB3 DQN MlpPolicy: Q-net [64, 64], SB3's initialisation
       env: CartPole-v1
@@ -27,6 +30,6 @@ evaluation:
   recheck_episodes: 20
   final_episodes: 100
 train:
-  meta_steps: 1000
+  meta_steps: 2000
   checkpoint_every: 250
   out_dir: runs

@@ -53,7 +53,7 @@ class OuterConfig(_Frozen):
 
     horizon: int = Field(default=16, ge=1, description="outer episode length in meta-steps")
     action_mode: Literal["absolute", "offset"] = Field(
-        default="absolute",
+        default="offset",
         description="absolute: weight = scale*a; offset: weight = initial weight + scale*a",
     )
     action_scale: float = Field(default=1.0, gt=0, description="scale of the [-1, 1] action")
@@ -72,7 +72,7 @@ class NodeConfig(_Frozen):
     """One learner in the hierarchy."""
 
     id: str = Field(min_length=1, description="unique node name")
-    learner: LearnerConfig
+    learner: LearnerConfig = Field(description="the SB3 algorithm of the node")
     env: EnvConfig | None = Field(default=None, description="leaves only: the inner env")
     trainable: bool = Field(
         default=True, description="meta-learners with a parent: also learn from their own reward"
@@ -102,16 +102,16 @@ class StrategyConfig(_Frozen):
 class EdgeConfig(_Frozen):
     """parent -> child: the parent's action writes the child's weight subset."""
 
-    parent: str
-    child: str
-    strategy: StrategyConfig = Field(default_factory=StrategyConfig)
+    parent: str = Field(description="id of the writing node")
+    child: str = Field(description="id of the written node")
+    strategy: StrategyConfig = Field(default_factory=StrategyConfig, description="which weights are written")
 
 
 class HierarchyConfig(_Frozen):
     """The forest of learners."""
 
-    nodes: list[NodeConfig] = Field(min_length=1)
-    edges: list[EdgeConfig] = Field(default_factory=list)
+    nodes: list[NodeConfig] = Field(min_length=1, description="every learner, leaves included")
+    edges: list[EdgeConfig] = Field(default_factory=list, description="parent -> child links; a forest")
 
 
 class EvaluationConfig(_Frozen):
@@ -139,16 +139,16 @@ class TrainConfig(_Frozen):
     checkpoint_every: int = Field(default=250, ge=1, description="meta-steps between checkpoints")
     out_dir: str = Field(default="runs", description="parent folder of run directories")
     log_formats: list[Literal["stdout", "csv", "tensorboard", "log", "json"]] = Field(
-        default_factory=lambda: ["stdout", "csv", "tensorboard"]
+        default_factory=lambda: ["stdout", "csv", "tensorboard"], description="SB3 logger outputs"
     )
-    progress_bar: bool = True
+    progress_bar: bool = Field(default=True, description="show a progress bar over meta-steps")
 
 
 class RunConfig(_Frozen):
     """A whole run: the hierarchy plus evaluation and training settings."""
 
     name: str = Field(default="rein2", description="run name; the run directory is out_dir/name")
-    seed: int = Field(default=0, ge=0)
-    hierarchy: HierarchyConfig
-    evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig)
-    train: TrainConfig = Field(default_factory=TrainConfig)
+    seed: int = Field(default=0, ge=0, description="seeds models, weight subsets and evaluation episodes")
+    hierarchy: HierarchyConfig = Field(description="the learners and who writes whose weights")
+    evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig, description="how agents are scored")
+    train: TrainConfig = Field(default_factory=TrainConfig, description="run length, logs, checkpoints")
