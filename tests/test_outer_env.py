@@ -37,7 +37,7 @@ def test_registered_with_gymnasium() -> None:
 
 
 def test_step_semantics() -> None:
-    env = _env(horizon=3)
+    env = _env(horizon=3, action_mode="absolute")
     obs, _ = env.reset(seed=1)
     assert np.all(obs == 0)
     child = env.children[0]

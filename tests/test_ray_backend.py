@@ -46,7 +46,7 @@ def backend() -> Iterator[RayBackend]:
     assert not ray.is_initialized()
 
 
-def make_jobs(env_id: str, n: int, episodes: int, seed: int) -> list[EvalJob]:
+def make_jobs(env_id: str, n: int, episodes: int, seed: int, **env_kwargs: Any) -> list[EvalJob]:
     """``n`` random-weight DQN agents for ``env_id``, each with its own episode seeds."""
     env = gym.make(env_id)
     learner = SB3Learner(build_model(LearnerConfig(algo="dqn", net_arch=[16]), env, seed, leaf=True))
@@ -54,7 +54,7 @@ def make_jobs(env_id: str, n: int, episodes: int, seed: int) -> list[EvalJob]:
     rng = np.random.default_rng(seed)
     return [
         EvalJob(
-            EnvConfig(id=env_id),
+            EnvConfig(id=env_id, kwargs=env_kwargs),
             learner.spec,
             learner.get_flat() + rng.normal(0.0, 0.5, learner.n_weights).astype(np.float32),
             tuple(int(s) for s in rng.integers(0, 2**31 - 1, episodes)),
@@ -82,8 +82,12 @@ def assert_same(got: list[EvalResult], want: list[EvalResult]) -> None:
 
 @pytest.fixture(scope="module")
 def long_jobs() -> tuple[list[EvalJob], list[EvalResult]]:
-    """Acrobot agents that run to truncation: each worker's chunk takes about a second."""
-    jobs = make_jobs("Acrobot-v1", 6, 8, seed=7)
+    """Acrobot agents that run to truncation: each worker's chunk takes about a second.
+
+    ``disable_env_checker`` sends them to the plain gymnasium loop (the numpy-vectorised Acrobot
+    would finish before the kill lands).
+    """
+    jobs = make_jobs("Acrobot-v1", 6, 8, seed=7, disable_env_checker=True)
     return jobs, serial(jobs)
 
 
