@@ -9,8 +9,11 @@ import networkx as nx
 
 from rein2_tiers.config.schema import RunConfig
 from rein2_tiers.evaluation.serial import SerialBackend
-from rein2_tiers.hierarchy import children, is_leaf, tier
+from rein2_tiers.hierarchy import children, is_leaf, learning_nodes, roots, tier
 from rein2_tiers.system import System, build_system
+
+# Box colours (fill, edge) by role, so a frozen middle node stands out in the drawing.
+_COLOURS = {"agent": ("#e8f0fe", "#4a6fa5"), "fixed": ("#eeeeee", "#888888"), "leaf": ("#e6f4ea", "#3c8d5a")}
 
 
 def _max_episode_steps(env_id: str) -> int | None:
@@ -50,77 +53,165 @@ def node_costs(system: System) -> dict[str, tuple[int | None, int | None]]:
     return out
 
 
-def describe(cfg: RunConfig) -> str:
-    """The text ``rein2 validate`` prints."""
-    system = build_system(cfg, SerialBackend())
-    graph, costs = system.graph, node_costs(system)
-    lines = [f"config OK: {cfg.name}, seed {cfg.seed}, {graph.number_of_nodes()} nodes, "
-             f"backend {cfg.evaluation.backend}, N = {cfg.evaluation.episodes}"]
-    header = f"{'node':<14}{'tier':>5}  {'algo':<5}{'env':<16}{'weights':>9}{'written':>9}{'controls':>9}"
-    header += f"{'steps/meta-step':>17}{'if nested':>12}"
-    lines.append(header)
+def role(graph: nx.DiGraph, node: str) -> str:
+    """``agent`` (learns in the factory), ``fixed`` (trainable: false middle node) or ``leaf``."""
+    if is_leaf(graph, node):
+        return "leaf"
+    return "agent" if node in learning_nodes(graph) else "fixed"
+
+
+def _written(system: System, node: str) -> int:
+    """How many of the node's weights its parent writes (0 for a root)."""
+    parents = list(system.graph.predecessors(node))
+    return len(system.subsets[(parents[0], node)]) if parents else 0
+
+
+def _controls(system: System, node: str) -> int:
+    """How many weights the node writes in its children: the size of its action."""
+    return sum(len(system.subsets[(node, c)]) for c in children(system.graph, node))
+
+
+def _count(value: int | None) -> str:
+    return "?" if value is None else f"{value:,}"
+
+
+def _table(system: System, costs: dict[str, tuple[int | None, int | None]]) -> list[str]:
+    graph = system.graph
+    width = max(6, *(len(n) for n in graph.nodes)) + 2
+    env_width = max(5, *(len(c.env.id) for _, c in graph.nodes(data="config") if c.env)) + 2
+    lines = [f"{'node':<{width}}{'tier':>4}  {'role':<6}{'algo':<6}{'env':<{env_width}}{'weights':>9}"
+             f"{'written':>9}{'controls':>9}{'steps/meta-step':>17}{'if nested':>12}"]
     for node in sorted(graph.nodes, key=lambda n: (-tier(graph, n), n)):
         ncfg = graph.nodes[node]["config"]
-        learner = system.learners[node]
-        parents = list(graph.predecessors(node))
-        written = len(system.subsets[(parents[0], node)]) if parents else 0
-        controls = sum(len(system.subsets[(node, c)]) for c in children(graph, node))
         env = ncfg.env.id if ncfg.env else "-"
-        f, r = costs[node]
-        fs, rs = (f"{f:,}" if f is not None else "?"), (f"{r:,}" if r is not None else "?")
-        lines.append(f"{node:<14}{tier(graph, node):>5}  {ncfg.learner.algo:<5}{env:<16}{learner.n_weights:>9,}"
-                     f"{written:>9,}{controls:>9,}{fs:>17}{rs:>12}")
-    lines.append("weights: acting weights of the node; written: how many of them its parent writes; "
-                 "controls: how many it writes in its children")
-    lines.append("steps/meta-step: upper bound of inner-env steps per meta-step (N full-length episodes per leaf); "
-                 "if nested: when the node is scored on its own by a recursive rollout")
+        factory, nested = costs[node]
+        lines.append(f"{node:<{width}}{tier(graph, node):>4}  {role(graph, node):<6}{ncfg.learner.algo:<6}"
+                     f"{env:<{env_width}}{system.learners[node].n_weights:>9,}{_written(system, node):>9,}"
+                     f"{_controls(system, node):>9,}{_count(factory):>17}{_count(nested):>12}")
+    return lines
+
+
+def describe(cfg: RunConfig) -> str:
+    """The text ``rein2 validate`` prints: one row per node, then the cost of a factory meta-step."""
+    system = build_system(cfg, SerialBackend())
+    graph, costs = system.graph, node_costs(system)
+    top = roots(graph)
+    per_step = [costs[r][0] for r in top]
+    total = None if None in per_step else sum(per_step)  # type: ignore[arg-type]
+    run_total = None if total is None else total * cfg.train.meta_steps
+    horizon = min(graph.nodes[r]["config"].outer.horizon for r in top)
+    lines = [f"config OK: {cfg.name}, seed {cfg.seed}, {graph.number_of_nodes()} nodes, "
+             f"backend {cfg.evaluation.backend}, N = {cfg.evaluation.episodes}",
+             *_table(system, costs),
+             f"factory: agents {', '.join(learning_nodes(graph))}; episode = {horizon} meta-steps; "
+             f"one meta-step costs at most {_count(total)} inner-env steps "
+             f"({cfg.train.meta_steps:,} meta-steps: at most {_count(run_total)})",
+             "role: agent = learns with its own algorithm, fixed = trainable: false (acts with the weights "
+             "its parent writes), leaf = generated and scored, never trained",
+             "weights: acting weights of the node; written: how many of them its parent writes; "
+             "controls: how many it writes in its children (its action size)",
+             "steps/meta-step: upper bound of inner-env steps per meta-step (N full-length episodes per leaf "
+             "of its subtree); if nested: when the node is scored on its own by a recursive rollout; "
+             "re-checks of new best agents come on top"]
     system.close()
     return "\n".join(lines)
 
 
-def draw(cfg: RunConfig, output: str | Path) -> None:
-    """Draw the hierarchy as PNG/SVG/PDF (matplotlib) or DOT (text)."""
-    system = build_system(cfg, SerialBackend())
+def _labels(system: System) -> tuple[dict[str, str], dict[tuple[str, str], str]]:
+    """Box text per node and edge text (strategy and subset size) per edge."""
     graph = system.graph
-    labels = {}
+    nodes = {}
     for node in graph.nodes:
         ncfg = graph.nodes[node]["config"]
-        parents = list(graph.predecessors(node))
-        subset = len(system.subsets[(parents[0], node)]) if parents else 0
-        env = f"\n{ncfg.env.id}" if ncfg.env else ""
-        labels[node] = (f"{node}\n{ncfg.learner.algo.upper()} tier {tier(graph, node)}{env}\n"
-                        f"{system.learners[node].n_weights:,} w, {subset:,} written")
+        head = f"{ncfg.learner.algo.upper()} · tier {tier(graph, node)} · {role(graph, node)}"
+        if ncfg.env is not None:
+            body = f"{ncfg.env.id}\n{system.learners[node].n_weights:,} weights"
+        else:
+            body = f"{system.learners[node].n_weights:,} weights\nwrites {_controls(system, node):,} below"
+        nodes[node] = f"{node}\n{head}\n{body}"
+    edges = {(u, v): f"{data['config'].strategy.name}: {len(system.subsets[(u, v)]):,}"
+             for u, v, data in graph.edges(data=True)}
+    return nodes, edges
+
+
+def _write_dot(
+    graph: nx.DiGraph, nodes: dict[str, str], edges: dict[tuple[str, str], str], output: Path
+) -> None:
+    lines = ["digraph rein2 {", "  rankdir=TB;", '  node [shape=box, style="rounded,filled"];']
+    for n in graph.nodes:
+        fill, line = _COLOURS[role(graph, n)]
+        label = nodes[n].replace("\n", "\\n")
+        lines.append(f'  "{n}" [label="{label}", fillcolor="{fill}", color="{line}"];')
+    lines += [f'  "{u}" -> "{v}" [label="{edges[(u, v)]}"];' for u, v in graph.edges]
+    output.write_text("\n".join([*lines, "}"]) + "\n")
+
+
+def draw(cfg: RunConfig, output: str | Path) -> None:
+    """Draw the hierarchy as PNG/SVG/PDF (matplotlib) or DOT (text), parents above their children."""
+    system = build_system(cfg, SerialBackend())
+    graph = system.graph
+    nodes, edges = _labels(system)
+    costs = node_costs(system)
+    per_step = [costs[r][0] for r in roots(graph)]
+    total = None if None in per_step else sum(per_step)  # type: ignore[arg-type]
+    title = (f"{cfg.name}: {graph.number_of_nodes()} nodes, N = {cfg.evaluation.episodes}, "
+             f"at most {_count(total)} inner-env steps per meta-step")
     system.close()
     output = Path(output)
     if output.suffix == ".dot":
-        lines = ["digraph rein2 {", "  rankdir=TB;", "  node [shape=box];"]
-        lines += [f'  "{n}" [label="{labels[n]}"];'.replace("\n", "\\n") for n in graph.nodes]
-        lines += [f'  "{u}" -> "{v}";' for u, v in graph.edges]
-        output.write_text("\n".join(lines + ["}"]) + "\n")
+        _write_dot(graph, nodes, edges, output)
         return
+    _draw_matplotlib(graph, nodes, edges, title, output)
+
+
+def _draw_matplotlib(
+    graph: nx.DiGraph, nodes: dict[str, str], edges: dict[tuple[str, str], str], title: str, output: Path
+) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    pos = _layered_positions(graph)
-    fig, ax = plt.subplots(figsize=(max(4, 2.6 * max(1, len(graph) // 2)), 2.2 * (1 + max(
-        tier(graph, n) for n in graph.nodes))))
-    nx.draw_networkx_edges(graph, pos, ax=ax, arrows=True, arrowsize=15, node_size=4000)
-    nx.draw_networkx_labels(graph, pos, labels, ax=ax, font_size=8,
-                            bbox={"boxstyle": "round", "fc": "#e8f0fe", "ec": "#4a6fa5"})
+    pos = tree_positions(graph)
+    width = 1 + max(x for x, _ in pos.values())
+    height = 1 + max(y for _, y in pos.values())
+    fig, ax = plt.subplots(figsize=(max(5.0, 2.8 * width), 1.3 + 2.0 * height))
+    nx.draw_networkx_edges(graph, pos, ax=ax, arrows=True, arrowsize=14, node_size=5200, edge_color="#555555")
+    nx.draw_networkx_edge_labels(graph, pos, edges, ax=ax, font_size=7, label_pos=0.5, rotate=False,
+                                 bbox={"boxstyle": "round", "fc": "white", "ec": "none", "alpha": 0.9})
+    for role_name, (fill, line) in _COLOURS.items():
+        members = {n: nodes[n] for n in graph.nodes if role(graph, n) == role_name}
+        nx.draw_networkx_labels(graph, pos, members, ax=ax, font_size=8,
+                                bbox={"boxstyle": "round,pad=0.4", "fc": fill, "ec": line})
+    ax.set_title(title, fontsize=10)
+    ax.set_xlim(-0.6, width - 0.4)
+    ax.set_ylim(-0.6, height - 0.4)
     ax.set_axis_off()
     fig.tight_layout()
     fig.savefig(output, dpi=120)
     plt.close(fig)
 
 
-def _layered_positions(graph: nx.DiGraph) -> dict[str, tuple[float, float]]:
-    by_tier: dict[int, list[str]] = {}
-    for node in graph.nodes:
-        by_tier.setdefault(tier(graph, node), []).append(node)
-    pos = {}
-    for t, nodes in by_tier.items():
-        for i, node in enumerate(nodes):
-            pos[node] = (i - (len(nodes) - 1) / 2, float(t))
+def tree_positions(graph: nx.DiGraph) -> dict[str, tuple[float, float]]:
+    """A tidy tree layout: leaves side by side in config order, each parent centred over its children.
+
+    y is the tier, so every tier is one row; x never puts a child far from its parent,
+    which the per-tier layout did as soon as a node had several children.
+    """
+    pos: dict[str, tuple[float, float]] = {}
+    next_x = [0.0]
+
+    def place(node: str) -> float:
+        kids = children(graph, node)
+        if not kids:
+            x = next_x[0]
+            next_x[0] += 1.0
+        else:
+            xs = [place(c) for c in kids]
+            x = (min(xs) + max(xs)) / 2
+        pos[node] = (x, float(tier(graph, node)))
+        return x
+
+    for root in roots(graph):
+        place(root)
     return pos

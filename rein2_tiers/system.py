@@ -9,19 +9,23 @@ from __future__ import annotations
 
 import zlib
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import networkx as nx
 import numpy as np
 
 from rein2_tiers.config.schema import RunConfig
-from rein2_tiers.envs.children import Child, LeafChild, MetaChild
+from rein2_tiers.envs.children import REFERENCE_SCORES, Child, LeafChild, MetaChild
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, make_backend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, parent, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
 from rein2_tiers.strategies import make_strategy, subset_size
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
 
 def derived_seed(seed: int, *names: str) -> int:
@@ -66,7 +70,6 @@ def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_childre
             seed = derived_seed(cfg.seed, "model", node)
             if is_leaf(graph, node):
                 env: gym.Env = gym.make(node_cfg.env.id, **node_cfg.env.kwargs)
-                model = build_model(node_cfg.learner, env, seed, leaf=True)
             else:
                 env = OuterEnv(
                     node,
@@ -76,9 +79,28 @@ def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_childre
                     cfg.evaluation.episodes,
                 )
                 system.outer_envs[node] = env
-                model = build_model(node_cfg.learner, env, seed)
-            system.learners[node] = SB3Learner(model)
+            system.learners[node] = SB3Learner(_build_model(graph, node, env, seed))
     return system
+
+
+def _build_model(graph: nx.DiGraph, node: str, env: gym.Env, seed: int) -> BaseAlgorithm:
+    """The node's SB3 model; an algorithm that cannot act in the env's action space is a config error.
+
+    SB3 only asserts the space deep in its constructor; meta-learners always act in a Box
+    (weights), so e.g. a DQN meta-learner or a SAC leaf on CartPole must be caught here with
+    the YAML path, not as a traceback.
+    """
+    cfg = graph.nodes[node]["config"]
+    try:
+        return build_model(cfg.learner, env, seed, leaf=is_leaf(graph, node))
+    except AssertionError as err:
+        if "action space" not in str(err):
+            raise
+        what = f"the env {cfg.env.id!r}" if cfg.env is not None else "its outer env (it writes weights)"
+        raise ConfigError(
+            f"{graph.nodes[node]['path']}.learner.algo",
+            f"{cfg.learner.algo} cannot act in {what}, whose action space is {env.action_space}",
+        ) from None
 
 
 def _child(system: System, node: str, child: str, live: bool) -> Child:
@@ -96,6 +118,7 @@ def _child(system: System, node: str, child: str, live: bool) -> Child:
     child_cfg = graph.nodes[child]["config"]
     weights = learner.get_flat()
     if is_leaf(graph, child):
+        _check_reference(system, node, child)
         return LeafChild(child, child_cfg.env, learner.spec, weights, indices, child_cfg.reference)
     trainable = live and child_cfg.trainable and parent(graph, child) is not None
     return MetaChild(
@@ -106,3 +129,18 @@ def _child(system: System, node: str, child: str, live: bool) -> Child:
         own_weights=None if trainable else weights,
         learner=learner if trainable else None,
     )
+
+
+def _check_reference(system: System, node: str, leaf: str) -> None:
+    """``normalize: true`` needs (random, solved) scores for each leaf child; never skip it silently."""
+    graph = system.graph
+    leaf_cfg = graph.nodes[leaf]["config"]
+    if not graph.nodes[node]["config"].outer.normalize or leaf_cfg.reference is not None:
+        return
+    if leaf_cfg.env.id not in REFERENCE_SCORES:
+        raise ConfigError(
+            f"{graph.nodes[leaf]['path']}.reference",
+            f"{graph.nodes[node]['path']}.outer.normalize is true but {leaf_cfg.env.id!r} has no built-in "
+            f"reference scores (built-in: {', '.join(REFERENCE_SCORES)}); "
+            "give reference: {random: ..., solved: ...}",
+        )

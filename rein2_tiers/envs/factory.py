@@ -11,7 +11,7 @@ so every generated agent of one meta-step faces the same evaluation episodes.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -25,12 +25,19 @@ from rein2_tiers.system import System
 class FactoryEnv(ParallelEnv):
     """One agent per learning node; spaces and rewards are those of the node's outer env.
 
-    ``infos[agent]`` holds ``scores`` (its children's raw scores) and ``inner_steps`` (the
-    inner-environment steps of the node's whole subtree this step). Every node's latest
-    reward is in ``self.last_rewards``, the total inner steps of a step in ``self.last_inner_steps``.
+    ``infos[agent]`` holds ``scores`` (its children's raw scores), ``inner_steps`` (the
+    inner-environment steps of the node's whole subtree this step) and ``child_steps`` (the
+    same per child). Every node's latest reward is in ``self.last_rewards``, the total inner
+    steps of a step in ``self.last_inner_steps``; ``num_steps`` counts factory steps over the
+    run, ``episode_steps`` those of the running episode.
+
+    The episode ends (every agent truncated) when the first root reaches its ``outer.horizon``,
+    so with several roots the shortest root horizon is the factory's; a middle node's horizon
+    matters only when it is scored on its own (``MetaChild.rollout``).
     """
 
-    metadata: dict[str, Any] = {"name": "rein2_factory_v0", "render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"name": "rein2_factory_v0", "render_modes": []}
+    render_mode: str | None = None  # nothing to render; PettingZoo's wrappers read it
 
     def __init__(self, system: System) -> None:
         self.system = system
@@ -48,6 +55,7 @@ class FactoryEnv(ParallelEnv):
         self.last_infos: dict[str, dict[str, Any]] = {}
         self.last_inner_steps = 0
         self.num_steps = 0
+        self.episode_steps = 0
 
     def _meta_child(self, node: str) -> MetaChild:
         owner = parent(self.system.graph, node)
@@ -67,41 +75,56 @@ class FactoryEnv(ParallelEnv):
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
         self.agents = list(self.possible_agents)
         self._obs = {n: self.system.outer_envs[n].reset(seed=seed)[0] for n in self._order}
-        self._t = 0
+        self.episode_steps = 0
         return {a: self._obs[a] for a in self.agents}, {a: {} for a in self.agents}
 
     def observe(self, node: str) -> np.ndarray:
         return self._obs[node]
 
     def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
-        envs, backend = self.system.outer_envs, self.system.backend
         truncated = False
         for level in tiers(self.system.graph)[1:]:
-            nodes = [n for n in level if n in envs]
-            jobs_per_node = [envs[n].prepare(self._action(n, actions)) for n in nodes]
-            results = backend.evaluate([job for jobs in jobs_per_node for job in jobs])
-            start = 0
-            for node, jobs in zip(nodes, jobs_per_node):
-                external = {c: (self.last_rewards[c], self.last_steps[c]) for c in children(self.system.graph, node)
-                            if c in self.last_rewards}
-                obs, reward, _, trunc, info = envs[node].finish(results[start : start + len(jobs)], external)
-                start += len(jobs)
-                self._obs[node] = obs
-                self.last_rewards[node] = reward
-                self.last_steps[node] = int(info["inner_steps"])
-                self.last_infos[node] = info
-                truncated = truncated or (trunc and node in self._roots)
+            meta = [n for n in level if n in self.system.outer_envs]
+            truncated = self._step_tier(meta, actions) or truncated
         self.num_steps += 1
+        self.episode_steps += 1
         self.last_inner_steps = sum(self.last_steps[r] for r in self._roots)
         agents = self.agents
         obs = {a: self._obs[a] for a in agents}
         rewards = {a: self.last_rewards[a] for a in agents}
-        terms = {a: False for a in agents}
-        truncs = {a: truncated for a in agents}
-        infos = {a: {"scores": self.last_infos[a]["scores"], "inner_steps": self.last_steps[a]} for a in agents}
+        terms = dict.fromkeys(agents, False)
+        truncs = dict.fromkeys(agents, truncated)
+        infos = {a: self._agent_info(a) for a in agents}
         if truncated:
             self.agents = []
         return obs, rewards, terms, truncs, infos
+
+    def _agent_info(self, agent: str) -> dict[str, Any]:
+        info = self.last_infos[agent]
+        steps = self.last_steps[agent]
+        return {"scores": info["scores"], "inner_steps": steps, "child_steps": info["child_steps"]}
+
+    def _step_tier(self, nodes: list[str], actions: dict[str, np.ndarray]) -> bool:
+        """Act, write and score the meta-learners of one tier in one batched evaluation.
+
+        Returns True when a root reached its horizon.
+        """
+        envs, graph = self.system.outer_envs, self.system.graph
+        jobs_per_node = [envs[n].prepare(self._action(n, actions)) for n in nodes]
+        results = self.system.backend.evaluate([job for jobs in jobs_per_node for job in jobs])
+        start, truncated = 0, False
+        for node, jobs in zip(nodes, jobs_per_node, strict=True):
+            # Meta children stepped in a lower tier just now: their score is this step's reward.
+            meta_children = [c for c in children(graph, node) if c in envs]
+            external = {c: (self.last_rewards[c], self.last_steps[c]) for c in meta_children}
+            obs, reward, _, trunc, info = envs[node].finish(results[start : start + len(jobs)], external)
+            start += len(jobs)
+            self._obs[node] = obs
+            self.last_rewards[node] = reward
+            self.last_steps[node] = int(info["inner_steps"])
+            self.last_infos[node] = info
+            truncated = truncated or (trunc and node in self._roots)
+        return truncated
 
     def _action(self, node: str, actions: dict[str, np.ndarray]) -> np.ndarray:
         if node in self._fixed:

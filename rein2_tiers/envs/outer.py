@@ -26,7 +26,8 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
     """A gymnasium env whose actions, in [-1, 1], are weights of the children's subsets.
 
     ``info`` carries ``scores`` (raw score per child), ``inner_steps`` (inner-environment
-    steps this meta-step consumed) and ``generated`` (each leaf's full weight vector).
+    steps this meta-step consumed, the sum of ``child_steps``: per child, the steps of its
+    whole subtree) and ``generated`` (each leaf's full weight vector).
     Evaluation seeds come from ``self.np_random``, so ``reset(seed=s)`` fixes the run.
     """
 
@@ -93,7 +94,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         """Score the children (leaf ``results`` in order; ``external`` scores for meta children)."""
         leaf_results = iter(results)
         scores: dict[str, float] = {}
-        steps = 0
+        child_steps: dict[str, int] = {}
         for child in self.children:
             if isinstance(child, LeafChild):
                 result = next(leaf_results)
@@ -103,14 +104,15 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
             else:
                 score, used = child.rollout(int(self._seeds[0]))
             scores[child.node] = score
-            steps += used
+            child_steps[child.node] = int(used)
         reward = aggregate(self._reward_scores(scores), self.cfg)
         obs = np.clip(self._values - self._prev, self.observation_space.low, self.observation_space.high)
         self._prev = self._values
         self._t += 1
         info = {
             "scores": scores,
-            "inner_steps": steps,
+            "inner_steps": sum(child_steps.values()),
+            "child_steps": child_steps,
             "generated": {c.node: c.weights.copy() for c in self.children if isinstance(c, LeafChild)},
         }
         return obs.astype(np.float32), reward, False, self._t >= self.cfg.horizon, info

@@ -24,7 +24,7 @@ from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from rein2_tiers.config.schema import RunConfig
-from rein2_tiers.envs.children import LeafChild, MetaChild
+from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.errors import CheckpointError
 from rein2_tiers.evaluation import Backend
@@ -81,7 +81,7 @@ class Trainer:
         self.models: dict[str, BaseAlgorithm] = {a: self.system.learners[a].model for a in self.agents}
         self.trackers = {leaf: self._tracker(leaf) for leaf in leaves(self.system.graph)}
         self.inner_steps = 0
-        self.node_steps = dict.fromkeys(self.system.outer_envs, 0)
+        self.node_steps = dict.fromkeys(self.system.graph.nodes, 0)  # cumulative, per node's subtree
         formats = list(cfg.train.log_formats)
         self.meta_logger: Logger = configure(str(run_dir / "meta_steps"), [f for f in formats if f != "stdout"] or ["csv"])
         policies = {a: self._deterministic(a) for a in self.agents}
@@ -109,7 +109,7 @@ class Trainer:
         self.inner_steps += factory.last_inner_steps
         log.record("meta_step", factory.num_steps)
         log.record("inner_steps", self.inner_steps)
-        for node, env in self.system.outer_envs.items():
+        for node in self.system.outer_envs:
             info = factory.last_infos[node]
             self.node_steps[node] += int(info["inner_steps"])
             log.record(f"{node}/reward", factory.last_rewards[node])
@@ -117,8 +117,10 @@ class Trainer:
             for leaf, weights in info["generated"].items():
                 tracker = self.trackers[leaf]
                 tracker.offer(backend, weights, info["scores"][leaf])
+                self.node_steps[leaf] += int(info["child_steps"][leaf])
                 log.record(f"{leaf}/score", info["scores"][leaf])
                 log.record(f"{leaf}/best", tracker.best_score)
+                log.record(f"{leaf}/inner_steps", self.node_steps[leaf])
         log.dump(factory.num_steps)
         for agent, model in self.models.items():
             model.logger.record("rein2/meta_step", factory.num_steps)
@@ -137,6 +139,20 @@ class Trainer:
             size = math.ceil(size / rollout) * rollout
         return size
 
+    def _join_factory(self, agent: str) -> None:
+        """Start the agent's block from the factory's current state, not from where its last block stopped.
+
+        SB3 resumes ``learn`` from ``model._last_obs`` and resets its env when that is None.
+        In the factory the other agents moved on in between: a stale observation would pair
+        with the wrong transition, and a reset would cut the running outer episode short and
+        replay the evaluation seeds of ``reset(seed)``. Only the first block ever resets.
+        """
+        if not self.factory.agents:  # no episode running yet: SB3's reset starts one
+            return
+        model = self.models[agent]
+        model._last_obs = self.factory.observe(agent)[None].copy()
+        model._last_episode_starts = np.array([self.factory.episode_steps == 0])
+
     def run(self, meta_steps: int) -> RunResult:
         train = self.cfg.train
         every = train.checkpoint_every
@@ -152,6 +168,7 @@ class Trainer:
                 block = train.block_steps if len(self.agents) > 1 else every
                 size = min(block, next_ckpt - self.factory.num_steps, meta_steps - self.factory.num_steps)
                 model = self.models[agent]
+                self._join_factory(agent)
                 model.learn(self._block(agent, size), reset_num_timesteps=False, log_interval=1)
                 if self.factory.num_steps >= next_ckpt or self.factory.num_steps >= meta_steps:
                     self.checkpoint()
