@@ -17,7 +17,18 @@ Head = Literal["argmax", "clip", "tanh"]
 Activation = Literal["relu", "tanh", "identity", "elu", "leaky_relu"]
 
 
-def _activate(x: np.ndarray, kind: Activation) -> np.ndarray:
+MIN_WIDTH = 16
+"""Narrowest layer output the forward pass hands to BLAS.
+
+OpenBLAS picks kernels by matrix shape, and for outputs narrower than this (a Q-head of 2
+or 3 actions) or a single row (gemv) the rounding of a row depends on how many rows are in
+the batch. Padding outputs with zero columns and single rows to two keeps each row's result
+independent of the batch, so serial, vector, population and Ray evaluations agree bit for bit.
+"""
+
+
+def activate(x: np.ndarray, kind: Activation) -> np.ndarray:
+    """The hidden activation, in place where numpy allows."""
     if kind == "relu":
         return np.maximum(x, 0.0, out=x)
     if kind == "tanh":
@@ -27,6 +38,12 @@ def _activate(x: np.ndarray, kind: Activation) -> np.ndarray:
     if kind == "leaky_relu":
         return np.where(x > 0, x, 0.01 * x)
     return x
+
+
+def _transpose_into(dst: np.ndarray, src: np.ndarray) -> None:
+    """``dst[...] = src.T`` in strips of 32 rows: 2-3x faster than one strided copy for big layers."""
+    for r in range(0, src.shape[0], 32):
+        dst[:, r : r + 32] = src[r : r + 32].T
 
 
 @dataclass(frozen=True)
@@ -50,40 +67,66 @@ class MLPSpec:
         return sum(i * o + o for i, o in self.layers)
 
     @property
+    def n_out(self) -> int:
+        """Width of the last layer (actions for argmax, action dims for the Box heads)."""
+        return self.layers[-1][1]
+
+    @property
     def tensor_sizes(self) -> list[int]:
         """Sizes of the parameter tensors in flat order: weight, bias, weight, bias, ..."""
         return [s for i, o in self.layers for s in (i * o, o)]
 
     def unpack(self, flat: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Flat vector -> [(W of shape (in, out), b of shape (out,)), ...] as contiguous float32."""
-        flat = np.asarray(flat, dtype=np.float32)
-        if flat.shape[-1] != self.n_weights:
-            raise ValueError(f"expected {self.n_weights} weights, got {flat.shape[-1]}")
-        out, pos = [], 0
-        lead = flat.shape[:-1]
-        for i, o in self.layers:
-            w = flat[..., pos : pos + i * o].reshape(*lead, o, i)
-            pos += i * o
-            b = flat[..., pos : pos + o]
-            pos += o
-            out.append((np.ascontiguousarray(np.swapaxes(w, -1, -2)), np.ascontiguousarray(b)))
+        """Flat vector -> [(W (in', out'), b (out',)), ...], contiguous float32.
+
+        Widths below ``MIN_WIDTH`` are zero-padded (``in'`` follows the previous ``out'``),
+        which keeps every backend's forward pass bit-identical (see ``MIN_WIDTH``).
+        """
+        return [(w[0], b[0]) for w, b in self.unpack_stack([flat])]
+
+    def unpack_stack(
+        self, flats: Sequence[np.ndarray], out: list[tuple[np.ndarray, np.ndarray]] | None = None
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """P flat vectors -> stacked [(W (P, in', out'), b (P, out')), ...] for a population.
+
+        ``out``: a previous result for as many vectors, refilled in place (its padding stays zero).
+        """
+        if out is None:
+            out, rows = [], self.layers[0][0]
+            for _, o in self.layers:
+                width = max(o, MIN_WIDTH)
+                out.append((np.zeros((len(flats), rows, width), np.float32), np.zeros((len(flats), width), np.float32)))
+                rows = width
+        for p, flat in enumerate(flats):
+            flat = np.asarray(flat, dtype=np.float32)
+            if flat.shape != (self.n_weights,):
+                raise ValueError(f"expected {self.n_weights} weights, got shape {flat.shape}")
+            pos = 0
+            for (i, o), (w, b) in zip(self.layers, out):
+                _transpose_into(w[p, :i, :o], flat[pos : pos + i * o].reshape(o, i))
+                b[p, :o] = flat[pos + i * o : pos + i * o + o]
+                pos += i * o + o
         return out
 
     def forward(self, params: Sequence[tuple[np.ndarray, np.ndarray]], obs: np.ndarray) -> np.ndarray:
         """Greedy actions for a batch. ``obs``: (B, d) with 2-D params, or (P, B, d) with stacked params."""
         x = np.asarray(obs, dtype=np.float32)
+        rows = x.shape[-2]
+        if rows == 1:  # one row would take BLAS's gemv path, whose rounding differs from gemm's
+            x = np.concatenate([x, x], axis=-2)
         last = len(params) - 1
         for n, (w, b) in enumerate(params):
             x = np.matmul(x, w)
             x += b[..., None, :] if b.ndim == 2 else b
             if n < last:
-                x = _activate(x, self.activation)
-        return self._head(x)
+                x = activate(x, self.activation)
+        return self.to_actions(x[..., :rows, : self.n_out])
 
     def act(self, flat: np.ndarray, obs: np.ndarray) -> np.ndarray:
         return self.forward(self.unpack(flat), obs)
 
-    def _head(self, x: np.ndarray) -> np.ndarray:
+    def to_actions(self, x: np.ndarray) -> np.ndarray:
+        """Last-layer outputs (..., n_out) -> actions."""
         if self.head == "argmax":
             return np.argmax(x, axis=-1)
         low = np.asarray(self.low, dtype=np.float32)
