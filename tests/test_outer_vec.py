@@ -86,7 +86,7 @@ def test_equals_separate_outer_envs_with_the_same_actions_and_seeds() -> None:
 
 
 def test_copies_share_subsets_but_own_their_weights() -> None:
-    env = _outer()
+    env = _outer(action_mode="absolute")
     venv = OuterVecEnv.copies(env, 2)
     first, second = (e.children[0] for e in venv.envs)
     assert venv.envs[0] is env and first.indices is second.indices
