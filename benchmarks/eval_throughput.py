@@ -26,41 +26,43 @@ torch and Ray workers run single-threaded (the issue's figures are per core).
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
-
-import argparse  # noqa: E402
-import json  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from collections.abc import Callable, Sequence  # noqa: E402
-from dataclasses import dataclass, field  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import Any  # noqa: E402
-
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-
-from rein2_tiers.config import load_config  # noqa: E402
-from rein2_tiers.config.schema import EnvConfig, LearnerConfig, RunConfig  # noqa: E402
-from rein2_tiers.envs.batched import AcrobotVectorEnv, EpisodeBatch, MountainCarVectorEnv  # noqa: E402
-from rein2_tiers.evaluation import Backend, EvalJob  # noqa: E402
-from rein2_tiers.evaluation.serial import SerialBackend  # noqa: E402
-from rein2_tiers.evaluation.vector import VectorBackend, run_population  # noqa: E402
-from rein2_tiers.learners.forward import MLPSpec  # noqa: E402
-from rein2_tiers.learners.sb3 import SB3Learner, build_model  # noqa: E402
-from rein2_tiers.training.trainer import Trainer  # noqa: E402
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # this checkout's rein2_tiers, installed or not
+
+import argparse
+import json
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from rein2_tiers.config import load_config
+from rein2_tiers.config.schema import EnvConfig, LearnerConfig, RunConfig
+from rein2_tiers.envs.batched import AcrobotVectorEnv, EpisodeBatch, MountainCarVectorEnv, make_episode_batch
+from rein2_tiers.evaluation import Backend, EvalJob
+from rein2_tiers.evaluation.serial import SerialBackend
+from rein2_tiers.evaluation.vector import VectorBackend, run_population
+from rein2_tiers.learners.forward import MLPSpec
+from rein2_tiers.learners.sb3 import SB3Learner, build_model
+from rein2_tiers.training.trainer import Trainer
+
 ENVS = ("CartPole-v1", "Acrobot-v1", "MountainCar-v0")
 NETS = ((64, 64), (256, 256))
 EPISODES = (10, 100)
 POPULATIONS = (1, 64)
-CAP = 0.5  # seconds of naive / serial / one-call-per-agent stepping per measurement
+CAP = 0.4  # seconds of naive / serial / one-call-per-agent stepping per measurement
 MIN_TIME = 0.3  # a measurement repeats (best of up to 100) until it has taken this long
 CELL_BUDGET = 2.0  # seconds of alternating bound / backend rounds per grid cell (at least one round)
 
@@ -201,7 +203,9 @@ def env_replay(rec: RecordingBatch) -> Callable[[], None]:
     return replay
 
 
-def bare_forward(spec: MLPSpec, weights: Sequence[np.ndarray], rec: RecordingBatch, episodes: int) -> Callable[[], None]:
+def bare_forward(
+    spec: MLPSpec, weights: Sequence[np.ndarray], rec: RecordingBatch, episodes: int
+) -> Callable[[], None]:
     """Matmul, bias, relu, argmax into preallocated buffers, on every step's live episodes."""
     params = _plain_params(spec, np.stack(weights))
     shapes = [_live_shape(active, episodes, len(weights)) for active in rec.actives]
@@ -238,7 +242,12 @@ def _live_shape(active: np.ndarray, episodes: int, n_agents: int) -> tuple[int, 
     return (int(np.count_nonzero(counts)), int(counts.max()))
 
 
-def _bare_plan(params: list[tuple[np.ndarray, np.ndarray]], shape: tuple[int, ...]) -> tuple[list, Any, Any]:
+BareLayer = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]  # x, W, b, h, relu?
+
+
+def _bare_plan(
+    params: list[tuple[np.ndarray, np.ndarray]], shape: tuple[int, ...]
+) -> tuple[list[BareLayer], np.ndarray, np.ndarray]:
     """Buffers and weight views for one live shape: 2-D for one agent, stacked for several."""
     rng = np.random.default_rng(0)
     x = rng.standard_normal((*shape, params[0][0].shape[1])).astype(np.float32)
@@ -252,11 +261,16 @@ def _bare_plan(params: list[tuple[np.ndarray, np.ndarray]], shape: tuple[int, ..
 
 
 # -- the grid -----------------------------------------------------------------------------
-def measure_cell(env_id: str, net: tuple[int, ...], episodes: int, population: int,
-                 weights: Sequence[np.ndarray], spec: MLPSpec, backends: dict[str, Backend]) -> Cell:
+def measure_cell(
+    env_id: str,
+    net: tuple[int, ...],
+    episodes: int,
+    population: int,
+    weights: Sequence[np.ndarray],
+    spec: MLPSpec,
+    backends: dict[str, Backend],
+) -> Cell:
     """Every batched backend on P agents x N episodes, and the bound of the same work."""
-    from rein2_tiers.envs.batched import make_episode_batch
-
     weights = weights[:population]
     jobs = jobs_for(env_id, spec, weights, episodes)
     cell = Cell(env_id, net, episodes, population)
@@ -264,7 +278,8 @@ def measure_cell(env_id: str, net: tuple[int, ...], episodes: int, population: i
     cell.steps = sum(r.steps for r in run_population(rec, jobs))
     vector = backends["vector"]
     cell.bound_env_s, cell.bound_forward_s, cell.batch_s = interleaved_best(
-        [env_replay(rec), bare_forward(spec, weights, rec, episodes), lambda: vector.evaluate(jobs)])
+        [env_replay(rec), bare_forward(spec, weights, rec, episodes), lambda: vector.evaluate(jobs)]
+    )
     if population == 1:
         cell.rates["vector"] = cell.steps / cell.batch_s
     else:
@@ -275,18 +290,25 @@ def measure_cell(env_id: str, net: tuple[int, ...], episodes: int, population: i
     return cell
 
 
-def serial_rates(env_id: str, model: Any, spec: MLPSpec, weights: np.ndarray) -> dict[str, float]:
-    """naive and serial on agent 0 (the SB3 model's own weights), the same seeds."""
+def serial_rates(
+    env_id: str, model: Any, spec: MLPSpec, weights: np.ndarray, rounds: int = 2
+) -> dict[str, float]:
+    """naive and serial on agent 0 (the SB3 model's own weights), same seeds, best of alternating rounds."""
     seeds = list(range(200))
     serial = SerialBackend()
     jobs = [EvalJob(EnvConfig(id=env_id), spec, weights, (s,)) for s in seeds]
-    return {
-        "naive": naive_rate(model, env_id, seeds),
-        "serial": capped_rate(lambda i: serial.evaluate([jobs[i]])[0].steps, len(jobs)),
-    }
+    rates: dict[str, float] = {"naive": 0.0, "serial": 0.0}
+    for _ in range(rounds):
+        rates["naive"] = max(rates["naive"], naive_rate(model, env_id, seeds))
+        rates["serial"] = max(
+            rates["serial"], capped_rate(lambda i: serial.evaluate([jobs[i]])[0].steps, len(jobs))
+        )
+    return rates
 
 
-def grid(nets: Sequence[tuple[int, ...]], episodes: Sequence[int], backends: dict[str, Backend]) -> list[Cell]:
+def grid(
+    nets: Sequence[tuple[int, ...]], episodes: Sequence[int], backends: dict[str, Backend]
+) -> list[Cell]:
     cells = []
     for env_id in ENVS:
         for net in nets:
@@ -306,18 +328,26 @@ def sync_vs_numpy(n: int = 100, steps: int = 300) -> dict[str, tuple[float, floa
     """Steps/s of gymnasium's SyncVectorEnv and of the numpy vector env, random actions."""
     from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
 
-    native = {"CartPole-v1": CartPoleVectorEnv, "Acrobot-v1": AcrobotVectorEnv, "MountainCar-v0": MountainCarVectorEnv}
+    native = {
+        "CartPole-v1": CartPoleVectorEnv,
+        "Acrobot-v1": AcrobotVectorEnv,
+        "MountainCar-v0": MountainCarVectorEnv,
+    }
+
+    def run(venv: gym.vector.VectorEnv, actions: np.ndarray) -> None:
+        venv.reset(seed=0)
+        for a in actions:
+            venv.step(a)
+
     out = {}
     for env_id, cls in native.items():
-        sync = gym.vector.SyncVectorEnv([lambda env_id=env_id: gym.make(env_id)] * n)
+        sync = gym.vector.SyncVectorEnv([partial(gym.make, env_id)] * n)
+        ours = cls(num_envs=n)
         actions = np.random.default_rng(0).integers(0, sync.single_action_space.n, (steps, n))
-
-        def run(venv: gym.vector.VectorEnv) -> None:
-            venv.reset(seed=0)
-            for a in actions:
-                venv.step(a)
-
-        out[env_id] = (n * steps / best_time(lambda: run(sync)), n * steps / best_time(lambda: run(cls(num_envs=n))))
+        out[env_id] = (
+            n * steps / best_time(partial(run, sync, actions)),
+            n * steps / best_time(partial(run, ours, actions)),
+        )
     return out
 
 
@@ -335,8 +365,9 @@ def status(key):
 
 spec = MLPSpec(((2, 256), (256, 256), (256, 3)), "relu", "argmax")
 rng = np.random.default_rng(0)
-jobs = [EvalJob(EnvConfig(id="MountainCar-v0"), spec, rng.uniform(-0.06, 0.06, spec.n_weights).astype(np.float32),
-                tuple(range(p * 100, p * 100 + 100))) for p in range(64)]
+weights = [rng.uniform(-0.06, 0.06, spec.n_weights).astype(np.float32) for _ in range(64)]
+jobs = [EvalJob(EnvConfig(id="MountainCar-v0"), spec, w, tuple(range(p * 100, p * 100 + 100)))
+        for p, w in enumerate(weights)]
 before = status("VmRSS:")
 VectorBackend().evaluate(jobs)
 print(json.dumps({"after_imports_mib": before, "peak_mib": status("VmHWM:")}))
@@ -346,27 +377,40 @@ print(json.dumps({"after_imports_mib": before, "peak_mib": status("VmHWM:")}))
 def memory() -> dict[str, float]:
     """Peak resident memory of a fresh process that evaluates 64 [256, 256] agents x 100 episodes."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    out = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT], capture_output=True, text=True, check=True, env=env)
+    out = subprocess.run(
+        [sys.executable, "-c", MEMORY_SCRIPT], capture_output=True, text=True, check=True, env=env
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def e2e_config(name: str, n_envs: int, meta_steps: int) -> RunConfig:
-    """The paper config, run for one PPO rollout of ``meta_steps`` (split over ``n_envs`` copies)."""
+    """The paper config for ``meta_steps``; with ``n_envs`` copies each rollout keeps its size."""
     from rein2_tiers.config import parse_config
 
     data = load_config(ROOT / "configs" / f"{name}.yaml").model_dump(mode="json")
-    data["train"].update(meta_steps=meta_steps, checkpoint_every=meta_steps, log_formats=["csv"],
-                         progress_bar=False, n_envs=n_envs)
+    data["train"].update(
+        meta_steps=meta_steps,
+        checkpoint_every=meta_steps,
+        log_formats=["csv"],
+        progress_bar=False,
+        n_envs=n_envs,
+    )
     data["evaluation"]["final_episodes"] = 10
-    meta = next(n for n in data["hierarchy"]["nodes"] if n["id"] == "meta")
-    meta["learner"]["kwargs"]["n_steps"] = meta_steps // n_envs
+    kwargs = next(n for n in data["hierarchy"]["nodes"] if n["id"] == "meta")["learner"]["kwargs"]
+    kwargs["n_steps"] //= n_envs
     return parse_config(data)
 
 
-def end_to_end(backends: dict[str, Backend], names: Sequence[str], meta_steps: int = 64) -> dict[str, dict[str, float]]:
-    """Meta-steps/s of ``Trainer.run`` (rollout, PPO update, best-agent rechecks, checkpoint)."""
-    runs = {"serial": ("serial", 1), "vector": ("vector", 1), "population (n_envs=8)": ("vector", 8),
-            "ray": ("ray", 1)}
+def end_to_end(
+    backends: dict[str, Backend], names: Sequence[str], meta_steps: int = 64
+) -> dict[str, dict[str, float]]:
+    """Meta-steps/s of ``Trainer.run`` (rollouts, PPO updates, rechecks, checkpoint, final score)."""
+    runs = {
+        "serial": ("serial", 1),
+        "vector": ("vector", 1),
+        "population (n_envs=8)": ("vector", 8),
+        "ray": ("ray", 1),
+    }
     out: dict[str, dict[str, float]] = {}
     for name in names:
         out[name] = {}
@@ -402,41 +446,69 @@ def grid_table(cells: Sequence[Cell], have_ray: bool) -> str:
     head = "| env | net | N | P | " + " | ".join(COLUMNS) + " | bound | batched x naive | batched x bound |"
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for c in cells:
-        rates = [_k(c.rates.get(col)) if col != "ray" or have_ray else "n/a (ray backend not available)"
-                 for col in COLUMNS]
+        rates = [
+            _k(c.rates.get(col)) if col != "ray" or have_ray else "n/a (ray backend not available)"
+            for col in COLUMNS
+        ]
         if c.population == 1:
             rates[COLUMNS.index("population")] = "= vector"
         batched = c.steps / c.batch_s
-        lines.append(f"| {c.env} | {list(c.net)} | {c.episodes} | {c.population} | " + " | ".join(rates)
-                     + f" | {_k(c.bound_rate)} | {batched / c.rates['naive']:.1f}x | {c.x_bound:.2f}x |")
+        lines.append(
+            f"| {c.env} | {list(c.net)} | {c.episodes} | {c.population} | "
+            + " | ".join(rates)
+            + f" | {_k(c.bound_rate)} | {batched / c.rates['naive']:.1f}x | {c.x_bound:.2f}x |"
+        )
     return "\n".join(lines)
 
 
-def targets(cells: Sequence[Cell], sync: dict[str, tuple[float, float]], mem: dict[str, float],
-            total_s: float) -> list[str]:
+def targets(
+    cells: Sequence[Cell], sync: dict[str, tuple[float, float]], mem: dict[str, float], total_s: float
+) -> list[str]:
     """One line per target of the issue: met or missed, by how much."""
     lines = []
     vector = [c for c in cells if c.population == 1]
     pop = [c for c in cells if c.population > 1]
     worst = max(vector, key=lambda c: c.x_bound)
-    lines.append(_verdict(f"vector <= 1.3x bound (worst: {worst.env} {list(worst.net)} N={worst.episodes}: "
-                          f"{worst.x_bound:.2f}x)", worst.x_bound <= 1.3))
+    lines.append(
+        _verdict(
+            f"vector <= 1.3x bound (worst: {worst.env} {list(worst.net)} N={worst.episodes}: "
+            f"{worst.x_bound:.2f}x)",
+            worst.x_bound <= 1.3,
+        )
+    )
     if pop:
         worst = max(pop, key=lambda c: c.x_bound)
-        lines.append(_verdict(f"population <= 1.5x bound at P=64 (worst: {worst.env} {list(worst.net)} "
-                              f"N={worst.episodes}: {worst.x_bound:.2f}x)", worst.x_bound <= 1.5))
+        lines.append(
+            _verdict(
+                f"population <= 1.5x bound at P=64 (worst: {worst.env} {list(worst.net)} "
+                f"N={worst.episodes}: {worst.x_bound:.2f}x)",
+                worst.x_bound <= 1.5,
+            )
+        )
         big = [c for c in pop if c.net == (256, 256)]
         if big:
             low = min(big, key=lambda c: c.steps / c.batch_s / c.rates["naive"])
             x = low.steps / low.batch_s / low.rates["naive"]
-            lines.append(_verdict(f"population >= 50x naive, [256, 256] at P=64 (lowest: {low.env} "
-                                  f"N={low.episodes}: {x:.0f}x)", x >= 50))
+            lines.append(
+                _verdict(
+                    f"population >= 50x naive, [256, 256] at P=64 (lowest: {low.env} "
+                    f"N={low.episodes}: {x:.0f}x)",
+                    x >= 50,
+                )
+            )
     for env_id in ("Acrobot-v1", "MountainCar-v0"):
         ratio = sync[env_id][1] / sync[env_id][0]
-        lines.append(_verdict(f"{env_id} numpy vector env >= 10x SyncVectorEnv at 100 envs ({ratio:.1f}x)",
-                              ratio >= 10))
-    lines.append(_verdict(f"64 [256, 256] agents x 100 episodes < 1 GiB resident (peak {mem['peak_mib']:.0f} MiB)",
-                          mem["peak_mib"] < 1024))
+        lines.append(
+            _verdict(
+                f"{env_id} numpy vector env >= 10x SyncVectorEnv at 100 envs ({ratio:.1f}x)", ratio >= 10
+            )
+        )
+    lines.append(
+        _verdict(
+            f"64 [256, 256] agents x 100 episodes < 1 GiB resident (peak {mem['peak_mib']:.0f} MiB)",
+            mem["peak_mib"] < 1024,
+        )
+    )
     lines.append(_verdict(f"whole benchmark < 5 min ({total_s / 60:.1f} min)", total_s < 300))
     return lines
 
@@ -467,28 +539,57 @@ def main(argv: Sequence[str] | None = None) -> int:
     total = time.perf_counter() - start
     print(report(cells, sync, mem, e2e, ray is not None, total))
     if args.json:
-        args.json.write_text(json.dumps({
-            "cells": [{**vars(c), "bound_rate": c.bound_rate, "x_bound": c.x_bound} for c in cells],
-            "sync_vs_numpy": sync, "memory": mem, "end_to_end": e2e, "total_s": total,
-        }, indent=2))
+        args.json.write_text(
+            json.dumps(
+                {
+                    "cells": [{**vars(c), "bound_rate": c.bound_rate, "x_bound": c.x_bound} for c in cells],
+                    "sync_vs_numpy": sync,
+                    "memory": mem,
+                    "end_to_end": e2e,
+                    "total_s": total,
+                },
+                indent=2,
+            )
+        )
     return 0
 
 
-def report(cells: Sequence[Cell], sync: dict[str, tuple[float, float]], mem: dict[str, float],
-           e2e: dict[str, dict[str, float]], have_ray: bool, total: float) -> str:
-    out = ["## Inner-env steps/s (untrained DQN, one core per process)", "", grid_table(cells, have_ray), "",
-           "batched = vector at P = 1, population at P = 64. naive, serial: per env x net (they step one "
-           "episode at a time). x bound = batched time / (env-only time + bare forward time).", "",
-           "## Vector envs at 100 envs, random actions (steps/s)", "",
-           "| env | gymnasium SyncVectorEnv | numpy vector env | ratio |", "|---|---|---|---|"]
+def report(
+    cells: Sequence[Cell],
+    sync: dict[str, tuple[float, float]],
+    mem: dict[str, float],
+    e2e: dict[str, dict[str, float]],
+    have_ray: bool,
+    total: float,
+) -> str:
+    out = [
+        "## Inner-env steps/s (untrained DQN, one core per process)",
+        "",
+        grid_table(cells, have_ray),
+        "",
+        "batched = vector at P = 1, population at P = 64. naive, serial: per env x net (they step one "
+        "episode at a time). x bound = batched time / (env-only time + bare forward time).",
+        "",
+        "## Vector envs at 100 envs, random actions (steps/s)",
+        "",
+        "| env | gymnasium SyncVectorEnv | numpy vector env | ratio |",
+        "|---|---|---|---|",
+    ]
     out += [f"| {e} | {_k(s)} | {_k(v)} | {v / s:.1f}x |" for e, (s, v) in sync.items()]
-    out += ["", f"## Memory: 64 [256, 256] agents x 100 episodes, MountainCar: peak {mem['peak_mib']:.0f} MiB "
-            f"resident ({mem['after_imports_mib']:.0f} MiB after importing rein2_tiers)", "",
-            "## End to end: meta-steps/s (Trainer.run, 64 meta-steps)", ""]
+    out += [
+        "",
+        f"## Memory: 64 [256, 256] agents x 100 episodes, MountainCar: peak {mem['peak_mib']:.0f} MiB "
+        f"resident ({mem['after_imports_mib']:.0f} MiB after importing rein2_tiers)",
+        "",
+        "## End to end: meta-steps/s (Trainer.run, 64 meta-steps)",
+        "",
+    ]
     labels = list(dict.fromkeys(label for row in e2e.values() for label in row))
     out += ["| config | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels)]
-    out += [f"| {name} | " + " | ".join(f"{row.get(label, float('nan')):.1f}" for label in labels) + " |"
-            for name, row in e2e.items()]
+    out += [
+        f"| {name} | " + " | ".join(f"{row.get(label, float('nan')):.1f}" for label in labels) + " |"
+        for name, row in e2e.items()
+    ]
     out += ["", "## Targets", "", *targets(cells, sync, mem, total)]
     return "\n".join(out)
 

@@ -11,6 +11,7 @@ from gymnasium.envs.registration import registry as _env_registry
 from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer import OuterEnv
+from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, ConfigError, EvaluationError, Rein2Error
 from rein2_tiers.evaluation import Backend, EvalJob, EvalResult, make_backend
 from rein2_tiers.hierarchy import build_graph
@@ -35,6 +36,7 @@ __all__ = [
     "FactoryEnv",
     "MLPSpec",
     "OuterEnv",
+    "OuterVecEnv",
     "Rein2Error",
     "RunConfig",
     "RunResult",

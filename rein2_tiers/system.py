@@ -1,9 +1,9 @@
 """Config -> live hierarchy: learners built bottom-up, one outer env per meta-learner.
 
-A leaf's SB3 model is built on its gymnasium env; a meta-learner's on its own outer env,
-whose spaces follow from its children's weight subsets (or on ``train.n_envs`` copies of
-it, as an ``OuterVecEnv``). Seeds for models and subsets are
-derived from the run seed and the node/edge names, so adding a node changes no other seed.
+A leaf's SB3 model is built on its gymnasium env; a meta-learner's on its own outer env
+(or ``train.n_envs`` copies of it, an ``OuterVecEnv``), whose spaces follow from its
+children's weight subsets. Seeds for models and subsets are derived from the run seed and
+the node/edge names, so adding a node changes no other seed.
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ def _model_env(system: System, env: gym.Env) -> gym.Env | OuterVecEnv:
     if n_envs == 1 or not isinstance(env, OuterEnv):
         return env
     if len(system.graph) - len(leaves(system.graph)) > 1:
-        raise ConfigError("train.n_envs", "n_envs > 1 needs two tiers: one meta-learner whose children are leaves")
+        raise ConfigError("train.n_envs", "n_envs > 1 needs two tiers (one meta-learner, only leaves below)")
     return OuterVecEnv.copies(env, n_envs)
 
 

@@ -7,6 +7,8 @@ single rows (``MIN_WIDTH``), so these tests compare bytes, not values within a t
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -25,15 +27,20 @@ def _spec(obs: int, out: int, hidden: tuple[int, ...] = (32, 32), head: str = "a
     sizes = (obs, *hidden, out)
     low, high = ((-2.0,) * out, (2.0,) * out) if head != "argmax" else ((), ())
     activation = "relu" if head == "argmax" else "tanh"
-    return MLPSpec(tuple(zip(sizes[:-1], sizes[1:])), activation, head, low, high)  # type: ignore[arg-type]
+    return MLPSpec(tuple(itertools.pairwise(sizes)), activation, head, low, high)  # type: ignore[arg-type]
 
 
 def _jobs(env_id: str, spec: MLPSpec, n_jobs: int, episodes: int, seed: int = 0) -> list[EvalJob]:
     """Jobs with different weights (scale 1: policies that end episodes at different times) and seeds."""
     rng = np.random.default_rng(seed)
     return [
-        EvalJob(EnvConfig(id=env_id), spec, rng.normal(0, 1, spec.n_weights).astype(np.float32),
-                tuple(int(s) for s in rng.integers(0, 2**31 - 1, episodes)), f"agent{p}")
+        EvalJob(
+            EnvConfig(id=env_id),
+            spec,
+            rng.normal(0, 1, spec.n_weights).astype(np.float32),
+            tuple(int(s) for s in rng.integers(0, 2**31 - 1, episodes)),
+            f"agent{p}",
+        )
         for p in range(n_jobs)
     ]
 
@@ -107,7 +114,9 @@ def test_box_actions_through_the_gymnasium_fallback() -> None:
     env_id = "Pendulum-v1"
     spec = _spec(3, 1, (16,), head="clip")
     jobs = [
-        EvalJob(EnvConfig(id=env_id, kwargs={"max_episode_steps": 30}), j.spec, j.weights * 0.3, j.seeds, j.name)
+        EvalJob(
+            EnvConfig(id=env_id, kwargs={"max_episode_steps": 30}), j.spec, j.weights * 0.3, j.seeds, j.name
+        )
         for j in _jobs(env_id, spec, 3, 2)
     ]
     serial = SerialBackend().evaluate(jobs)
@@ -118,10 +127,17 @@ def test_box_actions_through_the_gymnasium_fallback() -> None:
 def test_forward_rows_do_not_depend_on_the_batch() -> None:
     """The property everything above rests on: a row's bits are the same in any batch."""
     rng = np.random.default_rng(0)
-    for spec in (_spec(4, 2, (64, 64)), _spec(6, 3, (256,)), _spec(3, 1, (16,), head="clip"), _spec(4, 3, (8,))):
+    for spec in (
+        _spec(4, 2, (64, 64)),
+        _spec(6, 3, (256,)),
+        _spec(3, 1, (16,), head="clip"),
+        _spec(4, 3, (8,)),
+    ):
         flats = rng.normal(0, 0.5, (3, spec.n_weights)).astype(np.float32)
         obs = rng.normal(0, 1, (3, 50, spec.layers[0][0])).astype(np.float32)
-        alone = np.stack([np.concatenate([spec.act(f, o[i : i + 1]) for i in range(50)]) for f, o in zip(flats, obs)])
+        alone = np.stack(
+            [np.concatenate([spec.act(f, o[i : i + 1]) for i in range(50)]) for f, o in zip(flats, obs)]
+        )
         for rows in (1, 2, 7, 50):
             stacked = spec.forward(spec.unpack_stack(flats), obs[:, :rows])
             assert stacked.tobytes() == alone[:, :rows].tobytes()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import itertools
 
 import numpy as np
 import pytest
@@ -11,10 +12,10 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from rein2_tiers.config import parse_config
+from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.evaluation.vector import VectorBackend
-from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.run import train
 from rein2_tiers.system import build_system
 from rein2_tiers.training.tracker import BestTracker
@@ -41,7 +42,9 @@ def _outer(backend=None, **outer):  # type: ignore[no-untyped-def]
 
 
 def _actions(env, steps: int) -> np.ndarray:  # type: ignore[no-untyped-def]
-    return np.random.default_rng(0).uniform(-1, 1, (steps, N_ENVS, *env.action_space.shape)).astype(np.float32)
+    return (
+        np.random.default_rng(0).uniform(-1, 1, (steps, N_ENVS, *env.action_space.shape)).astype(np.float32)
+    )
 
 
 def test_vec_env_conventions() -> None:
@@ -92,7 +95,9 @@ def test_copies_share_subsets_but_own_their_weights() -> None:
     assert venv.envs[0] is env and first.indices is second.indices
     before = second.weights.copy()
     venv.reset()
-    venv.step(np.stack([np.ones(env.action_space.shape, np.float32), -np.ones(env.action_space.shape, np.float32)]))
+    venv.step(
+        np.stack([np.ones(env.action_space.shape, np.float32), -np.ones(env.action_space.shape, np.float32)])
+    )
     np.testing.assert_array_equal(first.subset(), 1.0)
     np.testing.assert_array_equal(second.subset(), -1.0)
     rest = np.setdiff1d(np.arange(before.size), second.indices)
@@ -101,8 +106,16 @@ def test_copies_share_subsets_but_own_their_weights() -> None:
 
 def test_ppo_learns_on_it() -> None:
     venv = OuterVecEnv.copies(_outer(), 2)
-    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=8, n_epochs=1, policy_kwargs={"net_arch": [16]},
-                seed=0, device="cpu")
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        n_steps=8,
+        batch_size=8,
+        n_epochs=1,
+        policy_kwargs={"net_arch": [16]},
+        seed=0,
+        device="cpu",
+    )
     model.learn(32)
     assert model.num_timesteps == 32
 
@@ -113,23 +126,29 @@ def test_trainer_uses_it_for_n_envs(tmp_path, monkeypatch) -> None:  # type: ign
     data["hierarchy"]["nodes"][0]["learner"]["kwargs"]["n_steps"] = 4  # 2 copies x 4 = one rollout of 8
     offered: list[float] = []
     offer = BestTracker.offer
-    monkeypatch.setattr(BestTracker, "offer", lambda self, b, w, screen: offered.append(screen) or offer(self, b, w, screen))
+    monkeypatch.setattr(
+        BestTracker, "offer", lambda self, b, w, screen: offered.append(screen) or offer(self, b, w, screen)
+    )
     result = train(parse_config(data), out_dir=tmp_path)
     assert len(offered) == 16  # every copy's generated agent, every step
     with open(result.run_dir / "meta_steps" / "progress.csv") as f:
         rows = list(csv.DictReader(f))
     assert [int(r["meta_step"]) for r in rows] == list(range(2, 17, 2))  # each SB3 step: 2 meta-steps
     inner = [int(r["inner_steps"]) for r in rows]
-    assert all(b > a for a, b in zip(inner, inner[1:])) and result.inner_steps == inner[-1]
+    assert all(b > a for a, b in itertools.pairwise(inner)) and result.inner_steps == inner[-1]
     assert result.meta_steps == 16 and result.leaves["inner"].mean > 0
 
 
 def test_n_envs_needs_a_two_tier_hierarchy(tmp_path) -> None:  # type: ignore[no-untyped-def]
     data = tiny_dict()
     data["train"]["n_envs"] = 2
-    data["hierarchy"]["nodes"].append({"id": "top", "learner": {"algo": "ppo", "net_arch": [16],
-                                                                "kwargs": {"n_steps": 8, "batch_size": 8}},
-                                       "outer": {"horizon": 2}})
+    data["hierarchy"]["nodes"].append(
+        {
+            "id": "top",
+            "learner": {"algo": "ppo", "net_arch": [16], "kwargs": {"n_steps": 8, "batch_size": 8}},
+            "outer": {"horizon": 2},
+        }
+    )
     data["hierarchy"]["nodes"][0]["trainable"] = False
     data["hierarchy"]["edges"].append({"parent": "top", "child": "meta", "strategy": {"size": 4}})
     with pytest.raises(ConfigError, match="n_envs"):

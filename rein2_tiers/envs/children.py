@@ -92,7 +92,7 @@ class MetaChild:
     def copy(self) -> MetaChild:
         """The same child with its own weights and its own copy of its outer env."""
         if self.learner is not None:
-            raise ValueError(f"meta-learner child {self.node!r} keeps its weights in its SB3 model; copies would share them")
+            raise ValueError(f"{self.node!r} keeps its weights in its SB3 model: copies would share them")
         assert self.own_weights is not None
         return replace(self, own_weights=self.own_weights.copy(), outer=self.outer.copy())
 

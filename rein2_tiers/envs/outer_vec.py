@@ -30,13 +30,17 @@ class OuterVecEnv(VecEnv):
     ``scores``, ``inner_steps`` and ``generated``) for whoever tracks the generated agents.
     """
 
-    def __init__(self, envs: Sequence[OuterEnv], on_step: Callable[[OuterVecEnv], None] | None = None) -> None:
+    def __init__(
+        self, envs: Sequence[OuterEnv], on_step: Callable[[OuterVecEnv], None] | None = None
+    ) -> None:
         if not envs:
             raise ValueError("OuterVecEnv needs at least one outer env")
         self.envs = list(envs)
         first = self.envs[0]
-        if any(e.observation_space != first.observation_space or e.action_space != first.action_space
-               for e in self.envs):
+        if any(
+            e.observation_space != first.observation_space or e.action_space != first.action_space
+            for e in self.envs
+        ):
             raise ValueError("all copies must have the same spaces (copies of one outer env)")
         super().__init__(len(self.envs), first.observation_space, first.action_space)
         self.backend = first.backend
@@ -46,7 +50,9 @@ class OuterVecEnv(VecEnv):
         self._actions: np.ndarray | None = None
 
     @classmethod
-    def copies(cls, env: OuterEnv, n: int, on_step: Callable[[OuterVecEnv], None] | None = None) -> OuterVecEnv:
+    def copies(
+        cls, env: OuterEnv, n: int, on_step: Callable[[OuterVecEnv], None] | None = None
+    ) -> OuterVecEnv:
         """``env`` itself and ``n - 1`` copies of it (so checkpoints of ``env`` cover copy 0)."""
         return cls([env, *(env.copy() for _ in range(n - 1))], on_step)
 
@@ -80,7 +86,7 @@ class OuterVecEnv(VecEnv):
         self._actions = None
         if self.on_step is not None:
             self.on_step(self)
-        return np.stack(obs), self.last_rewards.copy(), dones, [dict(info) for info in self.last_infos]
+        return np.stack(obs), self.last_rewards.copy(), dones, list(self.last_infos)
 
     def close(self) -> None:
         """Nothing to release: the backend belongs to whoever built the outer envs."""
@@ -92,9 +98,13 @@ class OuterVecEnv(VecEnv):
         for i in self._get_indices(indices):
             setattr(self.envs[i], attr_name, value)
 
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
-                   **method_kwargs: Any) -> list[Any]:
-        return [getattr(self.envs[i], method_name)(*method_args, **method_kwargs) for i in self._get_indices(indices)]
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
+        return [
+            getattr(self.envs[i], method_name)(*method_args, **method_kwargs)
+            for i in self._get_indices(indices)
+        ]
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
         return [isinstance(self.envs[i], wrapper_class) for i in self._get_indices(indices)]

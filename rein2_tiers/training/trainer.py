@@ -104,7 +104,7 @@ class Trainer:
         return lambda obs: self.models[agent].predict(obs, deterministic=True)[0]
 
     def _training_env(self, agent: str, policies: dict[str, Any]) -> VecEnv:
-        """The factory as ``agent`` sees it; with ``train.n_envs`` > 1, copies of its outer env in one batch."""
+        """The factory as ``agent`` sees it, or (``train.n_envs`` > 1) the copies of its outer env."""
         venv = self.models[agent].get_env()
         if isinstance(venv, OuterVecEnv):  # build_system made it for train.n_envs > 1
             venv.on_step = self._on_vec_step
@@ -121,8 +121,9 @@ class Trainer:
     def _on_vec_step(self, venv: OuterVecEnv) -> None:
         """Each copy's step is a meta-step: the trackers see every copy's agent, logs the mean."""
         self.factory.num_steps += venv.num_envs
-        self._record(venv.num_envs, sum(int(i["inner_steps"]) for i in venv.last_infos),
-                     {venv.envs[0].node: venv.last_infos}, {venv.envs[0].node: [float(r) for r in venv.last_rewards]})
+        node, infos = venv.envs[0].node, venv.last_infos
+        self._record(venv.num_envs, sum(int(i["inner_steps"]) for i in infos), {node: infos},
+                     {node: [float(r) for r in venv.last_rewards]})
 
     def _record(self, steps: int, inner_steps: int, infos: dict[str, list[dict[str, Any]]],
                 rewards: dict[str, list[float]]) -> None:
