@@ -135,7 +135,7 @@ def interleaved_best(fns: Sequence[Callable[[], object]], budget: float = CELL_B
     best = [float("inf")] * len(fns)
     start = time.perf_counter()
     for _ in range(10):
-        best = [min(b, best_time(fn, min_time=0.05)) for b, fn in zip(best, fns)]
+        best = [min(b, best_time(fn, min_time=0.05)) for b, fn in zip(best, fns, strict=True)]
         if time.perf_counter() - start >= budget:
             break
     return best

@@ -70,8 +70,13 @@ def task_branch(task: str, env_id: str, algo: str) -> tuple[list[NodeConfig], li
 
 def build_config(meta_steps: int, backend: str, seed: int, out_dir: str) -> RunConfig:
     """The whole hierarchy as config objects; the top nudges (offset 0.1) rather than replaces weights."""
-    nodes = [NodeConfig(id="top", learner=meta_learner("ppo"),
-                        outer=OuterConfig(horizon=BLOCK, action_mode="offset", action_scale=0.1))]
+    nodes = [
+        NodeConfig(
+            id="top",
+            learner=meta_learner("ppo"),
+            outer=OuterConfig(horizon=BLOCK, action_mode="offset", action_scale=0.1),
+        )
+    ]
     edges: list[EdgeConfig] = []
     for task, (env_id, algo) in TASKS.items():
         more_nodes, more_edges = task_branch(task, env_id, algo)
@@ -82,8 +87,14 @@ def build_config(meta_steps: int, backend: str, seed: int, out_dir: str) -> RunC
         seed=seed,
         hierarchy=HierarchyConfig(nodes=nodes, edges=edges),
         evaluation=EvaluationConfig(backend=backend, episodes=5, recheck_episodes=10, final_episodes=20),
-        train=TrainConfig(meta_steps=meta_steps, block_steps=BLOCK, checkpoint_every=meta_steps,
-                          out_dir=out_dir, log_formats=["csv"], progress_bar=False),
+        train=TrainConfig(
+            meta_steps=meta_steps,
+            block_steps=BLOCK,
+            checkpoint_every=meta_steps,
+            out_dir=out_dir,
+            log_formats=["csv"],
+            progress_bar=False,
+        ),
     )
 
 
@@ -92,8 +103,10 @@ def reward_trend(progress: Path) -> list[str]:
     with progress.open() as f:
         rows = list(csv.DictReader(f))
     nodes = sorted(k.removesuffix("/reward") for k in rows[0] if k.endswith("/reward"))
-    return [f"  {n:<18} reward {float(rows[0][f'{n}/reward']):+.3f} -> {float(rows[-1][f'{n}/reward']):+.3f}"
-            for n in nodes]
+    return [
+        f"  {n:<18} reward {float(rows[0][f'{n}/reward']):+.3f} -> {float(rows[-1][f'{n}/reward']):+.3f}"
+        for n in nodes
+    ]
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -24,7 +24,9 @@ from rein2_tiers.training.trainer import RunResult
 __version__ = "0.1.0"
 
 if "Rein2Outer-v0" not in _env_registry:
-    _register_env(id="Rein2Outer-v0", entry_point="rein2_tiers.envs.make:make_outer_env", disable_env_checker=True)
+    _register_env(
+        id="Rein2Outer-v0", entry_point="rein2_tiers.envs.make:make_outer_env", disable_env_checker=True
+    )
 
 __all__ = [
     "Backend",

@@ -12,7 +12,9 @@ EXIT_USAGE = 2
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rein2", description="REIN-2: RL agents that generate prepared RL agents.")
+    parser = argparse.ArgumentParser(
+        prog="rein2", description="REIN-2: RL agents that generate prepared RL agents."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("validate", help="check a config and show the hierarchy and its cost; runs nothing")
@@ -52,7 +54,9 @@ def _train(args: argparse.Namespace) -> int:
     from rein2_tiers.hierarchy import build_graph
     from rein2_tiers.run import train, with_overrides
 
-    cfg = with_overrides(load_config(args.config), seed=args.seed, meta_steps=args.meta_steps, backend=args.backend)
+    cfg = with_overrides(
+        load_config(args.config), seed=args.seed, meta_steps=args.meta_steps, backend=args.backend
+    )
     build_graph(cfg)
     result = train(cfg, out_dir=args.out, resume=args.resume)
     print(result.summary())

@@ -79,15 +79,19 @@ def _table(system: System, costs: dict[str, tuple[int | None, int | None]]) -> l
     graph = system.graph
     width = max(6, *(len(n) for n in graph.nodes)) + 2
     env_width = max(5, *(len(c.env.id) for _, c in graph.nodes(data="config") if c.env)) + 2
-    lines = [f"{'node':<{width}}{'tier':>4}  {'role':<6}{'algo':<6}{'env':<{env_width}}{'weights':>9}"
-             f"{'written':>9}{'controls':>9}{'steps/meta-step':>17}{'if nested':>12}"]
+    lines = [
+        f"{'node':<{width}}{'tier':>4}  {'role':<6}{'algo':<6}{'env':<{env_width}}{'weights':>9}"
+        f"{'written':>9}{'controls':>9}{'steps/meta-step':>17}{'if nested':>12}"
+    ]
     for node in sorted(graph.nodes, key=lambda n: (-tier(graph, n), n)):
         ncfg = graph.nodes[node]["config"]
         env = ncfg.env.id if ncfg.env else "-"
         factory, nested = costs[node]
-        lines.append(f"{node:<{width}}{tier(graph, node):>4}  {role(graph, node):<6}{ncfg.learner.algo:<6}"
-                     f"{env:<{env_width}}{system.learners[node].n_weights:>9,}{_written(system, node):>9,}"
-                     f"{_controls(system, node):>9,}{_count(factory):>17}{_count(nested):>12}")
+        lines.append(
+            f"{node:<{width}}{tier(graph, node):>4}  {role(graph, node):<6}{ncfg.learner.algo:<6}"
+            f"{env:<{env_width}}{system.learners[node].n_weights:>9,}{_written(system, node):>9,}"
+            f"{_controls(system, node):>9,}{_count(factory):>17}{_count(nested):>12}"
+        )
     return lines
 
 
@@ -100,19 +104,21 @@ def describe(cfg: RunConfig) -> str:
     total = None if None in per_step else sum(per_step)  # type: ignore[arg-type]
     run_total = None if total is None else total * cfg.train.meta_steps
     horizon = min(graph.nodes[r]["config"].outer.horizon for r in top)
-    lines = [f"config OK: {cfg.name}, seed {cfg.seed}, {graph.number_of_nodes()} nodes, "
-             f"backend {cfg.evaluation.backend}, N = {cfg.evaluation.episodes}",
-             *_table(system, costs),
-             f"factory: agents {', '.join(learning_nodes(graph))}; episode = {horizon} meta-steps; "
-             f"one meta-step costs at most {_count(total)} inner-env steps "
-             f"({cfg.train.meta_steps:,} meta-steps: at most {_count(run_total)})",
-             "role: agent = learns with its own algorithm, fixed = trainable: false (acts with the weights "
-             "its parent writes), leaf = generated and scored, never trained",
-             "weights: acting weights of the node; written: how many of them its parent writes; "
-             "controls: how many it writes in its children (its action size)",
-             "steps/meta-step: upper bound of inner-env steps per meta-step (N full-length episodes per leaf "
-             "of its subtree); if nested: when the node is scored on its own by a recursive rollout; "
-             "re-checks of new best agents come on top"]
+    lines = [
+        f"config OK: {cfg.name}, seed {cfg.seed}, {graph.number_of_nodes()} nodes, "
+        f"backend {cfg.evaluation.backend}, N = {cfg.evaluation.episodes}",
+        *_table(system, costs),
+        f"factory: agents {', '.join(learning_nodes(graph))}; episode = {horizon} meta-steps; "
+        f"one meta-step costs at most {_count(total)} inner-env steps "
+        f"({cfg.train.meta_steps:,} meta-steps: at most {_count(run_total)})",
+        "role: agent = learns with its own algorithm, fixed = trainable: false (acts with the weights "
+        "its parent writes), leaf = generated and scored, never trained",
+        "weights: acting weights of the node; written: how many of them its parent writes; "
+        "controls: how many it writes in its children (its action size)",
+        "steps/meta-step: upper bound of inner-env steps per meta-step (N full-length episodes per leaf "
+        "of its subtree); if nested: when the node is scored on its own by a recursive rollout; "
+        "re-checks of new best agents come on top",
+    ]
     system.close()
     return "\n".join(lines)
 
@@ -129,8 +135,10 @@ def _labels(system: System) -> tuple[dict[str, str], dict[tuple[str, str], str]]
         else:
             body = f"{system.learners[node].n_weights:,} weights\nwrites {_controls(system, node):,} below"
         nodes[node] = f"{node}\n{head}\n{body}"
-    edges = {(u, v): f"{data['config'].strategy.name}: {len(system.subsets[(u, v)]):,}"
-             for u, v, data in graph.edges(data=True)}
+    edges = {
+        (u, v): f"{data['config'].strategy.name}: {len(system.subsets[(u, v)]):,}"
+        for u, v, data in graph.edges(data=True)
+    }
     return nodes, edges
 
 
@@ -154,8 +162,10 @@ def draw(cfg: RunConfig, output: str | Path) -> None:
     costs = node_costs(system)
     per_step = [costs[r][0] for r in roots(graph)]
     total = None if None in per_step else sum(per_step)  # type: ignore[arg-type]
-    title = (f"{cfg.name}: {graph.number_of_nodes()} nodes, N = {cfg.evaluation.episodes}, "
-             f"at most {_count(total)} inner-env steps per meta-step")
+    title = (
+        f"{cfg.name}: {graph.number_of_nodes()} nodes, N = {cfg.evaluation.episodes}, "
+        f"at most {_count(total)} inner-env steps per meta-step"
+    )
     system.close()
     output = Path(output)
     if output.suffix == ".dot":
@@ -177,12 +187,26 @@ def _draw_matplotlib(
     height = 1 + max(y for _, y in pos.values())
     fig, ax = plt.subplots(figsize=(max(5.0, 2.8 * width), 1.3 + 2.0 * height))
     nx.draw_networkx_edges(graph, pos, ax=ax, arrows=True, arrowsize=14, node_size=5200, edge_color="#555555")
-    nx.draw_networkx_edge_labels(graph, pos, edges, ax=ax, font_size=7, label_pos=0.5, rotate=False,
-                                 bbox={"boxstyle": "round", "fc": "white", "ec": "none", "alpha": 0.9})
+    nx.draw_networkx_edge_labels(
+        graph,
+        pos,
+        edges,
+        ax=ax,
+        font_size=7,
+        label_pos=0.5,
+        rotate=False,
+        bbox={"boxstyle": "round", "fc": "white", "ec": "none", "alpha": 0.9},
+    )
     for role_name, (fill, line) in _COLOURS.items():
         members = {n: nodes[n] for n in graph.nodes if role(graph, n) == role_name}
-        nx.draw_networkx_labels(graph, pos, members, ax=ax, font_size=8,
-                                bbox={"boxstyle": "round,pad=0.4", "fc": fill, "ec": line})
+        nx.draw_networkx_labels(
+            graph,
+            pos,
+            members,
+            ax=ax,
+            font_size=8,
+            bbox={"boxstyle": "round,pad=0.4", "fc": fill, "ec": line},
+        )
     ax.set_title(title, fontsize=10)
     ax.set_xlim(-0.6, width - 0.4)
     ax.set_ylim(-0.6, height - 0.4)

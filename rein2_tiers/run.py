@@ -83,5 +83,7 @@ def evaluate_prepared(
     model = registry.resolve("algorithm", algo).load(str(path), device="cpu")
     env = gym.make(env_id)
     env.reset(seed=seed)
-    rewards, _ = evaluate_policy(model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True)
+    rewards, _ = evaluate_policy(
+        model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True
+    )
     return float(np.mean(rewards)), float(np.std(rewards))

@@ -10,11 +10,17 @@ from pydantic_core import PydanticUndefined
 from rein2_tiers.config import schema as s
 
 MODELS = [
-    ("(top level)", s.RunConfig), ("hierarchy", s.HierarchyConfig), ("hierarchy.nodes[]", s.NodeConfig),
-    ("hierarchy.nodes[].learner", s.LearnerConfig), ("hierarchy.nodes[].env", s.EnvConfig),
-    ("hierarchy.nodes[].outer", s.OuterConfig), ("hierarchy.nodes[].reference", s.ReferenceScores),
-    ("hierarchy.edges[]", s.EdgeConfig), ("hierarchy.edges[].strategy", s.StrategyConfig),
-    ("evaluation", s.EvaluationConfig), ("train", s.TrainConfig),
+    ("(top level)", s.RunConfig),
+    ("hierarchy", s.HierarchyConfig),
+    ("hierarchy.nodes[]", s.NodeConfig),
+    ("hierarchy.nodes[].learner", s.LearnerConfig),
+    ("hierarchy.nodes[].env", s.EnvConfig),
+    ("hierarchy.nodes[].outer", s.OuterConfig),
+    ("hierarchy.nodes[].reference", s.ReferenceScores),
+    ("hierarchy.edges[]", s.EdgeConfig),
+    ("hierarchy.edges[].strategy", s.StrategyConfig),
+    ("evaluation", s.EvaluationConfig),
+    ("train", s.TrainConfig),
 ]
 INTRO = """# Configuration reference
 
@@ -50,7 +56,8 @@ def render() -> str:
         out.append(f"## `{path}`\n\n{(model.__doc__ or '').strip()}\n")
         out.append("| key | type | default | meaning |\n|---|---|---|---|")
         for name, field in model.model_fields.items():
-            out.append(f"| `{name}` | `{_type(field.annotation)}` | `{_default(field)}` | {field.description or ''} |")
+            kind, default = _type(field.annotation), _default(field)
+            out.append(f"| `{name}` | `{kind}` | `{default}` | {field.description or ''} |")
         out.append("")
     return "\n".join(out)
 

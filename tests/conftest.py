@@ -20,8 +20,11 @@ def tiny_dict(env: str = "CartPole-v1", backend: str = "vector", meta_algo: str 
         "seed": 0,
         "hierarchy": {
             "nodes": [
-                {"id": "meta", "learner": {"algo": meta_algo, "net_arch": [16], "kwargs": kwargs},
-                 "outer": {"horizon": 4}},
+                {
+                    "id": "meta",
+                    "learner": {"algo": meta_algo, "net_arch": [16], "kwargs": kwargs},
+                    "outer": {"horizon": 4},
+                },
                 {"id": "inner", "learner": {"algo": "dqn", "net_arch": [16]}, "env": env},
             ],
             "edges": [{"parent": "meta", "child": "inner", "strategy": {"name": "random", "fraction": 0.05}}],

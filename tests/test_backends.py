@@ -47,7 +47,7 @@ def _jobs(env_id: str, spec: MLPSpec, n_jobs: int, episodes: int, seed: int = 0)
 
 def _assert_same(got: list[EvalResult], want: list[EvalResult]) -> None:
     assert len(got) == len(want)
-    for g, w in zip(got, want):
+    for g, w in zip(got, want, strict=True):
         assert g.returns.dtype == w.returns.dtype and g.returns.tobytes() == w.returns.tobytes(), (g, w)
         assert g.steps == w.steps
 
@@ -136,7 +136,10 @@ def test_forward_rows_do_not_depend_on_the_batch() -> None:
         flats = rng.normal(0, 0.5, (3, spec.n_weights)).astype(np.float32)
         obs = rng.normal(0, 1, (3, 50, spec.layers[0][0])).astype(np.float32)
         alone = np.stack(
-            [np.concatenate([spec.act(f, o[i : i + 1]) for i in range(50)]) for f, o in zip(flats, obs)]
+            [
+                np.concatenate([spec.act(f, o[i : i + 1]) for i in range(50)])
+                for f, o in zip(flats, obs, strict=True)
+            ]
         )
         for rows in (1, 2, 7, 50):
             stacked = spec.forward(spec.unpack_stack(flats), obs[:, :rows])

@@ -39,30 +39,70 @@ def _mutated(change) -> dict:
 
 BAD = {
     "unknown key": (lambda d: d["evaluation"].update(bogus=1), "evaluation.bogus", "unknown key"),
-    "yaml float string": (lambda d: d["hierarchy"]["nodes"][0]["learner"]["kwargs"].update(learning_rate="1e-3"),
-                          "hierarchy.nodes[0].learner.kwargs.learning_rate", "1.0e-3"),
+    "yaml float string": (
+        lambda d: d["hierarchy"]["nodes"][0]["learner"]["kwargs"].update(learning_rate="1e-3"),
+        "hierarchy.nodes[0].learner.kwargs.learning_rate",
+        "1.0e-3",
+    ),
     "wrong type": (lambda d: d["evaluation"].update(episodes="ten"), "evaluation.episodes", "integer"),
-    "unknown algo": (lambda d: d["hierarchy"]["nodes"][0]["learner"].update(algo="ppo2"),
-                     "hierarchy.nodes[0].learner.algo", "unknown algorithm 'ppo2'"),
-    "unknown env": (lambda d: d["hierarchy"]["nodes"][1].update(env="CartPole-v9"),
-                    "hierarchy.nodes[1].env.id", "CartPole-v9"),
-    "unknown strategy": (lambda d: d["hierarchy"]["edges"][0]["strategy"].update(name="magic"),
-                         "hierarchy.edges[0].strategy.name", "unknown strategy 'magic'"),
-    "fraction above 1": (lambda d: d["hierarchy"]["edges"][0]["strategy"].update(fraction=1.5),
-                         "hierarchy.edges[0].strategy.fraction", "less than or equal to 1"),
-    "fraction zero": (lambda d: d["hierarchy"]["edges"][0]["strategy"].update(fraction=0.0),
-                      "hierarchy.edges[0].strategy.fraction", "greater than 0"),
-    "leaf without env": (lambda d: d["hierarchy"]["nodes"][1].pop("env"), "hierarchy.nodes[1].env", "needs an env"),
-    "non-leaf with env": (lambda d: d["hierarchy"]["nodes"][0].update(env="CartPole-v1"),
-                          "hierarchy.nodes[0].env", "cannot have an env"),
-    "cycle": (lambda d: d["hierarchy"]["edges"].append({"parent": "inner", "child": "meta"}),
-              "hierarchy.edges[1]", "cycle"),
-    "two parents": (lambda d: (d["hierarchy"]["nodes"].append(
-        {"id": "meta2", "learner": {"algo": "a2c"}}), d["hierarchy"]["edges"].append(
-        {"parent": "meta2", "child": "inner"})), "hierarchy.edges[1].child", "already has parent 'meta'"),
-    "unknown edge node": (lambda d: d["hierarchy"]["edges"][0].update(child="ghost"),
-                          "hierarchy.edges[0].child", "unknown node 'ghost'"),
-    "unknown backend": (lambda d: d["evaluation"].update(backend="gpu"), "evaluation.backend", "unknown backend"),
+    "unknown algo": (
+        lambda d: d["hierarchy"]["nodes"][0]["learner"].update(algo="ppo2"),
+        "hierarchy.nodes[0].learner.algo",
+        "unknown algorithm 'ppo2'",
+    ),
+    "unknown env": (
+        lambda d: d["hierarchy"]["nodes"][1].update(env="CartPole-v9"),
+        "hierarchy.nodes[1].env.id",
+        "CartPole-v9",
+    ),
+    "unknown strategy": (
+        lambda d: d["hierarchy"]["edges"][0]["strategy"].update(name="magic"),
+        "hierarchy.edges[0].strategy.name",
+        "unknown strategy 'magic'",
+    ),
+    "fraction above 1": (
+        lambda d: d["hierarchy"]["edges"][0]["strategy"].update(fraction=1.5),
+        "hierarchy.edges[0].strategy.fraction",
+        "less than or equal to 1",
+    ),
+    "fraction zero": (
+        lambda d: d["hierarchy"]["edges"][0]["strategy"].update(fraction=0.0),
+        "hierarchy.edges[0].strategy.fraction",
+        "greater than 0",
+    ),
+    "leaf without env": (
+        lambda d: d["hierarchy"]["nodes"][1].pop("env"),
+        "hierarchy.nodes[1].env",
+        "needs an env",
+    ),
+    "non-leaf with env": (
+        lambda d: d["hierarchy"]["nodes"][0].update(env="CartPole-v1"),
+        "hierarchy.nodes[0].env",
+        "cannot have an env",
+    ),
+    "cycle": (
+        lambda d: d["hierarchy"]["edges"].append({"parent": "inner", "child": "meta"}),
+        "hierarchy.edges[1]",
+        "cycle",
+    ),
+    "two parents": (
+        lambda d: (
+            d["hierarchy"]["nodes"].append({"id": "meta2", "learner": {"algo": "a2c"}}),
+            d["hierarchy"]["edges"].append({"parent": "meta2", "child": "inner"}),
+        ),
+        "hierarchy.edges[1].child",
+        "already has parent 'meta'",
+    ),
+    "unknown edge node": (
+        lambda d: d["hierarchy"]["edges"][0].update(child="ghost"),
+        "hierarchy.edges[0].child",
+        "unknown node 'ghost'",
+    ),
+    "unknown backend": (
+        lambda d: d["evaluation"].update(backend="gpu"),
+        "evaluation.backend",
+        "unknown backend",
+    ),
 }
 
 
@@ -76,7 +116,9 @@ def test_bad_config_names_the_path(case: str) -> None:
 
 
 def test_subset_larger_than_child_is_rejected() -> None:
-    cfg = parse_config(_mutated(lambda d: d["hierarchy"]["edges"][0]["strategy"].update(size=10**6, fraction=None)))
+    cfg = parse_config(
+        _mutated(lambda d: d["hierarchy"]["edges"][0]["strategy"].update(size=10**6, fraction=None))
+    )
     with pytest.raises(ConfigError, match=r"hierarchy.edges\[0\].strategy.size: size 1000000 exceeds"):
         build_system(cfg)
 

@@ -32,7 +32,12 @@ def test_two_tier_example_runs(tmp_path: Path) -> None:
     import sys
 
     script = ROOT / "examples" / "two_tier_cartpole.py"
-    out = subprocess.run([sys.executable, str(script), "--meta-steps", "16"], cwd=tmp_path, capture_output=True,
-                         text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, str(script), "--meta-steps", "16"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     assert "prepared inner (CartPole-v1)" in out.stdout

@@ -35,12 +35,21 @@ BUNDLED = sorted(CONFIGS.glob("*.yaml"))
 # -- helpers ----------------------------------------------------------------------------
 def shrink(cfg: RunConfig, episodes: int = 1) -> RunConfig:
     """The same hierarchy with [16] nets, ``episodes`` greedy episodes and the serial backend."""
-    nodes = [n.model_copy(update={"learner": n.learner.model_copy(update={"net_arch": [16]})})
-             for n in cfg.hierarchy.nodes]
-    evaluation = cfg.evaluation.model_copy(update={
-        "backend": "serial", "episodes": episodes, "recheck_episodes": episodes, "final_episodes": episodes})
-    return cfg.model_copy(update={"hierarchy": cfg.hierarchy.model_copy(update={"nodes": nodes}),
-                                  "evaluation": evaluation})
+    nodes = [
+        n.model_copy(update={"learner": n.learner.model_copy(update={"net_arch": [16]})})
+        for n in cfg.hierarchy.nodes
+    ]
+    evaluation = cfg.evaluation.model_copy(
+        update={
+            "backend": "serial",
+            "episodes": episodes,
+            "recheck_episodes": episodes,
+            "final_episodes": episodes,
+        }
+    )
+    return cfg.model_copy(
+        update={"hierarchy": cfg.hierarchy.model_copy(update={"nodes": nodes}), "evaluation": evaluation}
+    )
 
 
 def factory_of(cfg: RunConfig, live: bool = False) -> FactoryEnv:
@@ -66,10 +75,12 @@ class CountingBackend(SerialBackend):
 
 
 def node(id_: str, algo: str, env: str | None = None, **extra: Any) -> dict[str, Any]:
-    kwargs = {"sac": {"buffer_size": 64, "learning_starts": 2, "batch_size": 4},
-              "td3": {"buffer_size": 64, "learning_starts": 2, "batch_size": 4},
-              "ppo": {"n_steps": 4, "batch_size": 4, "n_epochs": 1},
-              "a2c": {"n_steps": 4}}.get(algo, {})
+    kwargs = {
+        "sac": {"buffer_size": 64, "learning_starts": 2, "batch_size": 4},
+        "td3": {"buffer_size": 64, "learning_starts": 2, "batch_size": 4},
+        "ppo": {"n_steps": 4, "batch_size": 4, "n_epochs": 1},
+        "a2c": {"n_steps": 4},
+    }.get(algo, {})
     out: dict[str, Any] = {"id": id_, "learner": {"algo": algo, "net_arch": [16], "kwargs": kwargs}, **extra}
     if env is not None:
         out["env"] = env
@@ -78,30 +89,39 @@ def node(id_: str, algo: str, env: str | None = None, **extra: Any) -> dict[str,
 
 def mixed_cfg() -> RunConfig:
     """Four tiers, two roots, a leaf beside meta children, SAC and (frozen) TD3 middle nodes."""
-    return parse_config({
-        "name": "mixed",
-        "hierarchy": {
-            "nodes": [
-                node("r1", "ppo", outer={"horizon": 3}), node("m_sac", "sac"),
-                node("m_td3", "td3", trainable=False), node("deep", "a2c"),
-                node("r2", "a2c", outer={"horizon": 5}),
-                *(node(f"l{i}", "dqn", "CartPole-v1") for i in range(1, 6)),
-            ],
-            "edges": [
-                {"parent": "r1", "child": "m_sac", "strategy": {"size": 3}},
-                {"parent": "r1", "child": "m_td3", "strategy": {"size": 3}},
-                {"parent": "r1", "child": "l1"},
-                {"parent": "m_sac", "child": "deep", "strategy": {"size": 3}},
-                {"parent": "deep", "child": "l2"},
-                {"parent": "m_sac", "child": "l3"},
-                {"parent": "m_td3", "child": "l4"},
-                {"parent": "r2", "child": "l5"},
-            ],
-        },
-        "evaluation": {"backend": "serial", "episodes": 1, "recheck_episodes": 1, "final_episodes": 1},
-        "train": {"meta_steps": 16, "block_steps": 4, "checkpoint_every": 16, "log_formats": ["csv"],
-                  "progress_bar": False},
-    })
+    return parse_config(
+        {
+            "name": "mixed",
+            "hierarchy": {
+                "nodes": [
+                    node("r1", "ppo", outer={"horizon": 3}),
+                    node("m_sac", "sac"),
+                    node("m_td3", "td3", trainable=False),
+                    node("deep", "a2c"),
+                    node("r2", "a2c", outer={"horizon": 5}),
+                    *(node(f"l{i}", "dqn", "CartPole-v1") for i in range(1, 6)),
+                ],
+                "edges": [
+                    {"parent": "r1", "child": "m_sac", "strategy": {"size": 3}},
+                    {"parent": "r1", "child": "m_td3", "strategy": {"size": 3}},
+                    {"parent": "r1", "child": "l1"},
+                    {"parent": "m_sac", "child": "deep", "strategy": {"size": 3}},
+                    {"parent": "deep", "child": "l2"},
+                    {"parent": "m_sac", "child": "l3"},
+                    {"parent": "m_td3", "child": "l4"},
+                    {"parent": "r2", "child": "l5"},
+                ],
+            },
+            "evaluation": {"backend": "serial", "episodes": 1, "recheck_episodes": 1, "final_episodes": 1},
+            "train": {
+                "meta_steps": 16,
+                "block_steps": 4,
+                "checkpoint_every": 16,
+                "log_formats": ["csv"],
+                "progress_bar": False,
+            },
+        }
+    )
 
 
 def pettingzoo_checks(make: Callable[[], FactoryEnv], num_cycles: int = 3) -> None:
@@ -245,12 +265,21 @@ def outer_step(outer: str, reference: str = "") -> tuple[float, dict[str, float]
     [
         ("{aggregate: mean}", "", lambda s: np.mean(list(s.values()))),
         ("{aggregate: min}", "", lambda s: min(s.values())),
-        ("{aggregate: weighted, child_weights: {cart: 2.0, acro: 1.0, car: 1.0}}", "",
-         lambda s: (2 * s["cart"] + s["acro"] + s["car"]) / 4),
-        ("{normalize: true}", "",
-         lambda s: np.mean([(s["cart"] - 22) / 453, (s["acro"] + 500) / 400, (s["car"] + 200) / 90])),
-        ("{normalize: true, aggregate: min}", ", reference: {random: 0.0, solved: 100.0}",
-         lambda s: min(s["cart"] / 100, (s["acro"] + 500) / 400, (s["car"] + 200) / 90)),
+        (
+            "{aggregate: weighted, child_weights: {cart: 2.0, acro: 1.0, car: 1.0}}",
+            "",
+            lambda s: (2 * s["cart"] + s["acro"] + s["car"]) / 4,
+        ),
+        (
+            "{normalize: true}",
+            "",
+            lambda s: np.mean([(s["cart"] - 22) / 453, (s["acro"] + 500) / 400, (s["car"] + 200) / 90]),
+        ),
+        (
+            "{normalize: true, aggregate: min}",
+            ", reference: {random: 0.0, solved: 100.0}",
+            lambda s: min(s["cart"] / 100, (s["acro"] + 500) / 400, (s["car"] + 200) / 90),
+        ),
     ],
     ids=["mean", "min", "weighted", "normalize-builtin", "normalize-yaml-reference"],
 )
@@ -280,8 +309,12 @@ def test_normalize_without_reference_names_the_leaf() -> None:
 def three_tier_yaml(edges: list[dict[str, str]]) -> dict[str, Any]:
     return {
         "hierarchy": {
-            "nodes": [node("top", "ppo"), node("mid", "a2c"), node("other", "ppo"),
-                      node("leaf", "dqn", "CartPole-v1")],
+            "nodes": [
+                node("top", "ppo"),
+                node("mid", "a2c"),
+                node("other", "ppo"),
+                node("leaf", "dqn", "CartPole-v1"),
+            ],
             "edges": edges,
         },
         "evaluation": {"backend": "serial"},
@@ -291,12 +324,25 @@ def three_tier_yaml(edges: list[dict[str, str]]) -> dict[str, Any]:
 @pytest.mark.parametrize(
     ("edges", "path", "words"),
     [
-        ([{"parent": "top", "child": "mid"}, {"parent": "mid", "child": "leaf"},
-          {"parent": "mid", "child": "other"}, {"parent": "other", "child": "top"}],
-         "hierarchy.edges[3]", "cycle: top -> mid -> other -> top"),
-        ([{"parent": "top", "child": "mid"}, {"parent": "other", "child": "mid"},
-          {"parent": "mid", "child": "leaf"}],
-         "hierarchy.edges[1].child", "already has parent 'top'"),
+        (
+            [
+                {"parent": "top", "child": "mid"},
+                {"parent": "mid", "child": "leaf"},
+                {"parent": "mid", "child": "other"},
+                {"parent": "other", "child": "top"},
+            ],
+            "hierarchy.edges[3]",
+            "cycle: top -> mid -> other -> top",
+        ),
+        (
+            [
+                {"parent": "top", "child": "mid"},
+                {"parent": "other", "child": "mid"},
+                {"parent": "mid", "child": "leaf"},
+            ],
+            "hierarchy.edges[1].child",
+            "already has parent 'top'",
+        ),
     ],
     ids=["cycle", "second-parent"],
 )
@@ -379,8 +425,11 @@ def test_agents_join_the_running_factory_episode(tmp_path: Path) -> None:
             seen.extend(job.seeds for job in jobs if job.name == "cart_a" and len(job.seeds) == 2)
             return super().evaluate(jobs)
 
-    train(cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"recheck_episodes": 3})}),
-          out_dir=tmp_path, backend=SeedLog())
+    train(
+        cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"recheck_episodes": 3})}),
+        out_dir=tmp_path,
+        backend=SeedLog(),
+    )
     assert len(seen) >= cfg.train.meta_steps
     assert len(set(seen)) == len(seen)
 

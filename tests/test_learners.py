@@ -24,7 +24,7 @@ def test_dqn_weights_are_q_net_only_and_target_follows() -> None:
     flat = np.random.default_rng(0).normal(size=4610).astype(np.float32)
     learner.set_flat(flat)
     np.testing.assert_array_equal(learner.get_flat(), flat)
-    for a, b in zip(policy.q_net.parameters(), policy.q_net_target.parameters()):
+    for a, b in zip(policy.q_net.parameters(), policy.q_net_target.parameters(), strict=True):
         assert torch.equal(a, b)
 
 
@@ -41,13 +41,19 @@ def test_ppo_weights_exclude_the_value_head() -> None:
     assert learner.n_weights == expected
     before = [p.clone() for p in policy.value_net.parameters()]
     learner.set_flat(np.zeros(learner.n_weights, np.float32))
-    assert all(torch.equal(a, b) for a, b in zip(before, policy.value_net.parameters()))
+    assert all(torch.equal(a, b) for a, b in zip(before, policy.value_net.parameters(), strict=True))
 
 
 @pytest.mark.parametrize(
     ("algo", "env_id"),
-    [("dqn", "CartPole-v1"), ("ppo", "CartPole-v1"), ("a2c", "Acrobot-v1"), ("ppo", "Pendulum-v1"),
-     ("sac", "Pendulum-v1"), ("td3", "Pendulum-v1")],
+    [
+        ("dqn", "CartPole-v1"),
+        ("ppo", "CartPole-v1"),
+        ("a2c", "Acrobot-v1"),
+        ("ppo", "Pendulum-v1"),
+        ("sac", "Pendulum-v1"),
+        ("td3", "Pendulum-v1"),
+    ],
 )
 def test_numpy_act_matches_sb3_predict(algo: str, env_id: str) -> None:
     learner, env = _learner(algo, env_id, [32, 32])

@@ -80,7 +80,9 @@ def test_nan_action_is_a_clear_error() -> None:
 
 def test_same_seed_same_rewards_any_backend() -> None:
     cfg = parse_config(tiny_dict())
-    actions = np.random.default_rng(0).uniform(-1, 1, (6, build_system(cfg).outer_envs["meta"].action_space.shape[0]))
+    actions = np.random.default_rng(0).uniform(
+        -1, 1, (6, build_system(cfg).outer_envs["meta"].action_space.shape[0])
+    )
 
     def rollout(backend=None) -> list[float]:
         env = build_system(cfg, backend).outer_envs["meta"]

@@ -54,7 +54,9 @@ def test_plugin_strategy_registers_by_name() -> None:
 
     registry.register("strategy", "first_k", FirstK)
     try:
-        np.testing.assert_array_equal(make_strategy("first_k").select(SIZES, 3, np.random.default_rng()), [0, 1, 2])
+        np.testing.assert_array_equal(
+            make_strategy("first_k").select(SIZES, 3, np.random.default_rng()), [0, 1, 2]
+        )
     finally:
         registry._TABLES["strategy"].pop("first_k")
     with pytest.raises(KeyError, match="known: full, layerwise"):

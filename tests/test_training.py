@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import os
 import signal
@@ -35,7 +36,7 @@ def test_every_meta_step_is_logged_with_both_axes(finished_run) -> None:
     rows = _rows(finished_run.run_dir)
     assert [int(r["meta_step"]) for r in rows] == list(range(1, 17))
     inner = [int(r["inner_steps"]) for r in rows]
-    assert all(b > a for a, b in zip(inner, inner[1:])) and inner[-1] == finished_run.inner_steps
+    assert all(b > a for a, b in itertools.pairwise(inner)) and inner[-1] == finished_run.inner_steps
     best = [float(r["inner/best"]) for r in rows]
     assert best == sorted(best)
     assert {"inner/score", "meta/reward", "meta/inner_steps"} <= set(rows[0])
@@ -71,14 +72,23 @@ assert "rein2_tiers" not in sys.modules
 print(np.mean(scores))
 """
     assert result["leaves"]["inner"]["seeds"] == leaf.seeds
-    out = subprocess.run([sys.executable, "-c", script],
-                         capture_output=True, text=True, check=True, cwd="/")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, cwd="/")
     assert float(out.stdout.strip()) == pytest.approx(leaf.mean)
 
 
 def test_cli_train_and_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code = cli.main(["train", str(CONFIGS / "tiny_two_tier.yaml"), "--out", str(tmp_path), "--meta-steps", "8",
-                     "--seed", "3"])
+    code = cli.main(
+        [
+            "train",
+            str(CONFIGS / "tiny_two_tier.yaml"),
+            "--out",
+            str(tmp_path),
+            "--meta-steps",
+            "8",
+            "--seed",
+            "3",
+        ]
+    )
     assert code == 0
     out = capsys.readouterr().out
     assert "prepared inner (CartPole-v1)" in out
@@ -97,7 +107,7 @@ def test_corrupt_checkpoint_is_refused_and_nothing_else_is_touched(finished_run,
     shutil.copytree(finished_run.run_dir, run)
     (run / "checkpoint" / "arrays.npz").write_bytes(b"garbage")
     before = {p: p.read_bytes() for p in run.rglob("*") if p.is_file()}
-    with pytest.raises(CheckpointError, match="corrupt: arrays.npz"):
+    with pytest.raises(CheckpointError, match=r"corrupt: arrays\.npz"):
         train(parse_config(tiny_dict()), resume=run)
     assert {p: p.read_bytes() for p in run.rglob("*") if p.is_file()} == before
 
@@ -127,8 +137,12 @@ def test_resume_after_sigkill(tmp_path: Path) -> None:
     config = tmp_path / "c.yaml"
     config.write_text(yaml.safe_dump(data))
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.Popen([sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path)],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     run = tmp_path / "tiny"
     deadline = time.time() + 120
     while time.time() < deadline and not (run / "checkpoint" / "state.json").exists():
@@ -148,5 +162,7 @@ def test_resume_after_sigkill(tmp_path: Path) -> None:
 
 
 def test_console_script_smoke() -> None:
-    out = subprocess.run(["rein2", "validate", str(CONFIGS / "tiny_two_tier.yaml")], capture_output=True, text=True)
+    out = subprocess.run(
+        ["rein2", "validate", str(CONFIGS / "tiny_two_tier.yaml")], capture_output=True, text=True
+    )
     assert out.returncode == 0 and "config OK" in out.stdout

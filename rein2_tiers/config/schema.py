@@ -36,9 +36,7 @@ class LearnerConfig(_Frozen):
     net_arch: list[int] | None = Field(
         default=None, description="hidden layer sizes of the acting network; null = SB3's default"
     )
-    kwargs: dict[str, Any] = Field(
-        default_factory=dict, description="passed straight to the SB3 constructor"
-    )
+    kwargs: dict[str, Any] = Field(default_factory=dict, description="passed straight to the SB3 constructor")
 
 
 class ReferenceScores(_Frozen):
@@ -156,5 +154,7 @@ class RunConfig(_Frozen):
     name: str = Field(default="rein2", description="run name; the run directory is out_dir/name")
     seed: int = Field(default=0, ge=0, description="seeds models, weight subsets and evaluation episodes")
     hierarchy: HierarchyConfig = Field(description="the learners and who writes whose weights")
-    evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig, description="how agents are scored")
+    evaluation: EvaluationConfig = Field(
+        default_factory=EvaluationConfig, description="how agents are scored"
+    )
     train: TrainConfig = Field(default_factory=TrainConfig, description="run length, logs, checkpoints")

@@ -10,7 +10,9 @@ from rein2_tiers.evaluation import Backend
 from rein2_tiers.hierarchy import roots
 
 
-def make_outer_env(config: RunConfig | str | Path, node: str | None = None, backend: Backend | None = None) -> OuterEnv:
+def make_outer_env(
+    config: RunConfig | str | Path, node: str | None = None, backend: Backend | None = None
+) -> OuterEnv:
     """The outer env of ``node`` (default: the first root) of the hierarchy in ``config``."""
     from rein2_tiers.system import build_system
 

@@ -9,7 +9,7 @@ between this generated subset and the previous one (``s_t = a_t - a_{t-1}``).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -31,7 +31,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
     Evaluation seeds come from ``self.np_random``, so ``reset(seed=s)`` fixes the run.
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
 
     def __init__(
         self,
@@ -75,11 +75,13 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         vectors. It is unseeded until its first ``reset(seed=...)``.
         """
         children = [child.copy() for child in self.children]
-        for child, sl in zip(children, self._slices):
+        for child, sl in zip(children, self._slices, strict=True):
             child.write(self._initial[sl])
         return OuterEnv(self.node, children, self.cfg, self.backend, self.episodes)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self._t = 0
         self._prev = self._initial.copy()
@@ -94,7 +96,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         if not np.all(np.isfinite(action)):
             raise EvaluationError(f"node {self.node!r} received a NaN or inf action")
         self._values = self.weights_for(action)
-        for child, sl in zip(self.children, self._slices):
+        for child, sl in zip(self.children, self._slices, strict=True):
             child.write(self._values[sl])
         self._seeds = self.np_random.integers(0, _SEED_HIGH, size=self.episodes)
         return [c.job(self._seeds) for c in self.children if isinstance(c, LeafChild)]
@@ -139,7 +141,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
 
 def _slices(sizes: Sequence[int]) -> list[slice]:
     ends = np.cumsum(sizes)
-    return [slice(int(e - s), int(e)) for s, e in zip(sizes, ends)]
+    return [slice(int(e - s), int(e)) for s, e in zip(sizes, ends, strict=True)]
 
 
 __all__ = ["MetaChild", "OuterEnv"]

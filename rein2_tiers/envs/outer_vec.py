@@ -71,10 +71,10 @@ class OuterVecEnv(VecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         assert self._actions is not None, "step_async must come first"
-        jobs = [env.prepare(action) for env, action in zip(self.envs, self._actions)]
+        jobs = [env.prepare(action) for env, action in zip(self.envs, self._actions, strict=True)]
         results = iter(self.backend.evaluate([job for own in jobs for job in own]))
         obs, dones = [], np.zeros(self.num_envs, dtype=bool)
-        for i, (env, own) in enumerate(zip(self.envs, jobs)):
+        for i, (env, own) in enumerate(zip(self.envs, jobs, strict=True)):
             o, reward, terminated, truncated, info = env.finish([next(results) for _ in own])
             info["TimeLimit.truncated"] = truncated and not terminated
             dones[i] = terminated or truncated

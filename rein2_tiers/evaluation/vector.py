@@ -41,7 +41,9 @@ class VectorBackend:
         for members in groups.values():
             population = [jobs[i] for i in members]
             batch = self._batch(population[0], len(members) * len(population[0].seeds))
-            for i, result in zip(members, run_population(batch, population, self._net(population))):
+            for i, result in zip(
+                members, run_population(batch, population, self._net(population)), strict=True
+            ):
                 results[i] = result
         return [r for r in results if r is not None]
 
@@ -98,7 +100,7 @@ def run_population(
             lengths[idx[done]] = t
             net.drop(done, batch.active)
     steps = lengths.reshape(len(jobs), episodes).sum(axis=1)
-    return [EvalResult(r, int(s)) for r, s in zip(returns.reshape(len(jobs), episodes), steps)]
+    return [EvalResult(r, int(s)) for r, s in zip(returns.reshape(len(jobs), episodes), steps, strict=True)]
 
 
 def _check_finite(actions: np.ndarray, idx: np.ndarray, jobs: Sequence[EvalJob], episodes: int) -> None:
@@ -153,7 +155,7 @@ class _Net:
         size = int(np.prod(shape))
         views = [buf[:size].reshape(*shape, -1) for buf in self.buffers]
         calls: list[Call] = []
-        for n, ((w, b), x, h) in enumerate(zip(weights, views, views[1:])):
+        for n, ((w, b), x, h) in enumerate(zip(weights, views, views[1:], strict=False)):
             calls += [partial(np.matmul, x, w, out=h), partial(np.add, h, b, out=h)]
             if n < len(weights) - 1:
                 calls += _activation_calls(h, self.spec.activation)
@@ -252,7 +254,7 @@ class StackedNet(_Net):
         in_use = self._agent_in_slot[: self.k]
         holes = np.flatnonzero(~alive[in_use[:k]])
         movers = k + np.flatnonzero(alive[in_use[k:]])
-        for hole, mover in zip(holes, movers):
+        for hole, mover in zip(holes, movers, strict=False):
             for w, b in self.params:
                 w[hole], b[hole] = w[mover], b[mover]
             in_use[hole] = in_use[mover]

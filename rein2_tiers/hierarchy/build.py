@@ -23,7 +23,9 @@ def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
             raise ConfigError(f"{path}.id", f"duplicate node id {node.id!r}")
         if not registry.is_registered("algorithm", node.learner.algo):
             known = ", ".join(registry.names("algorithm"))
-            raise ConfigError(f"{path}.learner.algo", f"unknown algorithm {node.learner.algo!r}; known: {known}")
+            raise ConfigError(
+                f"{path}.learner.algo", f"unknown algorithm {node.learner.algo!r}; known: {known}"
+            )
         graph.add_node(node.id, config=node, path=path)
     for j, edge in enumerate(hierarchy.edges):
         path = f"hierarchy.edges[{j}]"
@@ -41,7 +43,9 @@ def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
             )
         if not registry.is_registered("strategy", edge.strategy.name):
             known = ", ".join(registry.names("strategy"))
-            raise ConfigError(f"{path}.strategy.name", f"unknown strategy {edge.strategy.name!r}; known: {known}")
+            raise ConfigError(
+                f"{path}.strategy.name", f"unknown strategy {edge.strategy.name!r}; known: {known}"
+            )
         graph.add_edge(edge.parent, edge.child, config=edge, path=path, order=j)
     _check_acyclic(graph)
     for node in graph.nodes:

@@ -95,14 +95,19 @@ class MLPSpec:
             out, rows = [], self.layers[0][0]
             for _, o in self.layers:
                 width = max(o, MIN_WIDTH)
-                out.append((np.zeros((len(flats), rows, width), np.float32), np.zeros((len(flats), width), np.float32)))
+                out.append(
+                    (
+                        np.zeros((len(flats), rows, width), np.float32),
+                        np.zeros((len(flats), width), np.float32),
+                    )
+                )
                 rows = width
         for p, flat in enumerate(flats):
             flat = np.asarray(flat, dtype=np.float32)
             if flat.shape != (self.n_weights,):
                 raise ValueError(f"expected {self.n_weights} weights, got shape {flat.shape}")
             pos = 0
-            for (i, o), (w, b) in zip(self.layers, out):
+            for (i, o), (w, b) in zip(self.layers, out, strict=True):
                 _transpose_into(w[p, :i, :o], flat[pos : pos + i * o].reshape(o, i))
                 b[p, :o] = flat[pos + i * o : pos + i * o + o]
                 pos += i * o + o

@@ -95,7 +95,7 @@ class SB3Learner:
         with torch.no_grad():
             device = self._params[0].device
             nn.utils.vector_to_parameters(torch.as_tensor(flat, device=device), self._params)
-            for source, copy in zip(self._modules, self._copies):
+            for source, copy in zip(self._modules, self._copies, strict=False):
                 copy.load_state_dict(source.state_dict())
 
     def write_subset(self, indices: np.ndarray, values: np.ndarray) -> None:

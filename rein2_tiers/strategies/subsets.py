@@ -61,7 +61,10 @@ class LayerwiseSubset:
         while quota.sum() > k:
             quota[int(np.argmax(quota))] -= 1
         offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-        picks = [off + rng.choice(size, size=q, replace=False) for off, size, q in zip(offsets, sizes, quota)]
+        picks = [
+            off + rng.choice(size, size=q, replace=False)
+            for off, size, q in zip(offsets, sizes, quota, strict=True)
+        ]
         return np.sort(np.concatenate(picks)).astype(np.int64)
 
 
@@ -73,7 +76,7 @@ class OutputFirstSubset:
         offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
         picks: list[np.ndarray] = []
         left = k
-        for off, size in zip(reversed(offsets.tolist()), reversed(sizes)):
+        for off, size in zip(reversed(offsets.tolist()), reversed(sizes), strict=True):
             take = min(left, size)
             picks.append(off + rng.choice(size, size=take, replace=False))
             left -= take

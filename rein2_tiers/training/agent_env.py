@@ -7,7 +7,7 @@ this is what lets PPO at one node and A2C at another share one FactoryEnv.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -20,7 +20,7 @@ Policy = Callable[[np.ndarray], np.ndarray]
 class AgentEnv(gym.Env[np.ndarray, np.ndarray]):
     """The factory as seen by ``agent``; ``on_step`` observes every factory step."""
 
-    metadata: dict[str, Any] = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
 
     def __init__(
         self,
@@ -36,7 +36,9 @@ class AgentEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = factory.observation_space(agent)
         self.action_space = factory.action_space(agent)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         obs, infos = self.factory.reset(seed=seed)
         return obs[self.agent], infos[self.agent]

@@ -32,7 +32,9 @@ class BestTracker:
     def fresh_seeds(self, n: int) -> tuple[int, ...]:
         return tuple(int(s) for s in self.rng.integers(0, 2**31 - 1, size=n))
 
-    def score(self, backend: Backend, weights: np.ndarray, episodes: int) -> tuple[EvalResult, tuple[int, ...]]:
+    def score(
+        self, backend: Backend, weights: np.ndarray, episodes: int
+    ) -> tuple[EvalResult, tuple[int, ...]]:
         """Score on fresh episodes; returns the result and the episode seeds it used."""
         seeds = self.fresh_seeds(episodes)
         return backend.evaluate([EvalJob(self.env, self.spec, weights, seeds, self.leaf)])[0], seeds

@@ -58,17 +58,23 @@ class RunResult:
     leaves: dict[str, LeafResult]
 
     def summary(self) -> str:
-        lines = [f"run {self.run_dir}: {self.meta_steps} meta-steps, {self.inner_steps} inner-env steps, "
-                 f"{self.wall_time:.1f} s"]
+        lines = [
+            f"run {self.run_dir}: {self.meta_steps} meta-steps, {self.inner_steps} inner-env steps, "
+            f"{self.wall_time:.1f} s"
+        ]
         for r in self.leaves.values():
-            lines.append(f"  prepared {r.leaf} ({r.env_id}): {r.mean:.2f} ± {r.std:.2f} over {r.episodes} "
-                         f"fresh episodes -> {r.path}")
+            lines.append(
+                f"  prepared {r.leaf} ({r.env_id}): {r.mean:.2f} ± {r.std:.2f} over {r.episodes} "
+                f"fresh episodes -> {r.path}"
+            )
         return "\n".join(lines)
 
 
 def config_fingerprint(cfg: RunConfig) -> str:
     """What a checkpoint must match to be resumed: everything but the run length and logging."""
-    data = cfg.model_dump(mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}})
+    data = cfg.model_dump(
+        mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}}
+    )
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
@@ -115,18 +121,31 @@ class Trainer:
     # -- one factory step -------------------------------------------------------------
     def _on_factory_step(self, factory: FactoryEnv) -> None:
         nodes = self.system.outer_envs
-        self._record(1, factory.last_inner_steps, {n: [factory.last_infos[n]] for n in nodes},
-                     {n: [factory.last_rewards[n]] for n in nodes})
+        self._record(
+            1,
+            factory.last_inner_steps,
+            {n: [factory.last_infos[n]] for n in nodes},
+            {n: [factory.last_rewards[n]] for n in nodes},
+        )
 
     def _on_vec_step(self, venv: OuterVecEnv) -> None:
         """Each copy's step is a meta-step: the trackers see every copy's agent, logs the mean."""
         self.factory.num_steps += venv.num_envs
         node, infos = venv.envs[0].node, venv.last_infos
-        self._record(venv.num_envs, sum(int(i["inner_steps"]) for i in infos), {node: infos},
-                     {node: [float(r) for r in venv.last_rewards]})
+        self._record(
+            venv.num_envs,
+            sum(int(i["inner_steps"]) for i in infos),
+            {node: infos},
+            {node: [float(r) for r in venv.last_rewards]},
+        )
 
-    def _record(self, steps: int, inner_steps: int, infos: dict[str, list[dict[str, Any]]],
-                rewards: dict[str, list[float]]) -> None:
+    def _record(
+        self,
+        steps: int,
+        inner_steps: int,
+        infos: dict[str, list[dict[str, Any]]],
+        rewards: dict[str, list[float]],
+    ) -> None:
         """Offer the generated leaves to the trackers and log one row (means over SB3's env copies)."""
         backend, log, num_steps = self.system.backend, self.meta_logger, self.factory.num_steps
         assert log is not None
@@ -228,8 +247,10 @@ class Trainer:
             "inner_steps": self.inner_steps,
             "node_steps": self.node_steps,
             "elapsed": self._elapsed_before + time.time() - self._start,
-            "agents": {a: {"num_timesteps": m.num_timesteps, "n_updates": getattr(m, "_n_updates", 0)}
-                       for a, m in self.models.items()},
+            "agents": {
+                a: {"num_timesteps": m.num_timesteps, "n_updates": getattr(m, "_n_updates", 0)}
+                for a, m in self.models.items()
+            },
             "envs": envs_state,
             "trackers": trackers,
             "last_rewards": self.factory.last_rewards,
@@ -281,17 +302,26 @@ class Trainer:
         self.node_steps = state["node_steps"]
         self._elapsed_before = state["elapsed"]
         self._restored_logs = {
-            name: (folder / "logs" / name).read_text() for name in self._log_files() if (folder / "logs" / name).exists()
+            name: (folder / "logs" / name).read_text()
+            for name in self._log_files()
+            if (folder / "logs" / name).exists()
         }
 
     def _open_loggers(self) -> None:
         """Open SB3 loggers (which truncate their CSV files) with the restored rows written back first."""
         formats = list(self.cfg.train.log_formats)
         files = self._log_files()
-        self.meta_logger = _logger(self.run_dir / "meta_steps", [f for f in formats if f != "stdout"] or ["csv"],
-                                   self._restored_logs.get("meta_steps.csv"))
+        self.meta_logger = _logger(
+            self.run_dir / "meta_steps",
+            [f for f in formats if f != "stdout"] or ["csv"],
+            self._restored_logs.get("meta_steps.csv"),
+        )
         for agent, model in self.models.items():
-            model.set_logger(_logger(files[f"sb3_{agent}.csv"].parent, formats, self._restored_logs.get(f"sb3_{agent}.csv")))
+            model.set_logger(
+                _logger(
+                    files[f"sb3_{agent}.csv"].parent, formats, self._restored_logs.get(f"sb3_{agent}.csv")
+                )
+            )
 
     # -- the prepared agents ----------------------------------------------------------
     def finish(self) -> RunResult:
@@ -300,22 +330,45 @@ class Trainer:
         (out / "prepared").mkdir(exist_ok=True)
         (out / "models").mkdir(exist_ok=True)
         for leaf, tracker in self.trackers.items():
-            weights = tracker.best_weights if tracker.best_weights is not None else self.system.learners[leaf].get_flat()
+            weights = (
+                tracker.best_weights
+                if tracker.best_weights is not None
+                else self.system.learners[leaf].get_flat()
+            )
             final, seeds = tracker.score(backend, weights, self.cfg.evaluation.final_episodes)
             learner = self.system.learners[leaf]
             learner.set_flat(weights)
             path = out / "prepared" / f"{leaf}.zip"
             learner.model.save(path)
-            results[leaf] = LeafResult(leaf, tracker.env.id, final.mean, float(np.std(final.returns)),
-                                       len(final.returns), str(path), list(seeds))
+            results[leaf] = LeafResult(
+                leaf,
+                tracker.env.id,
+                final.mean,
+                float(np.std(final.returns)),
+                len(final.returns),
+                str(path),
+                list(seeds),
+            )
         for agent, model in self.models.items():
             model.save(out / "models" / f"{agent}.zip")
-        result = RunResult(out, self.factory.num_steps, self.inner_steps,
-                           self._elapsed_before + time.time() - self._start, results)
-        (out / "result.json").write_text(json.dumps({
-            "meta_steps": result.meta_steps, "inner_steps": result.inner_steps, "wall_time": result.wall_time,
-            "leaves": {k: vars(v) for k, v in results.items()},
-        }, indent=2))
+        result = RunResult(
+            out,
+            self.factory.num_steps,
+            self.inner_steps,
+            self._elapsed_before + time.time() - self._start,
+            results,
+        )
+        (out / "result.json").write_text(
+            json.dumps(
+                {
+                    "meta_steps": result.meta_steps,
+                    "inner_steps": result.inner_steps,
+                    "wall_time": result.wall_time,
+                    "leaves": {k: vars(v) for k, v in results.items()},
+                },
+                indent=2,
+            )
+        )
         if self.meta_logger is not None:
             self.meta_logger.close()
         return result
