@@ -2,7 +2,7 @@
 # RBV 1 % of the Q-network's weights (random, drawn once), N = 10 greedy evaluation episodes.
 # Every key is documented in docs/config.md; values left out take their documented defaults.
 # gamma 0: the outer reward depends on the current action only (each step is a fresh generated agent).
-# log_std_init -1: SB3's default std of 1 saturates most actions at the [-1, 1] bounds.
+# log_std_init -0.5: SB3's default std of 1 saturates many actions at the [-1, 1] bounds.
 name: acrobot_ppo_dqn
 seed: 0
 hierarchy:
@@ -11,8 +11,8 @@ hierarchy:
       learner:
         algo: ppo
         net_arch: [64, 64]
-        kwargs: {n_steps: 16, batch_size: 16, n_epochs: 10, learning_rate: 1.0e-3, gamma: 0.0,
-                 ent_coef: 0.0, policy_kwargs: {log_std_init: -1.0}}
+        kwargs: {n_steps: 16, batch_size: 16, n_epochs: 10, learning_rate: 3.0e-3, gamma: 0.0,
+                 ent_coef: 0.0, policy_kwargs: {log_std_init: -0.5}}
       outer:
         horizon: 16            # meta-steps per outer episode (the paper leaves it open)
         action_mode: offset    # weight = initial weight + scale * action (learns faster than absolute here)
