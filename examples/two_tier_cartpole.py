@@ -27,9 +27,9 @@ def config_in_python(meta_steps: int) -> RunConfig:
         kwargs={
             "n_steps": 16,
             "batch_size": 16,
-            "learning_rate": 1e-3,
+            "learning_rate": 3e-3,
             "gamma": 0.0,
-            "policy_kwargs": {"log_std_init": -1.0},
+            "policy_kwargs": {"log_std_init": -0.5},
         },
     )
     return RunConfig(
