@@ -19,7 +19,7 @@ from rein2_tiers.learners import MLPSpec, SB3Learner
 from rein2_tiers.registry import register
 from rein2_tiers.run import evaluate_prepared, train
 from rein2_tiers.system import System, build_system
-from rein2_tiers.training.trainer import RunResult
+from rein2_tiers.training.export import RunResult
 
 __version__ = "0.1.0"
 

@@ -10,7 +10,8 @@ from rein2_tiers import registry
 from rein2_tiers.config import RunConfig, load_config
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
-from rein2_tiers.training.trainer import RunResult, Trainer
+from rein2_tiers.training.export import RunResult
+from rein2_tiers.training.trainer import Trainer
 
 
 def with_overrides(

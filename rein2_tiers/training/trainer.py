@@ -13,7 +13,6 @@ import json
 import math
 import time
 import warnings
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -33,41 +32,8 @@ from rein2_tiers.hierarchy import leaves
 from rein2_tiers.system import System, build_system, derived_seed
 from rein2_tiers.training.agent_env import AgentEnv
 from rein2_tiers.training.checkpoint import load_checkpoint, save_checkpoint
+from rein2_tiers.training.export import RunResult, export_prepared
 from rein2_tiers.training.tracker import BestTracker
-
-
-@dataclass
-class LeafResult:
-    """The prepared agent of one leaf."""
-
-    leaf: str
-    env_id: str
-    mean: float
-    std: float
-    episodes: int
-    path: str
-    seeds: list[int]
-
-
-@dataclass
-class RunResult:
-    run_dir: Path
-    meta_steps: int
-    inner_steps: int
-    wall_time: float
-    leaves: dict[str, LeafResult]
-
-    def summary(self) -> str:
-        lines = [
-            f"run {self.run_dir}: {self.meta_steps} meta-steps, {self.inner_steps} inner-env steps, "
-            f"{self.wall_time:.1f} s"
-        ]
-        for r in self.leaves.values():
-            lines.append(
-                f"  prepared {r.leaf} ({r.env_id}): {r.mean:.2f} ± {r.std:.2f} over {r.episodes} "
-                f"fresh episodes -> {r.path}"
-            )
-        return "\n".join(lines)
 
 
 def config_fingerprint(cfg: RunConfig) -> str:
@@ -234,8 +200,6 @@ class Trainer:
                     arrays[f"weights/{node}/{child.node}"] = child.weights
         for (p, c), idx in self.system.subsets.items():
             arrays[f"subset/{p}/{c}"] = idx
-        for node, obs in self.factory._obs.items():
-            arrays[f"obs/{node}"] = obs
         trackers = {}
         for leaf, tracker in self.trackers.items():
             trackers[leaf] = tracker.state()
@@ -325,50 +289,14 @@ class Trainer:
 
     # -- the prepared agents ----------------------------------------------------------
     def finish(self) -> RunResult:
-        backend, out = self.system.backend, self.run_dir
-        results: dict[str, LeafResult] = {}
-        (out / "prepared").mkdir(exist_ok=True)
-        (out / "models").mkdir(exist_ok=True)
-        for leaf, tracker in self.trackers.items():
-            weights = (
-                tracker.best_weights
-                if tracker.best_weights is not None
-                else self.system.learners[leaf].get_flat()
-            )
-            final, seeds = tracker.score(backend, weights, self.cfg.evaluation.final_episodes)
-            learner = self.system.learners[leaf]
-            learner.set_flat(weights)
-            path = out / "prepared" / f"{leaf}.zip"
-            learner.model.save(path)
-            results[leaf] = LeafResult(
-                leaf,
-                tracker.env.id,
-                final.mean,
-                float(np.std(final.returns)),
-                len(final.returns),
-                str(path),
-                list(seeds),
-            )
+        """Export every leaf's best agent and the meta-learners; write ``result.json``."""
+        out = self.run_dir
+        results = export_prepared(self.system, self.trackers, out, self.cfg.evaluation.final_episodes)
         for agent, model in self.models.items():
             model.save(out / "models" / f"{agent}.zip")
-        result = RunResult(
-            out,
-            self.factory.num_steps,
-            self.inner_steps,
-            self._elapsed_before + time.time() - self._start,
-            results,
-        )
-        (out / "result.json").write_text(
-            json.dumps(
-                {
-                    "meta_steps": result.meta_steps,
-                    "inner_steps": result.inner_steps,
-                    "wall_time": result.wall_time,
-                    "leaves": {k: vars(v) for k, v in results.items()},
-                },
-                indent=2,
-            )
-        )
+        elapsed = self._elapsed_before + time.time() - self._start
+        result = RunResult(out, self.factory.num_steps, self.inner_steps, elapsed, results)
+        result.write()
         if self.meta_logger is not None:
             self.meta_logger.close()
         return result

@@ -1,0 +1,81 @@
+"""The output of a run: each leaf's best generated agent as a plain SB3 zip, plus ``result.json``.
+
+The final figure is the best agent re-scored on fresh episodes (its screening score is
+optimistic); the episode seeds are recorded so SB3's ``evaluate_policy`` can reproduce it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rein2_tiers.system import System
+from rein2_tiers.training.tracker import BestTracker
+
+
+@dataclass
+class LeafResult:
+    """The prepared agent of one leaf."""
+
+    leaf: str
+    env_id: str
+    mean: float
+    std: float
+    episodes: int
+    path: str
+    seeds: list[int]
+
+
+@dataclass
+class RunResult:
+    run_dir: Path
+    meta_steps: int
+    inner_steps: int
+    wall_time: float
+    leaves: dict[str, LeafResult]
+
+    def summary(self) -> str:
+        lines = [
+            f"run {self.run_dir}: {self.meta_steps} meta-steps, {self.inner_steps} inner-env steps, "
+            f"{self.wall_time:.1f} s"
+        ]
+        for r in self.leaves.values():
+            lines.append(
+                f"  prepared {r.leaf} ({r.env_id}): {r.mean:.2f} ± {r.std:.2f} over {r.episodes} "
+                f"fresh episodes -> {r.path}"
+            )
+        return "\n".join(lines)
+
+    def write(self) -> None:
+        """``run_dir/result.json``: the figures of the run and of every prepared agent."""
+        data = {
+            "meta_steps": self.meta_steps,
+            "inner_steps": self.inner_steps,
+            "wall_time": self.wall_time,
+            "leaves": {k: asdict(v) for k, v in self.leaves.items()},
+        }
+        (self.run_dir / "result.json").write_text(json.dumps(data, indent=2))
+
+
+def export_prepared(
+    system: System, trackers: dict[str, BestTracker], out: Path, episodes: int
+) -> dict[str, LeafResult]:
+    """Score each leaf's best agent on ``episodes`` fresh episodes; save it as ``out/prepared/<leaf>.zip``."""
+    (out / "prepared").mkdir(exist_ok=True)
+    (out / "models").mkdir(exist_ok=True)
+    results: dict[str, LeafResult] = {}
+    for leaf, tracker in trackers.items():
+        learner = system.learners[leaf]
+        weights = tracker.best_weights if tracker.best_weights is not None else learner.get_flat()
+        final, seeds = tracker.score(system.backend, weights, episodes)
+        learner.set_flat(weights)
+        path = out / "prepared" / f"{leaf}.zip"
+        learner.model.save(path)
+        std = float(np.std(final.returns))
+        results[leaf] = LeafResult(
+            leaf, tracker.env.id, final.mean, std, len(final.returns), str(path), list(seeds)
+        )
+    return results
