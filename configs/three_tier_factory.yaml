@@ -39,27 +39,30 @@ hierarchy:
         action_scale: 0.1
 
     # -- tier 1: one meta-learner per inner task ------------------------------------------
-    # All three: absolute weights in [-1, 1] (the paper's setting) and normalize: true, so
+    # All three: the tuned two-tier meta-learner settings (offset weights, the default;
+    # lr 3e-3, gamma 0, log_std_init -0.5, as in configs/cartpole_ppo_dqn.yaml) and normalize: true, so
     # each reward is (score - random) / (solved - random) with the built-in references
     # (CartPole 22/475, Acrobot -500/-100, MountainCar -200/-110): 0 = random, 1 = solved.
     # horizon only matters if a node is scored on its own (rein2 validate's "if nested").
     - id: cartpole_meta
       learner:
         algo: ppo
-        kwargs: {n_steps: 16, batch_size: 16, n_epochs: 4, learning_rate: 3.0e-4, gamma: 0.9}
+        kwargs: {n_steps: 16, batch_size: 16, n_epochs: 10, learning_rate: 3.0e-3, gamma: 0.0,
+                 policy_kwargs: {log_std_init: -0.5}}
       trainable: true
       outer: {horizon: 16, normalize: true}
     - id: acrobot_meta
       learner:
         # A2C for contrast (the paper uses both); n_steps 8 divides block_steps.
         algo: a2c
-        kwargs: {n_steps: 8, learning_rate: 7.0e-4, gamma: 0.9}
+        kwargs: {n_steps: 8, learning_rate: 3.0e-3, gamma: 0.0, policy_kwargs: {log_std_init: -0.5}}
       trainable: true
       outer: {horizon: 16, normalize: true}
     - id: mountaincar_meta
       learner:
         algo: ppo
-        kwargs: {n_steps: 16, batch_size: 16, n_epochs: 4, learning_rate: 3.0e-4, gamma: 0.9}
+        kwargs: {n_steps: 16, batch_size: 16, n_epochs: 10, learning_rate: 3.0e-3, gamma: 0.0,
+                 policy_kwargs: {log_std_init: -0.5}}
       trainable: true
       outer: {horizon: 16, normalize: true}
 
