@@ -7,7 +7,7 @@ from pathlib import Path
 import gymnasium as gym
 import networkx as nx
 
-from rein2_tiers.config.schema import RunConfig
+from rein2_tiers.config.schema import NodeConfig, RunConfig
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.hierarchy import children, is_leaf, learning_nodes, roots, tier
 from rein2_tiers.system import System, build_system
@@ -78,7 +78,8 @@ def _count(value: int | None) -> str:
 def _table(system: System, costs: dict[str, tuple[int | None, int | None]]) -> list[str]:
     graph = system.graph
     width = max(6, *(len(n) for n in graph.nodes)) + 2
-    env_width = max(5, *(len(c.env.id) for _, c in graph.nodes(data="config") if c.env)) + 2
+    configs: list[NodeConfig] = [graph.nodes[n]["config"] for n in graph.nodes]
+    env_width = max(5, *(len(c.env.id) for c in configs if c.env)) + 2
     lines = [
         f"{'node':<{width}}{'tier':>4}  {'role':<6}{'algo':<6}{'env':<{env_width}}{'weights':>9}"
         f"{'written':>9}{'controls':>9}{'steps/meta-step':>17}{'if nested':>12}"

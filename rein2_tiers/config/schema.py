@@ -11,6 +11,13 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
+"""An SB3 logger output format."""
+
+
+def _default_log_formats() -> list[LogFormat]:
+    return ["stdout", "csv", "tensorboard"]
+
 
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
@@ -142,8 +149,8 @@ class TrainConfig(_Frozen):
         "evaluated as one population batch per step, and each copy's step counts as a meta-step",
     )
     out_dir: str = Field(default="runs", description="parent folder of run directories")
-    log_formats: list[Literal["stdout", "csv", "tensorboard", "log", "json"]] = Field(
-        default_factory=lambda: ["stdout", "csv", "tensorboard"], description="SB3 logger outputs"
+    log_formats: list[LogFormat] = Field(
+        default_factory=_default_log_formats, description="SB3 logger outputs"
     )
     progress_bar: bool = Field(default=True, description="show a progress bar over meta-steps")
 

@@ -204,7 +204,7 @@ def _wrap_inplace(x: Float64Array, low: float, high: float) -> None:
 def acrobot_step(state: StateArray, actions: IntArray) -> StepResult:
     """``AcrobotEnv.step`` (its ``rk4`` with one interval) over columns."""
     y0 = state.astype(np.float64, copy=False)  # gymnasium's np.append upcasts too
-    torque = actions - 1.0  # AVAIL_TORQUE = [-1.0, 0.0, +1]
+    torque = actions.astype(np.float64) - 1.0  # AVAIL_TORQUE = [-1.0, 0.0, +1]
     dt = _AC_DT
     dt2 = dt / 2.0
     k1 = _acrobot_dsdt(y0, torque)
@@ -302,8 +302,13 @@ class EpisodeBatch(Protocol):
 
     num_envs: int
     active: IntArray
-    observation_space: gym.Space[Any]
-    action_space: gym.Space[Any]
+
+    # Read-only, so implementations may narrow them (e.g. to ``spaces.Discrete``).
+    @property
+    def observation_space(self) -> gym.Space[Any]: ...
+
+    @property
+    def action_space(self) -> gym.Space[Any]: ...
 
     def reset(self, seeds: Sequence[int]) -> Float32Array:
         """Start episode i like ``env.reset(seed=seeds[i])``; returns ``(n, obs_dim)``."""
@@ -511,7 +516,20 @@ class GymEpisodeBatch:
         return np.asarray(observations, dtype=np.float32).reshape(len(observations), self._obs_dim)
 
 
-NATIVE_BATCHES: dict[str, type[NativeEpisodeBatch]] = {
+class NativeBatchClass(Protocol):
+    """A :class:`NativeEpisodeBatch` subclass, built from ``num_envs`` and its ``supported_kwargs``.
+
+    Not ``type[NativeEpisodeBatch]``: the base constructor also takes the dynamics and env id.
+    Every subclass accepts ``max_episode_steps``; the other keywords are per env.
+    """
+
+    @property
+    def supported_kwargs(self) -> frozenset[str]: ...
+
+    def __call__(self, num_envs: int, *, max_episode_steps: int | None = None) -> NativeEpisodeBatch: ...
+
+
+NATIVE_BATCHES: dict[str, NativeBatchClass] = {
     "CartPole-v1": CartPoleEpisodeBatch,
     "Acrobot-v1": AcrobotEpisodeBatch,
     "MountainCar-v0": MountainCarEpisodeBatch,
@@ -550,7 +568,10 @@ class _ClassicControlVectorEnv(VectorEnv[Float32Array, IntArray, np.ndarray]):
     ``SyncVectorEnv``.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    # Not a ClassVar (RUF012's advice): gymnasium's ``VectorEnv`` declares ``metadata`` as an instance
+    # variable, which mypy will not let a ClassVar override. It stays on the class, as in
+    # gymnasium's own envs, so it can be read without an instance.
+    metadata: dict[str, Any] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012
 
     def __init__(self, dynamics: Dynamics, num_envs: int, max_episode_steps: int) -> None:
         self.num_envs = _check_num_envs(num_envs)

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from rein2_tiers.config.schema import EnvConfig, OuterConfig, ReferenceScores
 from rein2_tiers.evaluation.base import EvalJob
@@ -45,7 +46,7 @@ class LeafChild:
     def write(self, values: np.ndarray) -> None:
         self.weights[self.indices] = values
 
-    def job(self, seeds: Sequence[int]) -> EvalJob:
+    def job(self, seeds: Sequence[int] | npt.NDArray[np.integer[Any]]) -> EvalJob:
         return EvalJob(self.env, self.spec, self.weights.copy(), tuple(int(s) for s in seeds), self.node)
 
     def copy(self) -> LeafChild:

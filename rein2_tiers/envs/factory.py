@@ -11,7 +11,7 @@ so every generated agent of one meta-step faces the same evaluation episodes.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -36,7 +36,10 @@ class FactoryEnv(ParallelEnv):
     matters only when it is scored on its own (``MetaChild.rollout``).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"name": "rein2_factory_v0", "render_modes": []}
+    # Not a ClassVar (RUF012's advice): PettingZoo's ``ParallelEnv`` declares ``metadata`` as an instance
+    # variable, which mypy will not let a ClassVar override. It stays on the class, as in
+    # PettingZoo's own envs, so it can be read without an instance.
+    metadata: dict[str, Any] = {"name": "rein2_factory_v0", "render_modes": []}  # noqa: RUF012
     render_mode: str | None = None  # nothing to render; PettingZoo's wrappers read it
 
     def __init__(self, system: System) -> None:

@@ -9,7 +9,7 @@ between this generated subset and the previous one (``s_t = a_t - a_{t-1}``).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -31,7 +31,10 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
     Evaluation seeds come from ``self.np_random``, so ``reset(seed=s)`` fixes the run.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    # Not a ClassVar (RUF012's advice): gymnasium's ``Env`` declares ``metadata`` as an instance
+    # variable, which mypy will not let a ClassVar override. It stays on the class, as in
+    # gymnasium's own envs, so it can be read without an instance.
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012
 
     def __init__(
         self,
@@ -51,11 +54,11 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._slices = _slices([len(c.indices) for c in self.children])
         self._initial = np.concatenate([c.subset() for c in self.children]).astype(np.float32)
         size = self._initial.size
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
+        self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
         bound = 2.0 * cfg.action_scale
         if cfg.action_mode == "absolute":
             bound = cfg.action_scale + max(cfg.action_scale, float(np.abs(self._initial).max()))
-        self.observation_space = gym.spaces.Box(-bound, bound, (size,), np.float32)
+        self.observation_space: gym.spaces.Box = gym.spaces.Box(-bound, bound, (size,), np.float32)
         self._prev = self._initial.copy()
         self._t = 0
 

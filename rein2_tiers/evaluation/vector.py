@@ -17,10 +17,11 @@ from functools import partial
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from rein2_tiers.envs.batched import EpisodeBatch, make_episode_batch
 from rein2_tiers.evaluation.base import EvalJob, EvalResult, check_actions, env_key
-from rein2_tiers.learners.forward import MLPSpec, activate
+from rein2_tiers.learners.forward import Activation, MLPSpec, activate
 
 MAX_CACHED_NETS = 8
 """Networks (weights + activation buffers) kept between calls, one per (spec, P, N) seen."""
@@ -123,7 +124,7 @@ class _Plan(NamedTuple):
     actions: np.ndarray | None  # argmax output, or None for Box heads
 
 
-def _activation_calls(h: np.ndarray, activation: str) -> list[Call]:
+def _activation_calls(h: np.ndarray, activation: Activation) -> list[Call]:
     """The in-place activation of one hidden layer."""
     if activation == "relu":
         return [partial(np.maximum, h, 0.0, out=h)]
@@ -204,6 +205,12 @@ class StackedNet(_Net):
     each death copies one agent's weights instead of re-slicing all of them.
     """
 
+    # Set by ``_layout`` (first called from ``__init__`` via ``_start``).
+    k: int
+    rows: int
+    pos: npt.NDArray[np.int64]
+    _current: _Plan
+
     def __init__(self, jobs: Sequence[EvalJob]) -> None:
         self.n_agents, self.episodes = len(jobs), len(jobs[0].seeds)
         super().__init__(jobs, self.n_agents * max(self.episodes, 2))
@@ -236,7 +243,7 @@ class StackedNet(_Net):
             self._layout(active, counts)
 
     def _layout(self, active: np.ndarray, counts: np.ndarray) -> None:
-        k = np.count_nonzero(counts)
+        k = int(np.count_nonzero(counts))
         if k < self.k:
             self._compact(counts > 0, k)
         self.k, self.rows = k, max(int(counts.max()), 2)

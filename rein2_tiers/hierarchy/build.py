@@ -16,7 +16,7 @@ def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
     attribute ``config`` holds the EdgeConfig, ``order`` its position in the config.
     """
     hierarchy = cfg.hierarchy if isinstance(cfg, RunConfig) else cfg
-    graph = nx.DiGraph()
+    graph: nx.DiGraph[str] = nx.DiGraph()
     for i, node in enumerate(hierarchy.nodes):
         path = f"hierarchy.nodes[{i}]"
         if node.id in graph:
@@ -48,8 +48,8 @@ def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
             )
         graph.add_edge(edge.parent, edge.child, config=edge, path=path, order=j)
     _check_acyclic(graph)
-    for node in graph.nodes:
-        _check_node(graph, node)
+    for node_id in graph.nodes:
+        _check_node(graph, node_id)
     if isinstance(cfg, RunConfig) and not registry.is_registered("backend", cfg.evaluation.backend):
         known = ", ".join(registry.names("backend"))
         raise ConfigError("evaluation.backend", f"unknown backend {cfg.evaluation.backend!r}; known: {known}")

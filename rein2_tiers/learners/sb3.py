@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.type_aliases import GymEnv
 from torch import nn
 
 from rein2_tiers import registry
@@ -108,7 +109,7 @@ class SB3Learner:
         return self.spec.act(self.get_flat(), obs)
 
 
-def build_model(cfg: LearnerConfig, env: gym.Env, seed: int, *, leaf: bool = False) -> BaseAlgorithm:
+def build_model(cfg: LearnerConfig, env: GymEnv, seed: int, *, leaf: bool = False) -> BaseAlgorithm:
     """Construct the configured SB3 algorithm on ``env`` (no training happens here)."""
     algo_cls = registry.resolve("algorithm", cfg.algo)
     kwargs = dict(cfg.kwargs)
@@ -123,7 +124,7 @@ def build_model(cfg: LearnerConfig, env: gym.Env, seed: int, *, leaf: bool = Fal
     return algo_cls(cfg.policy, env, seed=seed, policy_kwargs=policy_kwargs or None, device="cpu", **kwargs)
 
 
-def _init_params(cls: type) -> set[str]:
+def _init_params(cls: type[BaseAlgorithm]) -> set[str]:
     import inspect
 
     return set(inspect.signature(cls.__init__).parameters)

@@ -7,7 +7,7 @@ this is what lets PPO at one node and A2C at another share one FactoryEnv.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -20,7 +20,10 @@ Policy = Callable[[np.ndarray], np.ndarray]
 class AgentEnv(gym.Env[np.ndarray, np.ndarray]):
     """The factory as seen by ``agent``; ``on_step`` observes every factory step."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    # Not a ClassVar (RUF012's advice): gymnasium's ``Env`` declares ``metadata`` as an instance
+    # variable, which mypy will not let a ClassVar override. It stays on the class, as in
+    # gymnasium's own envs, so it can be read without an instance.
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012
 
     def __init__(
         self,

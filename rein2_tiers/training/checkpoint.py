@@ -38,7 +38,10 @@ def save_checkpoint(
     (tmp / "models").mkdir(parents=True)
     (tmp / "logs").mkdir()
     (tmp / "state.json").write_text(json.dumps(state))
-    np.savez(tmp / "arrays.npz", **arrays)
+    # numpy would take an array of that name for its flag and silently not save it.
+    if "allow_pickle" in arrays:
+        raise ValueError("checkpoint array name 'allow_pickle' is reserved by np.savez")
+    np.savez(tmp / "arrays.npz", allow_pickle=True, **arrays)  # numpy's default, made explicit
     for name, save in save_models.items():
         save(tmp / "models" / f"{name}.zip")
     for name, src in logs.items():

@@ -59,6 +59,8 @@ class Trainer:
         policies = {a: self._deterministic(a) for a in self.agents}
         for agent, model in self.models.items():
             model.set_env(self._training_env(agent, policies))
+            if model.env is None:  # set_env always sets one; SB3 types the attribute Optional
+                raise RuntimeError(f"SB3 model of {agent!r} has no env after set_env")
             model.env.seed(cfg.seed)
         self._restored_logs: dict[str, str] = {}
         self.meta_logger: Logger | None = None
@@ -239,7 +241,8 @@ class Trainer:
         if state.get("fingerprint") != config_fingerprint(self.cfg):
             raise CheckpointError(f"checkpoint in {folder} was made with a different config")
         for (p, c), idx in self.system.subsets.items():
-            if not np.array_equal(arrays.get(f"subset/{p}/{c}"), idx):
+            saved = arrays.get(f"subset/{p}/{c}")
+            if saved is None or not np.array_equal(saved, idx):
                 raise CheckpointError(f"checkpoint in {folder} has other weight subsets for {p} -> {c}")
         for agent, model in self.models.items():
             try:
@@ -273,7 +276,7 @@ class Trainer:
 
     def _open_loggers(self) -> None:
         """Open SB3 loggers (which truncate their CSV files) with the restored rows written back first."""
-        formats = list(self.cfg.train.log_formats)
+        formats: list[str] = list(self.cfg.train.log_formats)
         files = self._log_files()
         self.meta_logger = _logger(
             self.run_dir / "meta_steps",
