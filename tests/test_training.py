@@ -132,7 +132,7 @@ def test_resume_after_sigkill(tmp_path: Path) -> None:
     import yaml
 
     data = tiny_dict()
-    data["train"].update(meta_steps=400, checkpoint_every=16)
+    data["train"].update(meta_steps=400, checkpoint_every=16, log_formats=["csv", "tensorboard"])
     data["evaluation"]["episodes"] = 2
     config = tmp_path / "c.yaml"
     config.write_text(yaml.safe_dump(data))

@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.logger import CSVOutputFormat, Logger, configure
+from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat, configure
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from torch.utils.tensorboard import SummaryWriter
 
 from rein2_tiers.config.schema import RunConfig
 from rein2_tiers.envs.children import LeafChild
@@ -282,13 +283,12 @@ class Trainer:
             self.run_dir / "meta_steps",
             [f for f in formats if f != "stdout"] or ["csv"],
             self._restored_logs.get("meta_steps.csv"),
+            self.factory.num_steps,
         )
         for agent, model in self.models.items():
-            model.set_logger(
-                _logger(
-                    files[f"sb3_{agent}.csv"].parent, formats, self._restored_logs.get(f"sb3_{agent}.csv")
-                )
-            )
+            restored = self._restored_logs.get(f"sb3_{agent}.csv")
+            folder = files[f"sb3_{agent}.csv"].parent
+            model.set_logger(_logger(folder, formats, restored, model.num_timesteps))
 
     # -- the prepared agents ----------------------------------------------------------
     def finish(self) -> RunResult:
@@ -308,14 +308,18 @@ class Trainer:
         self.system.close()
 
 
-def _logger(folder: Path, formats: list[str], restored_csv: str | None) -> Logger:
+def _logger(folder: Path, formats: list[str], restored_csv: str | None, step: int) -> Logger:
+    """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged."""
     logger = configure(str(folder), formats)
-    if restored_csv:
-        for fmt in logger.output_formats:
-            if isinstance(fmt, CSVOutputFormat):
-                fmt.file.write(restored_csv)
-                fmt.file.flush()
-                fmt.keys = restored_csv.splitlines()[0].split(",")
+    for fmt in logger.output_formats:
+        if isinstance(fmt, CSVOutputFormat) and restored_csv:
+            fmt.file.write(restored_csv)
+            fmt.file.flush()
+            fmt.keys = restored_csv.splitlines()[0].split(",")
+        elif isinstance(fmt, TensorBoardOutputFormat) and step > 0:
+            # Events logged after the checkpoint by the killed run would show twice otherwise.
+            fmt.writer.close()
+            fmt.writer = SummaryWriter(log_dir=str(folder), purge_step=step + 1)
     return logger
 
 
