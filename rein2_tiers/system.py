@@ -22,7 +22,7 @@ from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, make_backend
-from rein2_tiers.hierarchy import build_graph, children, is_leaf, leaves, parent, tiers
+from rein2_tiers.hierarchy import build_graph, children, is_leaf, leaves, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
 from rein2_tiers.strategies import make_strategy, subset_size
 
@@ -132,7 +132,7 @@ def _child(system: System, node: str, child: str, live: bool) -> Child:
     if is_leaf(graph, child):
         _check_reference(system, node, child)
         return LeafChild(child, child_cfg.env, learner.spec, weights, indices, child_cfg.reference)
-    trainable = live and child_cfg.trainable and parent(graph, child) is not None
+    trainable = live and child_cfg.trainable
     return MetaChild(
         child,
         learner.spec,

@@ -47,7 +47,9 @@ class FactoryEnv(ParallelEnv):
         graph = system.graph
         self.possible_agents = learning_nodes(graph)
         self.agents: list[str] = []
-        self._order = [n for level in tiers(graph)[1:] for n in level]
+        # Meta-learners by tier, bottom-up: the order one step walks (fixed, so computed once).
+        self._tiers = [[n for n in level if n in system.outer_envs] for level in tiers(graph)[1:]]
+        self._order = [n for level in self._tiers for n in level]
         self._roots = roots(graph)
         self._fixed = {  # non-trainable middle nodes, acting with their generated weights
             n: self._meta_child(n) for n in self._order if n not in self.possible_agents
@@ -86,8 +88,7 @@ class FactoryEnv(ParallelEnv):
 
     def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
         truncated = False
-        for level in tiers(self.system.graph)[1:]:
-            meta = [n for n in level if n in self.system.outer_envs]
+        for meta in self._tiers:
             truncated = self._step_tier(meta, actions) or truncated
         self.num_steps += 1
         self.episode_steps += 1
@@ -135,13 +136,3 @@ class FactoryEnv(ParallelEnv):
         if node not in actions:
             raise KeyError(f"no action given for agent {node!r}")
         return np.asarray(actions[node], dtype=np.float32)
-
-    def leaf_weights(self) -> dict[str, np.ndarray]:
-        """The weights each leaf was last scored with, by leaf name."""
-        out: dict[str, np.ndarray] = {}
-        for info in self.last_infos.values():
-            out.update(info["generated"])
-        return out
-
-    def close(self) -> None:
-        pass

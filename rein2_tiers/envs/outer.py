@@ -17,9 +17,7 @@ import numpy as np
 from rein2_tiers.config.schema import OuterConfig
 from rein2_tiers.envs.children import Child, LeafChild, MetaChild, aggregate, normalize
 from rein2_tiers.errors import EvaluationError
-from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult
-
-_SEED_HIGH = 2**31 - 1
+from rein2_tiers.evaluation.base import SEED_HIGH, Backend, EvalJob, EvalResult
 
 
 class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -62,10 +60,6 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._prev = self._initial.copy()
         self._t = 0
 
-    @property
-    def horizon(self) -> int:
-        return self.cfg.horizon
-
     def weights_for(self, action: np.ndarray) -> np.ndarray:
         """The subset values an action generates (absolute, or offset from the initial weights)."""
         scaled = self.cfg.action_scale * np.clip(action, -1.0, 1.0).astype(np.float32)
@@ -101,8 +95,9 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._values = self.weights_for(action)
         for child, sl in zip(self.children, self._slices, strict=True):
             child.write(self._values[sl])
-        self._seeds = self.np_random.integers(0, _SEED_HIGH, size=self.episodes)
-        return [c.job(self._seeds) for c in self.children if isinstance(c, LeafChild)]
+        self._seeds = self.np_random.integers(0, SEED_HIGH, size=self.episodes)
+        self._jobs = [c.job(self._seeds) for c in self.children if isinstance(c, LeafChild)]
+        return self._jobs
 
     def finish(
         self, results: Sequence[EvalResult], external: Mapping[str, tuple[float, int]] | None = None
@@ -129,7 +124,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
             "scores": scores,
             "inner_steps": sum(child_steps.values()),
             "child_steps": child_steps,
-            "generated": {c.node: c.weights.copy() for c in self.children if isinstance(c, LeafChild)},
+            "generated": {job.name: job.weights for job in self._jobs},  # the copies that were scored
         }
         return obs.astype(np.float32), reward, False, self._t >= self.cfg.horizon, info
 

@@ -17,6 +17,9 @@ from rein2_tiers.config.schema import EnvConfig
 from rein2_tiers.errors import EvaluationError
 from rein2_tiers.learners.forward import MLPSpec
 
+SEED_HIGH = 2**31 - 1
+"""Episode seeds are drawn from [0, SEED_HIGH): valid for every gymnasium env and for SB3."""
+
 
 @dataclass(frozen=True, eq=False)
 class EvalJob:

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from rein2_tiers.config.schema import EnvConfig
-from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult
+from rein2_tiers.evaluation.base import SEED_HIGH, Backend, EvalJob, EvalResult
 from rein2_tiers.learners.forward import MLPSpec
 
 
@@ -30,7 +30,7 @@ class BestTracker:
     rechecks: int = field(default=0)
 
     def fresh_seeds(self, n: int) -> tuple[int, ...]:
-        return tuple(int(s) for s in self.rng.integers(0, 2**31 - 1, size=n))
+        return tuple(int(s) for s in self.rng.integers(0, SEED_HIGH, size=n))
 
     def score(
         self, backend: Backend, weights: np.ndarray, episodes: int
