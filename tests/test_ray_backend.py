@@ -237,3 +237,16 @@ def test_outer_env_rewards_match_serial(backend: RayBackend) -> None:
         assert ray_info["inner_steps"] == ref_info["inner_steps"]
         np.testing.assert_array_equal(ray_obs, ref_obs)
     reference.close()  # not distributed.close(): the module's backend outlives this test
+
+
+@pytest.mark.ray
+def test_yaml_backend_ray_trains(backend: RayBackend, tmp_path: Path) -> None:
+    """``evaluation: {backend: ray, num_workers: 1}`` in a config: joins the running Ray, trains, exports."""
+    from rein2_tiers.run import train
+
+    data = yaml.safe_load(CONFIG.read_text())
+    data["evaluation"].update(backend="ray", num_workers=1)
+    data["train"].update(meta_steps=8, progress_bar=False)
+    result = train(parse_config(data), out_dir=tmp_path)
+    assert result.meta_steps == 8 and (tmp_path / "tiny_two_tier" / "prepared" / "inner.zip").exists()
+    assert backend.evaluate(make_jobs("CartPole-v1", 1, 1, seed=0))  # the module's Ray is still up
