@@ -29,6 +29,32 @@ def test_outer_env_passes_gymnasium_and_sb3_checkers(mode: str) -> None:
     sb3_check_env(env)
 
 
+@pytest.mark.parametrize("observation", ["difference", "zeros", "state"])
+def test_every_observation_kind_passes_the_checkers(observation: str) -> None:
+    env = _env(observation=observation)
+    gym_check_env(env, skip_render_check=True)
+    sb3_check_env(env)
+
+
+def test_zeros_observation_is_one_constant() -> None:
+    env = _env(observation="zeros")
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.shape == (1,)
+    obs, *_ = env.step(env.action_space.sample())
+    np.testing.assert_array_equal(obs, [0.0])
+
+
+def test_state_observation_is_last_action_and_normalised_score() -> None:
+    env = _env(observation="state")
+    env.reset(seed=0)
+    k = env.action_space.shape[0]
+    assert env.observation_space.shape == (k + 1,)
+    action = np.linspace(-1, 1, k, dtype=np.float32)
+    obs, _, _, _, info = env.step(action * 1.5)  # clipped to the action bounds
+    np.testing.assert_allclose(obs[:k], np.clip(action * 1.5, -1, 1))
+    np.testing.assert_allclose(obs[k], (info["scores"]["inner"] - 22.0) / (475.0 - 22.0), rtol=1e-6)
+
+
 def test_registered_with_gymnasium() -> None:
     env = gym.make("rein2_tiers:Rein2Outer-v0", config=str(CONFIGS / "tiny_two_tier.yaml"))
     obs, _ = env.reset(seed=0)

@@ -71,6 +71,12 @@ class OuterConfig(_Frozen):
     normalize: bool = Field(
         default=False, description="normalise each child's score: (score-random)/(solved-random)"
     )
+    observation: Literal["difference", "zeros", "state"] = Field(
+        default="difference",
+        description="what the parent observes: difference = the paper's a_t - a_(t-1) (as weights); "
+        "zeros = a constant (the outer MDP as a bandit); state = the last action and each child's last "
+        "score (normalised by its reference scores where known)",
+    )
 
 
 class NodeConfig(_Frozen):

@@ -53,11 +53,9 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._initial = np.concatenate([c.subset() for c in self.children]).astype(np.float32)
         size = self._initial.size
         self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
-        bound = 2.0 * cfg.action_scale
-        if cfg.action_mode == "absolute":
-            bound = cfg.action_scale + max(cfg.action_scale, float(np.abs(self._initial).max()))
-        self.observation_space: gym.spaces.Box = gym.spaces.Box(-bound, bound, (size,), np.float32)
+        self.observation_space: gym.spaces.Box = _observation_space(cfg, self._initial, len(self.children))
         self._prev = self._initial.copy()
+        self._last_action = np.zeros(size, np.float32)
         self._t = 0
 
     def weights_for(self, action: np.ndarray) -> np.ndarray:
@@ -82,6 +80,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         self._t = 0
         self._prev = self._initial.copy()
+        self._last_action = np.zeros(self.action_space.shape, np.float32)
         return np.zeros(self.observation_space.shape, np.float32), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -92,6 +91,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         action = np.asarray(action, dtype=np.float32).reshape(self.action_space.shape)
         if not np.all(np.isfinite(action)):
             raise EvaluationError(f"node {self.node!r} received a NaN or inf action")
+        self._last_action = np.clip(action, -1.0, 1.0)
         self._values = self.weights_for(action)
         for child, sl in zip(self.children, self._slices, strict=True):
             child.write(self._values[sl])
@@ -117,7 +117,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
             scores[child.node] = score
             child_steps[child.node] = int(used)
         reward = aggregate(self._reward_scores(scores), self.cfg)
-        obs = np.clip(self._values - self._prev, self.observation_space.low, self.observation_space.high)
+        obs = self._observe(scores)
         self._prev = self._values
         self._t += 1
         info = {
@@ -128,13 +128,47 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         return obs.astype(np.float32), reward, False, self._t >= self.cfg.horizon, info
 
+    def _observe(self, scores: dict[str, float]) -> np.ndarray:
+        """The parent's next observation (``outer.observation``)."""
+        mode = self.cfg.observation
+        if mode == "zeros":
+            return np.zeros(self.observation_space.shape, np.float32)
+        if mode == "state":
+            last = [_score_feature(normalize(scores[c.node], c.reference, _env_id(c))) for c in self.children]
+            return np.concatenate([self._last_action, np.asarray(last, np.float32)]).astype(np.float32)
+        return np.clip(self._values - self._prev, self.observation_space.low, self.observation_space.high)
+
     def _reward_scores(self, scores: dict[str, float]) -> dict[str, float]:
         if not self.cfg.normalize:
             return scores
-        return {
-            c.node: normalize(scores[c.node], c.reference, c.env.id if isinstance(c, LeafChild) else None)
-            for c in self.children
-        }
+        return {c.node: normalize(scores[c.node], c.reference, _env_id(c)) for c in self.children}
+
+
+STATE_SCORE_BOUND = 10.0
+"""``observation: state`` clips each child's (normalised) last score to +-this bound."""
+
+
+def _env_id(child: Child) -> str | None:
+    return child.env.id if isinstance(child, LeafChild) else None
+
+
+def _score_feature(score: float) -> float:
+    return float(np.clip(score, -STATE_SCORE_BOUND, STATE_SCORE_BOUND))
+
+
+def _observation_space(cfg: OuterConfig, initial: np.ndarray, n_children: int) -> gym.spaces.Box:
+    """Finite bounds for each observation kind (the checkers insist on them)."""
+    size = initial.size
+    if cfg.observation == "zeros":
+        # One constant entry: the policy's input carries nothing, so its size need not grow with k.
+        return gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    if cfg.observation == "state":
+        low = np.concatenate([-np.ones(size), np.full(n_children, -STATE_SCORE_BOUND)])
+        return gym.spaces.Box(low.astype(np.float32), -low.astype(np.float32), dtype=np.float32)
+    bound = 2.0 * cfg.action_scale
+    if cfg.action_mode == "absolute":
+        bound = cfg.action_scale + max(cfg.action_scale, float(np.abs(initial).max()))
+    return gym.spaces.Box(-bound, bound, (size,), np.float32)
 
 
 def _slices(sizes: Sequence[int]) -> list[slice]:

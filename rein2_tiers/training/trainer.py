@@ -198,6 +198,7 @@ class Trainer:
         for node, env in self.system.outer_envs.items():
             envs_state[node] = {"rng": env.np_random.bit_generator.state, "t": env._t}
             arrays[f"prev/{node}"] = env._prev
+            arrays[f"last_action/{node}"] = env._last_action
             for child in env.children:
                 if isinstance(child, LeafChild) or child.learner is None:
                     arrays[f"weights/{node}/{child.node}"] = child.weights
@@ -257,6 +258,7 @@ class Trainer:
             env.np_random.bit_generator.state = state["envs"][node]["rng"]
             env._t = state["envs"][node]["t"]
             env._prev = arrays[f"prev/{node}"]
+            env._last_action = arrays[f"last_action/{node}"]
             for child in env.children:
                 key = f"weights/{node}/{child.node}"
                 if key in arrays:
