@@ -22,3 +22,7 @@ class CheckpointError(Rein2Error):
 
 class EvaluationError(Rein2Error, ValueError):
     """A generated agent that cannot be evaluated (e.g. NaN actions or weights)."""
+
+
+class DivergenceError(Rein2Error):
+    """A meta-learner whose own SB3 update produced NaN or inf weights."""

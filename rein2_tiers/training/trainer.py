@@ -30,6 +30,7 @@ from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.hierarchy import leaves
+from rein2_tiers.learners.divergence import divergence_as_error
 from rein2_tiers.system import System, build_system, derived_seed
 from rein2_tiers.training.agent_env import AgentEnv
 from rein2_tiers.training.checkpoint import load_checkpoint, save_checkpoint
@@ -182,7 +183,8 @@ class Trainer:
                 size = min(block, next_ckpt - self.factory.num_steps, meta_steps - self.factory.num_steps)
                 model = self.models[agent]
                 self._join_factory(agent)
-                model.learn(self._block(agent, size), reset_num_timesteps=False, log_interval=1)
+                with divergence_as_error(agent, model):
+                    model.learn(self._block(agent, size), reset_num_timesteps=False, log_interval=1)
                 if self.factory.num_steps >= next_ckpt or self.factory.num_steps >= meta_steps:
                     self.checkpoint()
                     next_ckpt = (self.factory.num_steps // every + 1) * every
