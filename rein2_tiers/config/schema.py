@@ -44,6 +44,19 @@ class LearnerConfig(_Frozen):
         default=None, description="hidden layer sizes of the acting network; null = SB3's default"
     )
     kwargs: dict[str, Any] = Field(default_factory=dict, description="passed straight to the SB3 constructor")
+    learning_rate_times_k: float | None = Field(
+        default=None,
+        gt=0,
+        description="meta-learners: learning rate x k (k = the node's action dimensions); SB3 gets "
+        "learning_rate = this / k, which keeps PPO's per-update change bounded for any k (instead of "
+        "kwargs.learning_rate)",
+    )
+
+    @model_validator(mode="after")
+    def _one_learning_rate(self) -> LearnerConfig:
+        if self.learning_rate_times_k is not None and "learning_rate" in self.kwargs:
+            raise ValueError("give either learning_rate_times_k or kwargs.learning_rate, not both")
+        return self
 
 
 class ReferenceScores(_Frozen):

@@ -120,8 +120,15 @@ def build_model(cfg: LearnerConfig, env: GymEnv, seed: int, *, leaf: bool = Fals
         # Leaves are never trained by gradient: a replay buffer would be dead weight.
         kwargs.setdefault("buffer_size", 1)
         kwargs.setdefault("learning_starts", 0)
+    if cfg.learning_rate_times_k is not None:
+        kwargs["learning_rate"] = cfg.learning_rate_times_k / _action_dims(env)
     kwargs.setdefault("verbose", 0)
     return algo_cls(cfg.policy, env, seed=seed, policy_kwargs=policy_kwargs or None, device="cpu", **kwargs)
+
+
+def _action_dims(env: GymEnv) -> int:
+    shape = env.action_space.shape
+    return int(np.prod(shape)) if shape else 1
 
 
 def _init_params(cls: type[BaseAlgorithm]) -> set[str]:
