@@ -46,5 +46,5 @@ def test_learning_rate_times_k_trains_large_action_spaces(tmp_path) -> None:
 def test_learning_rate_given_twice_is_a_config_error() -> None:
     data = _wide(learning_rate_times_k=0.14)
     data["hierarchy"]["nodes"][0]["learner"]["kwargs"]["learning_rate"] = 1e-3
-    with pytest.raises(Rein2Error, match="learning_rate_times_k or kwargs.learning_rate"):
+    with pytest.raises(Rein2Error, match=r"learning_rate_times_k or kwargs\.learning_rate"):
         parse_config(data)
