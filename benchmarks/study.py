@@ -300,9 +300,7 @@ def build_trials(study: StudyFile, study_path: str | Path) -> list[Trial]:
                 try:
                     cfg = parse_config(data)
                 except ConfigError as err:
-                    raise ConfigError(
-                        f"{where}.variants.{variant}", f"the config becomes invalid: {err}"
-                    ) from None
+                    raise ConfigError(f"{where}.variants.{variant}", f"invalid config: {err}") from None
                 snapshots = tuple(group.snapshots) or (cfg.train.meta_steps,)
                 if snapshots[-1] > cfg.train.meta_steps:
                     raise ConfigError(
@@ -545,7 +543,7 @@ def _prepare(out: Path) -> None:
     runs = out / "runs"
     if not runs.is_dir():
         runs.mkdir(parents=True)
-        (runs / ".gitignore").write_text("# the trials' run directories: large, not committed by default\n*\n")
+        (runs / ".gitignore").write_text("# the trials' run directories: not committed by default\n*\n")
 
 
 def _matches(trial_id: str, patterns: Sequence[str] | None) -> bool:

@@ -1,0 +1,117 @@
+"""benchmarks/study.py: the study file, overrides, metrics; a whole study interrupted, resumed, skipped."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import ROOT, tiny_dict
+
+from rein2_tiers.errors import ConfigError
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import paper_table
+import study as st
+
+
+def _study(tmp_path: Path, body: str) -> Path:
+    path = tmp_path / "s.yaml"
+    path.write_text(body)
+    return path
+
+
+def test_overrides_by_index_id_and_child() -> None:
+    data = tiny_dict()
+    st.apply_override(data, "hierarchy.nodes.0.outer.observation", "zeros")
+    st.apply_override(data, "nodes.inner.learner.net_arch", [8, 8])
+    st.apply_override(data, "edges.inner.strategy.fraction", 0.1)
+    st.apply_override(data, "nodes.meta.learner.kwargs.policy_kwargs.log_std_init", -1.0)
+    st.apply_override(data, "train.n_envs", 2)
+    nodes = data["hierarchy"]["nodes"]
+    assert nodes[0]["outer"]["observation"] == "zeros"
+    assert nodes[1]["learner"]["net_arch"] == [8, 8]
+    assert data["hierarchy"]["edges"][0]["strategy"]["fraction"] == 0.1
+    assert nodes[0]["learner"]["kwargs"]["policy_kwargs"] == {"log_std_init": -1.0}
+    with pytest.raises(ConfigError, match=r"nodes\.nope.*no entry with id"):
+        st.apply_override(data, "nodes.nope.env", "CartPole-v1")
+    with pytest.raises(ConfigError, match="index 5 out of range"):
+        st.apply_override(data, "hierarchy.nodes.5.env", "CartPole-v1")
+    with pytest.raises(ConfigError, match="cannot go into a int"):
+        st.apply_override(data, "seed.x", 1)
+
+
+TINY = "name: x\ntrials: [{config: configs/tiny_two_tier.yaml, seeds: [0]%s}]"
+
+
+@pytest.mark.parametrize(
+    ("body", "match"),
+    [
+        (TINY % ", sead: 1", r"trials\[0\]\.sead: unknown key"),
+        (TINY.replace("[0]", "[0, 0]") % "", r"trials\[0\]\.seeds: .*distinct"),
+        (TINY.replace("[0]", "['1']") % "", r"trials\[0\]\.seeds\[0\]"),
+        ("name: a/b\ntrials: [{config: c.yaml, seeds: [0]}]", r"\bname: String should match"),
+        (TINY % ", paper: Pong/PPO", "unknown paper cell"),
+        (TINY % ", snapshots: [99]", "after the last"),
+        (TINY.replace("configs/tiny_two_tier", "nowhere") % "", r"trials\[0\]\.config: cannot read config"),
+        (
+            TINY % ", variants: {v: {train.nope: 1}}",
+            r"variants\.v: invalid config: train\.nope: unknown",
+        ),
+        (TINY % ", variants: {v: {nodes.x.env: 1}}", r"trials\[0\]\.variants\.v\.nodes\.x\.env: .*no entry"),
+    ],
+)
+def test_study_file_errors_name_the_key(tmp_path: Path, body: str, match: str) -> None:
+    path = _study(tmp_path, body)
+    with pytest.raises(ConfigError, match=match):
+        st.build_trials(st.load_study(path), path)
+
+
+def test_trials_are_config_x_variant_x_seed(tmp_path: Path) -> None:
+    path = _study(
+        tmp_path,
+        "name: x\ntrials:\n  - config: configs/cartpole_ppo_dqn.yaml\n    seeds: [0, 2]\n"
+        "    meta_steps: 100\n    variants: {paper: , zeros: {nodes.meta.outer.observation: zeros}}\n",
+    )
+    trials = st.build_trials(st.load_study(path), path)
+    assert [t.id for t in trials] == [
+        "cartpole_ppo_dqn-paper-s0",
+        "cartpole_ppo_dqn-paper-s2",
+        "cartpole_ppo_dqn-zeros-s0",
+        "cartpole_ppo_dqn-zeros-s2",
+    ]
+    assert trials[2].config.hierarchy.nodes[0].outer.observation == "zeros"
+    assert trials[1].config.seed == 2 and trials[1].config.train.meta_steps == 100
+    assert trials[0].snapshots == (100,) and trials[0].paper == "CartPole-v1/PPO"
+    assert len({t.config_hash for t in trials}) == 4
+
+
+def test_snapshot_window_and_downsampling() -> None:
+    n = 1200
+    meta = np.arange(1, n + 1, dtype=float)
+    score = meta.copy()
+    cols = {
+        "meta_step": meta,
+        "inner_steps": meta * 10,
+        "inner/score": score,
+        "inner/best": np.maximum.accumulate(score),
+        "meta/reward": score,
+    }
+    leaf = st.summarise_leaf(cols, "inner", [100, 1200], 50, threshold=475.0)
+    first, last = leaf["snapshots"]
+    assert first["score"] == pytest.approx(np.mean(np.arange(75, 125))) and first["rows"] == 50
+    assert first["inner_steps"] == 1000 and first["best"] == 100
+    assert last["rows"] == 26  # [1175, 1225) is cut at the end of the run, 1200
+    assert leaf["first_solved"]["generated"] == {"meta_step": 475, "inner_steps": 4750}
+    text = st.downsample(cols, ["inner"], ["meta"]).splitlines()
+    assert text[0] == "meta_step,inner_steps,score,best,reward"
+    assert len(text) - 1 == st.MAX_CSV_ROWS
+    assert text[-1].split(",")[:2] == ["1200", "12000"]
+
+
+def test_quick_study_is_interrupted_resumed_and_skipped(tmp_path: Path) -> None:
+    """``paper_table.py --quick``: 2 CartPole trials in 2 worker processes (the CI check)."""
+    paper_table.quick(tmp_path, workers=2, log=lambda _: None)
+    report = (tmp_path / "quick" / "report.md").read_text()
+    assert "paper @" not in report  # snapshots 16 and 32 are none of the paper's
