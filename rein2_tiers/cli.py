@@ -1,4 +1,4 @@
-"""The ``rein2`` command: validate | train | evaluate | graph. Parsing and printing only."""
+"""The ``rein2`` command: validate | train | evaluate | graph | plot. Parsing and printing only."""
 
 from __future__ import annotations
 
@@ -38,6 +38,15 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("graph", help="draw the hierarchy (PNG via matplotlib, or DOT)")
     p.add_argument("config")
     p.add_argument("-o", "--output", required=True, help="FILE.png, FILE.svg, FILE.pdf or FILE.dot")
+
+    p = sub.add_parser("plot", help="learning curves of runs or study trials, against meta- and inner steps")
+    p.add_argument("inputs", nargs="+", metavar="RUN_OR_TRIAL", help="run directories or study trial CSVs")
+    p.add_argument("-o", "--output", required=True, help="FILE.png, FILE.svg or FILE.pdf")
+    p.add_argument("--paper", action="append", default=[], metavar="ENV/ALGO", help="e.g. CartPole-v1/PPO")
+    p.add_argument("--baseline", nargs="+", default=[], metavar="CSV", help="env_steps,score[,seed,algo]")
+    p.add_argument("--band", choices=["minmax", "std"], default="minmax", help="band over seeds")
+    p.add_argument("--smooth", type=int, default=None, help="moving average in points (default: auto)")
+    p.add_argument("--title", default=None)
     return parser
 
 
@@ -88,9 +97,18 @@ def _graph(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plot(args: argparse.Namespace) -> int:
+    from rein2_tiers.plot import plot
+
+    opts = {"paper": args.paper, "baselines": args.baseline, "band": args.band, "smooth": args.smooth}
+    out = plot(args.inputs, args.output, title=args.title, **opts)
+    print(f"wrote {out}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    handlers = {"validate": _validate, "train": _train, "evaluate": _evaluate, "graph": _graph}
+    handlers = {"validate": _validate, "train": _train, "evaluate": _evaluate, "graph": _graph, "plot": _plot}
     try:
         return handlers[args.command](args)
     except Rein2Error as err:

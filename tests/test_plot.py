@@ -1,0 +1,77 @@
+"""``rein2 plot``: curves of run directories and study trial CSVs; one-line errors."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+from conftest import ROOT
+
+from rein2_tiers.cli import main
+from rein2_tiers.config import RunConfig
+from rein2_tiers.errors import ConfigError
+from rein2_tiers.plot import load_curves, plot
+from rein2_tiers.run import train
+
+TRIAL_CSV = "meta_step,inner_steps,score,best,reward\n1,20,9,9.5,9\n2,45,12,12,12\n4,90,30,25,30\n"
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from conftest import tiny_dict
+
+    from rein2_tiers.config import parse_config
+
+    cfg: RunConfig = parse_config(tiny_dict())
+    return train(cfg, out_dir=tmp_path_factory.mktemp("runs")).run_dir
+
+
+def test_plot_run_and_trials(run_dir: Path, tmp_path: Path) -> None:
+    for seed in (0, 1):
+        (tmp_path / f"tiny-base-s{seed}.csv").write_text(TRIAL_CSV)
+    (tmp_path / "base.csv").write_text("algo,seed,env_steps,score\nppo,0,10,20\nppo,0,100,200\n")
+    curves = load_curves(run_dir)
+    assert len(curves) == 1 and curves[0].env_id == "CartPole-v1" and curves[0].meta_steps[-1] == 16
+    assert {c.group for c in load_curves(tmp_path / "tiny-base-s1.csv")} == {"tiny-base"}
+    out = tmp_path / "curves.png"
+    trials = [tmp_path / "tiny-base-s0.csv", tmp_path / "tiny-base-s1.csv"]
+    extra = ["--paper", "CartPole-v1/PPO", "--baseline", str(tmp_path / "base.csv")]
+    code = main(["plot", str(run_dir), *map(str, trials), "-o", str(out), *extra])
+    assert code == 0 and out.stat().st_size > 10_000
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (["{tmp}/nope", "-o", "{tmp}/x.png"], "no such run directory or file"),
+        (["{tmp}", "-o", "{tmp}/x.png"], "no meta_steps/progress.csv"),
+        (["{tmp}/x.yaml", "-o", "{tmp}/x.png"], "unknown input '.yaml'"),
+        (["{tmp}/empty.csv", "-o", "{tmp}/x.png"], "no rows"),
+        (["{run}", "-o", "{tmp}/x.gif"], "unknown output format '.gif'"),
+        (["{run}", "-o", "{tmp}/x.png", "--paper", "Pong/PPO"], "unknown cell 'Pong/PPO'"),
+        (["{run}", "-o", "{tmp}/x.png", "--baseline", "{tmp}/x.yaml"], "not a .csv file"),
+    ],
+)
+def test_plot_errors_are_one_line(
+    run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], match: str
+) -> None:
+    (tmp_path / "x.yaml").write_text("a: 1\n")
+    (tmp_path / "empty.csv").write_text("meta_step,score\n")
+    argv = [a.format(tmp=tmp_path, run=run_dir) for a in args]
+    assert main(["plot", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("rein2 plot: error: ") and match in err and err.count("\n") == 1
+
+
+def test_plot_api_raises_config_error(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="no such run directory"):
+        plot([tmp_path / "nope"], tmp_path / "x.png")
+
+
+def test_plot_module_imports_neither_torch_nor_sb3() -> None:
+    tree = ast.parse((ROOT / "rein2_tiers" / "plot.py").read_text())
+    names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    names |= {n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert not {n for n in names if n.split(".")[0] in ("torch", "stable_baselines3")}
