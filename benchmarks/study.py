@@ -67,8 +67,9 @@ import re
 import shutil
 import sys
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -425,6 +426,37 @@ def downsample(cols: dict[str, np.ndarray], leaves: Sequence[str], roots: Sequen
     return out.getvalue()
 
 
+class TrialBusy(Rein2Error):
+    """Another process holds the trial's lock: it is being trained elsewhere right now."""
+
+
+@contextmanager
+def _trial_lock(run_dir: Path) -> Iterator[None]:
+    """An exclusive lock on ``runs/<trial>.lock`` while a process trains the trial (Linux/macOS flock)."""
+    import fcntl
+
+    with open(run_dir.with_name(run_dir.name + ".lock"), "a") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise TrialBusy(f"trial {run_dir.name} is being trained by another process") from None
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def _is_locked(run_dir: Path) -> bool:
+    lock = run_dir.with_name(run_dir.name + ".lock")
+    if not lock.is_file():
+        return False
+    try:
+        with _trial_lock(run_dir):
+            return False
+    except TrialBusy:
+        return True
+
+
 # -- one trial (runs in a worker process or a Ray task) -----------------------------------
 def run_trial(job: dict[str, Any]) -> dict[str, Any]:
     """Train (or resume) one trial in ``job['run_dir']``; return its summary and downsampled CSV."""
@@ -439,21 +471,22 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
     progress = run_dir / "meta_steps" / "progress.csv"
     start = time.time()
     result, resumed_from, restarted = None, None, None
-    if run_dir.exists():
-        before = read_progress(progress) if progress.is_file() else {}
-        try:
-            result = train(cfg, resume=run_dir)
-            resumed_from = int(before["meta_step"][-1]) if before else 0
-        except CheckpointError as err:  # no checkpoint yet, corrupt, or made with another config
-            restarted = str(err)
-            stale = run_dir.with_name(run_dir.name + ".stale")
-            shutil.rmtree(stale, ignore_errors=True)
-            run_dir.rename(stale)
-    if result is None:
-        run_dir.parent.mkdir(parents=True, exist_ok=True)
-        result = train(cfg, out_dir=run_dir.parent)
-    if Path(result.run_dir).resolve() != run_dir.resolve():
-        raise RuntimeError(f"trial {job['id']} trained in {result.run_dir}, not {run_dir}")
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    with _trial_lock(run_dir):
+        if run_dir.exists():
+            before = read_progress(progress) if progress.is_file() else {}
+            try:
+                result = train(cfg, resume=run_dir)
+                resumed_from = int(before["meta_step"][-1]) if before else 0
+            except CheckpointError as err:  # no checkpoint yet, corrupt, or made with another config
+                restarted = str(err)
+                stale = run_dir.with_name(run_dir.name + ".stale")
+                shutil.rmtree(stale, ignore_errors=True)
+                run_dir.rename(stale)
+        if result is None:
+            result = train(cfg, out_dir=run_dir.parent)
+        if Path(result.run_dir).resolve() != run_dir.resolve():
+            raise RuntimeError(f"trial {job['id']} trained in {result.run_dir}, not {run_dir}")
     cols = read_progress(progress)
     leaves: dict[str, dict[str, Any]] = {}
     for leaf, env_id in job["leaves"].items():
@@ -508,7 +541,10 @@ def _job(trial: Trial, out: Path) -> dict[str, Any]:
 
 # -- the study on disk ----------------------------------------------------------------------
 def trial_status(trial: Trial, out: Path) -> str:
-    """finished | changed (result of another config) | partial (a run directory) | failed | new."""
+    """finished | running (locked by a process) | failed | partial (a run directory) | changed | new.
+
+    changed: a result of another config (or snapshots) and no run directory: it reruns from scratch.
+    """
     path = out / f"{trial.id}.json"
     if path.is_file():
         try:
@@ -521,6 +557,8 @@ def trial_status(trial: Trial, out: Path) -> str:
             and data.get("window") == trial.window
         ):
             return "finished"
+    if _is_locked(out / "runs" / trial.id):
+        return "running"
     if (out / "runs" / f"{trial.id}.error").is_file():
         return "failed"
     if (out / "runs" / trial.id).is_dir():
@@ -570,6 +608,10 @@ def run_trials(
             result = get()
         except Exception as err:  # one trial's failure must not stop the others
             msg = f"{type(err).__name__}: {err}".splitlines()[0]
+            if "TrialBusy" in type(err).__name__:  # Ray wraps it as RayTaskError(TrialBusy)
+                outcome[job["id"]] = "busy"
+                log(f"  skipped {job['id']}: {err}")
+                return
             (out / "runs" / f"{job['id']}.error").write_text(msg + "\n")
             outcome[job["id"]] = msg
             log(f"  FAILED {job['id']}: {msg}")
@@ -817,7 +859,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     failed = [k for k, v in outcome.items() if v not in ("ok", "skipped")]
     if failed:
-        print(f"{len(failed)} trial(s) failed: {', '.join(failed)}", file=sys.stderr)
+        print(f"{len(failed)} trial(s) not finished: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
 
 
