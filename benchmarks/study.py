@@ -5,7 +5,7 @@
     python benchmarks/study.py STUDY.yaml --ray                                 # Ray tasks, local
     python benchmarks/study.py STUDY.yaml --address ray://head:10001            # Ray tasks, a cluster
     python benchmarks/study.py STUDY.yaml --list                                # trials and their status
-    python benchmarks/study.py STUDY.yaml --report                              # only rewrite report.md
+    python benchmarks/study.py STUDY.yaml --report --plot                       # only report.md (+ PNGs)
 
 A study file (every key is checked; an unknown key or a wrong type is one error naming it):
 
@@ -787,6 +787,20 @@ def write_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
     return text
 
 
+def write_plots(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[Path]:
+    """``<study>/<label>.png`` per trials entry: its finished trials' curves (``rein2 plot``)."""
+    from rein2_tiers.plot import plot
+
+    written = []
+    for g in range(len(study.trials)):
+        members = [t for t in trials if t.group == g and trial_status(t, out) == "finished"]
+        if members:
+            paper = [members[0].paper] if members[0].paper else []
+            csvs = [out / f"{t.id}.csv" for t in members]
+            written.append(plot(csvs, out / f"{members[0].label}.png", paper=paper, title=members[0].label))
+    return written
+
+
 # -- command line ----------------------------------------------------------------------------
 def run_study(
     study_path: str | Path,
@@ -797,6 +811,7 @@ def run_study(
     only: Sequence[str] | None = None,
     results: str | Path = RESULTS,
     report_only: bool = False,
+    plots: bool = False,
     log: Callable[[str], None] = print,
 ) -> tuple[Path, dict[str, str]]:
     """Run a study file (skipping finished trials) and write its report; (results folder, outcomes)."""
@@ -821,6 +836,9 @@ def run_study(
         )
         outcome.update(run_trials(todo, out, workers, ray, address, log))
     log(write_report(study, trials, out))
+    if plots:
+        for path in write_plots(study, trials, out):
+            log(f"wrote {path}")
     return out, outcome
 
 
@@ -834,6 +852,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--results", default=str(RESULTS), help="parent of the study's results folder")
     parser.add_argument("--report", action="store_true", help="only rewrite and print report.md")
     parser.add_argument("--list", action="store_true", help="list the trials and their status")
+    parser.add_argument("--plot", action="store_true", help="also draw <study>/<label>.png per trials entry")
     args = parser.parse_args(argv)
     try:
         if args.list:
@@ -850,6 +869,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             only=args.only,
             results=args.results,
             report_only=args.report,
+            plots=args.plot,
         )
     except Rein2Error as err:
         print(f"study: error: {err}", file=sys.stderr)
