@@ -115,3 +115,21 @@ def test_quick_study_is_interrupted_resumed_and_skipped(tmp_path: Path) -> None:
     paper_table.quick(tmp_path, workers=2, log=lambda _: None)
     report = (tmp_path / "quick" / "report.md").read_text()
     assert "paper @" not in report  # snapshots 16 and 32 are none of the paper's
+
+
+def _yaml_blocks(text: str) -> list[str]:
+    return [b.split("```", 1)[0] for b in text.split("```yaml\n")[1:]]
+
+
+def test_documented_study_files_are_valid(tmp_path: Path) -> None:
+    """The README's study, the docstring's and the bundled ones build their trials."""
+    doc = (st.__doc__ or "").split("A study file")[1].split("\n\n", 1)[1].split("\n\nAn override")[0]
+    texts = [*_yaml_blocks((ROOT / "README.md").read_text()), "\n".join(x[4:] for x in doc.splitlines())]
+    texts = [t for t in texts if "trials:" in t]
+    assert len(texts) == 2
+    paths = [_study(tmp_path, t) for t in texts[:1]] + sorted(
+        (ROOT / "benchmarks" / "studies").glob("*.yaml")
+    )
+    (tmp_path / "doc.yaml").write_text(texts[1])
+    for path in [*paths, tmp_path / "doc.yaml"]:
+        assert st.build_trials(st.load_study(path), path), path
