@@ -127,9 +127,8 @@ def test_documented_study_files_are_valid(tmp_path: Path) -> None:
     texts = [*_yaml_blocks((ROOT / "README.md").read_text()), "\n".join(x[4:] for x in doc.splitlines())]
     texts = [t for t in texts if "trials:" in t]
     assert len(texts) == 2
-    paths = [_study(tmp_path, t) for t in texts[:1]] + sorted(
-        (ROOT / "benchmarks" / "studies").glob("*.yaml")
-    )
+    (tmp_path / "readme.yaml").write_text(texts[0])
     (tmp_path / "doc.yaml").write_text(texts[1])
-    for path in [*paths, tmp_path / "doc.yaml"]:
+    bundled = sorted((ROOT / "benchmarks" / "studies").glob("*.yaml"))
+    for path in [tmp_path / "readme.yaml", tmp_path / "doc.yaml", *bundled]:
         assert st.build_trials(st.load_study(path), path), path
