@@ -16,11 +16,6 @@ its checkpoint), then the same command again (both skipped); it asserts the file
 
 from __future__ import annotations
 
-import os
-
-for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
 import argparse
 import csv
 import json
@@ -32,7 +27,7 @@ from typing import Any
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import study as st
+import study as st  # sets the thread limits before numpy loads
 
 QUICK_CONFIG = "configs/cartpole_ppo_dqn.yaml"
 
