@@ -52,7 +52,8 @@ def quick(results: Path, workers: int = 2, log: Any = print) -> None:
     group = {"config": QUICK_CONFIG, "seeds": [0, 1], "snapshots": [16, 32], "window": 16}
     short = write_study(results / "short.yaml", name, [{**group, "meta_steps": 16, "snapshots": [16]}])
     full = write_study(results / "quick.yaml", name, [{**group, "meta_steps": 32}], "paper_table --quick")
-    _, first = st.run_study(short, workers=workers, only=["*-s1"], results=results, log=log)
+    # The interrupted trial trains in this process (torch is loaded already: no worker start-up).
+    _, first = st.run_study(short, workers=0, only=["*-s1"], results=results, log=log)
     assert first == {"cartpole_ppo_dqn-base-s1": "ok"}, first
     _, second = st.run_study(full, workers=workers, results=results, log=log)
     assert set(second.values()) == {"ok"} and len(second) == 2, second
