@@ -38,7 +38,8 @@ checkpointing). Rerunning the same command skips finished trials (``<trial>.json
 the same config hash, snapshots and window) and resumes the others from their checkpoint; a
 run directory whose checkpoint does not match (another config, corrupt) is moved to
 ``runs/<trial>.stale`` and the trial starts afresh. Raising ``meta_steps`` continues the finished
-runs from their last checkpoint (the hash changes, the checkpoint still matches).
+runs from their last checkpoint (the hash changes, the checkpoint still matches); lowering it
+retrains (a checkpoint cannot be rewound).
 
 Per finished trial, ``benchmarks/results/<study>/<trial>.json`` (the snapshot values, the prepared
 agent's final score, the first generated/best agent at the env's solve threshold) and
@@ -85,6 +86,7 @@ from rein2_tiers.paper_values import PAPER_TABLE1, SOLVE_THRESHOLD, paper_key, p
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 MAX_CSV_ROWS = 500
+SIDECAR = "study_trial.json"  # in a run directory: the meta_steps the study last asked of it
 _NAME = r"^[A-Za-z0-9_.+]+$"  # no '-' and no '/': trial ids stay unambiguous file names
 
 
@@ -473,12 +475,18 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
     result, resumed_from, restarted = None, None, None
     run_dir.parent.mkdir(parents=True, exist_ok=True)
     with _trial_lock(run_dir):
+        target = cfg.train.meta_steps
         if run_dir.exists():
             before = read_progress(progress) if progress.is_file() else {}
+            logged = int(before["meta_step"][-1]) if before else 0
+            side = run_dir / SIDECAR
+            longest = json.loads(side.read_text())["meta_steps"] if side.is_file() else logged
             try:
+                if longest > target:  # a checkpoint cannot be rewound
+                    raise CheckpointError(f"the run went to {longest} meta-steps, the trial wants {target}")
                 result = train(cfg, resume=run_dir)
-                resumed_from = int(before["meta_step"][-1]) if before else 0
-            except CheckpointError as err:  # no checkpoint yet, corrupt, or made with another config
+                resumed_from = logged
+            except CheckpointError as err:  # no checkpoint yet, corrupt, made with another config, too long
                 restarted = str(err)
                 stale = run_dir.with_name(run_dir.name + ".stale")
                 shutil.rmtree(stale, ignore_errors=True)
@@ -487,6 +495,7 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
             result = train(cfg, out_dir=run_dir.parent)
         if Path(result.run_dir).resolve() != run_dir.resolve():
             raise RuntimeError(f"trial {job['id']} trained in {result.run_dir}, not {run_dir}")
+        (run_dir / SIDECAR).write_text(json.dumps({"meta_steps": target}) + "\n")
     cols = read_progress(progress)
     leaves: dict[str, dict[str, Any]] = {}
     for leaf, env_id in job["leaves"].items():

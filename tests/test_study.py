@@ -132,3 +132,14 @@ def test_documented_study_files_are_valid(tmp_path: Path) -> None:
     bundled = sorted((ROOT / "benchmarks" / "studies").glob("*.yaml"))
     for path in [tmp_path / "readme.yaml", tmp_path / "doc.yaml", *bundled]:
         assert st.build_trials(st.load_study(path), path), path
+
+
+def test_a_trial_is_trained_by_one_process_at_a_time(tmp_path: Path) -> None:
+    run_dir = tmp_path / "runs" / "t-base-s0"
+    run_dir.parent.mkdir()
+    assert not st._is_locked(run_dir)
+    with st._trial_lock(run_dir):
+        assert st._is_locked(run_dir)
+        with pytest.raises(st.TrialBusy, match="another process"), st._trial_lock(run_dir):
+            pass
+    assert not st._is_locked(run_dir)
