@@ -2,8 +2,9 @@
 
 Two panels: the generated agents' score (solid) and the best-so-far agent (dashed) against
 meta-steps, and the same against inner-environment steps consumed (log scale). Inputs are run
-directories (their ``meta_steps/progress.csv``) or study trial CSVs (``<trial>.csv`` from
-``benchmarks/study.py``; its ``<trial>.json`` beside it names the config and variant). Inputs whose
+directories (their ``meta_steps/progress.csv``), study trial CSVs (``<trial>.csv`` from
+``benchmarks/study.py``; its ``<trial>.json`` beside it names the config and variant) or a study's
+results folder (all its trials). Inputs whose
 names differ only by a trailing ``-s<seed>`` (study trials) or ``_<n>`` (``rein2 train``'s numbered
 runs) form one group: its mean over seeds, with a min-max (or ± std) band. Long logs are averaged
 into at most 500 bins, then smoothed by a moving average.
@@ -144,6 +145,20 @@ def load_curves(path: str | Path) -> list[Curve]:
     return _curves_from_table(_read_csv(path), path, group, _envs(meta))
 
 
+def _expand(inputs: Sequence[str | Path]) -> list[Path]:
+    """A study's results folder (trial CSVs with their JSONs, no progress.csv) stands for its trials."""
+    out: list[Path] = []
+    for item in map(Path, inputs):
+        trials = (
+            sorted(c for c in item.glob("*.csv") if c.with_suffix(".json").is_file()) if item.is_dir() else []
+        )
+        if trials and not (item / "meta_steps" / "progress.csv").is_file():
+            out += trials
+        else:
+            out.append(item)
+    return out
+
+
 def _smooth(y: np.ndarray, k: int) -> np.ndarray:
     if k <= 1 or len(y) < 2:
         return y
@@ -250,7 +265,7 @@ def plot(
             raise ConfigError("--paper", f"unknown cell {text!r}; one of {', '.join(paper_keys())}")
         cells.append(key)
     groups: dict[str, list[Curve]] = {}
-    for item in inputs:
+    for item in _expand(inputs):
         for curve in load_curves(item):
             groups.setdefault(curve.group, []).append(curve)
     base = {str(p): load_baseline(p) for p in baselines}

@@ -40,6 +40,8 @@ def test_plot_run_and_trials(run_dir: Path, tmp_path: Path) -> None:
     code = main(["plot", str(run_dir), *map(str, trials), "-o", str(out), *extra])
     assert code == 0 and out.stat().st_size > 10_000
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (tmp_path / "tiny-base-s0.json").write_text('{"label": "tiny", "variant": "base"}')
+    assert plot([tmp_path], tmp_path / "study.svg").stat().st_size > 0  # a study folder: its trials
 
 
 @pytest.mark.parametrize(
