@@ -253,9 +253,30 @@ class Trial:
 
 
 def config_hash(cfg: RunConfig) -> str:
-    """sha256 of everything that changes a trial's numbers (meta_steps included, out_dir not)."""
-    data = cfg.model_dump(mode="json", exclude={"train": {"out_dir", "progress_bar", "log_formats"}})
+    """sha256 of the trial's config values that differ from the schema's defaults (meta_steps too).
+
+    Defaults are left out so that a new config key (with a default) added to rein2_tiers does not
+    invalidate finished trials; the flip side: a changed default does not either.
+    """
+    data = cfg.model_dump(
+        mode="json", exclude_defaults=True, exclude={"train": {"out_dir", "progress_bar", "log_formats"}}
+    )
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _git_commit() -> str | None:
+    """The repository's commit (``+dirty`` with uncommitted changes), recorded with each trial."""
+    import subprocess
+
+    def git(*args: str) -> str:
+        run = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, timeout=10)
+        return run.stdout.strip()
+
+    try:
+        head, dirty = git("rev-parse", "--short", "HEAD"), git("status", "--porcelain", "-uno")
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return (head + ("+dirty" if dirty else "")) or None
 
 
 def _resolve_config(path: str, study_path: Path) -> Path:
@@ -527,7 +548,7 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
     return {"summary": summary, "csv": downsample(cols, list(job["leaves"]), job["roots"])}
 
 
-def _job(trial: Trial, out: Path) -> dict[str, Any]:
+def _job(trial: Trial, out: Path, commit: str | None = None) -> dict[str, Any]:
     return {
         "id": trial.id,
         "config": trial.config.model_dump(mode="json"),
@@ -544,6 +565,7 @@ def _job(trial: Trial, out: Path) -> dict[str, Any]:
             "overrides": trial.overrides,
             "seed": trial.seed,
             "paper": trial.paper,
+            "git": commit,
         },
     }
 
@@ -609,7 +631,8 @@ def run_trials(
 ) -> dict[str, str]:
     """Run the trials (``workers`` at once); write each one's files as it finishes. id -> ok | error."""
     _prepare(out)
-    jobs = [_job(t, out) for t in trials]
+    commit = _git_commit() if trials else None
+    jobs = [_job(t, out, commit) for t in trials]
     outcome: dict[str, str] = {}
 
     def done(job: dict[str, Any], get: Callable[[], dict[str, Any]]) -> None:
