@@ -35,7 +35,8 @@ the edge into that child (a forest: one parent per child). Missing mapping keys 
 Trials are config x variant x seed, with the id ``<label>-<variant>-s<seed>``; each trains in
 ``benchmarks/results/<study>/runs/<trial>/`` (progress bar off, CSV logs only, the config's
 checkpointing). Rerunning the same command skips finished trials (``<trial>.json`` present with
-the same config hash, snapshots and window) and resumes the others from their checkpoint; a
+the same config hash, snapshots and window; the hash covers the config values that differ from
+the schema's defaults) and resumes the others from their checkpoint; a
 run directory whose checkpoint does not match (another config, corrupt) is moved to
 ``runs/<trial>.stale`` and the trial starts afresh. Raising ``meta_steps`` continues the finished
 runs from their last checkpoint (the hash changes, the checkpoint still matches); lowering it
