@@ -89,6 +89,27 @@ def run_seed(base: dict[str, Any], params: dict[str, Any], seed: int, meta_steps
     }
 
 
+def _fmt(key: str, value: Any) -> str:
+    return f"{key}={value:.3g}" if isinstance(value, float) else f"{key}={value}"
+
+
+def report(out: Path) -> str:
+    """Every trial of ``out/trials.jsonl`` as a markdown table, best first."""
+    trials = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines() if line]
+    trials.sort(key=lambda t: -np.mean([s["auc"] for s in t["per_seed"]]) if t["per_seed"] else 0.0)
+    lines = [
+        "| trial | status | mean score, meta-steps 1-T (per seed) | last 100 (per seed) | parameters |",
+        "|---|---|---|---|---|",
+    ]
+    for t in trials:
+        auc = [s["auc"] for s in t["per_seed"]]
+        last = " / ".join(f"{s['last_100']:.0f}" for s in t["per_seed"])
+        params = ", ".join(_fmt(k, v) for k, v in t["params"].items())
+        mean = f"**{np.mean(auc):.1f}** ({' / '.join(f'{a:.0f}' for a in auc)})" if auc else "—"
+        lines.append(f"| {t['trial']} | {t['status'][:60]} | {mean} | {last} | {params} |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("config")
@@ -97,9 +118,13 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--out", required=True, help="folder of the study database and trials.jsonl")
     parser.add_argument("--sampler-seed", type=int, default=0, help="give a second process another one")
+    parser.add_argument("--report", action="store_true", help="print every trial as markdown and exit")
     args = parser.parse_args()
-    torch.set_num_threads(1)
     out = Path(args.out)
+    if args.report:
+        print(report(out))
+        return
+    torch.set_num_threads(1)
     out.mkdir(parents=True, exist_ok=True)
     base = yaml.safe_load(Path(args.config).read_text())
     algo = base["hierarchy"]["nodes"][0]["learner"]["algo"]
