@@ -1,0 +1,16 @@
+# Table 1, CartPole-v1, at the paper's budget (2 500 meta-steps), on seeds never used for tuning.
+# The paper-faithful configs beside our best formulation (docs/reproduction.md).
+#   python benchmarks/study.py benchmarks/studies/table1_cartpole.yaml --workers 2
+name: table1_cartpole
+description: CartPole-v1 REIN-2 at 2 500 meta-steps; paper-faithful vs best; held-out seeds 10, 11, 12.
+trials:
+  - config: configs/cartpole_ppo_dqn.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+  - config: configs/cartpole_ppo_dqn_best.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
