@@ -14,3 +14,13 @@ trials:
     meta_steps: 2500
     snapshots: [75, 1000, 2500]
     window: 50
+  - config: configs/cartpole_a2c_dqn.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+  - config: configs/cartpole_a2c_dqn_best.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
