@@ -1,0 +1,26 @@
+# Table 1, Acrobot-v1, first snapshot (meta-step 700) on seeds never used for tuning; paper-faithful vs best.
+# Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
+#   python benchmarks/study.py benchmarks/studies/table1_acrobot.yaml --workers 2
+name: table1_acrobot
+description: Acrobot-v1 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 12.
+trials:
+  - config: configs/acrobot_ppo_dqn.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 700
+    snapshots: [700]
+    window: 50
+  - config: configs/acrobot_ppo_dqn_best.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 700
+    snapshots: [700]
+    window: 50
+  - config: configs/acrobot_a2c_dqn.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 700
+    snapshots: [700]
+    window: 50
+  - config: configs/acrobot_a2c_dqn_best.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 700
+    snapshots: [700]
+    window: 50
