@@ -1,20 +1,67 @@
-"""The ``rein2`` command: validate | train | evaluate | graph. Parsing and printing only."""
+"""The ``rein2`` command: validate | train | evaluate | graph | status. Parsing and printing only.
+
+Every expected failure is one line on stderr and exit code 2: a bad argument (argparse), a
+bad config, file or run directory (``Rein2Error``). Anything else is a bug: its traceback is
+shown, with a line asking to report it, and the exit code is 1.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import NoReturn
 
-from rein2_tiers.errors import Rein2Error
+from rein2_tiers.errors import Rein2Error, one_line
 
 EXIT_USAGE = 2
+EXIT_BUG = 1
+ISSUES_LINE = (
+    "rein2: this is a bug in rein2_tiers, not in your input; please report it with the traceback above"
+)
+GRAPH_SUFFIXES = (".png", ".svg", ".pdf", ".dot")
+SEED_MAX = 2**32 - 1
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (``rein2 train: error: argument --seed: ...``)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _integer(minimum: int, maximum: int | None = None) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < minimum or (maximum is not None and value > maximum):
+            bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+            raise argparse.ArgumentTypeError(f"expected an integer {bound}, got {text}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _graph_output(text: str) -> str:
+    path = Path(text)
+    if path.suffix.lower() not in GRAPH_SUFFIXES:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} must end in {', '.join(GRAPH_SUFFIXES)} (the suffix picks the format)"
+        )
+    if not path.parent.is_dir():
+        raise argparse.ArgumentTypeError(f"folder {str(path.parent)!r} of {text!r} does not exist")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a folder, not a file")
+    return text
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="rein2", description="REIN-2: RL agents that generate prepared RL agents."
-    )
+    parser = _Parser(prog="rein2", description="REIN-2: RL agents that generate prepared RL agents.")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("validate", help="check a config and show the hierarchy and its cost; runs nothing")
@@ -22,22 +69,32 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("train", help="train a hierarchy and export its prepared agents")
     p.add_argument("config")
-    p.add_argument("--seed", type=int, default=None, help="override the config's seed")
-    p.add_argument("--meta-steps", type=int, default=None, help="override train.meta_steps")
+    p.add_argument("--seed", type=_integer(0, SEED_MAX), default=None, help="override the config's seed")
+    p.add_argument("--meta-steps", type=_integer(1), default=None, help="override train.meta_steps")
     p.add_argument("--out", default=None, help="parent folder of the run directory (default: train.out_dir)")
     p.add_argument("--backend", default=None, help="override evaluation.backend")
-    p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue the run in RUN_DIR")
+    p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue the unfinished run in RUN_DIR")
 
     p = sub.add_parser("evaluate", help="score a prepared agent (an SB3 zip) with SB3's evaluate_policy")
     p.add_argument("path")
     p.add_argument("--env", required=True, help="gymnasium env id, e.g. CartPole-v1")
-    p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--algo", default="dqn", help="SB3 algorithm of the zip (default dqn)")
+    p.add_argument("--episodes", type=_integer(1), default=100)
+    p.add_argument("--seed", type=_integer(0, SEED_MAX), default=0)
+    p.add_argument("--algo", default=None, help="SB3 algorithm of the zip (default: read from the zip)")
+    p.add_argument(
+        "--trust",
+        action="store_true",
+        help="load with SB3's own load(), which unpickles objects from the zip: only for files you trust",
+    )
 
-    p = sub.add_parser("graph", help="draw the hierarchy (PNG via matplotlib, or DOT)")
+    p = sub.add_parser("graph", help="draw the hierarchy (PNG, SVG or PDF via matplotlib, or DOT)")
     p.add_argument("config")
-    p.add_argument("-o", "--output", required=True, help="FILE.png, FILE.svg, FILE.pdf or FILE.dot")
+    p.add_argument(
+        "-o", "--output", required=True, type=_graph_output, help="FILE.png, FILE.svg, FILE.pdf or FILE.dot"
+    )
+
+    p = sub.add_parser("status", help="say whether a run directory is finished, unfinished or in use")
+    p.add_argument("run_dir")
     return parser
 
 
@@ -58,23 +115,19 @@ def _train(args: argparse.Namespace) -> int:
         load_config(args.config), seed=args.seed, meta_steps=args.meta_steps, backend=args.backend
     )
     build_graph(cfg)
-    result = train(cfg, out_dir=args.out, resume=args.resume)
+    result = train(cfg, out_dir=args.out, resume=args.resume, out_label="--out" if args.out else None)
     print(result.summary())
     return 0
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from rein2_tiers.errors import ConfigError
     from rein2_tiers.run import evaluate_prepared
+    from rein2_tiers.rundir import unfinished_note
 
-    if not Path(args.path).is_file():
-        raise ConfigError("path", f"no prepared agent at {args.path}")
-    try:
-        mean, std = evaluate_prepared(args.path, args.env, args.episodes, args.seed, args.algo)
-    except (ValueError, KeyError, OSError) as err:
-        raise ConfigError("", f"cannot evaluate {args.path} on {args.env}: {err}") from None
+    mean, std = evaluate_prepared(args.path, args.env, args.episodes, args.seed, args.algo, trust=args.trust)
+    note = unfinished_note(Path(args.path))
+    if note:
+        print(f"rein2 evaluate: note: {note}", file=sys.stderr)
     print(f"{args.path} on {args.env}: {mean:.2f} ± {std:.2f} over {args.episodes} episodes")
     return 0
 
@@ -88,17 +141,37 @@ def _graph(args: argparse.Namespace) -> int:
     return 0
 
 
+def _status(args: argparse.Namespace) -> int:
+    from rein2_tiers.rundir import describe_status
+
+    print(describe_status(Path(args.run_dir)))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
-    handlers = {"validate": _validate, "train": _train, "evaluate": _evaluate, "graph": _graph}
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as stop:  # argparse: --help (0) or a usage error (2, already printed)
+        return int(stop.code or 0)
+    handlers = {
+        "validate": _validate,
+        "train": _train,
+        "evaluate": _evaluate,
+        "graph": _graph,
+        "status": _status,
+    }
     try:
         return handlers[args.command](args)
     except Rein2Error as err:
-        print(f"rein2 {args.command}: error: {err}", file=sys.stderr)
+        print(f"rein2 {args.command}: error: {one_line(str(err))}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Exception:
+        traceback.print_exc()
+        print(ISSUES_LINE, file=sys.stderr)
+        return EXIT_BUG
 
 
 if __name__ == "__main__":

@@ -22,3 +22,16 @@ class CheckpointError(Rein2Error):
 
 class EvaluationError(Rein2Error, ValueError):
     """A generated agent that cannot be evaluated (e.g. NaN actions or weights)."""
+
+
+class RunDirError(Rein2Error):
+    """A run directory that cannot be used: not writable, in use by another process, finished."""
+
+
+class AgentFileError(Rein2Error, ValueError):
+    """A prepared-agent zip that cannot be loaded (not SB3, foreign env, unsafe without ``--trust``)."""
+
+
+def one_line(text: str) -> str:
+    """A message folded to one line (library errors such as torch's state-dict ones span several)."""
+    return " ".join(part.strip() for part in text.splitlines() if part.strip())

@@ -2,16 +2,27 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from rein2_tiers import registry
 from rein2_tiers.config import RunConfig, load_config
-from rein2_tiers.errors import ConfigError
+from rein2_tiers.errors import CheckpointError, ConfigError
 from rein2_tiers.evaluation import Backend
+from rein2_tiers.rundir import (
+    RunLock,
+    check_resumable,
+    create_run_dir,
+    remove_empty_run_dir,
+    write_json_atomic,
+)
 from rein2_tiers.training.export import RunResult
 from rein2_tiers.training.trainer import Trainer
+
+CONFIG_COPY = "config.json"
+"""The run's config, saved at the start, so a refused ``--resume`` can say which keys differ."""
 
 
 def with_overrides(
@@ -27,15 +38,79 @@ def with_overrides(
     return cfg
 
 
-def new_run_dir(cfg: RunConfig, out_dir: str | Path | None = None) -> Path:
-    """``out_dir/name``, or ``name_1``, ``name_2``... so a finished run is never overwritten."""
+def new_run_dir(cfg: RunConfig, out_dir: str | Path | None = None, label: str | None = None) -> Path:
+    """``out_dir/name``, or ``name_1``, ``name_2``... so a run is never overwritten (atomic ``mkdir``)."""
     base = Path(out_dir if out_dir is not None else cfg.train.out_dir)
-    path, n = base / cfg.name, 0
-    while path.exists():
-        n += 1
-        path = base / f"{cfg.name}_{n}"
-    path.mkdir(parents=True)
-    return path
+    return create_run_dir(base, cfg.name, label or ("out_dir" if out_dir is not None else "train.out_dir"))
+
+
+def check_config(cfg: RunConfig) -> None:
+    """What ``rein2 validate`` checks: the graph, then every learner built (serial backend, no run)."""
+    from rein2_tiers.evaluation.serial import SerialBackend
+    from rein2_tiers.system import build_system
+
+    build_system(cfg, SerialBackend()).close()
+
+
+_RESUME_FREE = {"meta_steps", "out_dir", "log_formats", "progress_bar"}
+"""``train`` keys a resumed run may change (the checkpoint fingerprint ignores them too)."""
+
+
+def _config_dump(cfg: RunConfig) -> dict[str, Any] | None:
+    try:
+        return cfg.model_dump(mode="json")
+    except Exception:  # Python objects in learner kwargs (API use): no saved copy, no diff
+        return None
+
+
+def _differences(old: Any, new: Any, path: str = "") -> list[str]:
+    if isinstance(old, dict) and isinstance(new, dict):
+        out: list[str] = []
+        for key in sorted(set(old) | set(new), key=str):
+            sub = f"{path}.{key}" if path else str(key)
+            if sub.startswith("train.") and sub[6:] in _RESUME_FREE:
+                continue
+            out += _differences(old.get(key), new.get(key), sub)
+        return out
+    if isinstance(old, list) and isinstance(new, list) and len(old) == len(new):
+        return [
+            d
+            for i, (a, b) in enumerate(zip(old, new, strict=True))
+            for d in _differences(a, b, f"{path}[{i}]")
+        ]
+    return [] if old == new else [f"{path} ({old!r} -> {new!r})"]
+
+
+def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
+    saved_path = run_dir / CONFIG_COPY
+    now = _config_dump(cfg)
+    if now is None or not saved_path.is_file():
+        return  # the checkpoint's fingerprint still guards it
+    try:
+        saved = json.loads(saved_path.read_text())
+    except (OSError, ValueError):
+        return
+    diff = _differences(saved, now)
+    if diff:
+        shown = "; ".join(diff[:5]) + (f"; and {len(diff) - 5} more" if len(diff) > 5 else "")
+        raise CheckpointError(
+            f"checkpoint in {run_dir / 'checkpoint'} was made with a different config: {shown}"
+        )
+
+
+def _restore(trainer: Trainer, run_dir: Path) -> None:
+    """``trainer.restore()``; a state that does not fit this run is a CheckpointError, not a traceback."""
+    try:
+        trainer.restore()
+    except CheckpointError:
+        raise
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as err:
+        what = (
+            f"lacks {err}" if isinstance(err, KeyError) else f"has a bad value ({type(err).__name__}: {err})"
+        )
+        raise CheckpointError(
+            f"checkpoint in {run_dir / 'checkpoint'} does not fit this run: its state {what}"
+        ) from None
 
 
 def train(
@@ -44,47 +119,100 @@ def train(
     out_dir: str | Path | None = None,
     resume: str | Path | None = None,
     backend: Backend | None = None,
+    out_label: str | None = None,
 ) -> RunResult:
     """Train every learning node of the hierarchy and export the prepared agents.
+
+    The config is checked in full (every model built) before any file is written. A new run
+    gets its own directory; ``resume`` continues an unfinished one. Either way the run
+    directory is locked for the duration (one writer per run directory).
 
     Args:
         config: a RunConfig or the path of a YAML file.
         out_dir: parent of the run directory (default: ``config.train.out_dir``).
-        resume: an existing run directory to continue from its last checkpoint.
+        resume: an existing unfinished run directory to continue from its last checkpoint.
         backend: an evaluation backend instance (default: the one the config names).
+        out_label: how error messages name ``out_dir`` (the CLI passes ``--out``).
+
+    Raises:
+        Rein2Error: a ConfigError, CheckpointError or RunDirError, naming the culprit.
 
     Examples:
         >>> from rein2_tiers import train
-        >>> result = train("configs/tiny_two_tier.yaml", out_dir="/tmp/rein2-doctest")  # doctest: +SKIP
+        >>> result = train("configs/tiny_two_tier.yaml", out_dir="runs")  # doctest: +SKIP
         >>> print(result.summary())  # doctest: +SKIP
     """
     cfg = config if isinstance(config, RunConfig) else load_config(config)
     if resume is not None:
         run_dir = Path(resume)
-        if not run_dir.is_dir():
-            raise ConfigError("--resume", f"no run directory at {run_dir}")
-    else:
-        run_dir = new_run_dir(cfg, out_dir)
-    trainer = Trainer(cfg, run_dir, backend)
+        check_resumable(run_dir)
+    check_config(cfg)
+    if resume is None:
+        run_dir = new_run_dir(cfg, out_dir, out_label)
+    with RunLock(run_dir):
+        if resume is None:
+            trainer = _new_trainer(cfg, run_dir, backend)
+        else:
+            _check_same_config(cfg, run_dir)
+            trainer = Trainer(cfg, run_dir, backend)
+        try:
+            if resume is not None:
+                _restore(trainer, run_dir)
+            return trainer.run(cfg.train.meta_steps)
+        finally:
+            trainer.close()
+
+
+def _new_trainer(cfg: RunConfig, run_dir: Path, backend: Backend | None) -> Trainer:
+    """The trainer of a new run; if it cannot even start, the new run directory is removed again."""
     try:
-        if resume is not None:
-            trainer.restore()
-        return trainer.run(cfg.train.meta_steps)
-    finally:
-        trainer.close()
+        trainer = Trainer(cfg, run_dir, backend)
+    except BaseException:
+        remove_empty_run_dir(run_dir)
+        raise
+    dump = _config_dump(cfg)
+    if dump is not None:
+        write_json_atomic(run_dir / CONFIG_COPY, dump)
+    return trainer
 
 
 def evaluate_prepared(
-    path: str | Path, env_id: str, episodes: int = 100, seed: int = 0, algo: str = "dqn"
+    path: str | Path,
+    env_id: str,
+    episodes: int = 100,
+    seed: int = 0,
+    algo: str | None = None,
+    *,
+    trust: bool = False,
 ) -> tuple[float, float]:
-    """Mean and std of a saved SB3 agent's return, with SB3's own ``evaluate_policy``."""
+    """Mean and std of a saved SB3 agent's return, with SB3's own ``evaluate_policy``.
+
+    The zip is loaded without unpickling anything (``rein2_tiers.prepared``) unless
+    ``trust`` is true; ``algo`` (default: read from the zip) must match the zip's.
+
+    Raises:
+        Rein2Error: a bad argument (ConfigError) or a zip that cannot be loaded (AgentFileError).
+    """
     import gymnasium as gym
     from stable_baselines3.common.evaluation import evaluate_policy
 
-    model = registry.resolve("algorithm", algo).load(str(path), device="cpu")
+    from rein2_tiers.prepared import load_agent
+
+    if episodes < 1:
+        raise ConfigError("episodes", f"must be at least 1, got {episodes}")
+    if seed < 0:
+        raise ConfigError("seed", f"must be >= 0, got {seed}")
+    try:
+        gym.spec(env_id)
+    except gym.error.Error as err:
+        raise ConfigError("env", f"unknown gymnasium env {env_id!r} ({err})") from None
     env = gym.make(env_id)
-    env.reset(seed=seed)
-    rewards, _ = evaluate_policy(
-        model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True
-    )
+    try:
+        model = load_agent(path, env, env_id, algo, trust=trust)
+        env.reset(seed=seed)
+        rewards, _ = evaluate_policy(
+            model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True
+        )
+    finally:
+        env.close()
     return float(np.mean(rewards)), float(np.std(rewards))

@@ -104,7 +104,9 @@ def _build_model(graph: nx.DiGraph, node: str, env: gym.Env | OuterVecEnv, seed:
     """
     cfg = graph.nodes[node]["config"]
     try:
-        return build_model(cfg.learner, env, seed, leaf=is_leaf(graph, node))
+        return build_model(
+            cfg.learner, env, seed, leaf=is_leaf(graph, node), path=f"{graph.nodes[node]['path']}.learner"
+        )
     except AssertionError as err:
         if "action space" not in str(err):
             raise

@@ -105,6 +105,7 @@ def test_corrupt_checkpoint_is_refused_and_nothing_else_is_touched(finished_run,
 
     run = tmp_path / "copy"
     shutil.copytree(finished_run.run_dir, run)
+    (run / "result.json").unlink()  # an unfinished run: a finished one is never resumed
     (run / "checkpoint" / "arrays.npz").write_bytes(b"garbage")
     before = {p: p.read_bytes() for p in run.rglob("*") if p.is_file()}
     with pytest.raises(CheckpointError, match=r"corrupt: arrays\.npz"):
@@ -117,6 +118,7 @@ def test_mismatched_checkpoint_is_refused(finished_run, tmp_path: Path, capsys) 
 
     run = tmp_path / "copy"
     shutil.copytree(finished_run.run_dir, run)
+    (run / "result.json").unlink()
     other = tmp_path / "other.yaml"
     import yaml
 

@@ -61,18 +61,121 @@ def parse_config(data: Mapping[str, Any]) -> RunConfig:
         raise ConfigError(format_path(tuple(first["loc"])), msg) from None
 
 
-def load_config(path: str | Path) -> RunConfig:
-    """Read and validate a YAML config file (schema only; see ``hierarchy.build_graph``)."""
-    path = Path(path)
+MAX_ALIASES = 100
+"""YAML aliases (``*name``) allowed in one config; real configs need a handful."""
+MAX_NODES = 100_000
+"""YAML nodes in a config once aliases are expanded: an alias bomb stops here, not in memory."""
+MAX_DEPTH = 100
+"""Nesting depth of a config."""
+
+
+class _Loader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses duplicate keys, naming both lines."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue  # ``<<: *base`` keys may be overridden; that is what merging is for
+            key = self.construct_object(key_node, deep=True)
+            line = key_node.start_mark.line + 1
+            try:
+                if key in seen:
+                    raise _DuplicateKey(key, seen[key], line)
+                seen[key] = line
+            except TypeError:  # an unhashable key; SafeLoader reports it below
+                continue
+        return super().construct_mapping(node, deep=deep)
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key: Any, first: int, second: int) -> None:
+        self.key, self.first, self.second = key, first, second
+
+
+def _check_size(root: yaml.Node) -> None:
+    """Refuse alias bombs: too many aliases, or too many nodes once aliases are expanded."""
+    sizes: dict[int, int] = {}
+    aliases = 0
+
+    def size(node: yaml.Node, depth: int) -> int:
+        if depth > MAX_DEPTH:
+            raise ConfigError("", f"nested deeper than {MAX_DEPTH} levels (line {node.start_mark.line + 1})")
+        if id(node) in sizes:
+            return sizes[id(node)]
+        total = 1
+        if isinstance(node, yaml.SequenceNode):
+            total += sum(size(child, depth + 1) for child in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            total += sum(size(k, depth + 1) + size(v, depth + 1) for k, v in node.value)
+        sizes[id(node)] = total
+        return total
+
+    def count_shared(node: yaml.Node, seen: set[int]) -> None:
+        nonlocal aliases
+        stack = [node]
+        while stack:
+            current = stack.pop()
+            if id(current) in seen:
+                aliases += 1
+                continue
+            seen.add(id(current))
+            if isinstance(current, yaml.SequenceNode):
+                stack.extend(current.value)
+            elif isinstance(current, yaml.MappingNode):
+                stack.extend(item for pair in current.value for item in pair)
+
+    count_shared(root, set())
+    if aliases > MAX_ALIASES:
+        raise ConfigError("", f"{aliases} YAML aliases; at most {MAX_ALIASES} are allowed in a config")
+    total = size(root, 0)
+    if total > MAX_NODES:
+        raise ConfigError("", f"expands to {total:,} YAML nodes (aliases expanded); at most {MAX_NODES:,}")
+
+
+def _read_text(path: Path) -> str:
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as err:
         raise ConfigError("", f"cannot read config {str(path)!r}: {err.strerror}") from None
     try:
-        data = yaml.safe_load(text)
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = raw[: err.start].count(b"\n") + 1
+        raise ConfigError(
+            "", f"{path} line {line}: not UTF-8 text (byte 0x{raw[err.start]:02x} at offset {err.start})"
+        ) from None
+
+
+def load_yaml(text: str, source: str = "<string>") -> Any:
+    """Parse YAML safely: no duplicate keys, bounded aliases and depth; errors are ConfigError."""
+    loader = _Loader(text)
+    try:
+        root = loader.get_single_node()
+        if root is None:
+            return None
+        try:
+            _check_size(root)
+        except ConfigError as err:
+            raise ConfigError("", f"{source}: {err.message}") from None
+        return loader.construct_document(root)
+    except _DuplicateKey as dup:
+        raise ConfigError(
+            "", f"{source} line {dup.second}: duplicate key {dup.key!r} (first at line {dup.first})"
+        ) from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(err, "problem", None) or str(err)
-        raise ConfigError("", f"{path}{where}: broken YAML: {problem}") from None
+        raise ConfigError("", f"{source}{where}: broken YAML: {problem}") from None
+    except RecursionError:
+        raise ConfigError("", f"{source}: nested too deeply to read") from None
+    finally:
+        loader.dispose()
+
+
+def load_config(path: str | Path) -> RunConfig:
+    """Read and validate a YAML config file (schema only; see ``hierarchy.build_graph``)."""
+    path = Path(path)
+    data = load_yaml(_read_text(path), str(path))
     return parse_config(data if data is not None else {})

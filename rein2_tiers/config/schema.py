@@ -7,7 +7,7 @@ string ``'1e-3'``) is an error that names its path instead of a silent string.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -40,7 +40,7 @@ class LearnerConfig(_Frozen):
 
     algo: str = Field(description="registered algorithm: dqn, ppo, a2c, sac, td3, ddpg")
     policy: str = Field(default="MlpPolicy", description="SB3 policy name")
-    net_arch: list[int] | None = Field(
+    net_arch: list[Annotated[int, Field(ge=1)]] | None = Field(
         default=None, description="hidden layer sizes of the acting network; null = SB3's default"
     )
     kwargs: dict[str, Any] = Field(default_factory=dict, description="passed straight to the SB3 constructor")

@@ -18,6 +18,7 @@ from torch import nn
 
 from rein2_tiers import registry
 from rein2_tiers.config.schema import LearnerConfig
+from rein2_tiers.errors import ConfigError
 from rein2_tiers.learners.forward import Activation, Head, MLPSpec
 
 _ACTIVATIONS: dict[type[nn.Module], Activation] = {
@@ -109,8 +110,18 @@ class SB3Learner:
         return self.spec.act(self.get_flat(), obs)
 
 
-def build_model(cfg: LearnerConfig, env: GymEnv, seed: int, *, leaf: bool = False) -> BaseAlgorithm:
-    """Construct the configured SB3 algorithm on ``env`` (no training happens here)."""
+def build_model(
+    cfg: LearnerConfig, env: GymEnv, seed: int, *, leaf: bool = False, path: str = "learner"
+) -> BaseAlgorithm:
+    """Construct the configured SB3 algorithm on ``env`` (no training happens here).
+
+    The settings are checked first (``learners.validate``); whatever the SB3 constructor still
+    refuses becomes a ``ConfigError`` at ``path`` (the node's ``learner`` in the YAML). An
+    assertion about the action space is left to the caller, which knows which env it is.
+    """
+    from rein2_tiers.learners.validate import check_learner
+
+    check_learner(cfg, path)
     algo_cls = registry.resolve("algorithm", cfg.algo)
     kwargs = dict(cfg.kwargs)
     policy_kwargs = dict(kwargs.pop("policy_kwargs", {}) or {})
@@ -121,7 +132,16 @@ def build_model(cfg: LearnerConfig, env: GymEnv, seed: int, *, leaf: bool = Fals
         kwargs.setdefault("buffer_size", 1)
         kwargs.setdefault("learning_starts", 0)
     kwargs.setdefault("verbose", 0)
-    return algo_cls(cfg.policy, env, seed=seed, policy_kwargs=policy_kwargs or None, device="cpu", **kwargs)
+    try:
+        return algo_cls(
+            cfg.policy, env, seed=seed, policy_kwargs=policy_kwargs or None, device="cpu", **kwargs
+        )
+    except AssertionError as err:
+        if "action space" in str(err):
+            raise
+        raise ConfigError(path, f"{algo_cls.__name__} refuses these settings: {err}") from None
+    except (TypeError, ValueError, RuntimeError, KeyError) as err:
+        raise ConfigError(path, f"{algo_cls.__name__} refuses these settings: {err}") from None
 
 
 def _init_params(cls: type[BaseAlgorithm]) -> set[str]:

@@ -6,12 +6,12 @@ optimistic); the episode seeds are recorded so SB3's ``evaluate_policy`` can rep
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from rein2_tiers.rundir import RESULT, write_json_atomic
 from rein2_tiers.system import System
 from rein2_tiers.training.tracker import BestTracker
 
@@ -50,14 +50,17 @@ class RunResult:
         return "\n".join(lines)
 
     def write(self) -> None:
-        """``run_dir/result.json``: the figures of the run and of every prepared agent."""
+        """``run_dir/result.json``, atomically: the figures of the run and of every prepared agent.
+
+        Its presence is what makes a run finished (``rein2_tiers.rundir``), so it is written last.
+        """
         data = {
             "meta_steps": self.meta_steps,
             "inner_steps": self.inner_steps,
             "wall_time": self.wall_time,
             "leaves": {k: asdict(v) for k, v in self.leaves.items()},
         }
-        (self.run_dir / "result.json").write_text(json.dumps(data, indent=2))
+        write_json_atomic(self.run_dir / RESULT, data)
 
 
 def export_prepared(

@@ -1,0 +1,206 @@
+"""Run directories: created atomically, one writer at a time, finished only with ``result.json``.
+
+- **Created atomically.** ``create_run_dir`` tries ``name``, ``name_1``, ``name_2`` ... with
+  ``mkdir`` (which fails if the folder exists), so runs started at the same moment with the
+  same ``--out`` get distinct directories and an old run is never overwritten.
+- **One writer.** ``RunLock`` holds an exclusive ``flock`` on ``run_dir/.lock`` (which also
+  records the owner's pid). The kernel drops the lock when its process dies, however it
+  dies, so a lock file left by a killed run is stale and taken over; a live owner refuses
+  a second ``train --resume`` with its pid.
+- **Finished.** A run is finished only when ``result.json`` exists; the trainer writes it
+  last, atomically (``write_json_atomic``). A directory without it is unfinished, even if
+  ``prepared/`` holds zips, and ``--resume`` on a finished run is refused.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from rein2_tiers.errors import ConfigError, RunDirError
+
+LOCK = ".lock"
+RESULT = "result.json"
+CHECKPOINT = "checkpoint"
+MAX_SIBLINGS = 10_000
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``path`` so that a reader (or a kill) sees the old file or the whole new one."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w") as f:
+        f.write(json.dumps(data, indent=2))
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def is_finished(run_dir: Path) -> bool:
+    return (run_dir / RESULT).is_file()
+
+
+def _mkdir_base(base: Path, label: str) -> None:
+    if base.exists() and not base.is_dir():
+        raise ConfigError(label, f"{str(base)!r} is a file, not a folder")
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise ConfigError(label, f"{str(base)!r} (or a folder above it) is a file, not a folder") from None
+    except OSError as err:
+        raise ConfigError(label, f"cannot create folder {str(base)!r}: {err.strerror}") from None
+
+
+def create_run_dir(base: Path, name: str, label: str = "train.out_dir") -> Path:
+    """``base/name``, or the first free ``base/name_<n>``; made with one atomic ``mkdir``."""
+    _mkdir_base(base, label)
+    for n in range(MAX_SIBLINGS):
+        path = base / (name if n == 0 else f"{name}_{n}")
+        try:
+            path.mkdir()
+        except FileExistsError:
+            continue
+        except OSError as err:
+            raise ConfigError(
+                label, f"cannot create the run directory {str(path)!r}: {err.strerror}"
+            ) from None
+        return path
+    raise ConfigError(label, f"{base} already holds {MAX_SIBLINGS} runs named {name!r}")
+
+
+def remove_empty_run_dir(run_dir: Path) -> None:
+    """Undo ``create_run_dir`` when the run could not start: only if nothing but the lock is in it."""
+    try:
+        (run_dir / LOCK).unlink(missing_ok=True)
+        run_dir.rmdir()
+    except OSError:
+        pass  # something else is in it now: leave it
+
+
+def lock_owner(run_dir: Path) -> int | None:
+    """The pid of the process that holds ``run_dir``'s lock, or None if nobody does."""
+    try:
+        fd = os.open(run_dir / LOCK, os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return _read_pid(fd)
+    finally:
+        os.close(fd)
+    return None
+
+
+def _read_pid(fd: int) -> int:
+    text = os.pread(fd, 64, 0).decode(errors="replace").strip()
+    return int(text) if text.isdigit() else -1
+
+
+class RunLock:
+    """Exclusive ownership of a run directory, held from ``acquire`` to ``release``."""
+
+    def __init__(self, run_dir: Path) -> None:
+        self.run_dir = run_dir
+        self.path = run_dir / LOCK
+        self._fd: int | None = None
+
+    def acquire(self) -> RunLock:
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            except OSError as err:
+                raise RunDirError(f"cannot lock run directory {self.run_dir}: {err.strerror}") from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                owner = _read_pid(fd)
+                os.close(fd)
+                who = f"pid {owner}" if owner > 0 else "another process"
+                raise RunDirError(
+                    f"run directory {self.run_dir} is in use by {who} (lock {self.path}); "
+                    "one rein2 process writes a run at a time"
+                ) from None
+            try:
+                same = os.fstat(fd).st_ino == os.stat(self.path).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:  # the previous owner removed the file between our open and flock
+                os.close(fd)
+                continue
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+            self._fd = fd
+            return self
+
+    def release(self) -> None:
+        if self._fd is None:
+            return
+        self.path.unlink(missing_ok=True)
+        os.close(self._fd)
+        self._fd = None
+
+    def __enter__(self) -> RunLock:
+        return self.acquire()
+
+    def __exit__(
+        self, kind: type[BaseException] | None, value: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.release()
+
+
+def check_resumable(run_dir: Path) -> None:
+    """Refuse ``--resume`` on something that is not an unfinished run directory."""
+    if not run_dir.is_dir():
+        raise ConfigError("--resume", f"no run directory at {run_dir}")
+    if is_finished(run_dir):
+        raise RunDirError(
+            f"run {run_dir} is finished ({RESULT} exists): nothing to resume; "
+            "start a new run (without --resume) to train again"
+        )
+
+
+def unfinished_note(path: Path) -> str | None:
+    """For ``prepared/<leaf>.zip`` inside a run without ``result.json``: say that run is unfinished."""
+    run_dir = path.resolve().parent.parent
+    if path.resolve().parent.name != "prepared" or is_finished(run_dir):
+        return None
+    if not (run_dir / CHECKPOINT).exists() and not (run_dir / "meta_steps").exists():
+        return None
+    return f"{path} comes from the unfinished run {run_dir} (no {RESULT}); it is not that run's result"
+
+
+def describe_status(run_dir: Path) -> str:
+    """One paragraph for ``rein2 status``: finished (with its figures), unfinished, or in use."""
+    if not run_dir.is_dir():
+        raise RunDirError(f"no run directory at {run_dir}")
+    owner = lock_owner(run_dir)
+    if is_finished(run_dir):
+        try:
+            data = json.loads((run_dir / RESULT).read_text())
+            lines = [
+                f"{run_dir}: finished, {data['meta_steps']} meta-steps, {data['inner_steps']} inner-env steps"
+            ]
+            for leaf, r in data["leaves"].items():
+                lines.append(
+                    f"  prepared {leaf} ({r['env_id']}): {r['mean']:.2f} ± {r['std']:.2f} -> {r['path']}"
+                )
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            raise RunDirError(f"{run_dir / RESULT} is unreadable ({type(err).__name__}: {err})") from None
+        return "\n".join(lines)
+    if owner is not None:
+        return f"{run_dir}: unfinished, being trained now by pid {owner}"
+    state = run_dir / CHECKPOINT / "state.json"
+    if state.is_file():
+        try:
+            steps = json.loads(state.read_text()).get("meta_steps", "?")
+        except (OSError, ValueError, AttributeError):
+            steps = "?"
+        return (
+            f"{run_dir}: unfinished (no {RESULT}); last checkpoint at meta-step {steps}; "
+            f"continue it with: rein2 train CONFIG --resume {run_dir}"
+        )
+    return f"{run_dir}: unfinished (no {RESULT}) and no checkpoint yet: nothing to resume"
