@@ -44,12 +44,12 @@ def is_finished(run_dir: Path) -> bool:
 
 
 def _mkdir_base(base: Path, label: str) -> None:
-    if base.exists() and not base.is_dir():
-        raise ConfigError(label, f"{str(base)!r} is a file, not a folder")
+    for folder in (base, *base.parents):
+        if folder.exists() and not folder.is_dir():
+            where = "" if folder == base else f" (in {str(base)!r})"
+            raise ConfigError(label, f"{str(folder)!r} is a file, not a folder{where}")
     try:
         base.mkdir(parents=True, exist_ok=True)
-    except FileExistsError:
-        raise ConfigError(label, f"{str(base)!r} (or a folder above it) is a file, not a folder") from None
     except OSError as err:
         raise ConfigError(label, f"cannot create folder {str(base)!r}: {err.strerror}") from None
 

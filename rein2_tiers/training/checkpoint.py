@@ -10,15 +10,20 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import shutil
-from pathlib import Path
+import zipfile
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError, field_validator
 
 from rein2_tiers.errors import CheckpointError
 
 MANIFEST = "manifest.json"
+REQUIRED = ("state.json", "arrays.npz")
+_SHA256 = re.compile(r"[0-9a-f]{64}")
 
 
 def _sha256(path: Path) -> str:
@@ -58,8 +63,50 @@ def save_checkpoint(
     shutil.rmtree(old, ignore_errors=True)
 
 
+class Manifest(RootModel[dict[str, str]]):
+    """``manifest.json``: relative file path -> sha256; it must list every file, and the required ones."""
+
+    @field_validator("root")
+    @classmethod
+    def _files(cls, files: dict[str, str]) -> dict[str, str]:
+        missing = [name for name in REQUIRED if name not in files]
+        if missing:
+            raise ValueError(f"it does not list {', '.join(missing)}")
+        for rel, digest in files.items():
+            parts = PurePosixPath(rel).parts
+            if not parts or rel.startswith("/") or ".." in parts or rel == MANIFEST:
+                raise ValueError(f"it lists the path {rel!r}, which is not a file of the checkpoint")
+            if not _SHA256.fullmatch(digest):
+                raise ValueError(f"the hash of {rel} is not a sha256 hex digest")
+        return files
+
+
+class CheckpointState(BaseModel):
+    """The fields of ``state.json`` every checkpoint has; the trainer validates the rest.
+
+    Deliberately small: the per-field model of the trainer's state belongs with the trainer.
+    """
+
+    model_config = ConfigDict(extra="allow", strict=True)
+
+    fingerprint: str = Field(pattern=r"^[0-9a-f]{64}$")
+    meta_steps: int = Field(ge=0)
+
+
+def _why(err: ValidationError) -> str:
+    first = err.errors()[0]
+    where = ".".join(str(p) for p in first["loc"])
+    return f"{where}: {first['msg']}" if where else first["msg"].removeprefix("Value error, ")
+
+
 def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.ndarray]]:
-    """Verify and read a checkpoint: (the folder read, state, arrays); models stay in it."""
+    """Verify and read a checkpoint: (the folder read, state, arrays); models stay in it.
+
+    Raises CheckpointError, and changes nothing, when the manifest is unreadable, invalid or
+    incomplete (an empty one included), a file is missing, altered or unlisted, ``state.json``
+    is not an object with a valid fingerprint and step count, or ``arrays.npz`` cannot be read
+    without unpickling.
+    """
     if not folder.is_dir():
         old = folder.with_name(folder.name + ".old")
         if old.is_dir():  # killed between the two renames: the previous checkpoint is complete
@@ -67,17 +114,31 @@ def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.nd
         else:
             raise CheckpointError(f"no checkpoint at {folder}")
     try:
-        manifest = json.loads((folder / MANIFEST).read_text())
-    except (OSError, ValueError) as err:
-        raise CheckpointError(f"checkpoint {folder} has no readable manifest ({err})") from None
+        manifest = Manifest.model_validate_json((folder / MANIFEST).read_bytes()).root
+    except OSError as err:
+        raise CheckpointError(f"checkpoint {folder} has no readable manifest ({err.strerror})") from None
+    except ValidationError as err:
+        raise CheckpointError(f"checkpoint {folder} has an invalid manifest: {_why(err)}") from None
     for rel, digest in manifest.items():
         path = folder / rel
         if not path.is_file() or _sha256(path) != digest:
             raise CheckpointError(f"checkpoint {folder} is corrupt: {rel} is missing or altered")
+    unlisted = sorted(
+        str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file() and p.name != MANIFEST
+    )
+    unlisted = [rel for rel in unlisted if rel not in manifest]
+    if unlisted:
+        raise CheckpointError(f"checkpoint {folder} is corrupt: {unlisted[0]} is not in its manifest")
     try:
-        state = json.loads((folder / "state.json").read_text())
+        state = CheckpointState.model_validate_json((folder / "state.json").read_bytes()).model_dump()
+    except ValidationError as err:
+        raise CheckpointError(f"checkpoint {folder} has an invalid state.json: {_why(err)}") from None
+    try:
         with np.load(folder / "arrays.npz") as data:
             arrays = {k: data[k] for k in data.files}
-    except (OSError, ValueError) as err:
-        raise CheckpointError(f"checkpoint {folder} cannot be read ({err})") from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as err:
+        raise CheckpointError(f"checkpoint {folder} cannot be read (arrays.npz: {err})") from None
+    for rel in manifest:
+        if rel.endswith(".zip") and not zipfile.is_zipfile(folder / rel):
+            raise CheckpointError(f"checkpoint {folder} is corrupt: {rel} is not a zip file")
     return folder, state, arrays
