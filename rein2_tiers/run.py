@@ -195,6 +195,7 @@ def evaluate_prepared(
     """
     import gymnasium as gym
     from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
 
     from rein2_tiers.prepared import load_agent
 
@@ -206,7 +207,7 @@ def evaluate_prepared(
         gym.spec(env_id)
     except gym.error.Error as err:
         raise ConfigError("env", f"unknown gymnasium env {env_id!r} ({err})") from None
-    env = gym.make(env_id)
+    env = Monitor(gym.make(env_id))  # SB3's evaluate_policy wants it for true episode returns
     try:
         model = load_agent(path, env, env_id, algo, trust=trust)
         env.reset(seed=seed)
