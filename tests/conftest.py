@@ -1,13 +1,32 @@
-"""Shared fixtures: tiny configs built in Python, so every test runs in seconds."""
+"""Shared fixtures: tiny configs built in Python, so every test runs in seconds.
+
+The whole session's temporary files (pytest's ``tmp_path`` folders, SB3 logger folders of
+models that ``learn`` without a logger, Ray session folders, torch's inductor cache, and
+those of subprocesses, via ``TMPDIR``) go in one folder, removed when the session ends:
+the suite leaves nothing in ``/tmp``.
+"""
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
+
+SESSION_TMP = tempfile.mkdtemp(prefix="r2t-")  # short: Ray's socket paths live below it
+os.environ["TMPDIR"] = SESSION_TMP
+os.environ["SB3_LOGDIR"] = os.path.join(SESSION_TMP, "sb3")  # SB3's configure(None) default folder
+tempfile.tempdir = SESSION_TMP
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    shutil.rmtree(SESSION_TMP, ignore_errors=True)
+
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"

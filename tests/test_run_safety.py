@@ -17,7 +17,7 @@ from typing import Any
 import gymnasium as gym
 import pytest
 import torch
-from conftest import ROOT, tiny_dict
+from conftest import ROOT, SESSION_TMP, tiny_dict
 from stable_baselines3 import A2C, DQN, PPO
 from test_bad_input import CASES, TRAIN
 
@@ -201,3 +201,30 @@ def test_an_unexpected_error_shows_its_traceback_and_asks_for_a_report(monkeypat
     assert cli.main(["validate", "x.yaml"]) == cli.EXIT_BUG
     err = capsys.readouterr().err
     assert "Traceback" in err and "RuntimeError: boom" in err and "please report it" in err
+
+
+@pytest.mark.parametrize(
+    "backend", ["vector", pytest.param("ray", marks=pytest.mark.ray)], ids=["vector", "ray"]
+)
+def test_the_cli_leaves_nothing_in_the_temp_folder(backend: str, tmp_path: Path) -> None:
+    """A whole ``rein2 train`` + ``evaluate`` in a subprocess whose TMPDIR starts empty."""
+    tmp = Path(SESSION_TMP) / f"c{backend[0]}"  # short: Ray's socket paths must stay < 108 chars
+    tmp.mkdir()
+    config = tmp_path / "c.yaml"
+    data = tiny_dict()
+    data["train"].update(meta_steps=8, log_formats=["stdout", "csv", "tensorboard"])
+    config.write_text(json.dumps(data))
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp)}
+    env.pop("SB3_LOGDIR", None)
+    run = [sys.executable, "-m", "rein2_tiers.cli"]
+    train_cmd = [*run, "train", str(config), "--out", str(tmp_path / "out"), "--backend", backend]
+    subprocess.run(train_cmd, env=env, check=True, capture_output=True)
+    agent = tmp_path / "out" / "tiny" / "prepared" / "inner.zip"
+    subprocess.run(
+        [*run, "evaluate", str(agent), "--env", "CartPole-v1", "--episodes", "2"], env=env, check=True
+    )
+    # torch creates its (reused, per-user) inductor cache folder when an optimizer is built.
+    assert {p.name for p in tmp.iterdir()} <= {
+        f"torchinductor_{os.environ.get('USER', 'root')}",
+        "torchinductor_root",
+    }

@@ -13,6 +13,8 @@ from __future__ import annotations
 import itertools
 import logging
 import os
+import shutil
+import tempfile
 from collections.abc import Sequence
 from types import ModuleType
 from typing import Any
@@ -95,6 +97,7 @@ class RayBackend:
         self.num_workers = num_workers
         self.max_retries = max_retries
         self.replaced = 0
+        self._temp_dir: str | None = None
         self._owns_ray = self._connect(address)
         # Default actor resources (1 CPU to place, 0 while alive) so that a second backend
         # on the same Ray never waits for CPUs; SPREAD puts actors on different nodes.
@@ -114,7 +117,9 @@ class RayBackend:
             return False
         quiet: dict[str, Any] = {"logging_level": logging.ERROR, "log_to_driver": False}
         if address is None:
-            ray.init(num_cpus=self.num_workers, include_dashboard=False, **quiet)
+            # Ray's session folder goes in a folder of ours, removed by close(): no /tmp/ray litter.
+            self._temp_dir = tempfile.mkdtemp(prefix="r2-")  # short: socket paths < 108 chars
+            ray.init(num_cpus=self.num_workers, include_dashboard=False, _temp_dir=self._temp_dir, **quiet)
             return True
         try:
             ray.init(address=address, **quiet)
@@ -181,3 +186,6 @@ class RayBackend:
         if self._owns_ray and self._ray.is_initialized():
             self._ray.shutdown()
         self._owns_ray = False
+        if self._temp_dir is not None:
+            shutil.rmtree(self._temp_dir, ignore_errors=True)
+            self._temp_dir = None
