@@ -35,3 +35,7 @@ class AgentFileError(Rein2Error, ValueError):
 def one_line(text: str) -> str:
     """A message folded to one line (library errors such as torch's state-dict ones span several)."""
     return " ".join(part.strip() for part in text.splitlines() if part.strip())
+
+
+class DivergenceError(Rein2Error):
+    """A meta-learner whose own SB3 update produced NaN or inf weights."""
