@@ -22,7 +22,6 @@ ISSUES_LINE = (
     "rein2: this is a bug in rein2_tiers, not in your input; please report it with the traceback above"
 )
 GRAPH_SUFFIXES = (".png", ".svg", ".pdf", ".dot")
-SEED_MAX = 2**32 - 1
 
 
 class _Parser(argparse.ArgumentParser):
@@ -69,17 +68,22 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("train", help="train a hierarchy and export its prepared agents")
     p.add_argument("config")
-    p.add_argument("--seed", type=_integer(0, SEED_MAX), default=None, help="override the config's seed")
+    p.add_argument("--seed", type=_integer(0), default=None, help="override the config's seed")
     p.add_argument("--meta-steps", type=_integer(1), default=None, help="override train.meta_steps")
-    p.add_argument("--out", default=None, help="parent folder of the run directory (default: train.out_dir)")
     p.add_argument("--backend", default=None, help="override evaluation.backend")
-    p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue the unfinished run in RUN_DIR")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--out", default=None, help="parent folder of the run directory (default: train.out_dir)"
+    )
+    where.add_argument(
+        "--resume", default=None, metavar="RUN_DIR", help="continue the unfinished run in RUN_DIR"
+    )
 
     p = sub.add_parser("evaluate", help="score a prepared agent (an SB3 zip) with SB3's evaluate_policy")
     p.add_argument("path")
     p.add_argument("--env", required=True, help="gymnasium env id, e.g. CartPole-v1")
     p.add_argument("--episodes", type=_integer(1), default=100)
-    p.add_argument("--seed", type=_integer(0, SEED_MAX), default=0)
+    p.add_argument("--seed", type=_integer(0), default=0)
     p.add_argument("--algo", default=None, help="SB3 algorithm of the zip (default: read from the zip)")
     p.add_argument(
         "--trust",
@@ -101,8 +105,12 @@ def _parser() -> argparse.ArgumentParser:
 def _validate(args: argparse.Namespace) -> int:
     from rein2_tiers.config import load_config
     from rein2_tiers.overview import describe
+    from rein2_tiers.run import check_backend
 
-    print(describe(load_config(args.config)))
+    cfg = load_config(args.config)
+    text = describe(cfg)
+    check_backend(cfg)
+    print(text)
     return 0
 
 

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from rein2_tiers.config import RunConfig, load_config
+from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.errors import CheckpointError, ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.rundir import (
@@ -28,14 +28,15 @@ CONFIG_COPY = "config.json"
 def with_overrides(
     cfg: RunConfig, *, seed: int | None = None, meta_steps: int | None = None, backend: str | None = None
 ) -> RunConfig:
-    """A copy of ``cfg`` with the CLI's overrides applied."""
+    """A copy of ``cfg`` with the CLI's overrides applied, validated like the YAML."""
+    data = cfg.model_dump()
     if seed is not None:
-        cfg = cfg.model_copy(update={"seed": seed})
+        data["seed"] = seed
     if meta_steps is not None:
-        cfg = cfg.model_copy(update={"train": cfg.train.model_copy(update={"meta_steps": meta_steps})})
+        data["train"]["meta_steps"] = meta_steps
     if backend is not None:
-        cfg = cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"backend": backend})})
-    return cfg
+        data["evaluation"]["backend"] = backend
+    return parse_config(data)
 
 
 def new_run_dir(cfg: RunConfig, out_dir: str | Path | None = None, label: str | None = None) -> Path:
@@ -44,12 +45,29 @@ def new_run_dir(cfg: RunConfig, out_dir: str | Path | None = None, label: str | 
     return create_run_dir(base, cfg.name, label or ("out_dir" if out_dir is not None else "train.out_dir"))
 
 
-def check_config(cfg: RunConfig) -> None:
-    """What ``rein2 validate`` checks: the graph, then every learner built (serial backend, no run)."""
+def check_config(cfg: RunConfig) -> RunConfig:
+    """What ``rein2 validate`` checks: values (again: ``model_copy`` skips validation), the graph,
+    every learner built (serial backend, nothing run), the backend's optional dependency.
+
+    Returns the config, validated afresh.
+    """
     from rein2_tiers.evaluation.serial import SerialBackend
     from rein2_tiers.system import build_system
 
+    cfg = parse_config(cfg.model_dump())
     build_system(cfg, SerialBackend()).close()
+    check_backend(cfg)
+    return cfg
+
+
+def check_backend(cfg: RunConfig) -> None:
+    """The ray backend needs Ray installed; say so before a run starts, not when it builds the backend."""
+    import importlib.util
+
+    if cfg.evaluation.backend == "ray" and importlib.util.find_spec("ray") is None:
+        from rein2_tiers.evaluation.ray import INSTALL_HINT
+
+        raise ConfigError("evaluation.backend", INSTALL_HINT)
 
 
 _RESUME_FREE = {"meta_steps", "out_dir", "log_formats", "progress_bar"}
@@ -146,7 +164,7 @@ def train(
     if resume is not None:
         run_dir = Path(resume)
         check_resumable(run_dir)
-    check_config(cfg)
+    cfg = check_config(cfg)
     if resume is None:
         run_dir = new_run_dir(cfg, out_dir, out_label)
     with RunLock(run_dir):

@@ -294,17 +294,22 @@ CASES: dict[str, Case] = {
     # -- CLI arguments -------------------------------------------------------------------
     "train --seed -5": Case(
         [*TRAIN, "--seed", "-5"],
-        "argument --seed: expected an integer in [0, 4294967295], got -5",
+        "argument --seed: expected an integer >= 0, got -5",
         _config(lambda d: None),
     ),
     "train --seed abc": Case(
         [*TRAIN, "--seed", "abc"], "argument --seed: expected an integer, got 'abc'", _config(lambda d: None)
     ),
-    "train --seed too big": Case(
-        [*TRAIN, "--seed", str(2**40)],
-        "argument --seed: expected an integer in [0, 4294967295]",
-        _config(lambda d: None),
+    "train --out with --resume": Case(
+        [*TRAIN, "--resume", "{run}"], "argument --resume: not allowed with argument --out", None
     ),
+    "evaluate --seed -1": Case(
+        [*EVAL, "--seed", "-1"], "argument --seed: expected an integer >= 0, got -1", None
+    ),
+    "run name with a slash": Case(
+        TRAIN, "is not a folder name", _config(lambda d: d.update(name="../../elsewhere"))
+    ),
+    "run name ..": Case(TRAIN, "is not a folder name", _config(lambda d: d.update(name=".."))),
     "train --meta-steps 0": Case(
         [*TRAIN, "--meta-steps", "0"],
         "argument --meta-steps: expected an integer >= 1, got 0",

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
 """An SB3 logger output format."""
@@ -164,10 +164,21 @@ class TrainConfig(_Frozen):
 class RunConfig(_Frozen):
     """A whole run: the hierarchy plus evaluation and training settings."""
 
-    name: str = Field(default="rein2", description="run name; the run directory is out_dir/name")
+    name: str = Field(
+        default="rein2",
+        min_length=1,
+        description="run name; the run directory is out_dir/name (a folder name: no '/', not '.' or '..')",
+    )
     seed: int = Field(default=0, ge=0, description="seeds models, weight subsets and evaluation episodes")
     hierarchy: HierarchyConfig = Field(description="the learners and who writes whose weights")
     evaluation: EvaluationConfig = Field(
         default_factory=EvaluationConfig, description="how agents are scored"
     )
     train: TrainConfig = Field(default_factory=TrainConfig, description="run length, logs, checkpoints")
+
+    @field_validator("name")
+    @classmethod
+    def _folder_name(cls, name: str) -> str:
+        if name in (".", "..") or any(c in name for c in "/\\\0"):
+            raise ValueError(f"{name!r} is not a folder name (no '/', '\\', not '.' or '..')")
+        return name
