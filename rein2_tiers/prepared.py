@@ -28,7 +28,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from torch import nn, optim
 
 from rein2_tiers import registry
-from rein2_tiers.errors import AgentFileError
+from rein2_tiers.errors import AgentFileError, one_line
 
 _INIT_NAME = re.compile(r"<function (\w+)\.__init__ at")
 _CLASS_REPR = re.compile(r"^<class '([\w.]+)'>$")
@@ -164,7 +164,7 @@ def load_agent(
         try:
             return algo_cls.load(str(path), device="cpu")
         except Exception as err:  # SB3 raises many kinds on a foreign zip
-            raise AgentFileError(f"SB3 cannot load {path}: {type(err).__name__}: {err}") from None
+            raise AgentFileError(one_line(f"SB3 cannot load {path}: {type(err).__name__}: {err}")) from None
     policy_cls = _policy_class(algo_cls, data, path)
     kwargs: dict[str, Any] = {"policy_kwargs": _policy_kwargs(data, path) or None, "device": "cpu"}
     if isinstance(data.get("use_sde"), bool) and data["use_sde"]:
@@ -174,9 +174,13 @@ def load_agent(
     try:
         model = algo_cls(policy_cls, env, **kwargs)
     except (TypeError, ValueError, AssertionError, RuntimeError) as err:
-        raise AgentFileError(f"cannot rebuild the policy saved in {path}: {err}; {TRUST_HINT}") from None
+        raise AgentFileError(
+            one_line(f"cannot rebuild the policy saved in {path}: {err}; {TRUST_HINT}")
+        ) from None
     try:
         model.set_parameters(str(path), exact_match=False, device="cpu")
     except Exception as err:  # torch's weights_only unpickler and load_state_dict raise many kinds
-        raise AgentFileError(f"the weights in {path} do not load: {type(err).__name__}: {err}") from None
+        raise AgentFileError(
+            one_line(f"the weights in {path} do not load: {type(err).__name__}: {err}")
+        ) from None
     return model

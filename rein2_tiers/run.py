@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
-from rein2_tiers.errors import CheckpointError, ConfigError
+from rein2_tiers.errors import CheckpointError, ConfigError, one_line
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.rundir import (
     RunLock,
@@ -127,7 +127,7 @@ def _restore(trainer: Trainer, run_dir: Path) -> None:
             f"lacks {err}" if isinstance(err, KeyError) else f"has a bad value ({type(err).__name__}: {err})"
         )
         raise CheckpointError(
-            f"checkpoint in {run_dir / 'checkpoint'} does not fit this run: its state {what}"
+            one_line(f"checkpoint in {run_dir / 'checkpoint'} does not fit this run: its state {what}")
         ) from None
 
 

@@ -6,6 +6,7 @@ import base64
 import json
 import os
 import pickle
+import shutil
 import signal
 import subprocess
 import sys
@@ -21,7 +22,16 @@ from conftest import ROOT, SESSION_TMP, tiny_dict
 from stable_baselines3 import A2C, DQN, PPO
 from test_bad_input import CASES, TRAIN
 
-from rein2_tiers import ConfigError, Rein2Error, cli, evaluate_prepared, load_config, parse_config, train
+from rein2_tiers import (
+    CheckpointError,
+    ConfigError,
+    Rein2Error,
+    cli,
+    evaluate_prepared,
+    load_config,
+    parse_config,
+    train,
+)
 from rein2_tiers.rundir import RunLock, create_run_dir, describe_status, lock_owner
 
 
@@ -228,3 +238,40 @@ def test_the_cli_leaves_nothing_in_the_temp_folder(backend: str, tmp_path: Path)
         f"torchinductor_{os.environ.get('USER', 'root')}",
         "torchinductor_root",
     }
+
+
+def test_checkpoints_load_weights_only(tmp_path: Path) -> None:
+    """A checkpoint model zip with a malicious ``data`` pickle resumes without running it;
+    a pickled object array in ``arrays.npz`` is refused."""
+    import hashlib
+
+    import numpy as np
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=8, checkpoint_every=8)
+    run = train(parse_config(data), out_dir=tmp_path).run_dir
+    (run / "result.json").unlink()
+    ckpt, marker = run / "checkpoint", tmp_path / "pwned"
+
+    def rehash() -> None:
+        files = json.loads((ckpt / "manifest.json").read_text())
+        (ckpt / "manifest.json").write_text(
+            json.dumps({rel: hashlib.sha256((ckpt / rel).read_bytes()).hexdigest() for rel in files})
+        )
+
+    model = ckpt / "models" / "meta.zip"
+    _poisoned(model, tmp_path / "meta.zip", marker, "data")
+    shutil.copyfile(tmp_path / "meta.zip", model)
+    rehash()
+    assert train(parse_config(data), resume=run).meta_steps == 8
+    assert not marker.exists()
+
+    (run / "result.json").unlink()
+    with np.load(ckpt / "arrays.npz") as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    arrays["evil"] = np.array([_Marker(marker)], dtype=object)
+    np.savez(ckpt / "arrays.npz", allow_pickle=True, **arrays)
+    rehash()
+    with pytest.raises(CheckpointError, match="cannot be read"):
+        train(parse_config(data), resume=run)
+    assert not marker.exists()

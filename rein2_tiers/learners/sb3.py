@@ -18,7 +18,7 @@ from torch import nn
 
 from rein2_tiers import registry
 from rein2_tiers.config.schema import LearnerConfig
-from rein2_tiers.errors import ConfigError
+from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.learners.forward import Activation, Head, MLPSpec
 
 _ACTIVATIONS: dict[type[nn.Module], Activation] = {
@@ -139,9 +139,9 @@ def build_model(
     except AssertionError as err:
         if "action space" in str(err):
             raise
-        raise ConfigError(path, f"{algo_cls.__name__} refuses these settings: {err}") from None
+        raise ConfigError(path, one_line(f"{algo_cls.__name__} refuses these settings: {err}")) from None
     except (TypeError, ValueError, RuntimeError, KeyError) as err:
-        raise ConfigError(path, f"{algo_cls.__name__} refuses these settings: {err}") from None
+        raise ConfigError(path, one_line(f"{algo_cls.__name__} refuses these settings: {err}")) from None
 
 
 def _init_params(cls: type[BaseAlgorithm]) -> set[str]:
