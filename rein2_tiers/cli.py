@@ -142,9 +142,14 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 def _graph(args: argparse.Namespace) -> int:
     from rein2_tiers.config import load_config
+    from rein2_tiers.errors import ConfigError
     from rein2_tiers.overview import draw
 
-    draw(load_config(args.config), args.output)
+    cfg = load_config(args.config)
+    try:
+        draw(cfg, args.output)
+    except OSError as err:
+        raise ConfigError("argument -o/--output", f"cannot write {args.output!r}: {err.strerror}") from None
     print(f"wrote {args.output}")
     return 0
 

@@ -225,7 +225,10 @@ def evaluate_prepared(
         gym.spec(env_id)
     except gym.error.Error as err:
         raise ConfigError("env", f"unknown gymnasium env {env_id!r} ({err})") from None
-    env = Monitor(gym.make(env_id))  # SB3's evaluate_policy wants it for true episode returns
+    try:
+        env = Monitor(gym.make(env_id))  # SB3's evaluate_policy wants it for true episode returns
+    except (gym.error.Error, ImportError) as err:
+        raise ConfigError("env", one_line(f"gymnasium cannot make {env_id!r}: {err}")) from None
     try:
         model = load_agent(path, env, env_id, algo, trust=trust)
         env.reset(seed=seed)

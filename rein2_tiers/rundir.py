@@ -173,10 +173,16 @@ def unfinished_note(path: Path) -> str | None:
     return f"{path} comes from the unfinished run {run_dir} (no {RESULT}); it is not that run's result"
 
 
+MARKERS = (RESULT, CHECKPOINT, LOCK, "config.json", "meta_steps", "prepared")
+"""What a run directory holds (at least one of them, from its first checkpoint on)."""
+
+
 def describe_status(run_dir: Path) -> str:
     """One paragraph for ``rein2 status``: finished (with its figures), unfinished, or in use."""
     if not run_dir.is_dir():
         raise RunDirError(f"no run directory at {run_dir}")
+    if not any((run_dir / name).exists() for name in MARKERS):
+        raise RunDirError(f"{run_dir} is not a rein2 run directory (it holds none of {', '.join(MARKERS)})")
     owner = lock_owner(run_dir)
     if is_finished(run_dir):
         try:

@@ -291,6 +291,22 @@ CASES: dict[str, Case] = {
         "evaluation.backend: unknown backend 'gpu'",
         _config(lambda d: None),
     ),
+    "env kwargs unknown": Case(
+        TRAIN,
+        "hierarchy.nodes[1].env.kwargs: gymnasium cannot make 'CartPole-v1': CartPoleEnv.__init__() got an",
+        _config(
+            lambda d: d["hierarchy"]["nodes"][1].update(env={"id": "CartPole-v1", "kwargs": {"bogus": 1}})
+        ),
+    ),
+    "env max_episode_steps negative": Case(
+        ["validate", "{cfg}"],
+        "hierarchy.nodes[1].env.kwargs: gymnasium cannot make 'CartPole-v1': Expect the `max_episode_steps`",
+        _config(
+            lambda d: d["hierarchy"]["nodes"][1].update(
+                env={"id": "CartPole-v1", "kwargs": {"max_episode_steps": -5}}
+            )
+        ),
+    ),
     # -- CLI arguments -------------------------------------------------------------------
     "train --seed -5": Case(
         [*TRAIN, "--seed", "-5"],
@@ -386,6 +402,12 @@ CASES: dict[str, Case] = {
         RESUME, "was made with a different config: seed (0 -> 5)", _config(lambda d: d.update(seed=5))
     ),
     "status of a missing run": Case(["status", "{dir}/nope"], "no run directory at", None),
+    "status of a folder that is no run": Case(["status", "{dir}"], "is not a rein2 run directory", None),
+    "graph -o unwritable": Case(
+        ["graph", "{cfg}", "-o", "/sys/rein2.png"],
+        "argument -o/--output: cannot write '/sys/rein2.png'",
+        None,
+    ),
     # -- checkpoints: valid manifest, bad content ----------------------------------------
     "checkpoint missing": Case(RESUME, "no checkpoint at", _no_checkpoint),
     "manifest empty": Case(

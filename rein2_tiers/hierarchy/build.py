@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import networkx as nx
 
 from rein2_tiers import registry
 from rein2_tiers.config.schema import HierarchyConfig, RunConfig
-from rein2_tiers.errors import ConfigError
+from rein2_tiers.errors import ConfigError, one_line
 
 
 def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
@@ -76,6 +78,7 @@ def _check_node(graph: nx.DiGraph, node: str) -> None:
         raise ConfigError(f"{path}.reference", "reference scores belong to leaves")
     if leaf:
         _check_env_id(cfg.env.id, f"{path}.env.id")
+        _check_env_make(cfg.env.id, cfg.env.kwargs, f"{path}.env")
     if graph.in_degree(node) == 0 and leaf:
         raise ConfigError(path, f"node {node!r} has neither parent nor children")
     weights = cfg.outer.child_weights
@@ -94,3 +97,14 @@ def _check_env_id(env_id: str, path: str) -> None:
         gym.spec(env_id)
     except gym.error.Error as err:
         raise ConfigError(path, f"unknown gymnasium env {env_id!r} ({err})") from None
+
+
+def _check_env_make(env_id: str, kwargs: dict[str, Any], path: str) -> None:
+    """Make the env once: wrong ``kwargs`` or a missing optional dependency is a config error here."""
+    import gymnasium as gym
+
+    try:
+        gym.make(env_id, **kwargs).close()
+    except (gym.error.Error, TypeError, ValueError, ImportError) as err:
+        where = f"{path}.kwargs" if kwargs and not isinstance(err, gym.error.DependencyNotInstalled) else path
+        raise ConfigError(where, one_line(f"gymnasium cannot make {env_id!r}: {err}")) from None
