@@ -1,4 +1,4 @@
-"""The ``rein2`` command: validate | train | evaluate | graph | status. Parsing and printing only.
+"""The ``rein2`` command: validate | train | evaluate | graph | plot | status. Parsing and printing only.
 
 Every expected failure is one line on stderr and exit code 2: a bad argument (argparse), a
 bad config, file or run directory (``Rein2Error``). Anything else is a bug: its traceback is
@@ -46,17 +46,23 @@ def _integer(minimum: int, maximum: int | None = None) -> Callable[[str], int]:
     return parse
 
 
-def _graph_output(text: str) -> str:
-    path = Path(text)
-    if path.suffix.lower() not in GRAPH_SUFFIXES:
-        raise argparse.ArgumentTypeError(
-            f"{text!r} must end in {', '.join(GRAPH_SUFFIXES)} (the suffix picks the format)"
-        )
-    if not path.parent.is_dir():
-        raise argparse.ArgumentTypeError(f"folder {str(path.parent)!r} of {text!r} does not exist")
-    if path.is_dir():
-        raise argparse.ArgumentTypeError(f"{text!r} is a folder, not a file")
-    return text
+def _output(suffixes: tuple[str, ...]) -> Callable[[str], str]:
+    """An output file: a known suffix (it picks the format), in a folder that exists."""
+
+    def parse(text: str) -> str:
+        path = Path(text)
+        if path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} must end in {', '.join(suffixes)} (the suffix picks the format)"
+            )
+        if not path.parent.is_dir():
+            raise argparse.ArgumentTypeError(f"folder {str(path.parent)!r} of {text!r} does not exist")
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r} is a folder, not a file")
+        return text
+
+    parse.__name__ = "output file"
+    return parse
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -94,8 +100,23 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("graph", help="draw the hierarchy (PNG, SVG or PDF via matplotlib, or DOT)")
     p.add_argument("config")
     p.add_argument(
-        "-o", "--output", required=True, type=_graph_output, help="FILE.png, FILE.svg, FILE.pdf or FILE.dot"
+        "-o",
+        "--output",
+        required=True,
+        type=_output(GRAPH_SUFFIXES),
+        help="FILE.png, FILE.svg, FILE.pdf or FILE.dot",
     )
+
+    p = sub.add_parser("plot", help="learning curves of runs or study trials, against meta- and inner steps")
+    p.add_argument("inputs", nargs="+", metavar="RUN_OR_TRIAL", help="run directories or study trial CSVs")
+    p.add_argument("-o", "--output", required=True, help="FILE.png, FILE.svg or FILE.pdf")
+    p.add_argument("--paper", action="append", default=[], metavar="ENV/ALGO", help="e.g. CartPole-v1/PPO")
+    p.add_argument("--baseline", nargs="+", default=[], metavar="CSV", help="env_steps,score[,seed,algo]")
+    p.add_argument("--band", choices=["minmax", "std"], default="minmax", help="band over seeds")
+    p.add_argument(
+        "--smooth", type=_integer(1), default=None, help="moving average in points (default: auto)"
+    )
+    p.add_argument("--title", default=None)
 
     p = sub.add_parser("status", help="say whether a run directory is finished, unfinished or in use")
     p.add_argument("run_dir")
@@ -154,6 +175,19 @@ def _graph(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plot(args: argparse.Namespace) -> int:
+    from rein2_tiers.errors import ConfigError
+    from rein2_tiers.plot import plot
+
+    opts = {"paper": args.paper, "baselines": args.baseline, "band": args.band, "smooth": args.smooth}
+    try:
+        out = plot(args.inputs, args.output, title=args.title, **opts)
+    except OSError as err:
+        raise ConfigError("argument -o/--output", f"cannot write {args.output!r}: {err.strerror}") from None
+    print(f"wrote {out}")
+    return 0
+
+
 def _status(args: argparse.Namespace) -> int:
     from rein2_tiers.rundir import describe_status
 
@@ -171,6 +205,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "train": _train,
         "evaluate": _evaluate,
         "graph": _graph,
+        "plot": _plot,
         "status": _status,
     }
     try:

@@ -393,6 +393,12 @@ CASES: dict[str, Case] = {
         "is a folder, not a file",
         lambda f, r: (f / "sub.png").mkdir(),
     ),
+    "plot of a missing run": Case(["plot", "{dir}/nope", "-o", "{dir}/x.png"], "no such run directory", None),
+    "plot --smooth 0": Case(
+        ["plot", "{run}", "-o", "{dir}/x.png", "--smooth", "0"],
+        "argument --smooth: expected an integer >= 1",
+        None,
+    ),
     # -- run directories -----------------------------------------------------------------
     "resume a finished run": Case(
         RESUME, "is finished (result.json exists): nothing to resume", lambda f, r: None

@@ -131,6 +131,8 @@ def build_model(
         # Leaves are never trained by gradient: a replay buffer would be dead weight.
         kwargs.setdefault("buffer_size", 1)
         kwargs.setdefault("learning_starts", 0)
+    if cfg.learning_rate_times_k is not None:
+        kwargs["learning_rate"] = cfg.learning_rate_times_k / _action_dims(env)
     kwargs.setdefault("verbose", 0)
     try:
         return algo_cls(
@@ -142,6 +144,11 @@ def build_model(
         raise ConfigError(path, one_line(f"{algo_cls.__name__} refuses these settings: {err}")) from None
     except (TypeError, ValueError, RuntimeError, KeyError) as err:
         raise ConfigError(path, one_line(f"{algo_cls.__name__} refuses these settings: {err}")) from None
+
+
+def _action_dims(env: GymEnv) -> int:
+    shape = env.action_space.shape
+    return int(np.prod(shape)) if shape else 1
 
 
 def _init_params(cls: type[BaseAlgorithm]) -> set[str]:
