@@ -12,7 +12,15 @@ from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
-from rein2_tiers.errors import CheckpointError, ConfigError, EvaluationError, Rein2Error
+from rein2_tiers.errors import (
+    AgentFileError,
+    CheckpointError,
+    ConfigError,
+    EvaluationError,
+    Rein2Error,
+    RunDirError,
+    UnknownNameError,
+)
 from rein2_tiers.evaluation import Backend, EvalJob, EvalResult, make_backend
 from rein2_tiers.hierarchy import build_graph
 from rein2_tiers.learners import MLPSpec, SB3Learner
@@ -29,6 +37,7 @@ if "Rein2Outer-v0" not in _env_registry:
     )
 
 __all__ = [
+    "AgentFileError",
     "Backend",
     "CheckpointError",
     "ConfigError",
@@ -41,9 +50,11 @@ __all__ = [
     "OuterVecEnv",
     "Rein2Error",
     "RunConfig",
+    "RunDirError",
     "RunResult",
     "SB3Learner",
     "System",
+    "UnknownNameError",
     "build_graph",
     "build_system",
     "evaluate_prepared",

@@ -24,6 +24,13 @@ class EvaluationError(Rein2Error, ValueError):
     """A generated agent that cannot be evaluated (e.g. NaN actions or weights)."""
 
 
+class UnknownNameError(Rein2Error, KeyError):
+    """A name that is not in a registry (an algorithm, strategy or backend); a KeyError too."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
 class RunDirError(Rein2Error):
     """A run directory that cannot be used: not writable, in use by another process, finished."""
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import importlib
 from typing import Any, Literal
 
+from rein2_tiers.errors import UnknownNameError
+
 Kind = Literal["algorithm", "strategy", "backend"]
 
 _TABLES: dict[str, dict[str, Any]] = {
@@ -45,15 +47,21 @@ def is_registered(kind: Kind, name: str) -> bool:
 
 def register(kind: Kind, name: str, target: Any) -> None:
     """Add (or replace) an entry; ``target`` is an object or a ``"module:attr"`` string."""
-    _TABLES[kind][name.lower()] = target
+    _table(kind)[name.lower()] = target
+
+
+def _table(kind: str) -> dict[str, Any]:
+    if kind not in _TABLES:
+        raise UnknownNameError(f"unknown registry kind {kind!r}; known: {', '.join(_TABLES)}")
+    return _TABLES[kind]
 
 
 def resolve(kind: Kind, name: str) -> Any:
     """Return the object registered under ``name``, importing its module on first use."""
     try:
-        target = _TABLES[kind][name.lower()]
+        target = _table(kind)[name.lower()]
     except KeyError:
-        raise KeyError(f"unknown {kind} {name!r}; known: {', '.join(names(kind))}") from None
+        raise UnknownNameError(f"unknown {kind} {name!r}; known: {', '.join(names(kind))}") from None
     if isinstance(target, str):
         module_name, _, attr = target.partition(":")
         target = getattr(importlib.import_module(module_name), attr)

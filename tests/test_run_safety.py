@@ -29,6 +29,7 @@ from rein2_tiers import (
     cli,
     evaluate_prepared,
     load_config,
+    make_backend,
     parse_config,
     train,
 )
@@ -182,6 +183,10 @@ def test_the_api_raises_rein2_errors_with_the_cli_text(tmp_path: Path) -> None:
     assert not (tmp_path / "out").exists()  # checked before anything is written
     with pytest.raises(ConfigError, match="episodes: must be at least 1"):
         evaluate_prepared(tmp_path / "x.zip", "CartPole-v1", episodes=0)
+    with pytest.raises(Rein2Error, match="unknown backend 'gpu'; known: ray, serial, vector"):
+        make_backend("gpu")
+    with pytest.raises(KeyError):  # still a KeyError for callers that expect one
+        make_backend("gpu")
     (tmp_path / "c.yaml").write_text("seed: 1\nseed: 2\n")
     with pytest.raises(ConfigError, match="line 2: duplicate key 'seed'"):
         load_config(tmp_path / "c.yaml")
