@@ -21,7 +21,7 @@ import yaml
 from conftest import tiny_dict
 
 from rein2_tiers import cli
-from rein2_tiers.config import parse_config
+from rein2_tiers.config import load_config, parse_config
 from rein2_tiers.run import train
 from rein2_tiers.rundir import RunLock
 
@@ -520,3 +520,18 @@ def test_bad_input_is_one_line_exit_2_and_changes_nothing(
     assert "Traceback" not in err
     assert case.expect in err, err
     assert after == before
+
+
+def test_good_yaml_still_loads(tmp_path: Path) -> None:
+    """The guards refuse abuse only: merge keys may override, a few aliases are fine."""
+    from rein2_tiers.config.load import load_yaml
+
+    text = "base: &b {x: 1, y: 2}\nuse:\n  <<: *b\n  y: 3\nlist: [*b, *b]\n"
+    assert load_yaml(text) == {
+        "base": {"x": 1, "y": 2},
+        "use": {"x": 1, "y": 3},
+        "list": [{"x": 1, "y": 2}] * 2,
+    }
+    data = {**tiny_dict(), "name": "café"}
+    (tmp_path / "c.yaml").write_bytes(("\ufeff" + yaml.safe_dump(data, allow_unicode=True)).encode())  # a BOM
+    assert load_config(tmp_path / "c.yaml").name == "café"
