@@ -47,9 +47,12 @@ def read_data(path: Path) -> dict[str, Any]:
     try:
         with zipfile.ZipFile(path) as archive:
             names = archive.namelist()
-            if "data" not in names or "policy.pth" not in names:
-                raise AgentFileError(f"{path} is not an SB3 model zip (it has no data / policy.pth)")
-            data = json.loads(archive.read("data"))
+            raw = archive.read("data") if "data" in names and "policy.pth" in names else None
+        if raw is None:
+            raise AgentFileError(f"{path} is not an SB3 model zip (it has no data / policy.pth)")
+        data = json.loads(raw)
+    except AgentFileError:
+        raise
     except zipfile.BadZipFile:
         raise AgentFileError(f"{path} is not an SB3 model zip (not a zip file)") from None
     except (ValueError, UnicodeDecodeError) as err:
@@ -141,7 +144,7 @@ def _check_spaces(data: dict[str, Any], env: gym.Env, path: Path, env_id: str) -
             raise AgentFileError(f"{path} was saved for a {saved_type} {what}; {env_id} has {space}")
         shape = saved.get("_shape")
         if isinstance(shape, list) and tuple(shape) != space.shape:
-            raise AgentFileError(f"{path} expects a {what} of shape {tuple(shape)}; {env_id} has {space}")
+            raise AgentFileError(f"{path} expects an {what} of shape {tuple(shape)}; {env_id} has {space}")
         if isinstance(space, gym.spaces.Discrete) and str(saved.get("n")) != str(int(space.n)):
             raise AgentFileError(f"{path} expects {saved.get('n')} actions; {env_id} has {space}")
 

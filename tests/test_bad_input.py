@@ -379,7 +379,7 @@ CASES: dict[str, Case] = {
     "evaluate unknown --algo": Case([*EVAL, "--algo", "ppo9"], "unknown algorithm 'ppo9' (--algo)", None),
     "evaluate on another env": Case(
         ["evaluate", "{zip}", "--env", "Acrobot-v1"],
-        "expects a observation space of shape (4,); Acrobot-v1 has",
+        "expects an observation space of shape (4,); Acrobot-v1 has",
         None,
     ),
     "graph -o out.xyz": Case(

@@ -137,7 +137,12 @@ def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.nd
         with np.load(folder / "arrays.npz") as data:
             arrays = {k: data[k] for k in data.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as err:
-        raise CheckpointError(f"checkpoint {folder} cannot be read (arrays.npz: {err})") from None
+        why = (
+            "not plain arrays: reading it would unpickle objects, which is refused"
+            if "pickle" in str(err)
+            else str(err)
+        )
+        raise CheckpointError(f"checkpoint {folder} cannot be read (arrays.npz: {why})") from None
     for rel in manifest:
         if rel.endswith(".zip") and not zipfile.is_zipfile(folder / rel):
             raise CheckpointError(f"checkpoint {folder} is corrupt: {rel} is not a zip file")
