@@ -24,5 +24,25 @@ class EvaluationError(Rein2Error, ValueError):
     """A generated agent that cannot be evaluated (e.g. NaN actions or weights)."""
 
 
+class UnknownNameError(Rein2Error, KeyError):
+    """A name that is not in a registry (an algorithm, strategy or backend); a KeyError too."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class RunDirError(Rein2Error):
+    """A run directory that cannot be used: not writable, in use by another process, finished."""
+
+
+class AgentFileError(Rein2Error, ValueError):
+    """A prepared-agent zip that cannot be loaded (not SB3, foreign env, unsafe without ``--trust``)."""
+
+
+def one_line(text: str) -> str:
+    """A message folded to one line (library errors such as torch's state-dict ones span several)."""
+    return " ".join(part.strip() for part in text.splitlines() if part.strip())
+
+
 class DivergenceError(Rein2Error):
     """A meta-learner whose own SB3 update produced NaN or inf weights."""
