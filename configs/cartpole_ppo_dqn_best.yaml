@@ -4,6 +4,8 @@
 #                              with gamma 0 the outer MDP is a bandit, so a constant input is the honest state
 #   outer.action_scale: 2.0    wider reach around the initial weights
 #   PPO n_steps 8 / batch 8, n_epochs 20, clip_range 0.3, log_std_init -0.95: an Optuna study (benchmarks/tune.py)
+#   outer.normalize: true      rewards in [0, 1]-ish; raw returns in the hundreds make the value loss
+#                              dominate the clipped gradient norm, shrinking the policy's step
 #   learner.learning_rate_times_k: 0.095   = 2.07e-3 x 46; scaled by 1/k, so a wider subset never diverges
 name: cartpole_ppo_dqn_best
 seed: 0
@@ -21,6 +23,8 @@ hierarchy:
         action_mode: offset
         action_scale: 2.0
         observation: zeros
+        normalize: true        # reward (score - random) / (solved - random): keeps the value loss from
+                               # eating PPO's joint gradient-norm clip (max_grad_norm 0.5)
     - id: inner
       learner: {algo: dqn}     # SB3 DQN MlpPolicy: Q-net [64, 64], SB3's initialisation
       env: CartPole-v1
