@@ -144,7 +144,12 @@ def _train(args: argparse.Namespace) -> int:
         load_config(args.config), seed=args.seed, meta_steps=args.meta_steps, backend=args.backend
     )
     build_graph(cfg)
+    from rein2_tiers.rundir import finished_steps
+
+    done = finished_steps(Path(args.resume)) if args.resume and Path(args.resume).is_dir() else None
     result = train(cfg, out_dir=args.out, resume=args.resume, out_label="--out" if args.out else None)
+    if done is not None and result.meta_steps == done:
+        print(f"run {args.resume} is finished ({done} meta-steps, result.json exists): nothing to resume")
     print(result.summary())
     return 0
 

@@ -12,9 +12,11 @@ from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.errors import CheckpointError, ConfigError, one_line
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.rundir import (
+    RESULT,
     RunLock,
     check_resumable,
     create_run_dir,
+    finished_steps,
     remove_empty_run_dir,
     write_json_atomic,
 )
@@ -148,7 +150,9 @@ def train(
     Args:
         config: a RunConfig or the path of a YAML file.
         out_dir: parent of the run directory (default: ``config.train.out_dir``).
-        resume: an existing unfinished run directory to continue from its last checkpoint.
+        resume: an existing run directory to continue from its last checkpoint. A finished run
+            (``result.json`` exists) is returned as it is when it already has
+            ``train.meta_steps``; with more, it is extended (unfinished until it ends again).
         backend: an evaluation backend instance (default: the one the config names).
         out_label: how error messages name ``out_dir`` (the CLI passes ``--out``).
 
@@ -168,14 +172,19 @@ def train(
     if resume is None:
         run_dir = new_run_dir(cfg, out_dir, out_label)
     with RunLock(run_dir):
+        done = finished_steps(run_dir) if resume is not None else None
         if resume is None:
             trainer = _new_trainer(cfg, run_dir, backend)
         else:
             _check_same_config(cfg, run_dir)
+            if done is not None and cfg.train.meta_steps <= done:
+                return RunResult.read(run_dir)  # finished: nothing to resume, nothing changed
             trainer = Trainer(cfg, run_dir, backend)
         try:
             if resume is not None:
                 _restore(trainer, run_dir)
+            if done is not None:  # extending a finished run: unfinished again until the new result
+                (run_dir / RESULT).unlink()
             return trainer.run(cfg.train.meta_steps)
         finally:
             trainer.close()

@@ -9,7 +9,8 @@
   a second ``train --resume`` with its pid.
 - **Finished.** A run is finished only when ``result.json`` exists; the trainer writes it
   last, atomically (``write_json_atomic``). A directory without it is unfinished, even if
-  ``prepared/`` holds zips, and ``--resume`` on a finished run is refused.
+  ``prepared/`` holds zips. ``--resume`` on a finished run says so and changes nothing, unless
+  it asks for more meta-steps (then the run is extended, unfinished until it ends again).
 """
 
 from __future__ import annotations
@@ -153,14 +154,22 @@ class RunLock:
 
 
 def check_resumable(run_dir: Path) -> None:
-    """Refuse ``--resume`` on something that is not an unfinished run directory."""
+    """Refuse ``--resume`` on something that is not a run directory."""
     if not run_dir.is_dir():
         raise ConfigError("--resume", f"no run directory at {run_dir}")
-    if is_finished(run_dir):
-        raise RunDirError(
-            f"run {run_dir} is finished ({RESULT} exists): nothing to resume; "
-            "start a new run (without --resume) to train again"
-        )
+
+
+def finished_steps(run_dir: Path) -> int | None:
+    """The meta-steps of a finished run (from ``result.json``), or None if the run is unfinished."""
+    if not is_finished(run_dir):
+        return None
+    try:
+        steps = json.loads((run_dir / RESULT).read_text())["meta_steps"]
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise RunDirError(f"{run_dir / RESULT} is unreadable ({type(err).__name__}: {err})") from None
+    if not isinstance(steps, int):
+        raise RunDirError(f"{run_dir / RESULT} is unreadable (meta_steps is {steps!r})")
+    return steps
 
 
 def unfinished_note(path: Path) -> str | None:

@@ -400,9 +400,6 @@ CASES: dict[str, Case] = {
         None,
     ),
     # -- run directories -----------------------------------------------------------------
-    "resume a finished run": Case(
-        RESUME, "is finished (result.json exists): nothing to resume", lambda f, r: None
-    ),
     "resume a run in use": Case(RESUME, "is in use by pid", _lock),
     "resume with another config": Case(
         RESUME, "was made with a different config: seed (0 -> 5)", _config(lambda d: d.update(seed=5))
@@ -493,7 +490,7 @@ def test_bad_input_is_one_line_exit_2_and_changes_nothing(
     case = CASES[name]
     run = tmp_path / "run"
     shutil.copytree(finished, run)
-    if "{run}" in case.argv and name != "resume a finished run":
+    if "{run}" in case.argv:
         (run / "result.json").unlink()  # an unfinished run
     cfg_dir = tmp_path / "cfg"
     cfg_dir.mkdir()

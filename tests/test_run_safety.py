@@ -280,3 +280,27 @@ def test_checkpoints_load_weights_only(tmp_path: Path) -> None:
     with pytest.raises(CheckpointError, match="cannot be read"):
         train(parse_config(data), resume=run)
     assert not marker.exists()
+
+
+def test_resume_of_a_finished_run_changes_nothing_and_more_steps_extend_it(tmp_path: Path, capsys) -> None:
+    import hashlib
+
+    import yaml
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=8, checkpoint_every=8)
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    run = train(parse_config(data), out_dir=tmp_path / "out").run_dir
+
+    def hashes() -> dict[str, str]:
+        return {
+            str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(run.rglob("*")) if p.is_file()
+        }
+
+    before = hashes()
+    assert cli.main(["train", str(config), "--resume", str(run)]) == 0
+    assert "is finished (8 meta-steps, result.json exists): nothing to resume" in capsys.readouterr().out
+    assert hashes() == before
+    assert cli.main(["train", str(config), "--resume", str(run), "--meta-steps", "16"]) == 0
+    assert json.loads((run / "result.json").read_text())["meta_steps"] == 16

@@ -6,11 +6,13 @@ optimistic); the episode seeds are recorded so SB3's ``evaluate_policy`` can rep
 
 from __future__ import annotations
 
+import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from rein2_tiers.errors import RunDirError
 from rein2_tiers.rundir import RESULT, write_json_atomic
 from rein2_tiers.system import System
 from rein2_tiers.training.tracker import BestTracker
@@ -48,6 +50,16 @@ class RunResult:
                 f"fresh episodes -> {r.path}"
             )
         return "\n".join(lines)
+
+    @classmethod
+    def read(cls, run_dir: Path) -> RunResult:
+        """The result of a finished run, from its ``result.json``."""
+        try:
+            data = json.loads((run_dir / RESULT).read_text())
+            leaves = {k: LeafResult(**v) for k, v in data["leaves"].items()}
+            return cls(run_dir, data["meta_steps"], data["inner_steps"], data["wall_time"], leaves)
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            raise RunDirError(f"{run_dir / RESULT} is unreadable ({type(err).__name__}: {err})") from None
 
     def write(self) -> None:
         """``run_dir/result.json``, atomically: the figures of the run and of every prepared agent.
