@@ -18,14 +18,25 @@ import pytest
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
 
-SESSION_TMP = tempfile.mkdtemp(prefix="r2t-")  # short: Ray's socket paths live below it
-os.environ["TMPDIR"] = SESSION_TMP
-os.environ["SB3_LOGDIR"] = os.path.join(SESSION_TMP, "sb3")  # SB3's configure(None) default folder
-tempfile.tempdir = SESSION_TMP
+_SESSION_TMP: list[str] = []
+
+
+def session_tmp() -> str:
+    """The session's temporary folder (made by ``pytest_configure``, removed by ``pytest_unconfigure``)."""
+    return _SESSION_TMP[0]
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    folder = tempfile.mkdtemp(prefix="r2t-")  # short: Ray's socket paths live below it
+    _SESSION_TMP.append(folder)
+    os.environ["TMPDIR"] = folder
+    os.environ["SB3_LOGDIR"] = os.path.join(folder, "sb3")  # SB3's configure(None) default folder
+    tempfile.tempdir = folder
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
-    shutil.rmtree(SESSION_TMP, ignore_errors=True)
+    for folder in _SESSION_TMP:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -18,7 +18,7 @@ from typing import Any
 import gymnasium as gym
 import pytest
 import torch
-from conftest import ROOT, SESSION_TMP, tiny_dict
+from conftest import ROOT, session_tmp, tiny_dict
 from stable_baselines3 import A2C, DQN, PPO
 from test_bad_input import CASES, TRAIN
 
@@ -223,7 +223,7 @@ def test_an_unexpected_error_shows_its_traceback_and_asks_for_a_report(monkeypat
 )
 def test_the_cli_leaves_nothing_in_the_temp_folder(backend: str, tmp_path: Path) -> None:
     """A whole ``rein2 train`` + ``evaluate`` in a subprocess whose TMPDIR starts empty."""
-    tmp = Path(SESSION_TMP) / f"c{backend[0]}"  # short: Ray's socket paths must stay < 108 chars
+    tmp = Path(session_tmp()) / f"c{backend[0]}"  # short: Ray's socket paths must stay < 108 chars
     tmp.mkdir()
     config = tmp_path / "c.yaml"
     data = tiny_dict()
