@@ -18,7 +18,7 @@ from typing import Any
 import gymnasium as gym
 import pytest
 import torch
-from conftest import ROOT, SESSION_TMP, tiny_dict
+from conftest import ROOT, session_tmp, tiny_dict
 from stable_baselines3 import A2C, DQN, PPO
 from test_bad_input import CASES, TRAIN
 
@@ -223,7 +223,7 @@ def test_an_unexpected_error_shows_its_traceback_and_asks_for_a_report(monkeypat
 )
 def test_the_cli_leaves_nothing_in_the_temp_folder(backend: str, tmp_path: Path) -> None:
     """A whole ``rein2 train`` + ``evaluate`` in a subprocess whose TMPDIR starts empty."""
-    tmp = Path(SESSION_TMP) / f"c{backend[0]}"  # short: Ray's socket paths must stay < 108 chars
+    tmp = Path(session_tmp()) / f"c{backend[0]}"  # short: Ray's socket paths must stay < 108 chars
     tmp.mkdir()
     config = tmp_path / "c.yaml"
     data = tiny_dict()
@@ -280,3 +280,27 @@ def test_checkpoints_load_weights_only(tmp_path: Path) -> None:
     with pytest.raises(CheckpointError, match="cannot be read"):
         train(parse_config(data), resume=run)
     assert not marker.exists()
+
+
+def test_resume_of_a_finished_run_changes_nothing_and_more_steps_extend_it(tmp_path: Path, capsys) -> None:
+    import hashlib
+
+    import yaml
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=8, checkpoint_every=8)
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    run = train(parse_config(data), out_dir=tmp_path / "out").run_dir
+
+    def hashes() -> dict[str, str]:
+        return {
+            str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(run.rglob("*")) if p.is_file()
+        }
+
+    before = hashes()
+    assert cli.main(["train", str(config), "--resume", str(run)]) == 0
+    assert "is finished (8 meta-steps, result.json exists): nothing to resume" in capsys.readouterr().out
+    assert hashes() == before
+    assert cli.main(["train", str(config), "--resume", str(run), "--meta-steps", "16"]) == 0
+    assert json.loads((run / "result.json").read_text())["meta_steps"] == 16
