@@ -4,6 +4,8 @@
 #                              with gamma 0 the outer MDP is a bandit, so a constant input is the honest state
 #   outer.action_scale: 2.0    wider reach around the initial weights
 #   log_std_init -0.95 (from the PPO Optuna study), A2C n_steps 8 as in the paper-faithful config
+#   outer.normalize: true      rewards in [0, 1]-ish; raw returns in the hundreds make the value loss
+#                              dominate the clipped gradient norm, shrinking the policy's step
 #   learner.learning_rate_times_k: 0.046   = 1e-3 x 46 (3e-3 was faster on seeds 0 and 1 but stalled on seed 2)
 name: mountaincar_a2c_dqn_best
 seed: 0
@@ -20,6 +22,8 @@ hierarchy:
         action_mode: offset
         action_scale: 2.0
         observation: zeros
+        normalize: true        # reward (score - random) / (solved - random): keeps the value loss from
+                               # eating A2C's joint gradient-norm clip (max_grad_norm 0.5)
     - id: inner
       learner: {algo: dqn}     # SB3 DQN MlpPolicy: Q-net [64, 64], SB3's initialisation
       env: MountainCar-v0

@@ -27,3 +27,6 @@ trials:
     meta_steps: 2500
     snapshots: [75, 1000, 2500]
     window: 50
+    variants:
+      base: {}
+      unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)

@@ -27,3 +27,6 @@ trials:
     meta_steps: 250
     snapshots: [250]
     window: 50
+    variants:
+      base: {}
+      unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)
