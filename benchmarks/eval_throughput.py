@@ -50,13 +50,14 @@ import torch
 
 from rein2_tiers.config import load_config
 from rein2_tiers.config.schema import EnvConfig, LearnerConfig, RunConfig
-from rein2_tiers.envs.batched import AcrobotVectorEnv, EpisodeBatch, MountainCarVectorEnv, make_episode_batch
 from rein2_tiers.evaluation import Backend, EvalJob
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.evaluation.vector import VectorBackend, run_population
+from rein2_tiers.inner.batch import EpisodeBatch, make_episode_batch
+from rein2_tiers.inner.vector_env import AcrobotVectorEnv, MountainCarVectorEnv
 from rein2_tiers.learners.forward import MLPSpec
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
-from rein2_tiers.training.trainer import Trainer
+from rein2_tiers.run import train
 
 ENVS = ("CartPole-v1", "Acrobot-v1", "MountainCar-v0")
 NETS = ((64, 64), (256, 256))
@@ -404,7 +405,7 @@ def e2e_config(name: str, n_envs: int, meta_steps: int) -> RunConfig:
 def end_to_end(
     backends: dict[str, Backend], names: Sequence[str], meta_steps: int = 64
 ) -> dict[str, dict[str, float]]:
-    """Meta-steps/s of ``Trainer.run`` (rollouts, PPO updates, rechecks, checkpoint, final score)."""
+    """Meta-steps/s of ``train()`` (rollouts, PPO updates, rechecks, checkpoint, final score)."""
     runs = {
         "serial": ("serial", 1),
         "vector": ("vector", 1),
@@ -418,10 +419,10 @@ def end_to_end(
             if backend not in backends:
                 continue
             with tempfile.TemporaryDirectory() as run_dir:
-                trainer = Trainer(e2e_config(name, n_envs, meta_steps), Path(run_dir), backends[backend])
-                start = time.perf_counter()
-                trainer.run(meta_steps)
-                out[name][label] = meta_steps / (time.perf_counter() - start)
+                result = train(
+                    e2e_config(name, n_envs, meta_steps), out_dir=run_dir, backend=backends[backend]
+                )
+                out[name][label] = meta_steps / result.wall_time
             print(f"  end to end {name} {label}", file=sys.stderr)
     return out
 

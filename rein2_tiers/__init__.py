@@ -1,32 +1,79 @@
 """rein2_tiers: RL agents that give birth to prepared RL agents (REIN-2 and its factory).
 
-Importing the package registers ``Rein2Outer-v0`` with gymnasium, so
+Importing the package is light (no torch, SB3 or PettingZoo): the public names below load
+their module on first use. It registers ``Rein2Outer-v0`` with gymnasium, so
 ``gymnasium.make("rein2_tiers:Rein2Outer-v0", config="configs/cartpole_ppo_dqn.yaml")``
 builds the outer environment of a config's top meta-learner.
+
+PettingZoo surface, as a PettingZoo env module has it: ``rein2_tiers.parallel_env(config)``
+(a ``ParallelEnv``) and ``rein2_tiers.env(config)`` (its AEC form), ``config`` being a YAML
+path or a ``RunConfig``.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 from gymnasium.envs.registration import register as _register_env
 from gymnasium.envs.registration import registry as _env_registry
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
-from rein2_tiers.envs.factory import FactoryEnv
-from rein2_tiers.envs.outer import OuterEnv
-from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, ConfigError, EvaluationError, Rein2Error
-from rein2_tiers.evaluation import Backend, EvalJob, EvalResult, make_backend
-from rein2_tiers.hierarchy import build_graph
-from rein2_tiers.learners import MLPSpec, SB3Learner
 from rein2_tiers.registry import register
-from rein2_tiers.run import evaluate_prepared, train
-from rein2_tiers.system import System, build_system
-from rein2_tiers.training.export import RunResult
+
+if TYPE_CHECKING:
+    from rein2_tiers.envs.factory import FactoryEnv
+    from rein2_tiers.envs.outer import OuterEnv
+    from rein2_tiers.envs.outer_vec import OuterVecEnv
+    from rein2_tiers.evaluation import Backend, EvalJob, EvalResult, make_backend
+    from rein2_tiers.hierarchy import build_graph
+    from rein2_tiers.learners import MLPSpec, SB3Learner
+    from rein2_tiers.run import evaluate_prepared, train
+    from rein2_tiers.training.export import NodeResult, RunResult
+    from rein2_tiers.wiring import System, build_system, env, parallel_env
 
 __version__ = "0.1.0"
 
 if "Rein2Outer-v0" not in _env_registry:
     _register_env(
-        id="Rein2Outer-v0", entry_point="rein2_tiers.envs.make:make_outer_env", disable_env_checker=True
+        id="Rein2Outer-v0", entry_point="rein2_tiers.wiring:make_outer_env", disable_env_checker=True
     )
+
+# Public name -> the module that defines it, imported on first access (PEP 562).
+_LAZY = {
+    "Backend": "rein2_tiers.evaluation",
+    "EvalJob": "rein2_tiers.evaluation",
+    "EvalResult": "rein2_tiers.evaluation",
+    "make_backend": "rein2_tiers.evaluation",
+    "FactoryEnv": "rein2_tiers.envs.factory",
+    "OuterEnv": "rein2_tiers.envs.outer",
+    "OuterVecEnv": "rein2_tiers.envs.outer_vec",
+    "build_graph": "rein2_tiers.hierarchy",
+    "MLPSpec": "rein2_tiers.learners.forward",
+    "SB3Learner": "rein2_tiers.learners.sb3",
+    "evaluate_prepared": "rein2_tiers.run",
+    "train": "rein2_tiers.run",
+    "NodeResult": "rein2_tiers.training.export",
+    "RunResult": "rein2_tiers.training.export",
+    "System": "rein2_tiers.wiring",
+    "build_system": "rein2_tiers.wiring",
+    "env": "rein2_tiers.wiring",
+    "parallel_env": "rein2_tiers.wiring",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module 'rein2_tiers' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
 
 __all__ = [
     "Backend",
@@ -37,6 +84,7 @@ __all__ = [
     "EvaluationError",
     "FactoryEnv",
     "MLPSpec",
+    "NodeResult",
     "OuterEnv",
     "OuterVecEnv",
     "Rein2Error",
@@ -46,9 +94,11 @@ __all__ = [
     "System",
     "build_graph",
     "build_system",
+    "env",
     "evaluate_prepared",
     "load_config",
     "make_backend",
+    "parallel_env",
     "parse_config",
     "register",
     "train",

@@ -9,6 +9,8 @@ from collections.abc import Sequence
 from rein2_tiers.errors import Rein2Error
 
 EXIT_USAGE = 2
+SUMMARY_EVERY = 10.0
+"""Seconds between the one-line summaries ``rein2 train`` prints under its progress bar."""
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -27,6 +29,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="parent folder of the run directory (default: train.out_dir)")
     p.add_argument("--backend", default=None, help="override evaluation.backend")
     p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue the run in RUN_DIR")
+    p.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="also print SB3's tables (CSV/TensorBoard keep them anyway)",
+    )
 
     p = sub.add_parser("evaluate", help="score a prepared agent (an SB3 zip) with SB3's evaluate_policy")
     p.add_argument("path")
@@ -55,10 +63,14 @@ def _train(args: argparse.Namespace) -> int:
     from rein2_tiers.run import train, with_overrides
 
     cfg = with_overrides(
-        load_config(args.config), seed=args.seed, meta_steps=args.meta_steps, backend=args.backend
+        load_config(args.config),
+        seed=args.seed,
+        meta_steps=args.meta_steps,
+        backend=args.backend,
+        quiet=not args.verbose,
     )
     build_graph(cfg)
-    result = train(cfg, out_dir=args.out, resume=args.resume)
+    result = train(cfg, out_dir=args.out, resume=args.resume, summary_every=SUMMARY_EVERY)
     print(result.summary())
     return 0
 

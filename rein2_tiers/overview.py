@@ -10,7 +10,7 @@ import networkx as nx
 from rein2_tiers.config.schema import NodeConfig, RunConfig
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.hierarchy import children, is_leaf, learning_nodes, roots, tier
-from rein2_tiers.system import System, build_system
+from rein2_tiers.wiring import System, build_system
 
 # Box colours (fill, edge) by role, so a frozen middle node stands out in the drawing.
 _COLOURS = {"agent": ("#e8f0fe", "#4a6fa5"), "fixed": ("#eeeeee", "#888888"), "leaf": ("#e6f4ea", "#3c8d5a")}
@@ -63,12 +63,12 @@ def role(graph: nx.DiGraph, node: str) -> str:
 def _written(system: System, node: str) -> int:
     """How many of the node's weights its parent writes (0 for a root)."""
     parents = list(system.graph.predecessors(node))
-    return len(system.subsets[(parents[0], node)]) if parents else 0
+    return system.subsets[(parents[0], node)].size if parents else 0
 
 
 def _controls(system: System, node: str) -> int:
     """How many weights the node writes in its children: the size of its action."""
-    return sum(len(system.subsets[(node, c)]) for c in children(system.graph, node))
+    return sum(system.subsets[(node, c)].size for c in children(system.graph, node))
 
 
 def _count(value: int | None) -> str:
@@ -137,7 +137,7 @@ def _labels(system: System) -> tuple[dict[str, str], dict[tuple[str, str], str]]
             body = f"{system.learners[node].n_weights:,} weights\nwrites {_controls(system, node):,} below"
         nodes[node] = f"{node}\n{head}\n{body}"
     edges = {
-        (u, v): f"{data['config'].strategy.name}: {len(system.subsets[(u, v)]):,}"
+        (u, v): f"{data['config'].strategy.name}: {system.subsets[(u, v)].size:,}"
         for u, v, data in graph.edges(data=True)
     }
     return nodes, edges

@@ -34,6 +34,26 @@ _TABLES: dict[str, dict[str, Any]] = {
 }
 
 
+# The action spaces each built-in algorithm can act in (SB3 asserts this deep in its constructor;
+# checking it first gives an error with the YAML path). Names of gymnasium.spaces classes.
+_ACTION_SPACES: dict[str, tuple[str, ...]] = {
+    "dqn": ("Discrete",),
+    "ppo": ("Box", "Discrete", "MultiDiscrete", "MultiBinary"),
+    "a2c": ("Box", "Discrete", "MultiDiscrete", "MultiBinary"),
+    "sac": ("Box",),
+    "td3": ("Box",),
+    "ddpg": ("Box",),
+}
+
+
+def action_spaces(algo: str) -> tuple[type, ...] | None:
+    """The gymnasium space classes a registered algorithm acts in; None when unknown (plugins)."""
+    from gymnasium import spaces
+
+    names_ = _ACTION_SPACES.get(algo.lower())
+    return None if names_ is None else tuple(getattr(spaces, n) for n in names_)
+
+
 def names(kind: Kind) -> list[str]:
     """The registered names of one kind, sorted (for error messages and docs)."""
     return sorted(_TABLES[kind])
@@ -46,6 +66,8 @@ def is_registered(kind: Kind, name: str) -> bool:
 def register(kind: Kind, name: str, target: Any) -> None:
     """Add (or replace) an entry; ``target`` is an object or a ``"module:attr"`` string."""
     _TABLES[kind][name.lower()] = target
+    if kind == "algorithm":
+        _ACTION_SPACES.pop(name.lower(), None)  # a replaced algorithm is checked by SB3 itself
 
 
 def resolve(kind: Kind, name: str) -> Any:

@@ -1,27 +1,145 @@
-"""The Python API: train a hierarchy, evaluate a prepared agent."""
+"""The Python API: ``train()`` a hierarchy, ``evaluate_prepared()`` an exported agent.
+
+``train()`` reads like SB3's ``learn()``: build the live hierarchy, then for each block of the
+schedule run that node's own SB3 ``learn()`` (a :class:`~rein2_tiers.training.recorder.Recorder`
+callback records every meta-step), checkpoint on the boundaries, and export the prepared agents.
+
+Schedule (round-robin blocks): the learning nodes take turns; the node whose turn it is runs
+``model.learn`` for one block while the others act with their current deterministic policies.
+A single-agent hierarchy (the paper's two tiers) trains directly on its ``OuterEnv`` (or its
+``OuterVecEnv`` copies), and its blocks simply follow each other. Blocks end on checkpoint
+boundaries, rounded up to whole rollouts for on-policy algorithms; the run stops at exactly
+``train.meta_steps`` (up to the ``n_envs`` copies of one SB3 step).
+"""
 
 from __future__ import annotations
 
+import hashlib
+import json
+import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat, configure
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from torch.utils.tensorboard import SummaryWriter
 
 from rein2_tiers import registry
 from rein2_tiers.config import RunConfig, load_config
-from rein2_tiers.errors import ConfigError
+from rein2_tiers.envs.agent import AgentEnv
+from rein2_tiers.envs.factory import FactoryEnv
+from rein2_tiers.errors import CheckpointError, ConfigError
 from rein2_tiers.evaluation import Backend
-from rein2_tiers.training.export import RunResult
-from rein2_tiers.training.trainer import Trainer
+from rein2_tiers.hierarchy import is_leaf, learning_nodes, leaves
+from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
+from rein2_tiers.training.export import NodeResult, RunResult, export_prepared
+from rein2_tiers.training.recorder import ConsoleProgress, MetaStepCSV, MetaStepLog, Recorder, csv_columns
+from rein2_tiers.training.tracker import BestTracker
+from rein2_tiers.wiring import System, build_system, derived_seed
+
+Callbacks = Mapping[str, BaseCallback | Sequence[BaseCallback]]
+REWARD_WINDOW = 50
+"""Meta-steps averaged for a node's ``reward_start`` / ``reward_end``."""
 
 
+def train(
+    config: RunConfig | str | Path,
+    *,
+    out_dir: str | Path | None = None,
+    resume: str | Path | None = None,
+    backend: Backend | None = None,
+    callbacks: Callbacks | None = None,
+    summary_every: float = 0.0,
+) -> RunResult:
+    """Train every learning node of the hierarchy and export the prepared agents.
+
+    Args:
+        config: a RunConfig or the path of a YAML file.
+        out_dir: parent of the run directory (default: ``config.train.out_dir``).
+        resume: an existing run directory to continue from its last checkpoint.
+        backend: an evaluation backend instance (default: the one the config names).
+        callbacks: per node id, SB3 callbacks (``EvalCallback``, ``CheckpointCallback``, your
+            own) passed to that node's every ``learn()`` call, after the recorder.
+        summary_every: print a one-line summary every this many seconds (0: never).
+
+    Returns:
+        The run's figures, per-node results, the leaves' prepared agents and the trained models.
+
+    Examples:
+        >>> from rein2_tiers import train
+        >>> result = train("configs/tiny_two_tier.yaml", out_dir="/tmp/rein2-doctest")  # doctest: +SKIP
+        >>> print(result.summary())  # doctest: +SKIP
+    """
+    cfg = config if isinstance(config, RunConfig) else load_config(config)
+    run_dir = _run_dir(cfg, out_dir, resume)
+    system = build_system(cfg, backend, live_children=True)
+    try:
+        agents = learning_nodes(system.graph)
+        _check_callbacks(callbacks or {}, agents)
+        models = {a: system.learners[a].model for a in agents}
+        factory = system.factory() if len(agents) > 1 else None
+        envs = {a: _training_env(system, factory, a, models) for a in agents}
+        trackers = {leaf: _tracker(system, leaf) for leaf in leaves(system.graph)}
+        restored = _restore(run_dir, system, factory, trackers) if resume is not None else None
+        log = _open_log(cfg, run_dir, system, trackers, models, restored)
+        log.stop_at = cfg.train.meta_steps
+        progress = ConsoleProgress(
+            cfg.train.meta_steps, log.meta_steps, bar=cfg.train.progress_bar, every=summary_every
+        )
+        log.on_row = progress
+        per_node = {a: CallbackList([Recorder(a, log), *_as_list((callbacks or {}).get(a))]) for a in agents}
+        every, turn = cfg.train.checkpoint_every, 0
+        next_checkpoint = (log.meta_steps // every + 1) * every
+        try:
+            while not log.done:
+                agent = agents[turn % len(agents)]
+                turn += 1
+                block = cfg.train.block_steps if len(agents) > 1 else every
+                size = min(block, next_checkpoint - log.meta_steps, cfg.train.meta_steps - log.meta_steps)
+                model = models[agent]
+                if factory is not None:  # join the running factory episode (AgentEnv.reset)
+                    model.set_env(envs[agent], force_reset=True)
+                model.learn(
+                    _whole_rollouts(model, size),
+                    callback=per_node[agent],
+                    log_interval=1,
+                    reset_num_timesteps=False,
+                )
+                model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
+                if log.meta_steps >= next_checkpoint or log.done:
+                    _checkpoint(run_dir, cfg, system, factory, trackers, log, models)
+                    next_checkpoint = (log.meta_steps // every + 1) * every
+        finally:
+            progress.close()
+        return _finish(run_dir, cfg, system, trackers, log, models, restored)
+    finally:
+        system.close()
+
+
+# -- build ------------------------------------------------------------------------------
 def with_overrides(
-    cfg: RunConfig, *, seed: int | None = None, meta_steps: int | None = None, backend: str | None = None
+    cfg: RunConfig,
+    *,
+    seed: int | None = None,
+    meta_steps: int | None = None,
+    backend: str | None = None,
+    quiet: bool = False,
 ) -> RunConfig:
-    """A copy of ``cfg`` with the CLI's overrides applied."""
+    """A copy of ``cfg`` with the CLI's overrides applied (``quiet``: no SB3 tables on stdout)."""
     if seed is not None:
         cfg = cfg.model_copy(update={"seed": seed})
+    train_update: dict[str, Any] = {}
     if meta_steps is not None:
-        cfg = cfg.model_copy(update={"train": cfg.train.model_copy(update={"meta_steps": meta_steps})})
+        train_update["meta_steps"] = meta_steps
+    if quiet:
+        train_update["log_formats"] = [f for f in cfg.train.log_formats if f != "stdout"]
+    if train_update:
+        cfg = cfg.model_copy(update={"train": cfg.train.model_copy(update=train_update)})
     if backend is not None:
         cfg = cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"backend": backend})})
     return cfg
@@ -38,40 +156,211 @@ def new_run_dir(cfg: RunConfig, out_dir: str | Path | None = None) -> Path:
     return path
 
 
-def train(
-    config: RunConfig | str | Path,
-    *,
-    out_dir: str | Path | None = None,
-    resume: str | Path | None = None,
-    backend: Backend | None = None,
-) -> RunResult:
-    """Train every learning node of the hierarchy and export the prepared agents.
+def _run_dir(cfg: RunConfig, out_dir: str | Path | None, resume: str | Path | None) -> Path:
+    if resume is None:
+        return new_run_dir(cfg, out_dir)
+    run_dir = Path(resume)
+    if not run_dir.is_dir():
+        raise ConfigError("--resume", f"no run directory at {run_dir}")
+    return run_dir
 
-    Args:
-        config: a RunConfig or the path of a YAML file.
-        out_dir: parent of the run directory (default: ``config.train.out_dir``).
-        resume: an existing run directory to continue from its last checkpoint.
-        backend: an evaluation backend instance (default: the one the config names).
 
-    Examples:
-        >>> from rein2_tiers import train
-        >>> result = train("configs/tiny_two_tier.yaml", out_dir="/tmp/rein2-doctest")  # doctest: +SKIP
-        >>> print(result.summary())  # doctest: +SKIP
-    """
-    cfg = config if isinstance(config, RunConfig) else load_config(config)
-    if resume is not None:
-        run_dir = Path(resume)
-        if not run_dir.is_dir():
-            raise ConfigError("--resume", f"no run directory at {run_dir}")
+def _check_callbacks(callbacks: Callbacks, agents: list[str]) -> None:
+    unknown = sorted(set(callbacks) - set(agents))
+    if unknown:
+        raise ConfigError("callbacks", f"{unknown} are not learning nodes; learning nodes: {agents}")
+
+
+def _as_list(callbacks: BaseCallback | Sequence[BaseCallback] | None) -> list[BaseCallback]:
+    if callbacks is None:
+        return []
+    return [callbacks] if isinstance(callbacks, BaseCallback) else list(callbacks)
+
+
+def _training_env(
+    system: System, factory: FactoryEnv | None, agent: str, models: dict[str, BaseAlgorithm]
+) -> VecEnv:
+    """What ``agent`` trains on: its own outer env (one agent) or its view of the factory."""
+    model = models[agent]
+    if factory is None:  # the model was built on its OuterEnv (or OuterVecEnv): train there
+        venv = model.get_env()
+        assert venv is not None  # SB3 types it Optional; build_model always gives one
     else:
-        run_dir = new_run_dir(cfg, out_dir)
-    trainer = Trainer(cfg, run_dir, backend)
-    try:
-        if resume is not None:
-            trainer.restore()
-        return trainer.run(cfg.train.meta_steps)
-    finally:
-        trainer.close()
+        policies = {a: _deterministic(m) for a, m in models.items()}
+        venv = DummyVecEnv([lambda: AgentEnv(factory, agent, policies)])
+        model.set_env(venv)
+    venv.seed(system.cfg.seed)
+    return venv
+
+
+def _deterministic(model: BaseAlgorithm) -> Any:
+    return lambda obs: model.predict(obs, deterministic=True)[0]
+
+
+def _tracker(system: System, leaf: str) -> BestTracker:
+    env = system.graph.nodes[leaf]["config"].env
+    rng = np.random.default_rng(derived_seed(system.cfg.seed, "fresh", leaf))
+    return BestTracker(leaf, env, system.learners[leaf].spec, system.cfg.evaluation.recheck_episodes, rng)
+
+
+def _whole_rollouts(model: BaseAlgorithm, size: int) -> int:
+    """``learn()`` always finishes a whole rollout: ask for that many steps."""
+    if isinstance(model, OnPolicyAlgorithm):
+        rollout = model.n_steps * model.n_envs
+        size = math.ceil(size / rollout) * rollout
+    return size
+
+
+def _log_files(run_dir: Path, agents: list[str]) -> dict[str, Path]:
+    logs = {"meta_steps.csv": run_dir / "meta_steps" / "progress.csv"}
+    for agent in agents:
+        logs[f"sb3_{agent}.csv"] = run_dir / "sb3" / agent / "progress.csv"
+    return logs
+
+
+def _open_log(
+    cfg: RunConfig,
+    run_dir: Path,
+    system: System,
+    trackers: dict[str, BestTracker],
+    models: dict[str, BaseAlgorithm],
+    restored: dict[str, Any] | None,
+) -> MetaStepLog:
+    """The meta-step log (fixed-column CSV + other formats) and every node's SB3 logger."""
+    texts = restored["logs"] if restored else {}
+    step = restored["state"]["log"]["meta_steps"] if restored else 0
+    files = _log_files(run_dir, list(models))
+    csv_file = MetaStepCSV(files["meta_steps.csv"], csv_columns(system.graph), texts.get("meta_steps.csv"))
+    others: list[str] = [f for f in cfg.train.log_formats if f not in ("stdout", "csv")]
+    logger = _logger(run_dir / "meta_steps", others, None, step) if others else None
+    log = MetaStepLog(system.graph, trackers, system.backend, csv_file, logger)
+    if restored:
+        log.load_state(restored["state"]["log"])
+    for agent, model in models.items():
+        formats: list[str] = list(cfg.train.log_formats)
+        model.set_logger(
+            _logger(
+                files[f"sb3_{agent}.csv"].parent, formats, texts.get(f"sb3_{agent}.csv"), model.num_timesteps
+            )
+        )
+    return log
+
+
+def _logger(folder: Path, formats: list[str], restored_csv: str | None, step: int) -> Logger:
+    """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged."""
+    from stable_baselines3.common.logger import CSVOutputFormat
+
+    logger = configure(str(folder), formats)
+    for fmt in logger.output_formats:
+        if isinstance(fmt, CSVOutputFormat) and restored_csv:
+            fmt.file.write(restored_csv)
+            fmt.file.flush()
+            fmt.keys = restored_csv.splitlines()[0].split(",")
+        elif isinstance(fmt, TensorBoardOutputFormat) and step > 0:
+            # Events logged after the checkpoint by the killed run would show twice otherwise.
+            fmt.writer.close()
+            fmt.writer = SummaryWriter(log_dir=str(folder), purge_step=step + 1)
+    return logger
+
+
+# -- checkpoint -------------------------------------------------------------------------
+def config_fingerprint(cfg: RunConfig) -> str:
+    """What a checkpoint must match to be resumed: everything but the run length and logging."""
+    data = cfg.model_dump(
+        mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}}
+    )
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def _checkpoint(
+    run_dir: Path,
+    cfg: RunConfig,
+    system: System,
+    factory: FactoryEnv | None,
+    trackers: dict[str, BestTracker],
+    log: MetaStepLog,
+    models: dict[str, BaseAlgorithm],
+) -> None:
+    state = {
+        "fingerprint": config_fingerprint(cfg),
+        "meta_steps": log.meta_steps,
+        "log": log.state(),
+        "learners": {a: system.learners[a].training_state() for a in models},
+        "envs": factory.get_state() if factory is not None else None,
+        "outer": {n: env.get_state() for n, env in system.outer_envs.items()} if factory is None else None,
+        "subsets": {f"{p}/{c}": s.indices for (p, c), s in system.subsets.items()},
+        "trackers": {leaf: t.state() for leaf, t in trackers.items()},
+        "best": {leaf: t.best_weights for leaf, t in trackers.items() if t.best_weights is not None},
+    }
+    tree, arrays = split_arrays(state)
+    saves = {a: m.save for a, m in models.items()}
+    save_checkpoint(run_dir / "checkpoint", tree, arrays, saves, _log_files(run_dir, list(models)))
+
+
+def _restore(
+    run_dir: Path, system: System, factory: FactoryEnv | None, trackers: dict[str, BestTracker]
+) -> dict[str, Any]:
+    """Continue from ``run_dir/checkpoint``; raises CheckpointError and changes nothing on mismatch."""
+    folder, tree, arrays = load_checkpoint(run_dir / "checkpoint")
+    if tree.get("fingerprint") != config_fingerprint(system.cfg):
+        raise CheckpointError(f"checkpoint in {folder} was made with a different config")
+    state = join_arrays(tree, arrays)
+    for (p, c), subset in system.subsets.items():
+        saved = state.get("subsets", {}).get(f"{p}/{c}")
+        if saved is None or not np.array_equal(saved, subset.indices):
+            raise CheckpointError(f"checkpoint in {folder} has other weight subsets for {p} -> {c}")
+    for agent, learner_state in state["learners"].items():
+        try:
+            system.learners[agent].restore(str(folder / "models" / f"{agent}.zip"), learner_state)
+        except Exception as err:  # SB3 raises many kinds on a foreign zip
+            raise CheckpointError(f"checkpoint model for {agent!r} cannot be loaded: {err}") from None
+    if factory is not None:
+        factory.set_state(state["envs"])
+    else:
+        for node, env in system.outer_envs.items():
+            env.reset()  # gymnasium creates np_random lazily; set_state overwrites it
+            env.set_state(state["outer"][node])
+    for leaf, tracker in trackers.items():
+        tracker.load_state(state["trackers"][leaf], state["best"].get(leaf))
+    logs = {
+        name: (folder / "logs" / name).read_text()
+        for name in _log_files(run_dir, list(state["learners"]))
+        if (folder / "logs" / name).exists()
+    }
+    return {"state": state, "logs": logs}
+
+
+# -- export -----------------------------------------------------------------------------
+def _finish(
+    run_dir: Path,
+    cfg: RunConfig,
+    system: System,
+    trackers: dict[str, BestTracker],
+    log: MetaStepLog,
+    models: dict[str, BaseAlgorithm],
+    restored: dict[str, Any] | None,
+) -> RunResult:
+    """Export every leaf's best agent and the meta-learners; write ``result.json``."""
+    leaf_results = export_prepared(
+        system.learners, system.backend, trackers, run_dir, cfg.evaluation.final_episodes
+    )
+    for agent, model in models.items():
+        model.save(run_dir / "models" / f"{agent}.zip")
+    nodes = {}
+    for node in system.graph.nodes:
+        rewards = log.rewards.get(node, [])
+        leaf = is_leaf(system.graph, node)
+        nodes[node] = NodeResult(
+            node,
+            None if leaf or not rewards else float(np.mean(rewards[:REWARD_WINDOW])),
+            None if leaf or not rewards else float(np.mean(rewards[-REWARD_WINDOW:])),
+            trackers[node].best_score if leaf else (max(rewards) if rewards else None),
+            log.node_steps[node],
+        )
+    result = RunResult(run_dir, log.meta_steps, log.inner_steps, log.elapsed(), leaf_results, nodes, models)
+    result.write()
+    log.close()
+    return result
 
 
 def evaluate_prepared(

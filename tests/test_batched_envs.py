@@ -17,19 +17,18 @@ import pytest
 from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
-from rein2_tiers.envs.batched import (
+from rein2_tiers.inner.batch import (
     NATIVE_BATCHES,
     AcrobotEpisodeBatch,
-    AcrobotVectorEnv,
     CartPoleEpisodeBatch,
     EpisodeBatch,
     GymEpisodeBatch,
     MountainCarEpisodeBatch,
-    MountainCarVectorEnv,
     NativeEpisodeBatch,
     has_native_batch,
     make_episode_batch,
 )
+from rein2_tiers.inner.vector_env import AcrobotVectorEnv, MountainCarVectorEnv
 
 SEEDS = [0, 1, 7, 42, 1234, 2**31 - 1]
 MAX_STEPS = 1000  # longer than any episode below; bounds the action tables

@@ -12,7 +12,7 @@ from rein2_tiers import cli
 from rein2_tiers.config import load_config, parse_config
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.hierarchy import build_graph
-from rein2_tiers.system import build_system
+from rein2_tiers.wiring import build_system
 
 
 @pytest.mark.parametrize("path", sorted(CONFIGS.glob("*.yaml")), ids=lambda p: p.name)

@@ -26,7 +26,7 @@ from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation.base import EvalJob, EvalResult
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.run import train
-from rein2_tiers.system import build_system
+from rein2_tiers.wiring import build_system
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 BUNDLED = sorted(CONFIGS.glob("*.yaml"))
@@ -53,7 +53,7 @@ def shrink(cfg: RunConfig, episodes: int = 1) -> RunConfig:
 
 
 def factory_of(cfg: RunConfig, live: bool = False) -> FactoryEnv:
-    return FactoryEnv(build_system(cfg, SerialBackend(), live_children=live))
+    return build_system(cfg, SerialBackend(), live_children=live).factory()
 
 
 def sampled_actions(env: FactoryEnv, rng: np.random.Generator) -> dict[str, np.ndarray]:
@@ -185,7 +185,7 @@ def test_two_tier_factory_equals_the_plain_outer_env() -> None:
 def test_inner_steps_are_counted_per_subtree() -> None:
     cfg = mixed_cfg()
     backend = CountingBackend()
-    env = FactoryEnv(build_system(cfg, backend))
+    env = build_system(cfg, backend).factory()
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     for _ in range(2):
@@ -204,8 +204,9 @@ def test_inner_steps_are_counted_per_subtree() -> None:
 def test_meta_child_scores_and_write_timing() -> None:
     """A meta child's score is its reward this step; the parent's write shows in its next action."""
     cfg = load_config(CONFIGS / "tiny_three_tier.yaml")
-    env = factory_of(cfg, live=True)
-    system, top = env.system, env.system.outer_envs["top"]
+    system = build_system(cfg, SerialBackend(), live_children=True)
+    env = system.factory()
+    top = env.outer_envs["top"]
     env.reset(seed=5)
     rng = np.random.default_rng(1)
     actions = sampled_actions(env, rng)
@@ -214,25 +215,25 @@ def test_meta_child_scores_and_write_timing() -> None:
         assert infos["top"]["scores"][mid] == rewards[mid]
     assert infos["top"]["scores"]["mid_frozen"] == env.last_rewards["mid_frozen"]
     values = top.weights_for(actions["top"])
-    by_child = dict(zip([c.node for c in top.children], top._slices, strict=True))
+    by_child = {c.node: c.subset.action for c in top.children}
     # trainable middle nodes: the write went into the SB3 model; the frozen one keeps a copy
-    live = system.learners["mid_ppo"].get_flat()[system.subsets[("top", "mid_ppo")]]
+    live = system.learners["mid_ppo"].get_flat()[system.subsets[("top", "mid_ppo")].indices]
     np.testing.assert_array_equal(live, values[by_child["mid_ppo"]])
     frozen = next(c for c in top.children if c.node == "mid_frozen")
     assert isinstance(frozen, MetaChild) and frozen.learner is None
-    np.testing.assert_array_equal(frozen.subset(), values[by_child["mid_frozen"]])
+    np.testing.assert_array_equal(frozen.current(), values[by_child["mid_frozen"]])
     # the frozen node's next action comes from the weights just written
     expected = frozen.spec.act(frozen.weights, env.observe("mid_frozen")[None])[0]
     env.step(sampled_actions(env, rng))
-    generated = env.system.outer_envs["mid_frozen"].weights_for(expected)
-    np.testing.assert_allclose(env.system.outer_envs["mid_frozen"].children[0].subset(), generated, rtol=1e-6)
+    generated = env.outer_envs["mid_frozen"].weights_for(expected)
+    np.testing.assert_allclose(env.outer_envs["mid_frozen"].children[0].current(), generated, rtol=1e-6)
 
 
 def test_all_outer_envs_share_the_reset_seed() -> None:
     env = factory_of(load_config(CONFIGS / "tiny_three_tier.yaml"))
     env.reset(seed=42)
     env.step(sampled_actions(env, np.random.default_rng(0)))
-    seeds = {tuple(outer._seeds) for outer in env.system.outer_envs.values()}
+    seeds = {tuple(outer._seeds) for outer in env.outer_envs.values()}
     assert len(seeds) == 1
 
 
@@ -371,7 +372,10 @@ def test_an_algorithm_that_cannot_write_weights_is_a_config_error(
 
 # -- training ---------------------------------------------------------------------------
 def test_three_tier_training_run(tmp_path: Path) -> None:
+    import gymnasium as gym
     from stable_baselines3 import A2C, DQN, PPO
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
     cfg = load_config(CONFIGS / "tiny_three_tier.yaml")
     result = train(cfg, out_dir=tmp_path, backend=SerialBackend())
@@ -395,14 +399,24 @@ def test_three_tier_training_run(tmp_path: Path) -> None:
     assert result.inner_steps == int(float(rows[-1]["inner_steps"]))
     for agent, algo in (("top", PPO), ("mid_ppo", PPO), ("mid_a2c", A2C)):
         sb3_rows = read_csv(run / "sb3" / agent / "progress.csv")
-        assert int(float(sb3_rows[-1]["time/total_timesteps"])) > 0  # every agent trained
+        assert any(r["time/total_timesteps"] for r in sb3_rows), f"{agent} never finished a rollout"
+        assert any(r["train/n_updates"] for r in sb3_rows), f"{agent} never trained"  # and it was logged
         algo.load(run / "models" / f"{agent}.zip", device="cpu")
     assert not (run / "models" / "mid_frozen.zip").exists()  # trainable: false learns nothing
     assert set(result.leaves) == set(leaves)
     for leaf in leaves:
         model = DQN.load(run / "prepared" / f"{leaf}.zip", device="cpu")
-        action, _ = model.predict(np.zeros(4, np.float32), deterministic=True)
-        assert int(action) in (0, 1)
+        # the zip acts like the reported score: SB3's own evaluate_policy on the recorded seeds
+        prepared = result.leaves[leaf]
+        returns = []
+        for seed in prepared.seeds:
+            venv = DummyVecEnv([lambda: gym.make("CartPole-v1")])
+            venv.seed(seed)
+            r, _ = evaluate_policy(
+                model, venv, n_eval_episodes=1, deterministic=True, return_episode_rewards=True
+            )
+            returns.append(r[0])
+        assert np.mean(returns) == pytest.approx(prepared.mean)
 
 
 def test_training_a_deep_forest_with_sac_and_td3_middle_nodes(tmp_path: Path) -> None:

@@ -13,7 +13,7 @@ import rein2_tiers
 from rein2_tiers.config import parse_config
 from rein2_tiers.errors import EvaluationError
 from rein2_tiers.evaluation.serial import SerialBackend
-from rein2_tiers.system import build_system
+from rein2_tiers.wiring import build_system
 
 
 def _env(**outer):
@@ -69,8 +69,8 @@ def test_step_semantics() -> None:
     child = env.children[0]
     a1 = np.full(env.action_space.shape, 0.5, np.float32)
     obs1, r1, term, trunc, info = env.step(a1)
-    np.testing.assert_allclose(child.subset(), 0.5)  # absolute mode, scale 1: weight = action
-    np.testing.assert_allclose(obs1, 0.5 - env._initial)  # s_t = a_t - a_{t-1}
+    np.testing.assert_allclose(child.current(), 0.5)  # absolute mode, scale 1: weight = action
+    np.testing.assert_allclose(obs1, 0.5 - env.children[0].subset.initial)  # s_t = a_t - a_{t-1}
     assert r1 == info["scores"]["inner"] and info["inner_steps"] >= 3 and not term and not trunc
     np.testing.assert_array_equal(info["generated"]["inner"], child.weights)
     obs2, *_ = env.step(-a1)
@@ -82,9 +82,9 @@ def test_step_semantics() -> None:
 def test_offset_mode_and_scale() -> None:
     env = _env(action_mode="offset", action_scale=0.1)
     env.reset(seed=0)
-    before = env.children[0].subset().copy()
+    before = env.children[0].current().copy()
     env.step(np.ones(env.action_space.shape, np.float32))
-    np.testing.assert_allclose(env.children[0].subset(), before + 0.1, rtol=1e-6)
+    np.testing.assert_allclose(env.children[0].current(), before + 0.1, rtol=1e-6)
 
 
 def test_unchosen_weights_keep_their_initial_values() -> None:
@@ -93,7 +93,7 @@ def test_unchosen_weights_keep_their_initial_values() -> None:
     start = child.weights.copy()
     env.reset(seed=0)
     env.step(env.action_space.sample())
-    rest = np.setdiff1d(np.arange(start.size), child.indices)
+    rest = np.setdiff1d(np.arange(start.size), child.subset.indices)
     np.testing.assert_array_equal(child.weights[rest], start[rest])
 
 

@@ -17,8 +17,8 @@ from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.evaluation.vector import VectorBackend
 from rein2_tiers.run import train
-from rein2_tiers.system import build_system
 from rein2_tiers.training.tracker import BestTracker
+from rein2_tiers.wiring import build_system
 
 N_ENVS = 3
 
@@ -92,15 +92,15 @@ def test_copies_share_subsets_but_own_their_weights() -> None:
     env = _outer(action_mode="absolute")
     venv = OuterVecEnv.copies(env, 2)
     first, second = (e.children[0] for e in venv.envs)
-    assert venv.envs[0] is env and first.indices is second.indices
+    assert venv.envs[0] is env and first.subset is second.subset
     before = second.weights.copy()
     venv.reset()
     venv.step(
         np.stack([np.ones(env.action_space.shape, np.float32), -np.ones(env.action_space.shape, np.float32)])
     )
-    np.testing.assert_array_equal(first.subset(), 1.0)
-    np.testing.assert_array_equal(second.subset(), -1.0)
-    rest = np.setdiff1d(np.arange(before.size), second.indices)
+    np.testing.assert_array_equal(first.current(), 1.0)
+    np.testing.assert_array_equal(second.current(), -1.0)
+    rest = np.setdiff1d(np.arange(before.size), second.subset.indices)
     np.testing.assert_array_equal(second.weights[rest], before[rest])
 
 

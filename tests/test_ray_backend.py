@@ -30,7 +30,7 @@ from rein2_tiers.evaluation.ray import RayBackend, balanced_chunks, import_ray
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.learners.forward import MLPSpec
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
-from rein2_tiers.system import build_system
+from rein2_tiers.wiring import build_system
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "tiny_two_tier.yaml"
 

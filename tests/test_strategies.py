@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rein2_tiers import registry
+from rein2_tiers.config import StrategyConfig
 from rein2_tiers.strategies import LayerwiseSubset, make_strategy, subset_size
 
 SIZES = [256, 64, 4096, 64, 128, 2]  # DQN [64, 64] on CartPole: 4 610 weights
@@ -13,7 +14,7 @@ SIZES = [256, 64, 4096, 64, 128, 2]  # DQN [64, 64] on CartPole: 4 610 weights
 
 def test_subset_size_rules() -> None:
     assert subset_size(4610, 0.01, None) == 46
-    assert subset_size(4610, None, None) == 46  # the paper's default 1 %
+    assert subset_size(4610, StrategyConfig().fraction, None) == 46  # the paper's default 1 %, in the schema
     assert subset_size(4610, None, 7) == 7
     assert subset_size(10, 0.01, None) == 1
     with pytest.raises(ValueError, match="exceeds"):

@@ -99,14 +99,18 @@ class StrategyConfig(_Frozen):
 
     name: str = Field(default="random", description="random, layerwise, output_first, full")
     fraction: float | None = Field(
-        default=None, gt=0, le=1, description="share of the child's weights (default 0.01)"
+        default=0.01, gt=0, le=1, description="share of the child's weights (the paper's RBV: 1 %)"
     )
-    size: int | None = Field(default=None, ge=1, description="exact number of weights (instead of fraction)")
+    size: int | None = Field(
+        default=None, ge=1, description="exact number of weights (instead of fraction, which it overrides)"
+    )
 
     @model_validator(mode="after")
     def _one_of(self) -> StrategyConfig:
-        if self.fraction is not None and self.size is not None:
+        if self.size is not None and self.fraction is not None and "fraction" in self.model_fields_set:
             raise ValueError("give either fraction or size, not both")
+        if self.size is None and self.fraction is None:
+            raise ValueError("give fraction or size")
         return self
 
 

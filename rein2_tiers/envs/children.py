@@ -1,14 +1,16 @@
 """The children a parent writes: leaves (scored by greedy episodes) and meta-learners.
 
-Each child keeps its own flat weight vector, so several copies of one outer environment
-(SB3 ``n_envs > 1``) generate and score independent agents.
+Each child owns its :class:`~rein2_tiers.strategies.EdgeSubset` (which of its weights the
+parent writes, and where in the parent's action) and, unless an SB3 model holds them, its
+own flat weight vector, so several copies of one outer environment (SB3 ``n_envs > 1``)
+generate and score independent agents.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -16,17 +18,8 @@ import numpy.typing as npt
 from rein2_tiers.config.schema import EnvConfig, OuterConfig, ReferenceScores
 from rein2_tiers.evaluation.base import EvalJob
 from rein2_tiers.learners.forward import MLPSpec
-
-if TYPE_CHECKING:
-    from rein2_tiers.envs.outer import OuterEnv
-    from rein2_tiers.learners.sb3 import SB3Learner
-
-# Built-in (random policy, solved) scores for per-env normalisation (DESIGN.md).
-REFERENCE_SCORES: dict[str, ReferenceScores] = {
-    "CartPole-v1": ReferenceScores(random=22.0, solved=475.0),
-    "Acrobot-v1": ReferenceScores(random=-500.0, solved=-100.0),
-    "MountainCar-v0": ReferenceScores(random=-200.0, solved=-110.0),
-}
+from rein2_tiers.strategies import EdgeSubset
+from rein2_tiers.types import OuterLike, WeightHolder
 
 
 @dataclass(eq=False)
@@ -37,14 +30,19 @@ class LeafChild:
     env: EnvConfig
     spec: MLPSpec
     weights: np.ndarray
-    indices: np.ndarray
+    subset: EdgeSubset
     reference: ReferenceScores | None = None
 
-    def subset(self) -> np.ndarray:
-        return self.weights[self.indices]
+    @property
+    def env_id(self) -> str | None:
+        return self.env.id
+
+    def current(self) -> np.ndarray:
+        """The child's weights at its subset's indices, as they are now."""
+        return self.weights[self.subset.indices]
 
     def write(self, values: np.ndarray) -> None:
-        self.weights[self.indices] = values
+        self.subset.write(self.weights, values)
 
     def job(self, seeds: Sequence[int] | npt.NDArray[np.integer[Any]]) -> EvalJob:
         return EvalJob(self.env, self.spec, self.weights.copy(), tuple(int(s) for s in seeds), self.node)
@@ -64,11 +62,15 @@ class MetaChild:
 
     node: str
     spec: MLPSpec
-    outer: OuterEnv
-    indices: np.ndarray
+    outer: OuterLike
+    subset: EdgeSubset
     own_weights: np.ndarray | None = None
-    learner: SB3Learner | None = None
+    learner: WeightHolder | None = None
     reference: ReferenceScores | None = field(default=None)
+
+    @property
+    def env_id(self) -> str | None:
+        return None
 
     @property
     def weights(self) -> np.ndarray:
@@ -77,15 +79,15 @@ class MetaChild:
         assert self.own_weights is not None
         return self.own_weights
 
-    def subset(self) -> np.ndarray:
-        return self.weights[self.indices]
+    def current(self) -> np.ndarray:
+        return self.weights[self.subset.indices]
 
     def write(self, values: np.ndarray) -> None:
         if self.learner is not None:
-            self.learner.write_subset(self.indices, values)
+            self.learner.write_subset(self.subset.indices, values)
         else:
             assert self.own_weights is not None
-            self.own_weights[self.indices] = values
+            self.subset.write(self.own_weights, values)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return self.spec.act(self.weights, obs[None])[0]
@@ -95,7 +97,10 @@ class MetaChild:
         if self.learner is not None:
             raise ValueError(f"{self.node!r} keeps its weights in its SB3 model: copies would share them")
         assert self.own_weights is not None
-        return replace(self, own_weights=self.own_weights.copy(), outer=self.outer.copy())
+        copy_outer = getattr(self.outer, "copy", None)
+        if copy_outer is None:
+            raise TypeError(f"the outer env of {self.node!r} cannot be copied")
+        return replace(self, own_weights=self.own_weights.copy(), outer=copy_outer())
 
     def rollout(self, seed: int) -> tuple[float, int]:
         """Mean reward of one deterministic outer episode, and the inner steps it cost."""
@@ -112,14 +117,6 @@ class MetaChild:
 
 
 Child = LeafChild | MetaChild
-
-
-def normalize(score: float, reference: ReferenceScores | None, env_id: str | None) -> float:
-    """(score - random) / (solved - random), with built-in references for classic control."""
-    ref = reference or (REFERENCE_SCORES.get(env_id) if env_id else None)
-    if ref is None:
-        return score
-    return (score - ref.random) / (ref.solved - ref.random)
 
 
 def aggregate(scores: Mapping[str, float], cfg: OuterConfig) -> float:

@@ -11,15 +11,18 @@ so every generated agent of one meta-step faces the same evaluation episodes.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
+import networkx as nx
 import numpy as np
 from pettingzoo import ParallelEnv
 
 from rein2_tiers.envs.children import MetaChild
+from rein2_tiers.envs.outer import OuterEnv
+from rein2_tiers.evaluation.base import Backend
 from rein2_tiers.hierarchy import children, learning_nodes, parent, roots, tiers
-from rein2_tiers.system import System
 
 
 class FactoryEnv(ParallelEnv):
@@ -34,6 +37,11 @@ class FactoryEnv(ParallelEnv):
     The episode ends (every agent truncated) when the first root reaches its ``outer.horizon``,
     so with several roots the shortest root horizon is the factory's; a middle node's horizon
     matters only when it is scored on its own (``MetaChild.rollout``).
+
+    Built from the graph, one outer env per meta-learner node and the backend that scores the
+    leaves (``rein2_tiers.parallel_env(config)`` wires them from a config). ``state()`` is the
+    agents' observations concatenated (``state_space`` bounds it); ``get_state()`` /
+    ``set_state()`` capture what changes between steps, for checkpoints.
     """
 
     # Not a ClassVar (RUF012's advice): PettingZoo's ``ParallelEnv`` declares ``metadata`` as an instance
@@ -42,13 +50,17 @@ class FactoryEnv(ParallelEnv):
     metadata: dict[str, Any] = {"name": "rein2_factory_v0", "render_modes": []}  # noqa: RUF012
     render_mode: str | None = None  # nothing to render; PettingZoo's wrappers read it
 
-    def __init__(self, system: System) -> None:
-        self.system = system
-        graph = system.graph
+    def __init__(self, graph: nx.DiGraph, outer_envs: Mapping[str, OuterEnv], backend: Backend) -> None:
+        self.graph = graph
+        self.outer_envs = dict(outer_envs)
+        self.backend = backend
         self.possible_agents = learning_nodes(graph)
         self.agents: list[str] = []
+        self.observation_spaces = {a: self.outer_envs[a].observation_space for a in self.possible_agents}
+        self.action_spaces = {a: self.outer_envs[a].action_space for a in self.possible_agents}
+        self.state_space = _concatenated([self.observation_spaces[a] for a in self.possible_agents])
         # Meta-learners by tier, bottom-up: the order one step walks (fixed, so computed once).
-        self._tiers = [[n for n in level if n in system.outer_envs] for level in tiers(graph)[1:]]
+        self._tiers = [[n for n in level if n in self.outer_envs] for level in tiers(graph)[1:]]
         self._order = [n for level in self._tiers for n in level]
         self._roots = roots(graph)
         self._fixed = {  # non-trainable middle nodes, acting with their generated weights
@@ -63,23 +75,27 @@ class FactoryEnv(ParallelEnv):
         self.episode_steps = 0
 
     def _meta_child(self, node: str) -> MetaChild:
-        owner = parent(self.system.graph, node)
+        owner = parent(self.graph, node)
         assert owner is not None
-        child = self.system.outer_envs[owner].children[children(self.system.graph, owner).index(node)]
+        child = self.outer_envs[owner].children[children(self.graph, owner).index(node)]
         assert isinstance(child, MetaChild)
         return child
 
     def observation_space(self, agent: str) -> gym.Space:
-        return self.system.outer_envs[agent].observation_space
+        return self.observation_spaces[agent]
 
     def action_space(self, agent: str) -> gym.Space:
-        return self.system.outer_envs[agent].action_space
+        return self.action_spaces[agent]
+
+    def state(self) -> np.ndarray:
+        """The global state: every agent's current observation, concatenated in agent order."""
+        return np.concatenate([self._obs[a] for a in self.possible_agents]).astype(np.float32)
 
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
         self.agents = list(self.possible_agents)
-        self._obs = {n: self.system.outer_envs[n].reset(seed=seed)[0] for n in self._order}
+        self._obs = {n: self.outer_envs[n].reset(seed=seed)[0] for n in self._order}
         self.episode_steps = 0
         return {a: self._obs[a] for a in self.agents}, {a: {} for a in self.agents}
 
@@ -113,9 +129,9 @@ class FactoryEnv(ParallelEnv):
 
         Returns True when a root reached its horizon.
         """
-        envs, graph = self.system.outer_envs, self.system.graph
+        envs, graph = self.outer_envs, self.graph
         jobs_per_node = [envs[n].prepare(self._action(n, actions)) for n in nodes]
-        results = self.system.backend.evaluate([job for jobs in jobs_per_node for job in jobs])
+        results = self.backend.evaluate([job for jobs in jobs_per_node for job in jobs])
         start, truncated = 0, False
         for node, jobs in zip(nodes, jobs_per_node, strict=True):
             # Meta children stepped in a lower tier just now: their score is this step's reward.
@@ -136,3 +152,33 @@ class FactoryEnv(ParallelEnv):
         if node not in actions:
             raise KeyError(f"no action given for agent {node!r}")
         return np.asarray(actions[node], dtype=np.float32)
+
+    def get_state(self) -> dict[str, Any]:
+        """What changes between steps: the running episode, latest rewards and every outer env's state."""
+        return {
+            "agents": list(self.agents),
+            "obs": {n: o.copy() for n, o in self._obs.items()},
+            "last_rewards": dict(self.last_rewards),
+            "last_steps": dict(self.last_steps),
+            "num_steps": self.num_steps,
+            "episode_steps": self.episode_steps,
+            "outer": {n: env.get_state() for n, env in self.outer_envs.items()},
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a :meth:`get_state` result."""
+        self.agents = list(state["agents"])
+        self._obs = {n: np.asarray(o, np.float32) for n, o in state["obs"].items()}
+        self.last_rewards = {n: float(r) for n, r in state["last_rewards"].items()}
+        self.last_steps = {n: int(v) for n, v in state["last_steps"].items()}
+        self.num_steps = int(state["num_steps"])
+        self.episode_steps = int(state["episode_steps"])
+        for node, env in self.outer_envs.items():
+            env.set_state(state["outer"][node])
+
+
+def _concatenated(spaces: list[gym.Space]) -> gym.spaces.Box:
+    boxes = [s for s in spaces if isinstance(s, gym.spaces.Box)]
+    low = np.concatenate([b.low.ravel() for b in boxes]) if boxes else np.zeros(0, np.float32)
+    high = np.concatenate([b.high.ravel() for b in boxes]) if boxes else np.zeros(0, np.float32)
+    return gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)

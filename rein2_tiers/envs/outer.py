@@ -14,8 +14,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from rein2_tiers.config.references import normalize
 from rein2_tiers.config.schema import OuterConfig
-from rein2_tiers.envs.children import Child, LeafChild, MetaChild, aggregate, normalize
+from rein2_tiers.envs.children import Child, LeafChild, aggregate
 from rein2_tiers.errors import EvaluationError
 from rein2_tiers.evaluation.base import SEED_HIGH, Backend, EvalJob, EvalResult
 
@@ -25,8 +26,13 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``info`` carries ``scores`` (raw score per child), ``inner_steps`` (inner-environment
     steps this meta-step consumed, the sum of ``child_steps``: per child, the steps of its
-    whole subtree) and ``generated`` (each leaf's full weight vector).
+    whole subtree), ``generated`` (each leaf's full weight vector) and ``reward`` (the step's
+    reward as a Python float).
     Evaluation seeds come from ``self.np_random``, so ``reset(seed=s)`` fixes the run.
+
+    Everything is injected: the children (each owning its ``EdgeSubset``: which weights, where in
+    the action, initial values, action mode), the config and the evaluation backend.
+    ``get_state()`` / ``set_state()`` capture what changes between steps (for checkpoints).
     """
 
     # Not a ClassVar (RUF012's advice): gymnasium's ``Env`` declares ``metadata`` as an instance
@@ -49,8 +55,12 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self.cfg = cfg
         self.backend = backend
         self.episodes = episodes
-        self._slices = _slices([len(c.indices) for c in self.children])
-        self._initial = np.concatenate([c.subset() for c in self.children]).astype(np.float32)
+        start = 0
+        for child in self.children:  # the children's subsets tile the action, in order
+            if child.subset.action.start != start:
+                raise ValueError(f"the subset of {child.node!r} does not follow its siblings' in the action")
+            start = child.subset.action.stop
+        self._initial = np.concatenate([c.subset.initial for c in self.children]).astype(np.float32)
         size = self._initial.size
         self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
         self.observation_space: gym.spaces.Box = _observation_space(cfg, self._initial, len(self.children))
@@ -59,9 +69,9 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._t = 0
 
     def weights_for(self, action: np.ndarray) -> np.ndarray:
-        """The subset values an action generates (absolute, or offset from the initial weights)."""
-        scaled = self.cfg.action_scale * np.clip(action, -1.0, 1.0).astype(np.float32)
-        return scaled + self._initial if self.cfg.action_mode == "offset" else scaled
+        """The subset values an action generates, every child's in action order."""
+        action = np.asarray(action)
+        return np.concatenate([c.subset.values(action) for c in self.children])
 
     def copy(self) -> OuterEnv:
         """An independent copy, as SB3's ``n_envs`` needs.
@@ -70,9 +80,38 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         vectors. It is unseeded until its first ``reset(seed=...)``.
         """
         children = [child.copy() for child in self.children]
-        for child, sl in zip(children, self._slices, strict=True):
-            child.write(self._initial[sl])
+        for child in children:
+            child.write(child.subset.initial)
         return OuterEnv(self.node, children, self.cfg, self.backend, self.episodes)
+
+    def get_state(self) -> dict[str, Any]:
+        """What changes between two steps: RNG, step count, last action and generated weights.
+
+        Plain data (JSON values and numpy arrays), restored by :meth:`set_state`. Children whose
+        weights an SB3 model holds are not included (the model's own checkpoint has them).
+        """
+        return {
+            "rng": self.np_random.bit_generator.state,
+            "t": self._t,
+            "prev": self._prev.copy(),
+            "last_action": self._last_action.copy(),
+            "weights": {
+                c.node: c.weights.copy()
+                for c in self.children
+                if isinstance(c, LeafChild) or c.learner is None
+            },
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a :meth:`get_state` result (the env must have been reset or seeded once)."""
+        self.np_random.bit_generator.state = state["rng"]
+        self._t = int(state["t"])
+        self._prev = np.asarray(state["prev"], np.float32).copy()
+        self._last_action = np.asarray(state["last_action"], np.float32).copy()
+        for child in self.children:
+            saved = state["weights"].get(child.node)
+            if saved is not None:
+                child.weights[:] = saved
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -93,8 +132,8 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
             raise EvaluationError(f"node {self.node!r} received a NaN or inf action")
         self._last_action = np.clip(action, -1.0, 1.0)
         self._values = self.weights_for(action)
-        for child, sl in zip(self.children, self._slices, strict=True):
-            child.write(self._values[sl])
+        for child in self.children:
+            child.write(self._values[child.subset.action])
         self._seeds = self.np_random.integers(0, SEED_HIGH, size=self.episodes)
         self._jobs = [c.job(self._seeds) for c in self.children if isinstance(c, LeafChild)]
         return self._jobs
@@ -125,6 +164,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
             "inner_steps": sum(child_steps.values()),
             "child_steps": child_steps,
             "generated": {job.name: job.weights for job in self._jobs},  # the copies that were scored
+            "reward": reward,
         }
         return obs.astype(np.float32), reward, False, self._t >= self.cfg.horizon, info
 
@@ -134,22 +174,18 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         if mode == "zeros":
             return np.zeros(self.observation_space.shape, np.float32)
         if mode == "state":
-            last = [_score_feature(normalize(scores[c.node], c.reference, _env_id(c))) for c in self.children]
+            last = [_score_feature(normalize(scores[c.node], c.reference, c.env_id)) for c in self.children]
             return np.concatenate([self._last_action, np.asarray(last, np.float32)]).astype(np.float32)
         return np.clip(self._values - self._prev, self.observation_space.low, self.observation_space.high)
 
     def _reward_scores(self, scores: dict[str, float]) -> dict[str, float]:
         if not self.cfg.normalize:
             return scores
-        return {c.node: normalize(scores[c.node], c.reference, _env_id(c)) for c in self.children}
+        return {c.node: normalize(scores[c.node], c.reference, c.env_id) for c in self.children}
 
 
 STATE_SCORE_BOUND = 10.0
 """``observation: state`` clips each child's (normalised) last score to +-this bound."""
-
-
-def _env_id(child: Child) -> str | None:
-    return child.env.id if isinstance(child, LeafChild) else None
 
 
 def _score_feature(score: float) -> float:
@@ -169,11 +205,3 @@ def _observation_space(cfg: OuterConfig, initial: np.ndarray, n_children: int) -
     if cfg.action_mode == "absolute":
         bound = cfg.action_scale + max(cfg.action_scale, float(np.abs(initial).max()))
     return gym.spaces.Box(-bound, bound, (size,), np.float32)
-
-
-def _slices(sizes: Sequence[int]) -> list[slice]:
-    ends = np.cumsum(sizes)
-    return [slice(int(e - s), int(e)) for s, e in zip(sizes, ends, strict=True)]
-
-
-__all__ = ["MetaChild", "OuterEnv"]

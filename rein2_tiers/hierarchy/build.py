@@ -5,6 +5,7 @@ from __future__ import annotations
 import networkx as nx
 
 from rein2_tiers import registry
+from rein2_tiers.config.references import REFERENCE_SCORES
 from rein2_tiers.config.schema import HierarchyConfig, RunConfig
 from rein2_tiers.errors import ConfigError
 
@@ -85,6 +86,23 @@ def _check_node(graph: nx.DiGraph, node: str) -> None:
             raise ConfigError(f"{path}.outer.child_weights", f"{unknown} are not children of {node!r}")
     if cfg.outer.aggregate == "weighted" and weights is None:
         raise ConfigError(f"{path}.outer.child_weights", "aggregate: weighted needs child_weights")
+    if not leaf and cfg.outer.normalize:
+        for child in graph.successors(node):
+            _check_reference(graph, node, child)
+
+
+def _check_reference(graph: nx.DiGraph, node: str, leaf: str) -> None:
+    """``normalize: true`` needs (random, solved) scores for each leaf child; never skip it silently."""
+    leaf_cfg = graph.nodes[leaf]["config"]
+    if graph.out_degree(leaf) > 0 or leaf_cfg.reference is not None or leaf_cfg.env is None:
+        return
+    if leaf_cfg.env.id not in REFERENCE_SCORES:
+        raise ConfigError(
+            f"{graph.nodes[leaf]['path']}.reference",
+            f"{graph.nodes[node]['path']}.outer.normalize is true but {leaf_cfg.env.id!r} has no built-in "
+            f"reference scores (built-in: {', '.join(REFERENCE_SCORES)}); "
+            "give reference: {random: ..., solved: ...}",
+        )
 
 
 def _check_env_id(env_id: str, path: str) -> None:

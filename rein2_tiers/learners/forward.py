@@ -7,7 +7,7 @@ episodes and across agents, and ships to Ray workers as a few arrays.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -27,17 +27,29 @@ independent of the batch, so serial, vector, population and Ray evaluations agre
 """
 
 
-def activate(x: np.ndarray, kind: Activation) -> np.ndarray:
-    """The hidden activation, in place where numpy allows."""
-    if kind == "relu":
-        return np.maximum(x, 0.0, out=x)
-    if kind == "tanh":
-        return np.tanh(x, out=x)
-    if kind == "elu":
-        return np.where(x > 0, x, np.expm1(x))
-    if kind == "leaky_relu":
-        return np.where(x > 0, x, 0.01 * x)
+def _elu(x: np.ndarray) -> np.ndarray:
+    np.copyto(x, np.where(x > 0, x, np.expm1(x)))
     return x
+
+
+def _leaky_relu(x: np.ndarray) -> np.ndarray:
+    np.copyto(x, np.where(x > 0, x, 0.01 * x))
+    return x
+
+
+ACTIVATIONS: dict[Activation, Callable[[np.ndarray], np.ndarray]] = {
+    "relu": lambda x: np.maximum(x, 0.0, out=x),
+    "tanh": lambda x: np.tanh(x, out=x),
+    "elu": _elu,
+    "leaky_relu": _leaky_relu,
+    "identity": lambda x: x,
+}
+"""Every hidden activation, applied in place; the one dispatch both forward passes use."""
+
+
+def activate(x: np.ndarray, kind: Activation) -> np.ndarray:
+    """The hidden activation, in place."""
+    return ACTIVATIONS[kind](x)
 
 
 def _transpose_into(dst: np.ndarray, src: np.ndarray) -> None:

@@ -108,6 +108,22 @@ class SB3Learner:
         """Greedy actions for a batch of observations, via the numpy forward pass."""
         return self.spec.act(self.get_flat(), obs)
 
+    def training_state(self) -> dict[str, int]:
+        """The counters a checkpoint keeps beside the model's zip (SB3 saves no ``num_timesteps``
+        into ``set_parameters``)."""
+        return {"num_timesteps": self.model.num_timesteps, "n_updates": getattr(self.model, "_n_updates", 0)}
+
+    def restore(self, zip_path: str, state: dict[str, int]) -> None:
+        """Load a checkpoint written by ``model.save`` plus :meth:`training_state`, in place.
+
+        The only place that sets SB3's private ``_n_updates`` (the ``train/n_updates`` log key
+        would restart at 0 otherwise); the adapter is the one module that knows SB3's internals.
+        """
+        self.model.set_parameters(zip_path, exact_match=True)
+        self.model.num_timesteps = int(state["num_timesteps"])
+        if hasattr(self.model, "_n_updates"):
+            self.model._n_updates = int(state["n_updates"])
+
 
 def build_model(cfg: LearnerConfig, env: GymEnv, seed: int, *, leaf: bool = False) -> BaseAlgorithm:
     """Construct the configured SB3 algorithm on ``env`` (no training happens here)."""

@@ -1,30 +1,38 @@
-"""Weight-subset strategies (the paper's RBV and friends).
+"""Weight-subset strategies (the paper's RBV and friends) and the edge subset they produce.
 
 A strategy picks, once per run, which indices of a child's flat weight vector the parent
 writes; the other weights keep their initial values. Pure numpy: the same ``rng`` gives the
-same indices, so a strategy is unit-testable without SB3.
+same indices, so a strategy is unit-testable without SB3. An :class:`EdgeSubset` is the
+result for one edge (parent -> child): the indices, where their values sit in the parent's
+action, the child's initial values there and how an action becomes weights. The child owns it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol
+from dataclasses import dataclass
+from typing import Literal, Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from rein2_tiers import registry
 
-DEFAULT_FRACTION = 0.01
+ActionMode = Literal["absolute", "offset"]
 
 
 def subset_size(n_weights: int, fraction: float | None, size: int | None) -> int:
-    """Number of weights a strategy selects: an exact ``size``, else ``fraction`` of them (≥ 1)."""
+    """Number of weights a strategy selects: an exact ``size``, else ``fraction`` of them (≥ 1).
+
+    The default fraction (the paper's 1 %) lives in the schema, ``StrategyConfig.fraction``.
+    """
     if size is not None:
         if size > n_weights:
             raise ValueError(f"size {size} exceeds the child's {n_weights} weights")
         return size
-    share = DEFAULT_FRACTION if fraction is None else fraction
-    return min(n_weights, max(1, round(share * n_weights)))
+    if fraction is None:
+        raise ValueError("a strategy needs a fraction or a size")
+    return min(n_weights, max(1, round(fraction * n_weights)))
 
 
 class WeightSubset(Protocol):
@@ -32,7 +40,8 @@ class WeightSubset(Protocol):
 
     ``layer_sizes`` are the sizes of the child's parameter tensors in flat-vector order
     (e.g. ``[256, 64, 4096, 64, 128, 2]`` for a [64, 64] Q-net on CartPole).
-    Returns sorted, unique int64 indices into the flat vector.
+    Returns sorted, unique int64 indices into the flat vector. A strategy may also define
+    ``size(n_weights, fraction, size) -> k`` (default: :func:`subset_size`).
     """
 
     def select(self, layer_sizes: Sequence[int], k: int, rng: np.random.Generator) -> np.ndarray: ...
@@ -41,6 +50,8 @@ class WeightSubset(Protocol):
 class RandomSubset:
     """The paper's Randomized Batch Vector: k indices uniformly at random."""
 
+    size = staticmethod(subset_size)
+
     def select(self, layer_sizes: Sequence[int], k: int, rng: np.random.Generator) -> np.ndarray:
         n = int(sum(layer_sizes))
         return np.sort(rng.choice(n, size=k, replace=False)).astype(np.int64)
@@ -48,6 +59,8 @@ class RandomSubset:
 
 class LayerwiseSubset:
     """Stratified RBV: every parameter tensor gets its share of k (at least one each when k allows)."""
+
+    size = staticmethod(subset_size)
 
     def select(self, layer_sizes: Sequence[int], k: int, rng: np.random.Generator) -> np.ndarray:
         sizes = np.asarray(layer_sizes, dtype=np.int64)
@@ -71,6 +84,8 @@ class LayerwiseSubset:
 class OutputFirstSubset:
     """The weights nearest the output first: the last tensors, then backwards, randomly within a tensor."""
 
+    size = staticmethod(subset_size)
+
     def select(self, layer_sizes: Sequence[int], k: int, rng: np.random.Generator) -> np.ndarray:
         sizes = list(layer_sizes)
         offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
@@ -88,6 +103,10 @@ class OutputFirstSubset:
 class FullSubset:
     """Every weight (RBV 100 %); ``k`` is ignored."""
 
+    @staticmethod
+    def size(n_weights: int, fraction: float | None, size: int | None) -> int:
+        return n_weights
+
     def select(self, layer_sizes: Sequence[int], k: int, rng: np.random.Generator) -> np.ndarray:
         return np.arange(int(sum(layer_sizes)), dtype=np.int64)
 
@@ -95,3 +114,57 @@ class FullSubset:
 def make_strategy(name: str) -> WeightSubset:
     """Instantiate a registered strategy by name."""
     return registry.resolve("strategy", name)()
+
+
+def strategy_size(strategy: WeightSubset, n_weights: int, fraction: float | None, size: int | None) -> int:
+    """``strategy.size(...)`` when the strategy defines it, else :func:`subset_size`."""
+    rule = getattr(strategy, "size", subset_size)
+    return int(rule(n_weights, fraction, size))
+
+
+@dataclass(frozen=True, eq=False)
+class EdgeSubset:
+    """The weights one parent writes in one child: everything about an edge's subset in one place.
+
+    Attributes:
+        indices: sorted int64 indices into the child's flat weight vector.
+        action: the slice of the parent's action that holds this child's values.
+        initial: the child's weights at ``indices`` when the run was built (float32).
+        mode: ``offset`` (weight = initial + scale * a) or ``absolute`` (weight = scale * a).
+        scale: the scale of the [-1, 1] action.
+    """
+
+    indices: npt.NDArray[np.int64]
+    action: slice
+    initial: npt.NDArray[np.float32]
+    mode: ActionMode = "offset"
+    scale: float = 1.0
+
+    @property
+    def size(self) -> int:
+        """How many weights the parent writes (this child's share of its action dimension)."""
+        return int(self.indices.size)
+
+    def values(self, action: np.ndarray) -> npt.NDArray[np.float32]:
+        """The weight values that this child's part of a parent's (whole) action generates."""
+        scaled = self.scale * np.clip(action[self.action], -1.0, 1.0).astype(np.float32)
+        return scaled + self.initial if self.mode == "offset" else scaled
+
+    def write(self, weights: np.ndarray, values: np.ndarray) -> None:
+        """Write ``values`` (from :meth:`values`) into the child's flat ``weights`` in place."""
+        weights[self.indices] = values
+
+
+def edge_subsets(
+    indices: Sequence[npt.NDArray[np.int64]],
+    initial: Sequence[np.ndarray],
+    mode: ActionMode = "offset",
+    scale: float = 1.0,
+) -> list[EdgeSubset]:
+    """One parent's subsets, laid out one after another in its action (children in config order)."""
+    subsets, start = [], 0
+    for idx, values in zip(indices, initial, strict=True):
+        sl = slice(start, start + int(idx.size))
+        subsets.append(EdgeSubset(idx, sl, np.asarray(values, np.float32)[idx].copy(), mode, scale))
+        start = sl.stop
+    return subsets

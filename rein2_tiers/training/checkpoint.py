@@ -81,3 +81,35 @@ def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.nd
     except (OSError, ValueError) as err:
         raise CheckpointError(f"checkpoint {folder} cannot be read ({err})") from None
     return folder, state, arrays
+
+
+def split_arrays(tree: Any, prefix: str = "") -> tuple[Any, dict[str, np.ndarray]]:
+    """Replace every numpy array in a nested dict/list by ``{"__array__": key}``; return the arrays.
+
+    ``get_state()`` results mix JSON values and arrays; this is how they become ``state.json``
+    plus ``arrays.npz`` (and :func:`join_arrays` the way back).
+    """
+    arrays: dict[str, np.ndarray] = {}
+
+    def walk(node: Any, path: str) -> Any:
+        if isinstance(node, np.ndarray):
+            arrays[path] = node
+            return {"__array__": path}
+        if isinstance(node, dict):
+            return {k: walk(v, f"{path}/{k}") for k, v in node.items()}
+        if isinstance(node, list | tuple):
+            return [walk(v, f"{path}/{i}") for i, v in enumerate(node)]
+        return node
+
+    return walk(tree, prefix), arrays
+
+
+def join_arrays(tree: Any, arrays: dict[str, np.ndarray]) -> Any:
+    """The inverse of :func:`split_arrays`."""
+    if isinstance(tree, dict):
+        if set(tree) == {"__array__"}:
+            return arrays[tree["__array__"]]
+        return {k: join_arrays(v, arrays) for k, v in tree.items()}
+    if isinstance(tree, list):
+        return [join_arrays(v, arrays) for v in tree]
+    return tree

@@ -7,12 +7,15 @@ optimistic); the episode seeds are recorded so SB3's ``evaluate_policy`` can rep
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from rein2_tiers.system import System
+from rein2_tiers.evaluation.base import Backend
+from rein2_tiers.learners.sb3 import SB3Learner
 from rein2_tiers.training.tracker import BestTracker
 
 
@@ -30,12 +33,33 @@ class LeafResult:
 
 
 @dataclass
+class NodeResult:
+    """How one node did over the run.
+
+    ``reward_start`` / ``reward_end``: mean reward of its first / last ``window`` meta-steps
+    (meta-learners; None for leaves); ``best``: its best reward (meta-learners) or best
+    confirmed score (leaves); ``inner_steps``: inner-env steps its subtree consumed.
+    """
+
+    node: str
+    reward_start: float | None
+    reward_end: float | None
+    best: float | None
+    inner_steps: int
+
+
+@dataclass
 class RunResult:
+    """What ``train()`` returns: figures, per-node results, prepared agents and the trained models."""
+
     run_dir: Path
     meta_steps: int
     inner_steps: int
     wall_time: float
     leaves: dict[str, LeafResult]
+    nodes: dict[str, NodeResult] = field(default_factory=dict)
+    models: dict[str, Any] = field(default_factory=dict, repr=False)
+    """The trained SB3 model of every learning node (``BaseAlgorithm``), by node id."""
 
     def summary(self) -> str:
         lines = [
@@ -56,21 +80,26 @@ class RunResult:
             "inner_steps": self.inner_steps,
             "wall_time": self.wall_time,
             "leaves": {k: asdict(v) for k, v in self.leaves.items()},
+            "nodes": {k: asdict(v) for k, v in self.nodes.items()},
         }
         (self.run_dir / "result.json").write_text(json.dumps(data, indent=2))
 
 
 def export_prepared(
-    system: System, trackers: dict[str, BestTracker], out: Path, episodes: int
+    learners: Mapping[str, SB3Learner],
+    backend: Backend,
+    trackers: dict[str, BestTracker],
+    out: Path,
+    episodes: int,
 ) -> dict[str, LeafResult]:
     """Score each leaf's best agent on ``episodes`` fresh episodes; save it as ``out/prepared/<leaf>.zip``."""
     (out / "prepared").mkdir(exist_ok=True)
     (out / "models").mkdir(exist_ok=True)
     results: dict[str, LeafResult] = {}
     for leaf, tracker in trackers.items():
-        learner = system.learners[leaf]
+        learner = learners[leaf]
         weights = tracker.best_weights if tracker.best_weights is not None else learner.get_flat()
-        final, seeds = tracker.score(system.backend, weights, episodes)
+        final, seeds = tracker.score(backend, weights, episodes)
         learner.set_flat(weights)
         path = out / "prepared" / f"{leaf}.zip"
         learner.model.save(path)

@@ -1,0 +1,20 @@
+"""Reference scores of the classic-control envs, for per-env normalisation (DESIGN.md)."""
+
+from __future__ import annotations
+
+from rein2_tiers.config.schema import ReferenceScores
+
+REFERENCE_SCORES: dict[str, ReferenceScores] = {
+    "CartPole-v1": ReferenceScores(random=22.0, solved=475.0),
+    "Acrobot-v1": ReferenceScores(random=-500.0, solved=-100.0),
+    "MountainCar-v0": ReferenceScores(random=-200.0, solved=-110.0),
+}
+"""Built-in (random policy, solved) scores; a leaf's ``reference:`` overrides them."""
+
+
+def normalize(score: float, reference: ReferenceScores | None, env_id: str | None) -> float:
+    """(score - random) / (solved - random), with built-in references for classic control."""
+    ref = reference or (REFERENCE_SCORES.get(env_id) if env_id else None)
+    if ref is None:
+        return score
+    return (score - ref.random) / (ref.solved - ref.random)

@@ -1,0 +1,295 @@
+"""n seeded inner-env episodes stepped together: the unit of work of every evaluation backend.
+
+:class:`EpisodeBatch` implementations run n episodes side by side; finished ones drop out
+(no autoreset); episode ``i`` starts exactly like ``gymnasium.make(env_id).reset(seed=seeds[i])``.
+CartPole, Acrobot and MountainCar have numpy implementations over :mod:`rein2_tiers.inner.physics`;
+any other env id falls back to a list of gymnasium envs (:class:`GymEpisodeBatch`).
+"""
+
+import math
+import operator
+from collections.abc import Sequence
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
+from gymnasium import spaces
+from gymnasium.utils import seeding
+
+from rein2_tiers.inner.physics import (
+    BoolArray,
+    Dynamics,
+    Float32Array,
+    Float64Array,
+    IntArray,
+    StateArray,
+    acrobot_dynamics,
+    cartpole_dynamics,
+    mountain_car_dynamics,
+)
+
+
+@runtime_checkable
+class EpisodeBatch(Protocol):
+    """n seeded episodes stepped together; finished ones drop out (no autoreset).
+
+    Attributes:
+        num_envs: n, fixed at construction.
+        active: Ascending int64 indices (into ``0..n-1``) of running episodes.
+        observation_space: The single-env observation space.
+        action_space: The single-env action space.
+    """
+
+    num_envs: int
+    active: IntArray
+
+    # Read-only, so implementations may narrow them (e.g. to ``spaces.Discrete``).
+    @property
+    def observation_space(self) -> gym.Space[Any]: ...
+
+    @property
+    def action_space(self) -> gym.Space[Any]: ...
+
+    def reset(self, seeds: Sequence[int]) -> Float32Array:
+        """Start episode i like ``env.reset(seed=seeds[i])``; returns ``(n, obs_dim)``."""
+        ...
+
+    def step(self, actions: npt.ArrayLike) -> tuple[Float32Array, Float64Array, BoolArray]:
+        """Step every active episode, with actions in ``active`` order.
+
+        Returns:
+            Observations of the episodes still active afterwards (new ``active``
+            order), and the rewards and done (terminated or truncated) flags of
+            all episodes that were stepped (old ``active`` order).
+        """
+        ...
+
+    def close(self) -> None:
+        """Release the episodes' resources."""
+        ...
+
+
+def check_num_envs(num_envs: int) -> int:
+    """Reject empty or non-integer batch sizes early, not at the first reset."""
+    num_envs = operator.index(num_envs)
+    if num_envs < 1:
+        raise ValueError(f"num_envs must be positive, got {num_envs}")
+    return num_envs
+
+
+def _check_seeds(seeds: Sequence[int], num_envs: int) -> list[int]:
+    """Plain ints, because gymnasium's seeding rejects numpy integers."""
+    if len(seeds) != num_envs:
+        raise ValueError(f"expected {num_envs} seeds, got {len(seeds)}")
+    return [operator.index(seed) for seed in seeds]
+
+
+def _check_can_step(active: IntArray, actions: np.ndarray) -> None:
+    """Fail loudly rather than silently misalign actions with episodes."""
+    if active.size == 0:
+        raise RuntimeError("no active episodes: call reset() first")
+    if actions.ndim == 0 or len(actions) != active.size:
+        raise ValueError(f"expected {active.size} actions (one per active episode), got {actions.shape}")
+
+
+def _resolve_max_episode_steps(env_id: str, max_episode_steps: int | None) -> int | None:
+    """The episode limit ``gymnasium.make`` would apply (``None`` = unlimited)."""
+    if max_episode_steps is None:
+        return gym.spec(env_id).max_episode_steps
+    if max_episode_steps == -1:
+        return None
+    if not isinstance(max_episode_steps, int) or max_episode_steps <= 0:
+        raise ValueError(f"max_episode_steps must be a positive int or -1, got {max_episode_steps!r}")
+    return max_episode_steps
+
+
+class NativeEpisodeBatch:
+    """:class:`EpisodeBatch` over a :class:`Dynamics`, with state compacted to the active set.
+
+    All episodes start together, so one step counter serves for truncation.
+
+    Attributes:
+        state: ``(state_dim, len(active))`` physics state of the active episodes
+            (the single env's ``unwrapped.state``, column per episode).
+    """
+
+    supported_kwargs: ClassVar[frozenset[str]] = frozenset({"max_episode_steps"})
+
+    def __init__(self, dynamics: Dynamics, env_id: str, num_envs: int, max_episode_steps: int | None) -> None:
+        self.num_envs = check_num_envs(num_envs)
+        self.active: IntArray = np.empty(0, dtype=np.int64)
+        self.observation_space = dynamics.observation_space
+        self.action_space = dynamics.action_space
+        self._dynamics = dynamics
+        self._max_episode_steps = _resolve_max_episode_steps(env_id, max_episode_steps)
+        self.state: StateArray = np.empty((0, 0))
+        self._elapsed_steps = 0
+
+    def reset(self, seeds: Sequence[int]) -> Float32Array:
+        """Each episode gets its own generator, as a single env seeded with its seed."""
+        low, high = self._dynamics.reset_bounds
+        self.state = np.concatenate(
+            [
+                self._dynamics.sample_state(seeding.np_random(seed)[0], 1, low, high)
+                for seed in _check_seeds(seeds, self.num_envs)
+            ],
+            axis=1,
+        )
+        self._elapsed_steps = 0
+        self.active = np.arange(self.num_envs, dtype=np.int64)
+        return self._dynamics.observe(self.state)
+
+    def step(self, actions: npt.ArrayLike) -> tuple[Float32Array, Float64Array, BoolArray]:
+        """Advance the active episodes and drop those that ended."""
+        actions = self._checked_actions(actions)
+        state, reward, done = self._dynamics.step(self.state, actions)
+        self._elapsed_steps += 1
+        if self._max_episode_steps is not None and self._elapsed_steps >= self._max_episode_steps:
+            done = np.ones_like(done)
+        if done.any():
+            keep = ~done
+            state = state[:, keep]
+            self.active = self.active[keep]
+        self.state = state
+        return self._dynamics.observe(state), reward, done
+
+    def close(self) -> None:
+        """Nothing to release; present for the :class:`EpisodeBatch` protocol."""
+
+    def _checked_actions(self, actions: npt.ArrayLike) -> IntArray:
+        """Integer actions in the discrete space, as the single envs require."""
+        actions = np.asarray(actions)
+        _check_can_step(self.active, actions)
+        if actions.ndim != 1 or not np.issubdtype(actions.dtype, np.integer):
+            raise TypeError(f"expected a 1-D integer action array, got {actions.dtype} {actions.shape}")
+        if actions.min() < 0 or actions.max() >= self.action_space.n:
+            raise ValueError(f"actions must lie in {self.action_space}")
+        return actions
+
+
+class CartPoleEpisodeBatch(NativeEpisodeBatch):
+    """Batched ``CartPole-v1`` episodes."""
+
+    supported_kwargs = frozenset({"max_episode_steps", "sutton_barto_reward"})
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        max_episode_steps: int | None = None,
+        sutton_barto_reward: bool = False,
+    ) -> None:
+        super().__init__(
+            cartpole_dynamics(sutton_barto_reward=sutton_barto_reward),
+            "CartPole-v1",
+            num_envs,
+            max_episode_steps,
+        )
+
+
+class AcrobotEpisodeBatch(NativeEpisodeBatch):
+    """Batched ``Acrobot-v1`` episodes."""
+
+    def __init__(self, num_envs: int, *, max_episode_steps: int | None = None) -> None:
+        super().__init__(acrobot_dynamics(), "Acrobot-v1", num_envs, max_episode_steps)
+
+
+class MountainCarEpisodeBatch(NativeEpisodeBatch):
+    """Batched ``MountainCar-v0`` episodes."""
+
+    supported_kwargs = frozenset({"max_episode_steps", "goal_velocity"})
+
+    def __init__(
+        self, num_envs: int, *, max_episode_steps: int | None = None, goal_velocity: float = 0
+    ) -> None:
+        super().__init__(
+            mountain_car_dynamics(goal_velocity=goal_velocity),
+            "MountainCar-v0",
+            num_envs,
+            max_episode_steps,
+        )
+
+
+class GymEpisodeBatch:
+    """:class:`EpisodeBatch` over n ``gymnasium.make`` envs, for anything without a native batch.
+
+    Observations are flattened to ``(n, obs_dim)`` float32 so callers see one
+    shape contract whichever implementation they get.
+    """
+
+    def __init__(self, env_id: str, env_kwargs: dict[str, Any], num_envs: int) -> None:
+        self.num_envs = check_num_envs(num_envs)
+        self._envs = [gym.make(env_id, **env_kwargs) for _ in range(self.num_envs)]
+        self.active: IntArray = np.empty(0, dtype=np.int64)
+        self.observation_space = self._envs[0].observation_space
+        self.action_space = self._envs[0].action_space
+        self._obs_dim = math.prod(self.observation_space.shape or ())
+        self._discrete = isinstance(self.action_space, spaces.Discrete)
+
+    def reset(self, seeds: Sequence[int]) -> Float32Array:
+        """Reset env i with ``seeds[i]``."""
+        seeds = _check_seeds(seeds, self.num_envs)
+        observations = [env.reset(seed=seed)[0] for env, seed in zip(self._envs, seeds, strict=True)]
+        self.active = np.arange(self.num_envs, dtype=np.int64)
+        return self._stack(observations)
+
+    def step(self, actions: npt.ArrayLike) -> tuple[Float32Array, Float64Array, BoolArray]:
+        """Step the active envs one by one and drop those that ended."""
+        actions = np.asarray(actions)
+        _check_can_step(self.active, actions)
+        results = [
+            self._envs[i].step(action.item() if self._discrete else action)
+            for i, action in zip(self.active, actions, strict=True)
+        ]
+        rewards = np.array([result[1] for result in results], dtype=np.float64)
+        done = np.array([result[2] or result[3] for result in results], dtype=np.bool_)
+        self.active = self.active[~done]
+        return self._stack([r[0] for r, d in zip(results, done, strict=True) if not d]), rewards, done
+
+    def close(self) -> None:
+        """Close every env (renderers, subprocesses, ...)."""
+        for env in self._envs:
+            env.close()
+
+    def _stack(self, observations: list[Any]) -> Float32Array:
+        """``(len, obs_dim)`` float32, also when no episode is left."""
+        return np.asarray(observations, dtype=np.float32).reshape(len(observations), self._obs_dim)
+
+
+class NativeBatchClass(Protocol):
+    """A :class:`NativeEpisodeBatch` subclass, built from ``num_envs`` and its ``supported_kwargs``.
+
+    Not ``type[NativeEpisodeBatch]``: the base constructor also takes the dynamics and env id.
+    Every subclass accepts ``max_episode_steps``; the other keywords are per env.
+    """
+
+    @property
+    def supported_kwargs(self) -> frozenset[str]: ...
+
+    def __call__(self, num_envs: int, *, max_episode_steps: int | None = None) -> NativeEpisodeBatch: ...
+
+
+NATIVE_BATCHES: dict[str, NativeBatchClass] = {
+    "CartPole-v1": CartPoleEpisodeBatch,
+    "Acrobot-v1": AcrobotEpisodeBatch,
+    "MountainCar-v0": MountainCarEpisodeBatch,
+}
+
+
+def has_native_batch(env_id: str) -> bool:
+    """Whether ``env_id`` has a numpy implementation (for some kwargs)."""
+    return env_id in NATIVE_BATCHES
+
+
+def make_episode_batch(env_id: str, env_kwargs: dict[str, Any], num_envs: int) -> EpisodeBatch:
+    """The native batch when it supports ``env_kwargs``, else :class:`GymEpisodeBatch`.
+
+    ``render_mode=None`` is ignored for the choice since it does not change the
+    dynamics; any other render mode needs the real envs.
+    """
+    native = NATIVE_BATCHES.get(env_id)
+    kwargs = {k: v for k, v in env_kwargs.items() if not (k == "render_mode" and v is None)}
+    if native is not None and kwargs.keys() <= native.supported_kwargs:
+        return native(num_envs, **kwargs)
+    return GymEpisodeBatch(env_id, env_kwargs, num_envs)

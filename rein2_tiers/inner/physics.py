@@ -1,0 +1,274 @@
+"""Numpy classic-control physics that reproduces gymnasium 1.4's single envs.
+
+The physics of CartPole-v1, Acrobot-v1 and MountainCar-v0 is written once as pure array
+functions (a :class:`Dynamics`) and shared by two front ends: the episode batches of
+:mod:`rein2_tiers.inner.batch` (what evaluation steps) and the gymnasium ``VectorEnv`` s of
+:mod:`rein2_tiers.inner.vector_env`.
+
+The arithmetic copies gymnasium's operation order so trajectories are bit-identical to the
+single envs (checked in ``tests/test_batched_envs.py``). States are kept as ``(state_dim, n)``
+arrays, like ``CartPoleVectorEnv.state``.
+"""
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from gymnasium import spaces
+
+Float32Array = npt.NDArray[np.float32]
+Float64Array = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
+StateArray = npt.NDArray[np.floating[Any]]
+"""``(state_dim, n)``; float32 only for Acrobot right after reset, as in gymnasium."""
+
+StepResult = tuple[Float64Array, Float64Array, BoolArray]
+"""New state, reward and terminated flag of every stepped env."""
+
+
+@dataclass(frozen=True, slots=True)
+class Dynamics:
+    """One env's physics as pure array functions, so both front ends share it.
+
+    Attributes:
+        observation_space: The single-env observation space.
+        action_space: The single-env (discrete) action space.
+        reset_bounds: Default ``(low, high)`` of the initial-state draw.
+        sample_state: ``(rng, n, low, high) -> (state_dim, n)`` initial states,
+            drawn from ``rng`` exactly as the single env's ``reset`` draws one.
+        step: ``(state, actions) -> (state, reward, terminated)``; never
+            mutates its inputs.
+        observe: ``state -> (n, obs_dim)`` float32 observations.
+    """
+
+    observation_space: spaces.Box
+    action_space: spaces.Discrete
+    reset_bounds: tuple[float, float]
+    sample_state: Callable[[np.random.Generator, int, float, float], StateArray]
+    step: Callable[[StateArray, IntArray], StepResult]
+    observe: Callable[[StateArray], Float32Array]
+
+
+def _transposed_float32(state: StateArray) -> Float32Array:
+    """Observation that is the state itself, cast like ``np.array(s, float32)``."""
+    return state.T.astype(np.float32)
+
+
+# --- CartPole-v1 (gymnasium/envs/classic_control/cartpole.py, euler integrator) ---
+
+_CP_GRAVITY = 9.8
+_CP_MASSCART = 1.0
+_CP_MASSPOLE = 0.1
+_CP_TOTAL_MASS = _CP_MASSPOLE + _CP_MASSCART
+_CP_LENGTH = 0.5
+_CP_POLEMASS_LENGTH = _CP_MASSPOLE * _CP_LENGTH
+_CP_FORCE_MAG = 10.0
+_CP_TAU = 0.02
+_CP_THETA_THRESHOLD = 12 * 2 * math.pi / 360
+_CP_X_THRESHOLD = 2.4
+
+
+def cartpole_sample_state(rng: np.random.Generator, n: int, low: float, high: float) -> Float64Array:
+    """Draw like ``CartPoleEnv.reset`` (``uniform(size=(4,))``) for each column."""
+    return rng.uniform(low=low, high=high, size=(4, n))
+
+
+def cartpole_step(state: StateArray, actions: IntArray, *, sutton_barto_reward: bool = False) -> StepResult:
+    """One euler step of ``CartPoleEnv.step``, keeping its operation order."""
+    x, x_dot, theta, theta_dot = state
+    force = np.where(actions == 1, _CP_FORCE_MAG, -_CP_FORCE_MAG)
+    costheta = np.cos(theta)
+    sintheta = np.sin(theta)
+    temp = (force + _CP_POLEMASS_LENGTH * np.square(theta_dot) * sintheta) / _CP_TOTAL_MASS
+    thetaacc = (_CP_GRAVITY * sintheta - costheta * temp) / (
+        _CP_LENGTH * (4.0 / 3.0 - _CP_MASSPOLE * np.square(costheta) / _CP_TOTAL_MASS)
+    )
+    xacc = temp - _CP_POLEMASS_LENGTH * thetaacc * costheta / _CP_TOTAL_MASS
+    new = np.empty_like(state, dtype=np.float64)
+    np.add(x, _CP_TAU * x_dot, out=new[0])
+    np.add(x_dot, _CP_TAU * xacc, out=new[1])
+    np.add(theta, _CP_TAU * theta_dot, out=new[2])
+    np.add(theta_dot, _CP_TAU * thetaacc, out=new[3])
+    terminated = (
+        (new[0] < -_CP_X_THRESHOLD)
+        | (new[0] > _CP_X_THRESHOLD)
+        | (new[2] < -_CP_THETA_THRESHOLD)
+        | (new[2] > _CP_THETA_THRESHOLD)
+    )
+    if sutton_barto_reward:
+        reward = np.where(terminated, -1.0, 0.0)
+    else:
+        reward = np.ones(terminated.shape)
+    return new, reward, terminated
+
+
+def cartpole_dynamics(*, sutton_barto_reward: bool = False) -> Dynamics:
+    """Fresh CartPole-v1 dynamics (new space objects, so their RNGs are not shared)."""
+    high = np.array(
+        [_CP_X_THRESHOLD * 2, np.inf, _CP_THETA_THRESHOLD * 2, np.inf],
+        dtype=np.float32,
+    )
+    return Dynamics(
+        observation_space=spaces.Box(-high, high, dtype=np.float32),
+        action_space=spaces.Discrete(2),
+        reset_bounds=(-0.05, 0.05),
+        sample_state=cartpole_sample_state,
+        step=partial(cartpole_step, sutton_barto_reward=sutton_barto_reward),
+        observe=_transposed_float32,
+    )
+
+
+# --- Acrobot-v1 (gymnasium/envs/classic_control/acrobot.py: "book" dynamics,
+# rk4 over [0, dt], torque noise 0) ---
+
+_AC_DT = 0.2
+_AC_L1 = 1.0
+_AC_M1 = 1.0
+_AC_M2 = 1.0
+_AC_LC1 = 0.5
+_AC_LC2 = 0.5
+_AC_I1 = 1.0
+_AC_I2 = 1.0
+_AC_G = 9.8
+_AC_MAX_VEL_1 = 4 * math.pi
+_AC_MAX_VEL_2 = 9 * math.pi
+
+
+def _libm_square(x: Float64Array) -> Float64Array:
+    """``x**2`` as numpy computes it for a float64 *scalar* (libm ``pow``).
+
+    Acrobot's ``_dsdt`` squares numpy scalars; libm ``pow(x, 2)`` differs from
+    ``x * x`` (what ``array ** 2`` / ``np.square`` compute) in the last ulp for
+    ~0.1% of inputs, which the chaotic dynamics amplifies. ``float_power`` with
+    a scalar exponent goes through libm ``pow`` and matches (measured).
+    """
+    return np.float_power(x, 2)
+
+
+def acrobot_sample_state(
+    rng: np.random.Generator, n: int, low: float, high: float
+) -> npt.NDArray[np.float32]:
+    """Draw like ``AcrobotEnv.reset``, float32 included (it affects the first obs)."""
+    return rng.uniform(low=low, high=high, size=(4, n)).astype(np.float32)
+
+
+def _acrobot_dsdt(y: Float64Array, a: Float64Array) -> Float64Array:
+    """``AcrobotEnv._dsdt`` over columns; each expression copies gymnasium's."""
+    m1, m2, l1, lc1, lc2 = _AC_M1, _AC_M2, _AC_L1, _AC_LC1, _AC_LC2
+    I1, I2, g, pi = _AC_I1, _AC_I2, _AC_G, math.pi  # gymnasium's names
+    theta1, theta2, dtheta1, dtheta2 = y
+    cos_theta2 = np.cos(theta2)
+    sin_theta2 = np.sin(theta2)
+    d1 = m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * cos_theta2) + I1 + I2
+    d2 = m2 * (lc2**2 + l1 * lc2 * cos_theta2) + I2
+    phi2 = m2 * lc2 * g * np.cos(theta1 + theta2 - pi / 2.0)
+    phi1 = (
+        -m2 * l1 * lc2 * _libm_square(dtheta2) * sin_theta2
+        - 2 * m2 * l1 * lc2 * dtheta2 * dtheta1 * sin_theta2
+        + (m1 * lc1 + m2 * l1) * g * np.cos(theta1 - pi / 2)
+        + phi2
+    )
+    ddtheta2 = (a + d2 / d1 * phi1 - m2 * l1 * lc2 * _libm_square(dtheta1) * sin_theta2 - phi2) / (
+        m2 * lc2**2 + I2 - _libm_square(d2) / d1
+    )
+    ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
+    return np.stack((dtheta1, dtheta2, ddtheta1, ddtheta2))
+
+
+def _wrap_inplace(x: Float64Array, low: float, high: float) -> None:
+    """Acrobot's ``wrap``: repeated +/- (high - low), not ``%``, to keep its rounding."""
+    diff = high - low
+    while (over := x > high).any():
+        np.subtract(x, diff, out=x, where=over)
+    while (under := x < low).any():
+        np.add(x, diff, out=x, where=under)
+
+
+def acrobot_step(state: StateArray, actions: IntArray) -> StepResult:
+    """``AcrobotEnv.step`` (its ``rk4`` with one interval) over columns."""
+    y0 = state.astype(np.float64, copy=False)  # gymnasium's np.append upcasts too
+    torque = actions.astype(np.float64) - 1.0  # AVAIL_TORQUE = [-1.0, 0.0, +1]
+    dt = _AC_DT
+    dt2 = dt / 2.0
+    k1 = _acrobot_dsdt(y0, torque)
+    k2 = _acrobot_dsdt(y0 + dt2 * k1, torque)
+    k3 = _acrobot_dsdt(y0 + dt2 * k2, torque)
+    k4 = _acrobot_dsdt(y0 + dt * k3, torque)
+    new = y0 + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    _wrap_inplace(new[:2], -math.pi, math.pi)
+    # gymnasium's bound() is min(max(x, m), M): the same as clip for non-NaN x.
+    np.clip(new[2], -_AC_MAX_VEL_1, _AC_MAX_VEL_1, out=new[2])
+    np.clip(new[3], -_AC_MAX_VEL_2, _AC_MAX_VEL_2, out=new[3])
+    terminated = -np.cos(new[0]) - np.cos(new[1] + new[0]) > 1.0
+    return new, np.where(terminated, 0.0, -1.0), terminated
+
+
+def acrobot_observe(state: StateArray) -> Float32Array:
+    """``AcrobotEnv._get_ob``; trig runs in the state's dtype, as gymnasium's does."""
+    obs = np.empty((state.shape[1], 6), dtype=np.float32)
+    np.cos(state[0], out=obs[:, 0])
+    np.sin(state[0], out=obs[:, 1])
+    np.cos(state[1], out=obs[:, 2])
+    np.sin(state[1], out=obs[:, 3])
+    obs[:, 4] = state[2]
+    obs[:, 5] = state[3]
+    return obs
+
+
+def acrobot_dynamics() -> Dynamics:
+    """Fresh Acrobot-v1 dynamics (new space objects, so their RNGs are not shared)."""
+    high = np.array([1.0, 1.0, 1.0, 1.0, _AC_MAX_VEL_1, _AC_MAX_VEL_2], dtype=np.float32)
+    return Dynamics(
+        observation_space=spaces.Box(low=-high, high=high, dtype=np.float32),
+        action_space=spaces.Discrete(3),
+        reset_bounds=(-0.1, 0.1),
+        sample_state=acrobot_sample_state,
+        step=acrobot_step,
+        observe=acrobot_observe,
+    )
+
+
+# --- MountainCar-v0 (gymnasium/envs/classic_control/mountain_car.py) ---
+
+_MC_MIN_POSITION = -1.2
+_MC_MAX_POSITION = 0.6
+_MC_MAX_SPEED = 0.07
+_MC_GOAL_POSITION = 0.5
+_MC_FORCE = 0.001
+_MC_GRAVITY = 0.0025
+
+
+def mountain_car_sample_state(rng: np.random.Generator, n: int, low: float, high: float) -> Float64Array:
+    """Draw like ``MountainCarEnv.reset``: uniform position, zero velocity."""
+    return np.stack((rng.uniform(low=low, high=high, size=n), np.zeros(n)))
+
+
+def mountain_car_step(state: StateArray, actions: IntArray, *, goal_velocity: float = 0) -> StepResult:
+    """``MountainCarEnv.step``: clip velocity, then position, then stop at the wall."""
+    position, velocity = state
+    velocity = velocity + ((actions - 1) * _MC_FORCE + np.cos(3 * position) * (-_MC_GRAVITY))
+    new = np.empty_like(state, dtype=np.float64)
+    np.clip(velocity, -_MC_MAX_SPEED, _MC_MAX_SPEED, out=new[1])
+    np.clip(position + new[1], _MC_MIN_POSITION, _MC_MAX_POSITION, out=new[0])
+    new[1, (new[0] == _MC_MIN_POSITION) & (new[1] < 0)] = 0.0
+    terminated = (new[0] >= _MC_GOAL_POSITION) & (new[1] >= goal_velocity)
+    return new, np.full(terminated.shape, -1.0), terminated
+
+
+def mountain_car_dynamics(*, goal_velocity: float = 0) -> Dynamics:
+    """Fresh MountainCar-v0 dynamics (new space objects, so their RNGs are not shared)."""
+    low = np.array([_MC_MIN_POSITION, -_MC_MAX_SPEED], dtype=np.float32)
+    high = np.array([_MC_MAX_POSITION, _MC_MAX_SPEED], dtype=np.float32)
+    return Dynamics(
+        observation_space=spaces.Box(low, high, dtype=np.float32),
+        action_space=spaces.Discrete(3),
+        reset_bounds=(-0.6, -0.4),
+        sample_state=mountain_car_sample_state,
+        step=partial(mountain_car_step, goal_velocity=goal_velocity),
+        observe=_transposed_float32,
+    )

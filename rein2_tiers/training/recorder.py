@@ -1,0 +1,214 @@
+"""Per-meta-step recording: scores, best agents, inner steps, CSV/TensorBoard, progress bar.
+
+:class:`MetaStepLog` holds the run's counters and writers; :class:`Recorder` is the SB3
+``BaseCallback`` that feeds it from each step's ``infos``/``rewards``, whichever env the node
+trains on (its ``OuterEnv``, an ``OuterVecEnv``, or the factory through ``AgentEnv``, whose
+``info["nodes"]`` carries every meta-learner's step). Recording happens here, never inside an env.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
+
+from rein2_tiers.evaluation.base import Backend
+from rein2_tiers.hierarchy import is_leaf, leaves, roots
+from rein2_tiers.training.tracker import BestTracker
+
+NodeSteps = dict[str, dict[str, Any]]
+"""Per meta-learner node: its outer env's step info plus ``reward``."""
+
+
+def csv_columns(graph: nx.DiGraph) -> list[str]:
+    """``meta_step``, ``inner_steps``, then every node's columns, sorted: two runs diff clean."""
+    per_node = []
+    for node in graph.nodes:
+        keys = ("best", "inner_steps", "score") if is_leaf(graph, node) else ("inner_steps", "reward")
+        per_node += [f"{node}/{k}" for k in keys]
+    return ["meta_step", "inner_steps", *sorted(per_node)]
+
+
+class MetaStepCSV:
+    """``meta_steps/progress.csv`` with a fixed column order, continuing a restored file."""
+
+    def __init__(self, path: Path, columns: list[str], restored: str | None = None) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self.columns = columns
+        self._file = path.open("w", newline="")
+        if restored:
+            self._file.write(restored)
+        else:
+            self._file.write(",".join(columns) + "\n")
+        self._writer = csv.DictWriter(self._file, columns)
+
+    def write(self, row: dict[str, Any]) -> None:
+        self._writer.writerow(row)
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
+class MetaStepLog:
+    """The run's per-meta-step record: counters, best-agent trackers and the outputs."""
+
+    def __init__(
+        self,
+        graph: nx.DiGraph,
+        trackers: dict[str, BestTracker],
+        backend: Backend,
+        csv_file: MetaStepCSV,
+        logger: Logger | None = None,
+        on_row: Callable[[MetaStepLog, int], None] | None = None,
+    ) -> None:
+        self.graph, self.trackers, self.backend = graph, trackers, backend
+        self.csv, self.logger, self.on_row = csv_file, logger, on_row
+        self._roots = roots(graph)
+        self.meta_steps = 0
+        self.inner_steps = 0
+        self.node_steps = dict.fromkeys(graph.nodes, 0)  # cumulative, per node's subtree
+        self.rewards: dict[str, list[float]] = {n: [] for n in graph.nodes if not is_leaf(graph, n)}
+        self.stop_at: int | None = None
+        self.started, self.elapsed_before = time.time(), 0.0
+
+    @property
+    def done(self) -> bool:
+        return self.stop_at is not None and self.meta_steps >= self.stop_at
+
+    def record(self, steps: list[NodeSteps]) -> dict[str, float]:
+        """One SB3 step: one :data:`NodeSteps` per SB3 env copy (each copy's step is a meta-step).
+
+        Offers every generated leaf to its tracker and writes one row (means over the copies).
+        Returns each node's mean reward of this step.
+        """
+        self.meta_steps += len(steps)
+        self.inner_steps += sum(int(s[r]["inner_steps"]) for s in steps for r in self._roots if r in s)
+        row: dict[str, Any] = {"meta_step": self.meta_steps, "inner_steps": self.inner_steps}
+        means: dict[str, float] = {}
+        for node in steps[0]:
+            infos = [s[node] for s in steps]
+            self.node_steps[node] += sum(int(info["inner_steps"]) for info in infos)
+            means[node] = float(np.mean([info["reward"] for info in infos]))
+            self.rewards[node].append(means[node])
+            row[f"{node}/reward"] = means[node]
+            row[f"{node}/inner_steps"] = self.node_steps[node]
+            for leaf in infos[0]["generated"]:
+                tracker = self.trackers[leaf]
+                for info in infos:
+                    tracker.offer(self.backend, info["generated"][leaf], info["scores"][leaf])
+                    self.node_steps[leaf] += int(info["child_steps"][leaf])
+                row[f"{leaf}/score"] = float(np.mean([info["scores"][leaf] for info in infos]))
+                row[f"{leaf}/best"] = tracker.best_score
+                row[f"{leaf}/inner_steps"] = self.node_steps[leaf]
+        self.csv.write(row)
+        if self.logger is not None:
+            for key, value in row.items():
+                if key != "meta_step":
+                    self.logger.record(key, value)
+            self.logger.dump(self.meta_steps)
+        if self.on_row is not None:
+            self.on_row(self, len(steps))
+        return means
+
+    def elapsed(self) -> float:
+        """Wall time of the run in seconds, over every resumed part."""
+        return self.elapsed_before + time.time() - self.started
+
+    def summary(self) -> str:
+        """One short line for the console: progress, inner steps and each leaf's best score."""
+        best = ", ".join(f"{leaf} best {t.best_score:.1f}" for leaf, t in self.trackers.items())
+        return f"meta-step {self.meta_steps}: {self.inner_steps} inner steps; {best}"
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "meta_steps": self.meta_steps,
+            "inner_steps": self.inner_steps,
+            "node_steps": dict(self.node_steps),
+            "rewards": {n: list(r) for n, r in self.rewards.items()},
+            "elapsed": self.elapsed(),
+        }
+
+    def load_state(self, state: dict[str, Any]) -> None:
+        self.meta_steps = int(state["meta_steps"])
+        self.inner_steps = int(state["inner_steps"])
+        self.node_steps = {n: int(v) for n, v in state["node_steps"].items()}
+        self.rewards = {n: [float(x) for x in r] for n, r in state.get("rewards", {}).items()} or self.rewards
+        self.elapsed_before = float(state.get("elapsed", 0.0))
+
+    def close(self) -> None:
+        self.csv.close()
+        if self.logger is not None:
+            self.logger.close()
+
+
+class Recorder(BaseCallback):
+    """Feeds :class:`MetaStepLog` after every env step of ``node``'s ``learn()``; stops at ``stop_at``.
+
+    Also records ``rein2/*`` keys (meta-step, reward, inner steps, best scores) into the node's
+    own SB3 logger, so they land in the rollout row of the model that is learning.
+    """
+
+    def __init__(self, node: str, log: MetaStepLog) -> None:
+        super().__init__()
+        self.node, self.log = node, log
+
+    def _on_step(self) -> bool:
+        steps = [info.get("nodes") or {self.node: info} for info in self.locals["infos"]]
+        means = self.log.record(steps)
+        self.logger.record("rein2/meta_step", self.log.meta_steps)
+        self.logger.record("rein2/reward", means[self.node])
+        self.logger.record("rein2/inner_steps", self.log.inner_steps)
+        for leaf, tracker in self.log.trackers.items():
+            self.logger.record(f"rein2/{leaf}_best", tracker.best_score)
+        return not self.log.done or self._rollout_complete()
+
+    def _rollout_complete(self) -> bool:
+        """Whether this step completes an on-policy rollout (``collect_rollouts``' own locals).
+
+        At the target the run stops at once, except on a rollout's last step: then SB3 trains on
+        the complete rollout and ``learn()`` ends by itself (its total is a whole number of rollouts).
+        """
+        n_steps, n_rollout_steps = self.locals.get("n_steps"), self.locals.get("n_rollout_steps")
+        return n_steps is not None and n_rollout_steps is not None and n_steps + 1 == n_rollout_steps
+
+
+class ConsoleProgress:
+    """A progress bar over meta-steps plus a summary line every ``every`` seconds (quiet output)."""
+
+    def __init__(self, total: int, done: int, *, bar: bool, every: float = 5.0) -> None:
+        self.every, self._last = every, time.monotonic()
+        self._bar = _progress_bar(total, done) if bar else None
+
+    def __call__(self, log: MetaStepLog, steps: int) -> None:
+        if self._bar is not None:
+            self._bar.update(steps)
+        now = time.monotonic()
+        if self.every > 0 and now - self._last >= self.every:
+            self._last = now
+            print(log.summary(), flush=True)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _progress_bar(total: int, done: int) -> Any:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from tqdm.rich import tqdm
+
+        return tqdm(total=total, initial=done, desc="meta-steps", unit="step")
+
+
+def leaf_trackers(graph: nx.DiGraph, make: Callable[[str], BestTracker]) -> dict[str, BestTracker]:
+    return {leaf: make(leaf) for leaf in leaves(graph)}
