@@ -36,6 +36,7 @@ from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.errors import CheckpointError, ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.hierarchy import is_leaf, learning_nodes, leaves
+from rein2_tiers.learners.divergence import divergence_as_error
 from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
 from rein2_tiers.training.export import NodeResult, RunResult, export_prepared
 from rein2_tiers.training.recorder import ConsoleProgress, MetaStepCSV, MetaStepLog, Recorder, csv_columns
@@ -104,12 +105,13 @@ def train(
                 model = models[agent]
                 if factory is not None:  # join the running factory episode (AgentEnv.reset)
                     model.set_env(envs[agent], force_reset=True)
-                model.learn(
-                    _whole_rollouts(model, size),
-                    callback=per_node[agent],
-                    log_interval=1,
-                    reset_num_timesteps=False,
-                )
+                with divergence_as_error(agent, model):
+                    model.learn(
+                        _whole_rollouts(model, size),
+                        callback=per_node[agent],
+                        log_interval=1,
+                        reset_num_timesteps=False,
+                    )
                 model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
                 if log.meta_steps >= next_checkpoint or log.done:
                     _checkpoint(run_dir, cfg, system, factory, trackers, log, models)
