@@ -1,0 +1,119 @@
+"""The layers of docs/architecture.md hold: imports only go down, no module cycles, light config.
+
+An ``ast`` walk over every module of the package (function-level and ``TYPE_CHECKING``
+imports included: a type-only import is still a dependency).
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import networkx as nx
+import pytest
+from conftest import ROOT
+
+PACKAGE = ROOT / "rein2_tiers"
+
+# Lowest first. A module may import from its own layer or any layer below it, never above.
+# (The package ``__init__`` is the public surface over all of them and is not in a layer.)
+LAYERS: list[set[str]] = [
+    {"errors", "types"},
+    {"config"},
+    {"registry"},
+    {"hierarchy", "strategies", "learners", "inner"},
+    {"evaluation"},
+    {"envs"},
+    {"training"},
+    {"wiring"},
+    {"run", "overview"},
+    {"cli"},
+]
+LAYER_OF = {part: i for i, parts in enumerate(LAYERS) for part in parts}
+MAX_LINES = 400
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(ROOT).with_suffix("")
+        parts = list(rel.parts[:-1]) if rel.name == "__init__" else list(rel.parts)
+        out[".".join(parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """The package modules that ``name`` imports (``from pkg import sub`` resolves to ``pkg.sub``)."""
+    found: set[str] = set()
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + [base])
+            for alias in node.names:
+                found.add(f"{base}.{alias.name}" if f"{base}.{alias.name}" in MODULES else base)
+    return {m for m in found if m in MODULES and m != name}
+
+
+def _layer(module: str) -> int | None:
+    parts = module.split(".")
+    return LAYER_OF.get(parts[1]) if len(parts) > 1 else None
+
+
+def test_every_module_is_in_a_layer() -> None:
+    missing = [m for m in MODULES if m != "rein2_tiers" and _layer(m) is None]
+    assert not missing, f"add these to LAYERS (and to docs/architecture.md): {missing}"
+
+
+def test_no_import_goes_up_a_layer() -> None:
+    upward = []
+    for name, path in MODULES.items():
+        if name == "rein2_tiers":
+            continue
+        own = _layer(name)
+        for target in _imports(name, path):
+            theirs = _layer(target)
+            if theirs is None or (own is not None and theirs > own):
+                upward.append(f"{name} -> {target}")
+    assert not upward, "imports against the layer order:\n" + "\n".join(upward)
+
+
+def test_no_cycles_between_modules() -> None:
+    graph = nx.DiGraph()
+    for name, path in MODULES.items():
+        graph.add_node(name)
+        graph.add_edges_from((name, t) for t in _imports(name, path) if t != "rein2_tiers")
+    cycles = list(nx.simple_cycles(graph))
+    assert not cycles, f"module import cycles: {cycles}"
+
+
+def test_modules_stay_small() -> None:
+    big = {n: len(p.read_text().splitlines()) for n, p in MODULES.items()}
+    assert not {n: k for n, k in big.items() if k > MAX_LINES}, f"split modules over {MAX_LINES} lines"
+
+
+@pytest.mark.parametrize("module", ["rein2_tiers.config", "rein2_tiers.hierarchy", "rein2_tiers"])
+def test_light_imports_load_neither_torch_nor_sb3(module: str) -> None:
+    heavy = ("torch", "stable_baselines3", "pettingzoo", "ray")
+    code = f"import sys, {module}; print([m for m in {heavy!r} if m in sys.modules])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert out.stdout.strip() == "[]", f"import {module} loaded {out.stdout.strip()}"
+
+
+def test_public_names_resolve_lazily() -> None:
+    code = (
+        "import sys, rein2_tiers\n"
+        "for name in rein2_tiers.__all__: getattr(rein2_tiers, name)\n"
+        "assert callable(rein2_tiers.parallel_env) and callable(rein2_tiers.train)\n"
+        "print('torch' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert out.stdout.strip() == "True"  # the heavy names did load, on demand
