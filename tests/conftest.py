@@ -1,13 +1,17 @@
-"""Shared fixtures: tiny configs built in Python, so every test runs in seconds."""
+"""Shared fixtures and helpers, in one place: tiny configs built in Python, a counting backend, CSV rows."""
 
 from __future__ import annotations
 
+import csv
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
+from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult
+from rein2_tiers.evaluation.serial import SerialBackend
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
@@ -42,3 +46,37 @@ def tiny_cfg() -> RunConfig:
 @pytest.fixture
 def tiny_yaml() -> RunConfig:
     return load_config(CONFIGS / "tiny_two_tier.yaml")
+
+
+class CountingBackend:
+    """Wraps a backend (serial by default) and records what it was asked.
+
+    ``calls``: the number of jobs of every ``evaluate`` call; ``steps``: the inner steps of the
+    latest job of each name (leaf).
+    """
+
+    def __init__(self, inner: Backend | None = None) -> None:
+        self.inner: Backend = inner if inner is not None else SerialBackend()
+        self.calls: list[int] = []
+        self.steps: dict[str, int] = {}
+
+    def evaluate(self, jobs: Sequence[EvalJob]) -> list[EvalResult]:
+        results = self.inner.evaluate(jobs)
+        self.calls.append(len(jobs))
+        for job, result in zip(jobs, results, strict=True):
+            self.steps[job.name] = result.steps
+        return results
+
+    def close(self) -> None:
+        self.inner.close()
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    """The rows of a CSV log (``meta_steps/progress.csv`` or an SB3 ``progress.csv``)."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def meta_rows(run_dir: Path) -> list[dict[str, str]]:
+    """The rows of a run's ``meta_steps/progress.csv``."""
+    return read_csv(run_dir / "meta_steps" / "progress.csv")

@@ -357,25 +357,27 @@ def test_vector_env_first_episode_matches_single_envs(cls: VectorEnvClass, env_i
     raise AssertionError("first episodes did not end")
 
 
+SPEED_UP = 5.0
+"""The numpy vector envs exist to be fast: at 100 envs they must beat SyncVectorEnv by this much
+(measured here: 15-50x; 5x leaves room for a loaded machine)."""
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(("cls", "env_id"), VECTOR_ENVS)
-def test_print_speed_vs_sync_vector_env(
-    cls: VectorEnvClass, env_id: str, capsys: pytest.CaptureFixture[str]
-) -> None:
-    """Not an assertion: a quick look at the speed-up the vector envs exist for."""
+def test_vector_env_is_faster_than_sync_vector_env(cls: VectorEnvClass, env_id: str) -> None:
     n = 100
     actions = np.random.default_rng(0).integers(0, 3, size=(200, n))
 
     def seconds_per_step(env: gym.vector.VectorEnv, steps: int) -> float:
         env.reset(seed=0)
-        start = time.perf_counter()
-        for a in actions[:steps]:
-            env.step(a)
-        return (time.perf_counter() - start) / steps
+        best = np.inf
+        for _ in range(3):  # best of three: a busy neighbour only ever makes a round slower
+            start = time.perf_counter()
+            for a in actions[:steps]:
+                env.step(a)
+            best = min(best, (time.perf_counter() - start) / steps)
+        return best
 
     ours = seconds_per_step(cls(n), 200)
-    sync = seconds_per_step(SyncVectorEnv([lambda: gym.make(env_id)] * n), 40)
-    with capsys.disabled():
-        print(
-            f"\n{cls.__name__}: {ours * 1e6:.0f} us/step, SyncVectorEnv: {sync * 1e6:.0f} us/step, "
-            f"speed-up {sync / ours:.1f}x at {n} envs"
-        )
+    sync = seconds_per_step(SyncVectorEnv([lambda: gym.make(env_id)] * n), 20)
+    assert sync / ours >= SPEED_UP, f"{cls.__name__} only {sync / ours:.1f}x SyncVectorEnv at {n} envs"

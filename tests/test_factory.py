@@ -6,7 +6,6 @@ so the whole file takes seconds.
 
 from __future__ import annotations
 
-import csv
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -15,6 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from conftest import CountingBackend, read_csv
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 from pettingzoo.utils.conversions import parallel_to_aec
 
@@ -58,20 +58,6 @@ def factory_of(cfg: RunConfig, live: bool = False) -> FactoryEnv:
 
 def sampled_actions(env: FactoryEnv, rng: np.random.Generator) -> dict[str, np.ndarray]:
     return {a: rng.uniform(-1, 1, env.action_space(a).shape).astype(np.float32) for a in env.agents}
-
-
-class CountingBackend(SerialBackend):
-    """Serial evaluation that remembers the inner steps of every job, by leaf name."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.steps: dict[str, int] = {}
-
-    def evaluate(self, jobs: Sequence[EvalJob]) -> list[EvalResult]:
-        results = super().evaluate(jobs)
-        for job, result in zip(jobs, results, strict=True):
-            self.steps[job.name] = result.steps
-        return results
 
 
 def node(id_: str, algo: str, env: str | None = None, **extra: Any) -> dict[str, Any]:
@@ -133,13 +119,6 @@ def pettingzoo_checks(make: Callable[[], FactoryEnv], num_cycles: int = 3) -> No
         api_test(parallel_to_aec(make()), num_cycles=num_cycles)
 
 
-def read_csv(path: Path) -> list[dict[str, str]]:
-    with path.open() as f:
-        return list(csv.DictReader(f))
-
-
-# -- PettingZoo API on every bundled config ---------------------------------------------
-@pytest.mark.parametrize("path", BUNDLED, ids=[p.stem for p in BUNDLED])
 def test_pettingzoo_api_on_bundled_config(path: Path) -> None:
     cfg = shrink(load_config(path))
     pettingzoo_checks(lambda: factory_of(cfg))

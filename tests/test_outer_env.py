@@ -121,5 +121,26 @@ def test_same_seed_same_rewards_any_backend() -> None:
 
 
 def test_public_api_exports() -> None:
-    for name in rein2_tiers.__all__:
-        assert hasattr(rein2_tiers, name)
+    """``__all__`` is the public surface (SB3 style): exactly these names, each the real object."""
+    from pettingzoo import AECEnv, ParallelEnv
+
+    from rein2_tiers import envs, evaluation, run, training, wiring
+
+    assert set(rein2_tiers.__all__) == {
+        "Backend", "CheckpointError", "ConfigError", "EvalJob", "EvalResult", "EvaluationError",
+        "FactoryEnv", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv", "Rein2Error", "RunConfig",
+        "RunResult", "SB3Learner", "System", "build_graph", "build_system", "env", "evaluate_prepared",
+        "load_config", "make_backend", "parallel_env", "parse_config", "register", "train",
+    }  # fmt: skip
+    assert rein2_tiers.train is run.train and rein2_tiers.parallel_env is wiring.parallel_env
+    assert rein2_tiers.OuterEnv is envs.outer.OuterEnv and rein2_tiers.RunResult is training.export.RunResult
+    assert rein2_tiers.make_backend is evaluation.make_backend
+    with pytest.raises(AttributeError):
+        rein2_tiers.Trainer  # noqa: B018  (gone: train() is the loop)
+    config = CONFIGS / "tiny_two_tier.yaml"
+    par = rein2_tiers.parallel_env(config)
+    assert isinstance(par, ParallelEnv) and par.possible_agents == ["meta"]
+    assert par.observation_spaces["meta"] is par.observation_space("meta")
+    obs, infos = par.reset(seed=0)
+    assert set(infos) == {"meta"} and par.state().shape == obs["meta"].shape
+    assert isinstance(rein2_tiers.env(config), AECEnv)

@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import csv
 import itertools
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
-from conftest import tiny_dict
+from conftest import CountingBackend, tiny_dict
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from rein2_tiers.config import parse_config
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.evaluation.base import EvalJob, EvalResult
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.evaluation.vector import VectorBackend
 from rein2_tiers.run import train
@@ -21,18 +24,6 @@ from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import build_system
 
 N_ENVS = 3
-
-
-class CountingBackend(VectorBackend):
-    """Records how many jobs each ``evaluate`` call got."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.calls: list[int] = []
-
-    def evaluate(self, jobs):  # type: ignore[no-untyped-def]
-        self.calls.append(len(jobs))
-        return super().evaluate(jobs)
 
 
 def _outer(backend=None, **outer):  # type: ignore[no-untyped-def]
@@ -49,7 +40,7 @@ def _actions(env, steps: int) -> np.ndarray:  # type: ignore[no-untyped-def]
 
 def test_vec_env_conventions() -> None:
     """What SB3 expects of a VecEnv: shapes, dtypes, spaces, auto-reset with terminal_observation."""
-    backend = CountingBackend()
+    backend = CountingBackend(VectorBackend())
     venv = OuterVecEnv.copies(_outer(backend, horizon=2), N_ENVS)
     venv.seed(5)
     obs = venv.reset()
@@ -104,20 +95,52 @@ def test_copies_share_subsets_but_own_their_weights() -> None:
     np.testing.assert_array_equal(second.weights[rest], before[rest])
 
 
+class TargetBackend:
+    """A tiny task: a generated agent scores minus the L1 distance of its weights to ``target``."""
+
+    def __init__(self) -> None:
+        self.target = np.zeros(0, np.float32)
+
+    def evaluate(self, jobs: Sequence[EvalJob]) -> list[EvalResult]:
+        return [
+            EvalResult(
+                np.full(len(job.seeds), -float(np.abs(job.weights - self.target).sum())), len(job.seeds)
+            )
+            for job in jobs
+        ]
+
+    def close(self) -> None:
+        pass
+
+
 def test_ppo_learns_on_it() -> None:
-    venv = OuterVecEnv.copies(_outer(), 2)
+    """PPO on the copies moves its generated weights towards the target: the reward must rise."""
+    backend = TargetBackend()
+    env = _outer(backend)
+    child = env.children[0]
+    backend.target = child.weights.copy()
+    backend.target[child.subset.indices] += 0.5  # reachable: offset mode, action 0.5
     model = PPO(
         "MlpPolicy",
-        venv,
+        OuterVecEnv.copies(env, 2),
         n_steps=8,
-        batch_size=8,
-        n_epochs=1,
-        policy_kwargs={"net_arch": [16]},
+        batch_size=16,
+        learning_rate=1e-2,
+        gamma=0.0,
+        policy_kwargs={"net_arch": [16], "log_std_init": -1.0},
         seed=0,
         device="cpu",
     )
-    model.learn(32)
-    assert model.num_timesteps == 32
+    rewards: list[float] = []
+
+    class Rewards(BaseCallback):
+        def _on_step(self) -> bool:
+            rewards.extend(self.locals["rewards"].tolist())
+            return True
+
+    model.learn(256, callback=Rewards())
+    first, last = np.mean(rewards[:32]), np.mean(rewards[-32:])
+    assert len(rewards) == 256 and last > 0.6 * first, f"no learning: {first:.2f} -> {last:.2f}"
 
 
 def test_trainer_uses_it_for_n_envs(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]

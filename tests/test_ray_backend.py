@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 import signal
 import sys
-import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -153,18 +152,34 @@ def test_worker_killed_mid_evaluation(
     backend: RayBackend,
     long_jobs: tuple[list[EvalJob], list[EvalResult]],
     make_kill: Callable[[RayBackend], Callable[[], None]],
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     jobs, want = long_jobs
-    kill, killed_at = make_kill(backend), []
-    timer = threading.Timer(0.15, lambda: (kill(), killed_at.append(time.monotonic())))
+    kill = make_kill(backend)
+    ray = KillOnFirstWait(backend._ray, kill)
+    monkeypatch.setattr(backend, "_ray", ray)  # the kill is synchronised on the event, not on a timer
     replaced = backend.replaced
-    timer.start()
     got = backend.evaluate(jobs)
-    finished_at = time.monotonic()
-    timer.join()
-    assert killed_at and killed_at[0] < finished_at, "the kill did not happen during the call"
+    assert ray.killed, "the kill did not happen during the call"
     assert backend.replaced == replaced + 1
     assert_same(got, want)
+
+
+class KillOnFirstWait:
+    """The ``ray`` module as the backend sees it, but the first ``ray.wait`` (every chunk was just
+    submitted and none can be done: each takes about a second) kills a worker first."""
+
+    def __init__(self, ray: Any, kill: Callable[[], None]) -> None:
+        self._ray, self._kill, self.killed = ray, kill, False
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._ray, name)
+
+    def wait(self, *args: Any, **kwargs: Any) -> Any:
+        if not self.killed:
+            self.killed = True
+            self._kill()
+        return self._ray.wait(*args, **kwargs)
 
 
 def wait_dead(actor: Any) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import itertools
 import json
 import os
@@ -13,17 +12,12 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import CONFIGS, ROOT, tiny_dict
+from conftest import CONFIGS, ROOT, meta_rows, tiny_dict
 
 from rein2_tiers import cli
 from rein2_tiers.config import parse_config
 from rein2_tiers.errors import CheckpointError
 from rein2_tiers.run import train
-
-
-def _rows(run_dir: Path) -> list[dict[str, str]]:
-    with open(run_dir / "meta_steps" / "progress.csv") as f:
-        return list(csv.DictReader(f))
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +27,7 @@ def finished_run(tmp_path_factory: pytest.TempPathFactory):
 
 
 def test_every_meta_step_is_logged_with_both_axes(finished_run) -> None:
-    rows = _rows(finished_run.run_dir)
+    rows = meta_rows(finished_run.run_dir)
     assert [int(r["meta_step"]) for r in rows] == list(range(1, 17))
     inner = [int(r["inner_steps"]) for r in rows]
     assert all(b > a for a, b in itertools.pairwise(inner)) and inner[-1] == finished_run.inner_steps
@@ -46,9 +40,9 @@ def test_every_meta_step_is_logged_with_both_axes(finished_run) -> None:
 def test_same_config_and_seed_give_identical_logs(finished_run, tmp_path: Path) -> None:
     again = train(parse_config(tiny_dict()), out_dir=tmp_path)
     strip = lambda rows: [{k: v for k, v in r.items() if not k.startswith("time")} for r in rows]  # noqa: E731
-    assert strip(_rows(again.run_dir)) == strip(_rows(finished_run.run_dir))
+    assert strip(meta_rows(again.run_dir)) == strip(meta_rows(finished_run.run_dir))
     other = parse_config({**tiny_dict(), "seed": 1})
-    assert strip(_rows(train(other, out_dir=tmp_path).run_dir)) != strip(_rows(finished_run.run_dir))
+    assert strip(meta_rows(train(other, out_dir=tmp_path).run_dir)) != strip(meta_rows(finished_run.run_dir))
 
 
 def test_prepared_agent_loads_without_rein2_and_reproduces_the_score(finished_run) -> None:
@@ -128,11 +122,12 @@ def test_mismatched_checkpoint_is_refused(finished_run, tmp_path: Path, capsys) 
 
 
 def test_resume_after_sigkill(tmp_path: Path) -> None:
-    """Kill a CLI run with SIGKILL after its first checkpoint; --resume finishes it."""
+    """Kill a CLI run with SIGKILL once its first checkpoint exists; --resume finishes it."""
     import yaml
 
     data = tiny_dict()
-    data["train"].update(meta_steps=400, checkpoint_every=16, log_formats=["csv", "tensorboard"])
+    # Far more meta-steps than it will get: the kill, not a race with the end, stops it.
+    data["train"].update(meta_steps=100_000, checkpoint_every=16, log_formats=["csv", "tensorboard"])
     data["evaluation"]["episodes"] = 2
     config = tmp_path / "c.yaml"
     config.write_text(yaml.safe_dump(data))
@@ -145,9 +140,10 @@ def test_resume_after_sigkill(tmp_path: Path) -> None:
     )
     run = tmp_path / "tiny"
     deadline = time.time() + 120
+    # Synchronise on the file, not on a sleep: the first checkpoint is complete once it exists
+    # (it is renamed into place whole), and the kill may then land anywhere, even mid-checkpoint.
     while time.time() < deadline and not (run / "checkpoint" / "state.json").exists():
-        time.sleep(0.05)
-    time.sleep(0.3)
+        time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert not (run / "result.json").exists(), "the run finished before it could be killed"
@@ -156,7 +152,7 @@ def test_resume_after_sigkill(tmp_path: Path) -> None:
     data["train"]["meta_steps"] = saved + 32
     config.write_text(yaml.safe_dump(data))
     assert cli.main(["train", str(config), "--resume", str(run)]) == 0
-    rows = _rows(run)
+    rows = meta_rows(run)
     assert [int(r["meta_step"]) for r in rows] == list(range(1, saved + 33))
     assert json.loads((run / "result.json").read_text())["meta_steps"] == saved + 32
 
