@@ -51,8 +51,9 @@ import torch
 from rein2_tiers.config import load_config
 from rein2_tiers.config.schema import EnvConfig, LearnerConfig, RunConfig
 from rein2_tiers.evaluation import Backend, EvalJob
+from rein2_tiers.evaluation.episodes import run_population
 from rein2_tiers.evaluation.serial import SerialBackend
-from rein2_tiers.evaluation.vector import VectorBackend, run_population
+from rein2_tiers.evaluation.vector import VectorBackend
 from rein2_tiers.inner.batch import EpisodeBatch, make_episode_batch
 from rein2_tiers.inner.vector_env import AcrobotVectorEnv, MountainCarVectorEnv
 from rein2_tiers.learners.forward import MLPSpec

@@ -1,45 +1,43 @@
-"""The reference backend: one ``gymnasium.make`` env, one episode and one step at a time."""
+"""The reference backend: one ``gymnasium.make`` env, one episode at a time, ``MLPSpec.forward``.
+
+It runs the same episode loop as every backend (``run_population``), but one episode per call,
+in a one-env gymnasium batch, with the readable forward pass: slow, obviously correct, the
+yardstick for the others.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
-import gymnasium as gym
 import numpy as np
 
-from rein2_tiers.evaluation.base import EvalJob, EvalResult, check_actions, env_key
+from rein2_tiers.evaluation.base import EvalJob, EvalResult, env_key
+from rein2_tiers.evaluation.episodes import run_population
+from rein2_tiers.inner.batch import GymEpisodeBatch
+from rein2_tiers.learners.engine import ReferenceNet
 
 
 class SerialBackend:
-    """Plain loops, no batching: slow, obviously correct, the yardstick for the others."""
+    """Plain loops, no batching."""
 
     def __init__(self) -> None:
-        self._envs: dict[tuple[str, str], gym.Env] = {}
+        self._envs: dict[tuple[str, str], GymEpisodeBatch] = {}
 
-    def _env(self, job: EvalJob) -> gym.Env:
+    def _env(self, job: EvalJob) -> GymEpisodeBatch:
         key = env_key(job.env)
         if key not in self._envs:
-            self._envs[key] = gym.make(job.env.id, **job.env.kwargs)
+            self._envs[key] = GymEpisodeBatch(job.env.id, job.env.kwargs, 1)
         return self._envs[key]
 
     def evaluate(self, jobs: Sequence[EvalJob]) -> list[EvalResult]:
         return [self._run(job) for job in jobs]
 
     def _run(self, job: EvalJob) -> EvalResult:
-        env = self._env(job)
-        params = job.spec.unpack(job.weights)
-        returns = np.zeros(len(job.seeds))
-        steps = 0
-        for i, seed in enumerate(job.seeds):
-            obs, _ = env.reset(seed=int(seed))
-            done = False
-            while not done:
-                action = check_actions(job.spec.forward(params, obs[None])[0], job.name)
-                obs, reward, terminated, truncated, _ = env.step(action)
-                returns[i] += float(reward)
-                steps += 1
-                done = terminated or truncated
-        return EvalResult(returns, steps)
+        env, net = self._env(job), ReferenceNet(job.spec, job.weights)
+        episodes = [run_population(env, [replace(job, seeds=(seed,))], net)[0] for seed in job.seeds]
+        returns = np.array([float(e.returns[0]) for e in episodes])
+        return EvalResult(returns, sum(e.steps for e in episodes))
 
     def close(self) -> None:
         for env in self._envs.values():

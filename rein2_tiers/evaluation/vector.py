@@ -14,9 +14,8 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Sequence
 
-import numpy as np
-
-from rein2_tiers.evaluation.base import EvalJob, EvalResult, check_actions, env_key
+from rein2_tiers.evaluation.base import EvalJob, EvalResult, env_key
+from rein2_tiers.evaluation.episodes import run_population
 from rein2_tiers.inner.batch import EpisodeBatch, make_episode_batch
 from rein2_tiers.learners.engine import SingleNet, StackedNet, make_net
 from rein2_tiers.learners.forward import MLPSpec
@@ -75,36 +74,3 @@ class VectorBackend:
 def _make_net(jobs: Sequence[EvalJob]) -> SingleNet | StackedNet:
     """The acting network(s) of jobs sharing spec and episode count, loaded with their weights."""
     return make_net(jobs[0].spec, [job.weights for job in jobs], len(jobs[0].seeds))
-
-
-def run_population(
-    batch: EpisodeBatch, jobs: Sequence[EvalJob], net: SingleNet | StackedNet | None = None
-) -> list[EvalResult]:
-    """P jobs x N episodes in one ``batch`` of P*N (episode ``p*N + i`` is job p's i-th)."""
-    episodes = len(jobs[0].seeds)
-    net = net or _make_net(jobs)
-    obs = batch.reset([int(s) for job in jobs for s in job.seeds])
-    returns = np.zeros(len(jobs) * episodes)
-    lengths = np.zeros(len(jobs) * episodes, dtype=np.int64)
-    t = 0
-    while batch.active.size:
-        idx = batch.active
-        actions = net(obs)
-        if actions.dtype.kind == "f":
-            _check_finite(actions, idx, jobs, episodes)
-        obs, rewards, done = batch.step(actions)
-        returns[idx] += rewards
-        t += 1
-        if done.any():
-            lengths[idx[done]] = t
-            net.drop(done, batch.active)
-    steps = lengths.reshape(len(jobs), episodes).sum(axis=1)
-    return [EvalResult(r, int(s)) for r, s in zip(returns.reshape(len(jobs), episodes), steps, strict=True)]
-
-
-def _check_finite(actions: np.ndarray, idx: np.ndarray, jobs: Sequence[EvalJob], episodes: int) -> None:
-    """Name the agent whose actions went NaN or inf (only the error path pays for finding it)."""
-    bad = ~np.isfinite(actions.reshape(len(actions), -1)).all(axis=1)
-    if bad.any():
-        row = int(np.flatnonzero(bad)[0])
-        check_actions(actions[row], jobs[int(idx[row]) // episodes].name)

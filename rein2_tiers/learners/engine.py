@@ -11,12 +11,33 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from functools import partial
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from rein2_tiers.learners.forward import ACTIVATIONS, Activation, MLPSpec
+
+
+class ActingNet(Protocol):
+    """Actions for the active episodes of a batch; told when some of them end."""
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray: ...
+
+    def drop(self, done: np.ndarray, active: np.ndarray) -> None: ...
+
+
+class ReferenceNet:
+    """``MLPSpec.forward`` as an :class:`ActingNet`: the readable definition, one call per step."""
+
+    def __init__(self, spec: MLPSpec, weights: np.ndarray) -> None:
+        self.spec, self.params = spec, spec.unpack(weights)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return self.spec.forward(self.params, obs)
+
+    def drop(self, done: np.ndarray, active: np.ndarray) -> None:
+        """Nothing to forget: every call gets exactly the active episodes."""
 
 
 def make_net(spec: MLPSpec, weights: Sequence[np.ndarray], episodes: int) -> SingleNet | StackedNet:
