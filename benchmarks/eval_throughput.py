@@ -583,7 +583,7 @@ def report(
         f"## Memory: 64 [256, 256] agents x 100 episodes, MountainCar: peak {mem['peak_mib']:.0f} MiB "
         f"resident ({mem['after_imports_mib']:.0f} MiB after importing rein2_tiers)",
         "",
-        "## End to end: meta-steps/s (Trainer.run, 64 meta-steps)",
+        "## End to end: meta-steps/s (train(), 64 meta-steps)",
         "",
     ]
     labels = list(dict.fromkeys(label for row in e2e.values() for label in row))

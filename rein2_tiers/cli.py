@@ -59,7 +59,6 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _train(args: argparse.Namespace) -> int:
     from rein2_tiers.config import load_config
-    from rein2_tiers.hierarchy import build_graph
     from rein2_tiers.run import train, with_overrides
 
     cfg = with_overrides(
@@ -69,7 +68,6 @@ def _train(args: argparse.Namespace) -> int:
         backend=args.backend,
         quiet=not args.verbose,
     )
-    build_graph(cfg)
     result = train(cfg, out_dir=args.out, resume=args.resume, summary_every=SUMMARY_EVERY)
     print(result.summary())
     return 0

@@ -77,9 +77,9 @@ def train(
         >>> print(result.summary())  # doctest: +SKIP
     """
     cfg = config if isinstance(config, RunConfig) else load_config(config)
-    run_dir = _run_dir(cfg, out_dir, resume)
-    system = build_system(cfg, backend, live_children=True)
+    system = build_system(cfg, backend, live_children=True)  # validates everything before a run dir exists
     try:
+        run_dir = _run_dir(cfg, out_dir, resume)
         agents = learning_nodes(system.graph)
         _check_callbacks(callbacks or {}, agents)
         models = {a: system.learners[a].model for a in agents}
