@@ -144,3 +144,19 @@ def test_public_api_exports() -> None:
     obs, infos = par.reset(seed=0)
     assert set(infos) == {"meta"} and par.state().shape == obs["meta"].shape
     assert isinstance(rein2_tiers.env(config), AECEnv)
+
+
+def test_get_state_and_set_state_continue_the_same_episode() -> None:
+    """Two envs built alike: copying the state of one into the other makes them step the same."""
+    actions = np.random.default_rng(3).uniform(-1, 1, (5, _env().action_space.shape[0])).astype(np.float32)
+    first, second = _env(), _env()
+    first.reset(seed=1)
+    second.reset(seed=99)
+    for a in actions[:2]:
+        first.step(a)
+    second.set_state(first.get_state())
+    for a in actions[2:]:
+        o1, r1, _, t1, i1 = first.step(a)
+        o2, r2, _, t2, i2 = second.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, t1, i1["scores"]) == (r2, t2, i2["scores"])

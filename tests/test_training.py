@@ -16,7 +16,7 @@ from conftest import CONFIGS, ROOT, meta_rows, tiny_dict
 
 from rein2_tiers import cli
 from rein2_tiers.config import parse_config
-from rein2_tiers.errors import CheckpointError
+from rein2_tiers.errors import CheckpointError, ConfigError
 from rein2_tiers.run import train
 
 
@@ -162,3 +162,51 @@ def test_console_script_smoke() -> None:
         ["rein2", "validate", str(CONFIGS / "tiny_two_tier.yaml")], capture_output=True, text=True
     )
     assert out.returncode == 0 and "config OK" in out.stdout
+
+
+def test_cli_train_is_quiet_and_runs_exactly_the_meta_steps_asked(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """20 is no multiple of the tiny PPO's rollout (8): still exactly 20; no SB3 table without -v."""
+    import yaml
+
+    data = tiny_dict()
+    data["train"]["log_formats"] = ["stdout", "csv"]
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert cli.main(["train", str(config), "--out", str(tmp_path), "--meta-steps", "20"]) == 0
+    out = capsys.readouterr().out
+    assert "total_timesteps" not in out and "Logging to" not in out and "20 meta-steps" in out
+    rows = meta_rows(tmp_path / "tiny")
+    assert [int(r["meta_step"]) for r in rows] == list(range(1, 21))
+    assert json.loads((tmp_path / "tiny" / "result.json").read_text())["meta_steps"] == 20
+    assert cli.main(["train", str(config), "--out", str(tmp_path), "--meta-steps", "8", "-v"]) == 0
+    assert "total_timesteps" in capsys.readouterr().out  # -v brings SB3's tables back
+
+
+def test_csv_columns_have_a_fixed_order(finished_run) -> None:
+    with open(finished_run.run_dir / "meta_steps" / "progress.csv") as f:
+        header = f.readline().strip().split(",")
+    assert header[:2] == ["meta_step", "inner_steps"] and header[2:] == sorted(header[2:])
+
+
+def test_per_node_callbacks_reach_learn_and_results_come_back(tmp_path: Path) -> None:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Count(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.steps = 0
+
+        def _on_step(self) -> bool:
+            self.steps += 1
+            return True
+
+    count = Count()
+    result = train(parse_config(tiny_dict()), out_dir=tmp_path, callbacks={"meta": count})
+    assert count.steps == result.meta_steps == 16 and count.model is result.models["meta"]
+    meta, inner = result.nodes["meta"], result.nodes["inner"]
+    assert meta.reward_start is not None and meta.reward_end is not None and meta.best is not None
+    assert inner.best == result.nodes["inner"].best and inner.inner_steps == meta.inner_steps > 0
+    with pytest.raises(ConfigError, match="not learning nodes"):
+        train(parse_config(tiny_dict()), out_dir=tmp_path, callbacks={"inner": count})
