@@ -115,6 +115,7 @@ def test_bad_config_names_the_path(case: str) -> None:
     assert text in str(err.value)
 
 
+@pytest.mark.slow
 def test_subset_larger_than_child_is_rejected() -> None:
     cfg = parse_config(
         _mutated(lambda d: d["hierarchy"]["edges"][0]["strategy"].update(size=10**6, fraction=None))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import runpy
 from pathlib import Path
 
+import pytest
 from conftest import ROOT
 
 
@@ -27,6 +28,7 @@ def test_readme_main_job_uses_a_bundled_config() -> None:
     assert Path(ROOT / "configs" / "cartpole_ppo_dqn.yaml").exists()
 
 
+@pytest.mark.slow
 def test_two_tier_example_runs(tmp_path: Path) -> None:
     import subprocess
     import sys

@@ -119,6 +119,7 @@ def pettingzoo_checks(make: Callable[[], FactoryEnv], num_cycles: int = 3) -> No
         api_test(parallel_to_aec(make()), num_cycles=num_cycles)
 
 
+@pytest.mark.slow
 def test_pettingzoo_api_on_bundled_config(path: Path) -> None:
     cfg = shrink(load_config(path))
     pettingzoo_checks(lambda: factory_of(cfg))
@@ -427,6 +428,7 @@ def test_agents_join_the_running_factory_episode(tmp_path: Path) -> None:
     assert len(set(seen)) == len(seen)
 
 
+@pytest.mark.slow
 # -- the CLI: graph and validate's cost table --------------------------------------------
 def test_cli_graph_dot_and_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import matplotlib.image
@@ -459,6 +461,7 @@ def test_cli_validate_prints_the_cost_table(capsys: pytest.CaptureFixture[str]) 
     assert "one meta-step costs at most 3,000 inner-env steps" in out
 
 
+@pytest.mark.slow
 def test_example_builds_a_valid_three_tier_factory(tmp_path: Path) -> None:
     import importlib.util
 

@@ -101,6 +101,7 @@ def test_modules_stay_small() -> None:
     assert not {n: k for n, k in big.items() if k > MAX_LINES}, f"split modules over {MAX_LINES} lines"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("module", ["rein2_tiers.config", "rein2_tiers.hierarchy", "rein2_tiers"])
 def test_light_imports_load_neither_torch_nor_sb3(module: str) -> None:
     heavy = ("torch", "stable_baselines3", "pettingzoo", "ray")
@@ -109,6 +110,7 @@ def test_light_imports_load_neither_torch_nor_sb3(module: str) -> None:
     assert out.stdout.strip() == "[]", f"import {module} loaded {out.stdout.strip()}"
 
 
+@pytest.mark.slow
 def test_public_names_resolve_lazily() -> None:
     code = (
         "import sys, rein2_tiers\n"

@@ -45,6 +45,7 @@ def test_same_config_and_seed_give_identical_logs(finished_run, tmp_path: Path) 
     assert strip(meta_rows(train(other, out_dir=tmp_path).run_dir)) != strip(meta_rows(finished_run.run_dir))
 
 
+@pytest.mark.slow
 def test_prepared_agent_loads_without_rein2_and_reproduces_the_score(finished_run) -> None:
     """A fresh Python that never imports rein2_tiers loads the zip and scores it with SB3."""
     leaf = finished_run.leaves["inner"]
@@ -121,6 +122,7 @@ def test_mismatched_checkpoint_is_refused(finished_run, tmp_path: Path, capsys) 
     assert "different config" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_resume_after_sigkill(tmp_path: Path) -> None:
     """Kill a CLI run with SIGKILL once its first checkpoint exists; --resume finishes it."""
     import yaml
@@ -157,6 +159,7 @@ def test_resume_after_sigkill(tmp_path: Path) -> None:
     assert json.loads((run / "result.json").read_text())["meta_steps"] == saved + 32
 
 
+@pytest.mark.slow
 def test_console_script_smoke() -> None:
     out = subprocess.run(
         ["rein2", "validate", str(CONFIGS / "tiny_two_tier.yaml")], capture_output=True, text=True
@@ -164,6 +167,7 @@ def test_console_script_smoke() -> None:
     assert out.returncode == 0 and "config OK" in out.stdout
 
 
+@pytest.mark.slow
 def test_cli_train_is_quiet_and_runs_exactly_the_meta_steps_asked(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

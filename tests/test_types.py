@@ -15,6 +15,7 @@ from conftest import ROOT
 
 
 @pytest.mark.slow
+@pytest.mark.slow
 @pytest.mark.skipif(importlib.util.find_spec("mypy") is None, reason="mypy is in the [test] extra")
 def test_mypy() -> None:
     out = subprocess.run(
