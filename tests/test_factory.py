@@ -119,7 +119,9 @@ def pettingzoo_checks(make: Callable[[], FactoryEnv], num_cycles: int = 3) -> No
         api_test(parallel_to_aec(make()), num_cycles=num_cycles)
 
 
+# -- PettingZoo API on every bundled config ---------------------------------------------
 @pytest.mark.slow
+@pytest.mark.parametrize("path", BUNDLED, ids=[p.stem for p in BUNDLED])
 def test_pettingzoo_api_on_bundled_config(path: Path) -> None:
     cfg = shrink(load_config(path))
     pettingzoo_checks(lambda: factory_of(cfg))
@@ -428,8 +430,8 @@ def test_agents_join_the_running_factory_episode(tmp_path: Path) -> None:
     assert len(set(seen)) == len(seen)
 
 
-@pytest.mark.slow
 # -- the CLI: graph and validate's cost table --------------------------------------------
+@pytest.mark.slow
 def test_cli_graph_dot_and_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import matplotlib.image
 
