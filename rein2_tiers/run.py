@@ -6,10 +6,11 @@ callback records every meta-step), checkpoint on the boundaries, and export the 
 
 Schedule (round-robin blocks): the learning nodes take turns; the node whose turn it is runs
 ``model.learn`` for one block while the others act with their current deterministic policies.
+Blocks end on checkpoint boundaries, rounded up to whole rollouts for on-policy algorithms.
 A single-agent hierarchy (the paper's two tiers) trains directly on its ``OuterEnv`` (or its
-``OuterVecEnv`` copies), and its blocks simply follow each other. Blocks end on checkpoint
-boundaries, rounded up to whole rollouts for on-policy algorithms; the run stops at exactly
-``train.meta_steps`` (up to the ``n_envs`` copies of one SB3 step).
+``OuterVecEnv`` copies) with one ``learn()`` for the whole run, checkpointing from a callback
+at rollout starts. The run stops at exactly ``train.meta_steps`` (up to the ``n_envs`` copies
+of one SB3 step).
 """
 
 from __future__ import annotations
@@ -24,10 +25,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat, configure
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
-from torch.utils.tensorboard import SummaryWriter
 
 from rein2_tiers import registry
 from rein2_tiers.config import RunConfig, load_config
@@ -37,9 +36,22 @@ from rein2_tiers.errors import CheckpointError, ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.hierarchy import is_leaf, learning_nodes, leaves
 from rein2_tiers.learners.divergence import divergence_as_error
-from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
+from rein2_tiers.training.checkpoint import (
+    Checkpoints,
+    join_arrays,
+    load_checkpoint,
+    save_checkpoint,
+    split_arrays,
+)
 from rein2_tiers.training.export import NodeResult, RunResult, export_prepared
-from rein2_tiers.training.recorder import ConsoleProgress, MetaStepCSV, MetaStepLog, Recorder, csv_columns
+from rein2_tiers.training.recorder import (
+    ConsoleProgress,
+    MetaStepCSV,
+    MetaStepLog,
+    Recorder,
+    csv_columns,
+    sb3_logger,
+)
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import System, build_system, derived_seed
 
@@ -93,15 +105,23 @@ def train(
             cfg.train.meta_steps, log.meta_steps, bar=cfg.train.progress_bar, every=summary_every
         )
         log.on_row = progress
-        per_node = {a: CallbackList([Recorder(a, log), *_as_list((callbacks or {}).get(a))]) for a in agents}
-        every, turn = cfg.train.checkpoint_every, 0
-        next_checkpoint = (log.meta_steps // every + 1) * every
+        checkpoints = Checkpoints(
+            cfg.train.checkpoint_every,
+            log,
+            lambda: _checkpoint(run_dir, cfg, system, factory, trackers, log, models),
+        )
+        per_node = {
+            a: CallbackList([Recorder(a, log), checkpoints, *_as_list((callbacks or {}).get(a))])
+            for a in agents
+        }
+        turn = 0
         try:
             while not log.done:
                 agent = agents[turn % len(agents)]
                 turn += 1
-                block = cfg.train.block_steps if len(agents) > 1 else every
-                size = min(block, next_checkpoint - log.meta_steps, cfg.train.meta_steps - log.meta_steps)
+                size = cfg.train.meta_steps - log.meta_steps  # one agent: one learn() for the whole run
+                if len(agents) > 1:  # round-robin blocks, each ending on a checkpoint boundary
+                    size = min(size, cfg.train.block_steps, checkpoints.next - log.meta_steps)
                 model = models[agent]
                 if factory is not None:  # join the running factory episode (AgentEnv.reset)
                     model.set_env(envs[agent], force_reset=True)
@@ -113,9 +133,8 @@ def train(
                         reset_num_timesteps=False,
                     )
                 model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
-                if log.meta_steps >= next_checkpoint or log.done:
-                    _checkpoint(run_dir, cfg, system, factory, trackers, log, models)
-                    next_checkpoint = (log.meta_steps // every + 1) * every
+                checkpoints.maybe()
+            checkpoints.final()
         finally:
             progress.close()
         return _finish(run_dir, cfg, system, trackers, log, models, restored)
@@ -234,35 +253,18 @@ def _open_log(
     files = _log_files(run_dir, list(models))
     csv_file = MetaStepCSV(files["meta_steps.csv"], csv_columns(system.graph), texts.get("meta_steps.csv"))
     others: list[str] = [f for f in cfg.train.log_formats if f not in ("stdout", "csv")]
-    logger = _logger(run_dir / "meta_steps", others, None, step) if others else None
+    logger = sb3_logger(run_dir / "meta_steps", others, None, step) if others else None
     log = MetaStepLog(system.graph, trackers, system.backend, csv_file, logger)
     if restored:
         log.load_state(restored["state"]["log"])
     for agent, model in models.items():
         formats: list[str] = list(cfg.train.log_formats)
         model.set_logger(
-            _logger(
+            sb3_logger(
                 files[f"sb3_{agent}.csv"].parent, formats, texts.get(f"sb3_{agent}.csv"), model.num_timesteps
             )
         )
     return log
-
-
-def _logger(folder: Path, formats: list[str], restored_csv: str | None, step: int) -> Logger:
-    """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged."""
-    from stable_baselines3.common.logger import CSVOutputFormat
-
-    logger = configure(str(folder), formats)
-    for fmt in logger.output_formats:
-        if isinstance(fmt, CSVOutputFormat) and restored_csv:
-            fmt.file.write(restored_csv)
-            fmt.file.flush()
-            fmt.keys = restored_csv.splitlines()[0].split(",")
-        elif isinstance(fmt, TensorBoardOutputFormat) and step > 0:
-            # Events logged after the checkpoint by the killed run would show twice otherwise.
-            fmt.writer.close()
-            fmt.writer = SummaryWriter(log_dir=str(folder), purge_step=step + 1)
-    return logger
 
 
 # -- checkpoint -------------------------------------------------------------------------

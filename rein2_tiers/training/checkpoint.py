@@ -11,12 +11,15 @@ from __future__ import annotations
 import hashlib
 import json
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 
 from rein2_tiers.errors import CheckpointError
+from rein2_tiers.training.recorder import MetaStepLog
 
 MANIFEST = "manifest.json"
 
@@ -113,3 +116,36 @@ def join_arrays(tree: Any, arrays: dict[str, np.ndarray]) -> Any:
     if isinstance(tree, list):
         return [join_arrays(v, arrays) for v in tree]
     return tree
+
+
+class Checkpoints(BaseCallback):
+    """Saves a checkpoint once ``log.meta_steps`` has crossed a multiple of ``every``.
+
+    Checked at the start of every rollout (after the previous rollout's update, a clean point)
+    and after every block, so one ``learn()`` can span the whole run; and once at the end.
+    """
+
+    def __init__(self, every: int, log: MetaStepLog, save: Callable[[], None]) -> None:
+        super().__init__()
+        self.every, self.log, self.save = every, log, save
+        self.next = (log.meta_steps // every + 1) * every
+        self._saved_at = -1
+
+    def maybe(self) -> None:
+        if self.log.meta_steps >= self.next:
+            self._save()
+
+    def final(self) -> None:
+        if self._saved_at != self.log.meta_steps:
+            self._save()
+
+    def _save(self) -> None:
+        self.save()
+        self._saved_at = self.log.meta_steps
+        self.next = (self.log.meta_steps // self.every + 1) * self.every
+
+    def _on_rollout_start(self) -> None:
+        self.maybe()
+
+    def _on_step(self) -> bool:
+        return True

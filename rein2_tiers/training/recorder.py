@@ -17,7 +17,8 @@ from typing import Any
 import networkx as nx
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat, configure
+from torch.utils.tensorboard import SummaryWriter
 
 from rein2_tiers.evaluation.base import Backend
 from rein2_tiers.hierarchy import is_leaf, leaves, roots
@@ -212,3 +213,18 @@ def _progress_bar(total: int, done: int) -> Any:
 
 def leaf_trackers(graph: nx.DiGraph, make: Callable[[str], BestTracker]) -> dict[str, BestTracker]:
     return {leaf: make(leaf) for leaf in leaves(graph)}
+
+
+def sb3_logger(folder: Path, formats: list[str], restored_csv: str | None, step: int) -> Logger:
+    """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged."""
+    logger = configure(str(folder), formats)
+    for fmt in logger.output_formats:
+        if isinstance(fmt, CSVOutputFormat) and restored_csv:
+            fmt.file.write(restored_csv)
+            fmt.file.flush()
+            fmt.keys = restored_csv.splitlines()[0].split(",")
+        elif isinstance(fmt, TensorBoardOutputFormat) and step > 0:
+            # Events logged after the checkpoint by the killed run would show twice otherwise.
+            fmt.writer.close()
+            fmt.writer = SummaryWriter(log_dir=str(folder), purge_step=step + 1)
+    return logger
