@@ -12,7 +12,7 @@ just works.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -24,15 +24,14 @@ from rein2_tiers.envs.outer import OuterEnv
 
 
 class OuterVecEnv(VecEnv):
-    """n independent copies of one outer env; ``on_step(self)`` observes every step.
+    """n independent copies of one outer env.
 
-    ``last_rewards`` and ``last_infos`` hold each copy's latest reward and info (with
-    ``scores``, ``inner_steps`` and ``generated``) for whoever tracks the generated agents.
+    Each copy's step ``info`` is its outer env's (``scores``, ``inner_steps``, ``generated``,
+    ``reward``), so an SB3 callback reading ``locals["infos"]`` sees every copy's generated agents;
+    ``last_rewards`` and ``last_infos`` keep the latest ones.
     """
 
-    def __init__(
-        self, envs: Sequence[OuterEnv], on_step: Callable[[OuterVecEnv], None] | None = None
-    ) -> None:
+    def __init__(self, envs: Sequence[OuterEnv]) -> None:
         if not envs:
             raise ValueError("OuterVecEnv needs at least one outer env")
         self.envs = list(envs)
@@ -44,17 +43,14 @@ class OuterVecEnv(VecEnv):
             raise ValueError("all copies must have the same spaces (copies of one outer env)")
         super().__init__(len(self.envs), first.observation_space, first.action_space)
         self.backend = first.backend
-        self.on_step = on_step
         self.last_rewards = np.zeros(self.num_envs, dtype=np.float32)
         self.last_infos: list[dict[str, Any]] = [{} for _ in self.envs]
         self._actions: np.ndarray | None = None
 
     @classmethod
-    def copies(
-        cls, env: OuterEnv, n: int, on_step: Callable[[OuterVecEnv], None] | None = None
-    ) -> OuterVecEnv:
+    def copies(cls, env: OuterEnv, n: int) -> OuterVecEnv:
         """``env`` itself and ``n - 1`` copies of it (so checkpoints of ``env`` cover copy 0)."""
-        return cls([env, *(env.copy() for _ in range(n - 1))], on_step)
+        return cls([env, *(env.copy() for _ in range(n - 1))])
 
     def reset(self) -> np.ndarray:
         obs = []
@@ -84,8 +80,6 @@ class OuterVecEnv(VecEnv):
             obs.append(o)
             self.last_rewards[i], self.last_infos[i] = reward, info
         self._actions = None
-        if self.on_step is not None:
-            self.on_step(self)
         return np.stack(obs), self.last_rewards.copy(), dones, list(self.last_infos)
 
     def close(self) -> None:
