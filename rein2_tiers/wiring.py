@@ -25,7 +25,7 @@ from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, make_backend
-from rein2_tiers.hierarchy import build_graph, children, is_leaf, leaves, roots, tiers
+from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
 from rein2_tiers.strategies import EdgeSubset, edge_subsets, make_strategy, strategy_size
 
@@ -95,11 +95,9 @@ def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_childre
 
 def _model_env(system: System, env: gym.Env) -> gym.Env | OuterVecEnv:
     """What a node's SB3 model steps: its env, or for a meta-learner ``train.n_envs`` copies of it."""
-    n_envs = system.cfg.train.n_envs
+    n_envs = system.cfg.train.n_envs  # > 1 only in two tiers (build_graph checks it)
     if n_envs == 1 or not isinstance(env, OuterEnv):
         return env
-    if len(system.graph) - len(leaves(system.graph)) > 1:
-        raise ConfigError("train.n_envs", "n_envs > 1 needs two tiers (one meta-learner, only leaves below)")
     return OuterVecEnv.copies(env, n_envs)
 
 

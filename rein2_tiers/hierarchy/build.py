@@ -51,6 +51,9 @@ def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
     _check_acyclic(graph)
     for node_id in graph.nodes:
         _check_node(graph, node_id)
+    meta_learners = [n for n in graph.nodes if graph.out_degree(n) > 0]
+    if isinstance(cfg, RunConfig) and cfg.train.n_envs > 1 and len(meta_learners) > 1:
+        raise ConfigError("train.n_envs", "n_envs > 1 needs two tiers (one meta-learner, only leaves below)")
     if isinstance(cfg, RunConfig) and not registry.is_registered("backend", cfg.evaluation.backend):
         known = ", ".join(registry.names("backend"))
         raise ConfigError("evaluation.backend", f"unknown backend {cfg.evaluation.backend!r}; known: {known}")
