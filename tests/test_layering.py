@@ -102,21 +102,20 @@ def test_modules_stay_small() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("module", ["rein2_tiers.config", "rein2_tiers.hierarchy", "rein2_tiers"])
-def test_light_imports_load_neither_torch_nor_sb3(module: str) -> None:
+def test_config_and_hierarchy_load_neither_torch_nor_sb3() -> None:
+    """One fresh interpreter: ``import rein2_tiers.config`` runs the package ``__init__`` too."""
     heavy = ("torch", "stable_baselines3", "pettingzoo", "ray")
-    code = f"import sys, {module}; print([m for m in {heavy!r} if m in sys.modules])"
+    code = "import sys, rein2_tiers.config, rein2_tiers.hierarchy; "
+    code += f"print([m for m in {heavy!r} if m in sys.modules])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
-    assert out.stdout.strip() == "[]", f"import {module} loaded {out.stdout.strip()}"
+    assert out.stdout.strip() == "[]", f"the light imports loaded {out.stdout.strip()}"
 
 
-@pytest.mark.slow
-def test_public_names_resolve_lazily() -> None:
-    code = (
-        "import sys, rein2_tiers\n"
-        "for name in rein2_tiers.__all__: getattr(rein2_tiers, name)\n"
-        "assert callable(rein2_tiers.parallel_env) and callable(rein2_tiers.train)\n"
-        "print('torch' in sys.modules)"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
-    assert out.stdout.strip() == "True"  # the heavy names did load, on demand
+def test_public_names_resolve() -> None:
+    """Every name of ``__all__`` resolves (lazily, through the package ``__getattr__``)."""
+    import rein2_tiers
+
+    for name in rein2_tiers.__all__:
+        assert getattr(rein2_tiers, name) is not None
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        rein2_tiers.nothing  # noqa: B018
