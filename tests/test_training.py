@@ -214,3 +214,11 @@ def test_per_node_callbacks_reach_learn_and_results_come_back(tmp_path: Path) ->
     assert inner.best == result.nodes["inner"].best and inner.inner_steps == meta.inner_steps > 0
     with pytest.raises(ConfigError, match="not learning nodes"):
         train(parse_config(tiny_dict()), out_dir=tmp_path, callbacks={"inner": count})
+
+
+def test_a_single_agent_trains_directly_on_its_outer_env(finished_run) -> None:
+    """No factory view in between: the meta-learner's SB3 env wraps the OuterEnv itself."""
+    from rein2_tiers.envs.outer import OuterEnv
+
+    venv = finished_run.models["meta"].get_env()
+    assert venv.num_envs == 1 and isinstance(venv.envs[0].unwrapped, OuterEnv)
