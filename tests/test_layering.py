@@ -21,14 +21,14 @@ PACKAGE = ROOT / "rein2_tiers"
 # (The package ``__init__`` is the public surface over all of them and is not in a layer.)
 LAYERS: list[set[str]] = [
     {"errors", "types"},
-    {"config"},
+    {"config", "paper_values"},
     {"registry"},
     {"hierarchy", "strategies", "learners", "inner"},
     {"evaluation"},
     {"envs"},
     {"training"},
     {"wiring"},
-    {"run", "overview"},
+    {"run", "overview", "plot"},
     {"cli"},
 ]
 LAYER_OF = {part: i for i, parts in enumerate(LAYERS) for part in parts}
