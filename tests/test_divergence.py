@@ -34,6 +34,7 @@ def _wide(**learner) -> dict:
     return data
 
 
+@pytest.mark.slow
 def test_learning_rate_times_k_trains_large_action_spaces(tmp_path) -> None:
     result = train(parse_config(_wide(learning_rate_times_k=0.14)), out_dir=tmp_path)
     assert result.meta_steps == 16  # one PPO update of 16 samples, ten epochs

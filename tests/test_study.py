@@ -110,6 +110,7 @@ def test_snapshot_window_and_downsampling() -> None:
     assert text[-1].split(",")[:2] == ["1200", "12000"]
 
 
+@pytest.mark.slow
 def test_quick_study_is_interrupted_resumed_and_skipped(tmp_path: Path) -> None:
     """``paper_table.py --quick``: 2 CartPole trials in 2 worker processes (the CI check)."""
     paper_table.quick(tmp_path, workers=2, log=lambda _: None)
