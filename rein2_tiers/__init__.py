@@ -19,7 +19,15 @@ from gymnasium.envs.registration import register as _register_env
 from gymnasium.envs.registration import registry as _env_registry
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
-from rein2_tiers.errors import CheckpointError, ConfigError, EvaluationError, Rein2Error
+from rein2_tiers.errors import (
+    AgentFileError,
+    CheckpointError,
+    ConfigError,
+    EvaluationError,
+    Rein2Error,
+    RunDirError,
+    UnknownNameError,
+)
 from rein2_tiers.registry import register
 
 if TYPE_CHECKING:
@@ -76,6 +84,7 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
+    "AgentFileError",
     "Backend",
     "CheckpointError",
     "ConfigError",
@@ -89,9 +98,11 @@ __all__ = [
     "OuterVecEnv",
     "Rein2Error",
     "RunConfig",
+    "RunDirError",
     "RunResult",
     "SB3Learner",
     "System",
+    "UnknownNameError",
     "build_graph",
     "build_system",
     "env",

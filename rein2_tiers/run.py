@@ -1,148 +1,32 @@
-"""The Python API: ``train()`` a hierarchy, ``evaluate_prepared()`` an exported agent.
-
-``train()`` reads like SB3's ``learn()``: build the live hierarchy, then for each block of the
-schedule run that node's own SB3 ``learn()`` (a :class:`~rein2_tiers.training.recorder.Recorder`
-callback records every meta-step), checkpoint on the boundaries, and export the prepared agents.
-
-Schedule (round-robin blocks): the learning nodes take turns; the node whose turn it is runs
-``model.learn`` for one block while the others act with their current deterministic policies.
-Blocks end on checkpoint boundaries, rounded up to whole rollouts for on-policy algorithms.
-A single-agent hierarchy (the paper's two tiers) trains directly on its ``OuterEnv`` (or its
-``OuterVecEnv`` copies) with one ``learn()`` for the whole run, checkpointing from a callback
-at rollout starts. The run stops at exactly ``train.meta_steps`` (up to the ``n_envs`` copies
-of one SB3 step).
-"""
+"""The Python API: train a hierarchy, evaluate a prepared agent."""
 
 from __future__ import annotations
 
-import hashlib
 import json
-import math
-from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-from rein2_tiers import registry
-from rein2_tiers.config import RunConfig, load_config
-from rein2_tiers.envs.agent import AgentEnv
-from rein2_tiers.envs.factory import FactoryEnv
-from rein2_tiers.errors import CheckpointError, ConfigError
+from rein2_tiers.config import RunConfig, load_config, parse_config
+from rein2_tiers.errors import CheckpointError, ConfigError, one_line
 from rein2_tiers.evaluation import Backend
-from rein2_tiers.hierarchy import is_leaf, learning_nodes, leaves
-from rein2_tiers.learners.divergence import divergence_as_error
-from rein2_tiers.training.checkpoint import (
-    Checkpoints,
-    join_arrays,
-    load_checkpoint,
-    save_checkpoint,
-    split_arrays,
+from rein2_tiers.rundir import (
+    RunLock,
+    check_resumable,
+    create_run_dir,
+    remove_empty_run_dir,
+    write_json_atomic,
 )
-from rein2_tiers.training.export import NodeResult, RunResult, export_prepared
-from rein2_tiers.training.recorder import (
-    ConsoleProgress,
-    MetaStepCSV,
-    MetaStepLog,
-    Recorder,
-    csv_columns,
-    sb3_logger,
-)
-from rein2_tiers.training.tracker import BestTracker
-from rein2_tiers.wiring import System, build_system, derived_seed
+from rein2_tiers.training.export import RunResult
 
-Callbacks = Mapping[str, BaseCallback | Sequence[BaseCallback]]
-REWARD_WINDOW = 50
-"""Meta-steps averaged for a node's ``reward_start`` / ``reward_end``."""
+if TYPE_CHECKING:
+    from rein2_tiers.loop import Callbacks
+
+CONFIG_COPY = "config.json"
+"""The run's config, saved at the start, so a refused ``--resume`` can say which keys differ."""
 
 
-def train(
-    config: RunConfig | str | Path,
-    *,
-    out_dir: str | Path | None = None,
-    resume: str | Path | None = None,
-    backend: Backend | None = None,
-    callbacks: Callbacks | None = None,
-    summary_every: float = 0.0,
-) -> RunResult:
-    """Train every learning node of the hierarchy and export the prepared agents.
-
-    Args:
-        config: a RunConfig or the path of a YAML file.
-        out_dir: parent of the run directory (default: ``config.train.out_dir``).
-        resume: an existing run directory to continue from its last checkpoint.
-        backend: an evaluation backend instance (default: the one the config names).
-        callbacks: per node id, SB3 callbacks (``EvalCallback``, ``CheckpointCallback``, your
-            own) passed to that node's every ``learn()`` call, after the recorder.
-        summary_every: print a one-line summary every this many seconds (0: never).
-
-    Returns:
-        The run's figures, per-node results, the leaves' prepared agents and the trained models.
-
-    Examples:
-        >>> from rein2_tiers import train
-        >>> result = train("configs/tiny_two_tier.yaml", out_dir="/tmp/rein2-doctest")  # doctest: +SKIP
-        >>> print(result.summary())  # doctest: +SKIP
-    """
-    cfg = config if isinstance(config, RunConfig) else load_config(config)
-    system = build_system(cfg, backend, live_children=True)  # validates everything before a run dir exists
-    try:
-        run_dir = _run_dir(cfg, out_dir, resume)
-        agents = learning_nodes(system.graph)
-        _check_callbacks(callbacks or {}, agents)
-        models = {a: system.learners[a].model for a in agents}
-        factory = system.factory() if len(agents) > 1 else None
-        envs = {a: _training_env(system, factory, a, models) for a in agents}
-        trackers = {leaf: _tracker(system, leaf) for leaf in leaves(system.graph)}
-        restored = _restore(run_dir, system, factory, trackers) if resume is not None else None
-        log = _open_log(cfg, run_dir, system, trackers, models, restored)
-        log.stop_at = cfg.train.meta_steps
-        progress = ConsoleProgress(
-            cfg.train.meta_steps, log.meta_steps, bar=cfg.train.progress_bar, every=summary_every
-        )
-        log.on_row = progress
-        checkpoints = Checkpoints(
-            cfg.train.checkpoint_every,
-            log,
-            lambda: _checkpoint(run_dir, cfg, system, factory, trackers, log, models),
-        )
-        per_node = {
-            a: CallbackList([Recorder(a, log), checkpoints, *_as_list((callbacks or {}).get(a))])
-            for a in agents
-        }
-        turn = 0
-        try:
-            while not log.done:
-                agent = agents[turn % len(agents)]
-                turn += 1
-                size = cfg.train.meta_steps - log.meta_steps  # one agent: one learn() for the whole run
-                if len(agents) > 1:  # round-robin blocks, each ending on a checkpoint boundary
-                    size = min(size, cfg.train.block_steps, checkpoints.next - log.meta_steps)
-                model = models[agent]
-                if factory is not None:  # join the running factory episode (AgentEnv.reset)
-                    model.set_env(envs[agent], force_reset=True)
-                with divergence_as_error(agent, model):
-                    model.learn(
-                        _whole_rollouts(model, size),
-                        callback=per_node[agent],
-                        log_interval=1,
-                        reset_num_timesteps=False,
-                    )
-                model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
-                checkpoints.maybe()
-            checkpoints.final()
-        finally:
-            progress.close()
-        return _finish(run_dir, cfg, system, trackers, log, models, restored)
-    finally:
-        system.close()
-
-
-# -- build ------------------------------------------------------------------------------
 def with_overrides(
     cfg: RunConfig,
     *,
@@ -151,233 +35,215 @@ def with_overrides(
     backend: str | None = None,
     quiet: bool = False,
 ) -> RunConfig:
-    """A copy of ``cfg`` with the CLI's overrides applied (``quiet``: no SB3 tables on stdout)."""
+    """A copy of ``cfg`` with the CLI's overrides applied, validated like the YAML.
+
+    ``quiet``: no SB3 tables on stdout (``rein2 train`` without ``-v``).
+    """
+    data = cfg.model_dump()
     if seed is not None:
-        cfg = cfg.model_copy(update={"seed": seed})
-    train_update: dict[str, Any] = {}
+        data["seed"] = seed
     if meta_steps is not None:
-        train_update["meta_steps"] = meta_steps
-    if quiet:
-        train_update["log_formats"] = [f for f in cfg.train.log_formats if f != "stdout"]
-    if train_update:
-        cfg = cfg.model_copy(update={"train": cfg.train.model_copy(update=train_update)})
+        data["train"]["meta_steps"] = meta_steps
     if backend is not None:
-        cfg = cfg.model_copy(update={"evaluation": cfg.evaluation.model_copy(update={"backend": backend})})
+        data["evaluation"]["backend"] = backend
+    if quiet:
+        data["train"]["log_formats"] = [f for f in data["train"]["log_formats"] if f != "stdout"]
+    return parse_config(data)
+
+
+def new_run_dir(cfg: RunConfig, out_dir: str | Path | None = None, label: str | None = None) -> Path:
+    """``out_dir/name``, or ``name_1``, ``name_2``... so a run is never overwritten (atomic ``mkdir``)."""
+    base = Path(out_dir if out_dir is not None else cfg.train.out_dir)
+    return create_run_dir(base, cfg.name, label or ("out_dir" if out_dir is not None else "train.out_dir"))
+
+
+def check_config(cfg: RunConfig) -> RunConfig:
+    """What ``rein2 validate`` checks: values (again: ``model_copy`` skips validation), the graph,
+    every learner built (serial backend, nothing run), the backend's optional dependency.
+
+    Returns the config, validated afresh.
+    """
+    from rein2_tiers.evaluation.serial import SerialBackend
+    from rein2_tiers.wiring import build_system
+
+    cfg = parse_config(cfg.model_dump())
+    build_system(cfg, SerialBackend()).close()
+    check_backend(cfg)
     return cfg
 
 
-def new_run_dir(cfg: RunConfig, out_dir: str | Path | None = None) -> Path:
-    """``out_dir/name``, or ``name_1``, ``name_2``... so a finished run is never overwritten."""
-    base = Path(out_dir if out_dir is not None else cfg.train.out_dir)
-    path, n = base / cfg.name, 0
-    while path.exists():
-        n += 1
-        path = base / f"{cfg.name}_{n}"
-    path.mkdir(parents=True)
-    return path
+def check_backend(cfg: RunConfig) -> None:
+    """The ray backend needs Ray installed; say so before a run starts, not when it builds the backend."""
+    import importlib.util
+
+    if cfg.evaluation.backend == "ray" and importlib.util.find_spec("ray") is None:
+        from rein2_tiers.evaluation.ray import INSTALL_HINT
+
+        raise ConfigError("evaluation.backend", INSTALL_HINT)
 
 
-def _run_dir(cfg: RunConfig, out_dir: str | Path | None, resume: str | Path | None) -> Path:
-    if resume is None:
-        return new_run_dir(cfg, out_dir)
-    run_dir = Path(resume)
-    if not run_dir.is_dir():
-        raise ConfigError("--resume", f"no run directory at {run_dir}")
-    return run_dir
+_RESUME_FREE = {"meta_steps", "out_dir", "log_formats", "progress_bar"}
+"""``train`` keys a resumed run may change (the checkpoint fingerprint ignores them too)."""
 
 
-def _check_callbacks(callbacks: Callbacks, agents: list[str]) -> None:
-    unknown = sorted(set(callbacks) - set(agents))
-    if unknown:
-        raise ConfigError("callbacks", f"{unknown} are not learning nodes; learning nodes: {agents}")
+def _config_dump(cfg: RunConfig) -> dict[str, Any] | None:
+    try:
+        return cfg.model_dump(mode="json")
+    except Exception:  # Python objects in learner kwargs (API use): no saved copy, no diff
+        return None
 
 
-def _as_list(callbacks: BaseCallback | Sequence[BaseCallback] | None) -> list[BaseCallback]:
-    if callbacks is None:
-        return []
-    return [callbacks] if isinstance(callbacks, BaseCallback) else list(callbacks)
+def _differences(old: Any, new: Any, path: str = "") -> list[str]:
+    if isinstance(old, dict) and isinstance(new, dict):
+        out: list[str] = []
+        for key in sorted(set(old) | set(new), key=str):
+            sub = f"{path}.{key}" if path else str(key)
+            if sub.startswith("train.") and sub[6:] in _RESUME_FREE:
+                continue
+            out += _differences(old.get(key), new.get(key), sub)
+        return out
+    if isinstance(old, list) and isinstance(new, list) and len(old) == len(new):
+        return [
+            d
+            for i, (a, b) in enumerate(zip(old, new, strict=True))
+            for d in _differences(a, b, f"{path}[{i}]")
+        ]
+    return [] if old == new else [f"{path} ({old!r} -> {new!r})"]
 
 
-def _training_env(
-    system: System, factory: FactoryEnv | None, agent: str, models: dict[str, BaseAlgorithm]
-) -> VecEnv:
-    """What ``agent`` trains on: its own outer env (one agent) or its view of the factory."""
-    model = models[agent]
-    if factory is None:  # the model was built on its OuterEnv (or OuterVecEnv): train there
-        venv = model.get_env()
-        assert venv is not None  # SB3 types it Optional; build_model always gives one
-    else:
-        policies = {a: _deterministic(m) for a, m in models.items()}
-        venv = DummyVecEnv([lambda: AgentEnv(factory, agent, policies)])
-        model.set_env(venv)
-    venv.seed(system.cfg.seed)
-    return venv
-
-
-def _deterministic(model: BaseAlgorithm) -> Any:
-    return lambda obs: model.predict(obs, deterministic=True)[0]
-
-
-def _tracker(system: System, leaf: str) -> BestTracker:
-    env = system.graph.nodes[leaf]["config"].env
-    rng = np.random.default_rng(derived_seed(system.cfg.seed, "fresh", leaf))
-    return BestTracker(leaf, env, system.learners[leaf].spec, system.cfg.evaluation.recheck_episodes, rng)
-
-
-def _whole_rollouts(model: BaseAlgorithm, size: int) -> int:
-    """``learn()`` always finishes a whole rollout: ask for that many steps."""
-    if isinstance(model, OnPolicyAlgorithm):
-        rollout = model.n_steps * model.n_envs
-        size = math.ceil(size / rollout) * rollout
-    return size
-
-
-def _log_files(run_dir: Path, agents: list[str]) -> dict[str, Path]:
-    logs = {"meta_steps.csv": run_dir / "meta_steps" / "progress.csv"}
-    for agent in agents:
-        logs[f"sb3_{agent}.csv"] = run_dir / "sb3" / agent / "progress.csv"
-    return logs
-
-
-def _open_log(
-    cfg: RunConfig,
-    run_dir: Path,
-    system: System,
-    trackers: dict[str, BestTracker],
-    models: dict[str, BaseAlgorithm],
-    restored: dict[str, Any] | None,
-) -> MetaStepLog:
-    """The meta-step log (fixed-column CSV + other formats) and every node's SB3 logger."""
-    texts = restored["logs"] if restored else {}
-    step = restored["state"]["log"]["meta_steps"] if restored else 0
-    files = _log_files(run_dir, list(models))
-    csv_file = MetaStepCSV(files["meta_steps.csv"], csv_columns(system.graph), texts.get("meta_steps.csv"))
-    others: list[str] = [f for f in cfg.train.log_formats if f not in ("stdout", "csv")]
-    logger = sb3_logger(run_dir / "meta_steps", others, None, step) if others else None
-    log = MetaStepLog(system.graph, trackers, system.backend, csv_file, logger)
-    if restored:
-        log.load_state(restored["state"]["log"])
-    for agent, model in models.items():
-        formats: list[str] = list(cfg.train.log_formats)
-        model.set_logger(
-            sb3_logger(
-                files[f"sb3_{agent}.csv"].parent, formats, texts.get(f"sb3_{agent}.csv"), model.num_timesteps
-            )
+def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
+    saved_path = run_dir / CONFIG_COPY
+    now = _config_dump(cfg)
+    if now is None or not saved_path.is_file():
+        return  # the checkpoint's fingerprint still guards it
+    try:
+        saved = json.loads(saved_path.read_text())
+    except (OSError, ValueError):
+        return
+    diff = _differences(saved, now)
+    if diff:
+        shown = "; ".join(diff[:5]) + (f"; and {len(diff) - 5} more" if len(diff) > 5 else "")
+        raise CheckpointError(
+            f"checkpoint in {run_dir / 'checkpoint'} was made with a different config: {shown}"
         )
-    return log
 
 
-# -- checkpoint -------------------------------------------------------------------------
-def config_fingerprint(cfg: RunConfig) -> str:
-    """What a checkpoint must match to be resumed: everything but the run length and logging."""
-    data = cfg.model_dump(
-        mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}}
-    )
-    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
-
-
-def _checkpoint(
-    run_dir: Path,
-    cfg: RunConfig,
-    system: System,
-    factory: FactoryEnv | None,
-    trackers: dict[str, BestTracker],
-    log: MetaStepLog,
-    models: dict[str, BaseAlgorithm],
-) -> None:
-    state = {
-        "fingerprint": config_fingerprint(cfg),
-        "meta_steps": log.meta_steps,
-        "log": log.state(),
-        "learners": {a: system.learners[a].training_state() for a in models},
-        "envs": factory.get_state() if factory is not None else None,
-        "outer": {n: env.get_state() for n, env in system.outer_envs.items()} if factory is None else None,
-        "subsets": {f"{p}/{c}": s.indices for (p, c), s in system.subsets.items()},
-        "trackers": {leaf: t.state() for leaf, t in trackers.items()},
-        "best": {leaf: t.best_weights for leaf, t in trackers.items() if t.best_weights is not None},
-    }
-    tree, arrays = split_arrays(state)
-    saves = {a: m.save for a, m in models.items()}
-    save_checkpoint(run_dir / "checkpoint", tree, arrays, saves, _log_files(run_dir, list(models)))
-
-
-def _restore(
-    run_dir: Path, system: System, factory: FactoryEnv | None, trackers: dict[str, BestTracker]
-) -> dict[str, Any]:
-    """Continue from ``run_dir/checkpoint``; raises CheckpointError and changes nothing on mismatch."""
-    folder, tree, arrays = load_checkpoint(run_dir / "checkpoint")
-    if tree.get("fingerprint") != config_fingerprint(system.cfg):
-        raise CheckpointError(f"checkpoint in {folder} was made with a different config")
-    state = join_arrays(tree, arrays)
-    for (p, c), subset in system.subsets.items():
-        saved = state.get("subsets", {}).get(f"{p}/{c}")
-        if saved is None or not np.array_equal(saved, subset.indices):
-            raise CheckpointError(f"checkpoint in {folder} has other weight subsets for {p} -> {c}")
-    for agent, learner_state in state["learners"].items():
-        try:
-            system.learners[agent].restore(str(folder / "models" / f"{agent}.zip"), learner_state)
-        except Exception as err:  # SB3 raises many kinds on a foreign zip
-            raise CheckpointError(f"checkpoint model for {agent!r} cannot be loaded: {err}") from None
-    if factory is not None:
-        factory.set_state(state["envs"])
-    else:
-        for node, env in system.outer_envs.items():
-            env.reset()  # gymnasium creates np_random lazily; set_state overwrites it
-            env.set_state(state["outer"][node])
-    for leaf, tracker in trackers.items():
-        tracker.load_state(state["trackers"][leaf], state["best"].get(leaf))
-    logs = {
-        name: (folder / "logs" / name).read_text()
-        for name in _log_files(run_dir, list(state["learners"]))
-        if (folder / "logs" / name).exists()
-    }
-    return {"state": state, "logs": logs}
-
-
-# -- export -----------------------------------------------------------------------------
-def _finish(
-    run_dir: Path,
-    cfg: RunConfig,
-    system: System,
-    trackers: dict[str, BestTracker],
-    log: MetaStepLog,
-    models: dict[str, BaseAlgorithm],
-    restored: dict[str, Any] | None,
+def train(
+    config: RunConfig | str | Path,
+    *,
+    out_dir: str | Path | None = None,
+    resume: str | Path | None = None,
+    backend: Backend | None = None,
+    out_label: str | None = None,
+    callbacks: Callbacks | None = None,
+    summary_every: float = 0.0,
 ) -> RunResult:
-    """Export every leaf's best agent and the meta-learners; write ``result.json``."""
-    leaf_results = export_prepared(
-        system.learners, system.backend, trackers, run_dir, cfg.evaluation.final_episodes
-    )
-    for agent, model in models.items():
-        model.save(run_dir / "models" / f"{agent}.zip")
-    nodes = {}
-    for node in system.graph.nodes:
-        rewards = log.rewards.get(node, [])
-        leaf = is_leaf(system.graph, node)
-        nodes[node] = NodeResult(
-            node,
-            None if leaf or not rewards else float(np.mean(rewards[:REWARD_WINDOW])),
-            None if leaf or not rewards else float(np.mean(rewards[-REWARD_WINDOW:])),
-            trackers[node].best_score if leaf else (max(rewards) if rewards else None),
-            log.node_steps[node],
-        )
-    result = RunResult(run_dir, log.meta_steps, log.inner_steps, log.elapsed(), leaf_results, nodes, models)
-    result.write()
-    log.close()
-    return result
+    """Train every learning node of the hierarchy and export the prepared agents.
+
+    The config is checked in full (every model built) before any file is written. A new run
+    gets its own directory; ``resume`` continues an unfinished one. Either way the run
+    directory is locked for the duration (one writer per run directory).
+
+    Args:
+        config: a RunConfig or the path of a YAML file.
+        out_dir: parent of the run directory (default: ``config.train.out_dir``).
+        resume: an existing unfinished run directory to continue from its last checkpoint.
+        backend: an evaluation backend instance (default: the one the config names).
+        out_label: how error messages name ``out_dir`` (the CLI passes ``--out``).
+        callbacks: per node id, SB3 callbacks (``EvalCallback``, ``CheckpointCallback``, your
+            own) passed to that node's every ``learn()`` call, after the recorder.
+        summary_every: print a one-line summary every this many seconds (0: never).
+
+    Returns:
+        The run's figures, per-node results, the leaves' prepared agents and the trained models
+        (the loop itself is ``rein2_tiers.loop.run_training``).
+
+    Raises:
+        Rein2Error: a ConfigError, CheckpointError or RunDirError, naming the culprit.
+
+    Examples:
+        >>> from rein2_tiers import train
+        >>> result = train("configs/tiny_two_tier.yaml", out_dir="runs")  # doctest: +SKIP
+        >>> print(result.summary())  # doctest: +SKIP
+    """
+    cfg = config if isinstance(config, RunConfig) else load_config(config)
+    if resume is not None:
+        run_dir = Path(resume)
+        check_resumable(run_dir)
+    cfg = check_config(cfg)
+    if resume is None:
+        run_dir = new_run_dir(cfg, out_dir, out_label)
+    with RunLock(run_dir):
+        if resume is not None:
+            _check_same_config(cfg, run_dir)
+        started = False
+
+        def save_config() -> None:  # once every learner is built: the run has started
+            nonlocal started
+            started = True
+            dump = _config_dump(cfg)
+            if resume is None and dump is not None:
+                write_json_atomic(run_dir / CONFIG_COPY, dump)
+
+        from rein2_tiers.loop import run_training
+
+        try:
+            return run_training(
+                cfg,
+                run_dir,
+                resume=resume is not None,
+                backend=backend,
+                callbacks=callbacks,
+                summary_every=summary_every,
+                on_built=save_config,
+            )
+        except BaseException:
+            if resume is None and not started:  # it could not even start: no run directory left
+                remove_empty_run_dir(run_dir)
+            raise
 
 
 def evaluate_prepared(
-    path: str | Path, env_id: str, episodes: int = 100, seed: int = 0, algo: str = "dqn"
+    path: str | Path,
+    env_id: str,
+    episodes: int = 100,
+    seed: int = 0,
+    algo: str | None = None,
+    *,
+    trust: bool = False,
 ) -> tuple[float, float]:
-    """Mean and std of a saved SB3 agent's return, with SB3's own ``evaluate_policy``."""
+    """Mean and std of a saved SB3 agent's return, with SB3's own ``evaluate_policy``.
+
+    The zip is loaded without unpickling anything (``rein2_tiers.prepared``) unless
+    ``trust`` is true; ``algo`` (default: read from the zip) must match the zip's.
+
+    Raises:
+        Rein2Error: a bad argument (ConfigError) or a zip that cannot be loaded (AgentFileError).
+    """
     import gymnasium as gym
     from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
 
-    model = registry.resolve("algorithm", algo).load(str(path), device="cpu")
-    env = gym.make(env_id)
-    env.reset(seed=seed)
-    rewards, _ = evaluate_policy(
-        model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True
-    )
+    from rein2_tiers.prepared import load_agent
+
+    if episodes < 1:
+        raise ConfigError("episodes", f"must be at least 1, got {episodes}")
+    if seed < 0:
+        raise ConfigError("seed", f"must be >= 0, got {seed}")
+    try:
+        gym.spec(env_id)
+    except gym.error.Error as err:
+        raise ConfigError("env", f"unknown gymnasium env {env_id!r} ({err})") from None
+    try:
+        env = Monitor(gym.make(env_id))  # SB3's evaluate_policy wants it for true episode returns
+    except (gym.error.Error, ImportError) as err:
+        raise ConfigError("env", one_line(f"gymnasium cannot make {env_id!r}: {err}")) from None
+    try:
+        model = load_agent(path, env, env_id, algo, trust=trust)
+        env.reset(seed=seed)
+        rewards, _ = evaluate_policy(
+            model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True
+        )
+    finally:
+        env.close()
     return float(np.mean(rewards)), float(np.std(rewards))

@@ -21,14 +21,14 @@ PACKAGE = ROOT / "rein2_tiers"
 # (The package ``__init__`` is the public surface over all of them and is not in a layer.)
 LAYERS: list[set[str]] = [
     {"errors", "types"},
-    {"config", "paper_values"},
+    {"config", "paper_values", "rundir"},
     {"registry"},
-    {"hierarchy", "strategies", "learners", "inner"},
+    {"hierarchy", "strategies", "learners", "inner", "prepared"},
     {"evaluation"},
     {"envs"},
     {"training"},
     {"wiring"},
-    {"run", "overview", "plot"},
+    {"run", "loop", "overview", "plot"},
     {"cli"},
 ]
 LAYER_OF = {part: i for i, parts in enumerate(LAYERS) for part in parts}

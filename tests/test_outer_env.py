@@ -127,10 +127,11 @@ def test_public_api_exports() -> None:
     from rein2_tiers import envs, evaluation, run, training, wiring
 
     assert set(rein2_tiers.__all__) == {
-        "Backend", "CheckpointError", "ConfigError", "EvalJob", "EvalResult", "EvaluationError",
-        "FactoryEnv", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv", "Rein2Error", "RunConfig",
-        "RunResult", "SB3Learner", "System", "build_graph", "build_system", "env", "evaluate_prepared",
-        "load_config", "make_backend", "parallel_env", "parse_config", "register", "train",
+        "AgentFileError", "Backend", "CheckpointError", "ConfigError", "EvalJob", "EvalResult",
+        "EvaluationError", "FactoryEnv", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv", "Rein2Error",
+        "RunConfig", "RunDirError", "RunResult", "SB3Learner", "System", "UnknownNameError", "build_graph",
+        "build_system", "env", "evaluate_prepared", "load_config", "make_backend", "parallel_env",
+        "parse_config", "register", "train",
     }  # fmt: skip
     assert rein2_tiers.train is run.train and rein2_tiers.parallel_env is wiring.parallel_env
     assert rein2_tiers.OuterEnv is envs.outer.OuterEnv and rein2_tiers.RunResult is training.export.RunResult

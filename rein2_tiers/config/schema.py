@@ -7,9 +7,9 @@ string ``'1e-3'``) is an error that names its path instead of a silent string.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
 """An SB3 logger output format."""
@@ -40,7 +40,7 @@ class LearnerConfig(_Frozen):
 
     algo: str = Field(description="registered algorithm: dqn, ppo, a2c, sac, td3, ddpg")
     policy: str = Field(default="MlpPolicy", description="SB3 policy name")
-    net_arch: list[int] | None = Field(
+    net_arch: list[Annotated[int, Field(ge=1)]] | None = Field(
         default=None, description="hidden layer sizes of the acting network; null = SB3's default"
     )
     kwargs: dict[str, Any] = Field(default_factory=dict, description="passed straight to the SB3 constructor")
@@ -181,10 +181,21 @@ class TrainConfig(_Frozen):
 class RunConfig(_Frozen):
     """A whole run: the hierarchy plus evaluation and training settings."""
 
-    name: str = Field(default="rein2", description="run name; the run directory is out_dir/name")
+    name: str = Field(
+        default="rein2",
+        min_length=1,
+        description="run name; the run directory is out_dir/name (a folder name: no '/', not '.' or '..')",
+    )
     seed: int = Field(default=0, ge=0, description="seeds models, weight subsets and evaluation episodes")
     hierarchy: HierarchyConfig = Field(description="the learners and who writes whose weights")
     evaluation: EvaluationConfig = Field(
         default_factory=EvaluationConfig, description="how agents are scored"
     )
     train: TrainConfig = Field(default_factory=TrainConfig, description="run length, logs, checkpoints")
+
+    @field_validator("name")
+    @classmethod
+    def _folder_name(cls, name: str) -> str:
+        if name in (".", "..") or any(c in name for c in "/\\\0"):
+            raise ValueError(f"{name!r} is not a folder name (no '/', '\\', not '.' or '..')")
+        return name

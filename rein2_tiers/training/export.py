@@ -6,7 +6,6 @@ optimistic); the episode seeds are recorded so SB3's ``evaluate_policy`` can rep
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -16,6 +15,7 @@ import numpy as np
 
 from rein2_tiers.evaluation.base import Backend
 from rein2_tiers.learners.sb3 import SB3Learner
+from rein2_tiers.rundir import RESULT, write_json_atomic
 from rein2_tiers.training.tracker import BestTracker
 
 
@@ -74,7 +74,10 @@ class RunResult:
         return "\n".join(lines)
 
     def write(self) -> None:
-        """``run_dir/result.json``: the figures of the run and of every prepared agent."""
+        """``run_dir/result.json``, atomically: the figures of the run and of every prepared agent.
+
+        Its presence is what makes a run finished (``rein2_tiers.rundir``), so it is written last.
+        """
         data = {
             "meta_steps": self.meta_steps,
             "inner_steps": self.inner_steps,
@@ -82,7 +85,7 @@ class RunResult:
             "leaves": {k: asdict(v) for k, v in self.leaves.items()},
             "nodes": {k: asdict(v) for k, v in self.nodes.items()},
         }
-        (self.run_dir / "result.json").write_text(json.dumps(data, indent=2))
+        write_json_atomic(self.run_dir / RESULT, data)
 
 
 def export_prepared(
