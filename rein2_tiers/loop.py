@@ -237,9 +237,9 @@ def _checkpoint(
         "fingerprint": config_fingerprint(cfg),
         "meta_steps": log.meta_steps,
         "log": log.state(),
-        "learners": {a: system.learners[a].training_state() for a in models},
-        "envs": factory.get_state() if factory is not None else None,
-        "outer": {n: env.get_state() for n, env in system.outer_envs.items()} if factory is None else None,
+        "agents": {a: system.learners[a].training_state() for a in models},
+        "envs": {n: env.get_state() for n, env in system.outer_envs.items()},
+        "factory": _without_outer(factory.get_state()) if factory is not None else None,
         "subsets": {f"{p}/{c}": s.indices for (p, c), s in system.subsets.items()},
         "trackers": {leaf: t.state() for leaf, t in trackers.items()},
         "best": {leaf: t.best_weights for leaf, t in trackers.items() if t.best_weights is not None},
@@ -247,6 +247,11 @@ def _checkpoint(
     tree, arrays = split_arrays(state)
     saves = {a: m.save for a, m in models.items()}
     save_checkpoint(run_dir / "checkpoint", tree, arrays, saves, _log_files(run_dir, list(models)))
+
+
+def _without_outer(factory_state: dict[str, Any]) -> dict[str, Any]:
+    """The factory's own state; its outer envs' are saved once, under ``envs``."""
+    return {k: v for k, v in factory_state.items() if k != "outer"}
 
 
 def _restore_checked(
@@ -278,22 +283,22 @@ def _restore(
         saved = state.get("subsets", {}).get(f"{p}/{c}")
         if saved is None or not np.array_equal(saved, subset.indices):
             raise CheckpointError(f"checkpoint in {folder} has other weight subsets for {p} -> {c}")
-    for agent, learner_state in state["learners"].items():
+    for agent, learner_state in state["agents"].items():
         try:
             system.learners[agent].restore(str(folder / "models" / f"{agent}.zip"), learner_state)
         except Exception as err:  # SB3 raises many kinds on a foreign zip
             raise CheckpointError(f"checkpoint model for {agent!r} cannot be loaded: {err}") from None
     if factory is not None:
-        factory.set_state(state["envs"])
+        factory.set_state({**state["factory"], "outer": state["envs"]})
     else:
         for node, env in system.outer_envs.items():
             env.reset()  # gymnasium creates np_random lazily; set_state overwrites it
-            env.set_state(state["outer"][node])
+            env.set_state(state["envs"][node])
     for leaf, tracker in trackers.items():
         tracker.load_state(state["trackers"][leaf], state["best"].get(leaf))
     logs = {
         name: (folder / "logs" / name).read_text()
-        for name in _log_files(run_dir, list(state["learners"]))
+        for name in _log_files(run_dir, list(state["agents"]))
         if (folder / "logs" / name).exists()
     }
     return {"state": state, "logs": logs}

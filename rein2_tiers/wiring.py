@@ -115,7 +115,9 @@ def _build_model(graph: nx.DiGraph, node: str, env: gym.Env | OuterVecEnv, seed:
             f"{graph.nodes[node]['path']}.learner.algo",
             f"{cfg.learner.algo} cannot act in {what}, whose action space is {env.action_space}",
         )
-    return build_model(cfg.learner, env, seed, leaf=is_leaf(graph, node))
+    return build_model(
+        cfg.learner, env, seed, leaf=is_leaf(graph, node), path=f"{graph.nodes[node]['path']}.learner"
+    )
 
 
 def _children(system: System, node: str, live: bool) -> list[Child]:

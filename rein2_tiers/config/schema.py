@@ -107,12 +107,19 @@ class NodeConfig(_Frozen):
     )
 
 
+DEFAULT_FRACTION = 0.01
+"""The paper's RBV: 1 % of the child's weights."""
+
+
 class StrategyConfig(_Frozen):
     """Which of the child's weights the parent writes (the paper's RBV and friends)."""
 
     name: str = Field(default="random", description="random, layerwise, output_first, full")
     fraction: float | None = Field(
-        default=0.01, gt=0, le=1, description="share of the child's weights (the paper's RBV: 1 %)"
+        default=DEFAULT_FRACTION,
+        gt=0,
+        le=1,
+        description="share of the child's weights (the paper's RBV: 1 %)",
     )
     size: int | None = Field(
         default=None, ge=1, description="exact number of weights (instead of fraction, which it overrides)"
@@ -120,7 +127,7 @@ class StrategyConfig(_Frozen):
 
     @model_validator(mode="after")
     def _one_of(self) -> StrategyConfig:
-        if self.size is not None and self.fraction is not None and "fraction" in self.model_fields_set:
+        if self.size is not None and self.fraction not in (None, DEFAULT_FRACTION):
             raise ValueError("give either fraction or size, not both")
         if self.size is None and self.fraction is None:
             raise ValueError("give fraction or size")
