@@ -17,6 +17,8 @@ from typing import NoReturn
 from rein2_tiers.errors import Rein2Error, one_line
 
 EXIT_USAGE = 2
+SUMMARY_EVERY = 10.0
+"""Seconds between the one-line summaries ``rein2 train`` prints under its progress bar."""
 EXIT_BUG = 1
 ISSUES_LINE = (
     "rein2: this is a bug in rein2_tiers, not in your input; please report it with the traceback above"
@@ -84,6 +86,12 @@ def _parser() -> argparse.ArgumentParser:
     where.add_argument(
         "--resume", default=None, metavar="RUN_DIR", help="continue the unfinished run in RUN_DIR"
     )
+    p.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="also print SB3's tables (CSV/TensorBoard keep them anyway)",
+    )
 
     p = sub.add_parser("evaluate", help="score a prepared agent (an SB3 zip) with SB3's evaluate_policy")
     p.add_argument("path")
@@ -137,17 +145,25 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _train(args: argparse.Namespace) -> int:
     from rein2_tiers.config import load_config
-    from rein2_tiers.hierarchy import build_graph
     from rein2_tiers.run import train, with_overrides
 
     cfg = with_overrides(
-        load_config(args.config), seed=args.seed, meta_steps=args.meta_steps, backend=args.backend
+        load_config(args.config),
+        seed=args.seed,
+        meta_steps=args.meta_steps,
+        backend=args.backend,
+        quiet=not args.verbose,
     )
-    build_graph(cfg)
     from rein2_tiers.rundir import finished_steps
 
     done = finished_steps(Path(args.resume)) if args.resume and Path(args.resume).is_dir() else None
-    result = train(cfg, out_dir=args.out, resume=args.resume, out_label="--out" if args.out else None)
+    result = train(
+        cfg,
+        out_dir=args.out,
+        resume=args.resume,
+        out_label="--out" if args.out else None,
+        summary_every=SUMMARY_EVERY,
+    )
     if done is not None and result.meta_steps == done:
         print(f"run {args.resume} is finished ({done} meta-steps, result.json exists): nothing to resume")
     print(result.summary())

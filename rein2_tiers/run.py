@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,16 +21,26 @@ from rein2_tiers.rundir import (
     write_json_atomic,
 )
 from rein2_tiers.training.export import RunResult
-from rein2_tiers.training.trainer import Trainer
+
+if TYPE_CHECKING:
+    from rein2_tiers.loop import Callbacks
 
 CONFIG_COPY = "config.json"
 """The run's config, saved at the start, so a refused ``--resume`` can say which keys differ."""
 
 
 def with_overrides(
-    cfg: RunConfig, *, seed: int | None = None, meta_steps: int | None = None, backend: str | None = None
+    cfg: RunConfig,
+    *,
+    seed: int | None = None,
+    meta_steps: int | None = None,
+    backend: str | None = None,
+    quiet: bool = False,
 ) -> RunConfig:
-    """A copy of ``cfg`` with the CLI's overrides applied, validated like the YAML."""
+    """A copy of ``cfg`` with the CLI's overrides applied, validated like the YAML.
+
+    ``quiet``: no SB3 tables on stdout (``rein2 train`` without ``-v``).
+    """
     data = cfg.model_dump()
     if seed is not None:
         data["seed"] = seed
@@ -38,6 +48,8 @@ def with_overrides(
         data["train"]["meta_steps"] = meta_steps
     if backend is not None:
         data["evaluation"]["backend"] = backend
+    if quiet:
+        data["train"]["log_formats"] = [f for f in data["train"]["log_formats"] if f != "stdout"]
     return parse_config(data)
 
 
@@ -54,7 +66,7 @@ def check_config(cfg: RunConfig) -> RunConfig:
     Returns the config, validated afresh.
     """
     from rein2_tiers.evaluation.serial import SerialBackend
-    from rein2_tiers.system import build_system
+    from rein2_tiers.wiring import build_system
 
     cfg = parse_config(cfg.model_dump())
     build_system(cfg, SerialBackend()).close()
@@ -118,21 +130,6 @@ def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
         )
 
 
-def _restore(trainer: Trainer, run_dir: Path) -> None:
-    """``trainer.restore()``; a state that does not fit this run is a CheckpointError, not a traceback."""
-    try:
-        trainer.restore()
-    except CheckpointError:
-        raise
-    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as err:
-        what = (
-            f"lacks {err}" if isinstance(err, KeyError) else f"has a bad value ({type(err).__name__}: {err})"
-        )
-        raise CheckpointError(
-            one_line(f"checkpoint in {run_dir / 'checkpoint'} does not fit this run: its state {what}")
-        ) from None
-
-
 def train(
     config: RunConfig | str | Path,
     *,
@@ -140,6 +137,8 @@ def train(
     resume: str | Path | None = None,
     backend: Backend | None = None,
     out_label: str | None = None,
+    callbacks: Callbacks | None = None,
+    summary_every: float = 0.0,
 ) -> RunResult:
     """Train every learning node of the hierarchy and export the prepared agents.
 
@@ -155,6 +154,13 @@ def train(
             ``train.meta_steps``; with more, it is extended (unfinished until it ends again).
         backend: an evaluation backend instance (default: the one the config names).
         out_label: how error messages name ``out_dir`` (the CLI passes ``--out``).
+        callbacks: per node id, SB3 callbacks (``EvalCallback``, ``CheckpointCallback``, your
+            own) passed to that node's every ``learn()`` call, after the recorder.
+        summary_every: print a one-line summary every this many seconds (0: never).
+
+    Returns:
+        The run's figures, per-node results, the leaves' prepared agents and the trained models
+        (the loop itself is ``rein2_tiers.loop.run_training``).
 
     Raises:
         Rein2Error: a ConfigError, CheckpointError or RunDirError, naming the culprit.
@@ -173,34 +179,40 @@ def train(
         run_dir = new_run_dir(cfg, out_dir, out_label)
     with RunLock(run_dir):
         done = finished_steps(run_dir) if resume is not None else None
-        if resume is None:
-            trainer = _new_trainer(cfg, run_dir, backend)
-        else:
+        if resume is not None:
             _check_same_config(cfg, run_dir)
             if done is not None and cfg.train.meta_steps <= done:
                 return RunResult.read(run_dir)  # finished: nothing to resume, nothing changed
-            trainer = Trainer(cfg, run_dir, backend)
-        try:
-            if resume is not None:
-                _restore(trainer, run_dir)
-            if done is not None:  # extending a finished run: unfinished again until the new result
+        started = False
+
+        def unfinish() -> None:  # extending a finished run: unfinished again until the new result
+            if done is not None:
                 (run_dir / RESULT).unlink()
-            return trainer.run(cfg.train.meta_steps)
-        finally:
-            trainer.close()
 
+        def save_config() -> None:  # once every learner is built: the run has started
+            nonlocal started
+            started = True
+            dump = _config_dump(cfg)
+            if resume is None and dump is not None:
+                write_json_atomic(run_dir / CONFIG_COPY, dump)
 
-def _new_trainer(cfg: RunConfig, run_dir: Path, backend: Backend | None) -> Trainer:
-    """The trainer of a new run; if it cannot even start, the new run directory is removed again."""
-    try:
-        trainer = Trainer(cfg, run_dir, backend)
-    except BaseException:
-        remove_empty_run_dir(run_dir)
-        raise
-    dump = _config_dump(cfg)
-    if dump is not None:
-        write_json_atomic(run_dir / CONFIG_COPY, dump)
-    return trainer
+        from rein2_tiers.loop import run_training
+
+        try:
+            return run_training(
+                cfg,
+                run_dir,
+                resume=resume is not None,
+                backend=backend,
+                callbacks=callbacks,
+                summary_every=summary_every,
+                on_built=save_config,
+                on_restored=unfinish,
+            )
+        except BaseException:
+            if resume is None and not started:  # it could not even start: no run directory left
+                remove_empty_run_dir(run_dir)
+            raise
 
 
 def evaluate_prepared(

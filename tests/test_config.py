@@ -12,7 +12,7 @@ from rein2_tiers import cli
 from rein2_tiers.config import load_config, parse_config
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.hierarchy import build_graph
-from rein2_tiers.system import build_system
+from rein2_tiers.wiring import build_system
 
 
 @pytest.mark.parametrize("path", sorted(CONFIGS.glob("*.yaml")), ids=lambda p: p.name)
@@ -115,6 +115,7 @@ def test_bad_config_names_the_path(case: str) -> None:
     assert text in str(err.value)
 
 
+@pytest.mark.slow
 def test_subset_larger_than_child_is_rejected() -> None:
     cfg = parse_config(
         _mutated(lambda d: d["hierarchy"]["edges"][0]["strategy"].update(size=10**6, fraction=None))

@@ -6,7 +6,6 @@ so the whole file takes seconds.
 
 from __future__ import annotations
 
-import csv
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -15,6 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from conftest import CountingBackend, read_csv
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 from pettingzoo.utils.conversions import parallel_to_aec
 
@@ -26,7 +26,7 @@ from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation.base import EvalJob, EvalResult
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.run import train
-from rein2_tiers.system import build_system
+from rein2_tiers.wiring import build_system
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 BUNDLED = sorted(CONFIGS.glob("*.yaml"))
@@ -53,25 +53,11 @@ def shrink(cfg: RunConfig, episodes: int = 1) -> RunConfig:
 
 
 def factory_of(cfg: RunConfig, live: bool = False) -> FactoryEnv:
-    return FactoryEnv(build_system(cfg, SerialBackend(), live_children=live))
+    return build_system(cfg, SerialBackend(), live_children=live).factory()
 
 
 def sampled_actions(env: FactoryEnv, rng: np.random.Generator) -> dict[str, np.ndarray]:
     return {a: rng.uniform(-1, 1, env.action_space(a).shape).astype(np.float32) for a in env.agents}
-
-
-class CountingBackend(SerialBackend):
-    """Serial evaluation that remembers the inner steps of every job, by leaf name."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.steps: dict[str, int] = {}
-
-    def evaluate(self, jobs: Sequence[EvalJob]) -> list[EvalResult]:
-        results = super().evaluate(jobs)
-        for job, result in zip(jobs, results, strict=True):
-            self.steps[job.name] = result.steps
-        return results
 
 
 def node(id_: str, algo: str, env: str | None = None, **extra: Any) -> dict[str, Any]:
@@ -133,12 +119,8 @@ def pettingzoo_checks(make: Callable[[], FactoryEnv], num_cycles: int = 3) -> No
         api_test(parallel_to_aec(make()), num_cycles=num_cycles)
 
 
-def read_csv(path: Path) -> list[dict[str, str]]:
-    with path.open() as f:
-        return list(csv.DictReader(f))
-
-
 # -- PettingZoo API on every bundled config ---------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("path", BUNDLED, ids=[p.stem for p in BUNDLED])
 def test_pettingzoo_api_on_bundled_config(path: Path) -> None:
     cfg = shrink(load_config(path))
@@ -185,7 +167,7 @@ def test_two_tier_factory_equals_the_plain_outer_env() -> None:
 def test_inner_steps_are_counted_per_subtree() -> None:
     cfg = mixed_cfg()
     backend = CountingBackend()
-    env = FactoryEnv(build_system(cfg, backend))
+    env = build_system(cfg, backend).factory()
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     for _ in range(2):
@@ -204,8 +186,9 @@ def test_inner_steps_are_counted_per_subtree() -> None:
 def test_meta_child_scores_and_write_timing() -> None:
     """A meta child's score is its reward this step; the parent's write shows in its next action."""
     cfg = load_config(CONFIGS / "tiny_three_tier.yaml")
-    env = factory_of(cfg, live=True)
-    system, top = env.system, env.system.outer_envs["top"]
+    system = build_system(cfg, SerialBackend(), live_children=True)
+    env = system.factory()
+    top = env.outer_envs["top"]
     env.reset(seed=5)
     rng = np.random.default_rng(1)
     actions = sampled_actions(env, rng)
@@ -214,25 +197,25 @@ def test_meta_child_scores_and_write_timing() -> None:
         assert infos["top"]["scores"][mid] == rewards[mid]
     assert infos["top"]["scores"]["mid_frozen"] == env.last_rewards["mid_frozen"]
     values = top.weights_for(actions["top"])
-    by_child = dict(zip([c.node for c in top.children], top._slices, strict=True))
+    by_child = {c.node: c.subset.action for c in top.children}
     # trainable middle nodes: the write went into the SB3 model; the frozen one keeps a copy
-    live = system.learners["mid_ppo"].get_flat()[system.subsets[("top", "mid_ppo")]]
+    live = system.learners["mid_ppo"].get_flat()[system.subsets[("top", "mid_ppo")].indices]
     np.testing.assert_array_equal(live, values[by_child["mid_ppo"]])
     frozen = next(c for c in top.children if c.node == "mid_frozen")
     assert isinstance(frozen, MetaChild) and frozen.learner is None
-    np.testing.assert_array_equal(frozen.subset(), values[by_child["mid_frozen"]])
+    np.testing.assert_array_equal(frozen.current(), values[by_child["mid_frozen"]])
     # the frozen node's next action comes from the weights just written
     expected = frozen.spec.act(frozen.weights, env.observe("mid_frozen")[None])[0]
     env.step(sampled_actions(env, rng))
-    generated = env.system.outer_envs["mid_frozen"].weights_for(expected)
-    np.testing.assert_allclose(env.system.outer_envs["mid_frozen"].children[0].subset(), generated, rtol=1e-6)
+    generated = env.outer_envs["mid_frozen"].weights_for(expected)
+    np.testing.assert_allclose(env.outer_envs["mid_frozen"].children[0].current(), generated, rtol=1e-6)
 
 
 def test_all_outer_envs_share_the_reset_seed() -> None:
     env = factory_of(load_config(CONFIGS / "tiny_three_tier.yaml"))
     env.reset(seed=42)
     env.step(sampled_actions(env, np.random.default_rng(0)))
-    seeds = {tuple(outer._seeds) for outer in env.system.outer_envs.values()}
+    seeds = {tuple(outer._seeds) for outer in env.outer_envs.values()}
     assert len(seeds) == 1
 
 
@@ -371,7 +354,10 @@ def test_an_algorithm_that_cannot_write_weights_is_a_config_error(
 
 # -- training ---------------------------------------------------------------------------
 def test_three_tier_training_run(tmp_path: Path) -> None:
+    import gymnasium as gym
     from stable_baselines3 import A2C, DQN, PPO
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
     cfg = load_config(CONFIGS / "tiny_three_tier.yaml")
     result = train(cfg, out_dir=tmp_path, backend=SerialBackend())
@@ -395,14 +381,24 @@ def test_three_tier_training_run(tmp_path: Path) -> None:
     assert result.inner_steps == int(float(rows[-1]["inner_steps"]))
     for agent, algo in (("top", PPO), ("mid_ppo", PPO), ("mid_a2c", A2C)):
         sb3_rows = read_csv(run / "sb3" / agent / "progress.csv")
-        assert int(float(sb3_rows[-1]["time/total_timesteps"])) > 0  # every agent trained
+        assert any(r["time/total_timesteps"] for r in sb3_rows), f"{agent} never finished a rollout"
+        assert any(r["train/n_updates"] for r in sb3_rows), f"{agent} never trained"  # and it was logged
         algo.load(run / "models" / f"{agent}.zip", device="cpu")
     assert not (run / "models" / "mid_frozen.zip").exists()  # trainable: false learns nothing
     assert set(result.leaves) == set(leaves)
     for leaf in leaves:
         model = DQN.load(run / "prepared" / f"{leaf}.zip", device="cpu")
-        action, _ = model.predict(np.zeros(4, np.float32), deterministic=True)
-        assert int(action) in (0, 1)
+        # the zip acts like the reported score: SB3's own evaluate_policy on the recorded seeds
+        prepared = result.leaves[leaf]
+        returns = []
+        for seed in prepared.seeds:
+            venv = DummyVecEnv([lambda: gym.make("CartPole-v1")])
+            venv.seed(seed)
+            r, _ = evaluate_policy(
+                model, venv, n_eval_episodes=1, deterministic=True, return_episode_rewards=True
+            )
+            returns.append(r[0])
+        assert np.mean(returns) == pytest.approx(prepared.mean)
 
 
 def test_training_a_deep_forest_with_sac_and_td3_middle_nodes(tmp_path: Path) -> None:
@@ -435,6 +431,7 @@ def test_agents_join_the_running_factory_episode(tmp_path: Path) -> None:
 
 
 # -- the CLI: graph and validate's cost table --------------------------------------------
+@pytest.mark.slow
 def test_cli_graph_dot_and_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import matplotlib.image
 
@@ -466,6 +463,7 @@ def test_cli_validate_prints_the_cost_table(capsys: pytest.CaptureFixture[str]) 
     assert "one meta-step costs at most 3,000 inner-env steps" in out
 
 
+@pytest.mark.slow
 def test_example_builds_a_valid_three_tier_factory(tmp_path: Path) -> None:
     import importlib.util
 

@@ -13,7 +13,7 @@ import rein2_tiers
 from rein2_tiers.config import parse_config
 from rein2_tiers.errors import EvaluationError
 from rein2_tiers.evaluation.serial import SerialBackend
-from rein2_tiers.system import build_system
+from rein2_tiers.wiring import build_system
 
 
 def _env(**outer):
@@ -69,8 +69,8 @@ def test_step_semantics() -> None:
     child = env.children[0]
     a1 = np.full(env.action_space.shape, 0.5, np.float32)
     obs1, r1, term, trunc, info = env.step(a1)
-    np.testing.assert_allclose(child.subset(), 0.5)  # absolute mode, scale 1: weight = action
-    np.testing.assert_allclose(obs1, 0.5 - env._initial)  # s_t = a_t - a_{t-1}
+    np.testing.assert_allclose(child.current(), 0.5)  # absolute mode, scale 1: weight = action
+    np.testing.assert_allclose(obs1, 0.5 - env.children[0].subset.initial)  # s_t = a_t - a_{t-1}
     assert r1 == info["scores"]["inner"] and info["inner_steps"] >= 3 and not term and not trunc
     np.testing.assert_array_equal(info["generated"]["inner"], child.weights)
     obs2, *_ = env.step(-a1)
@@ -82,9 +82,9 @@ def test_step_semantics() -> None:
 def test_offset_mode_and_scale() -> None:
     env = _env(action_mode="offset", action_scale=0.1)
     env.reset(seed=0)
-    before = env.children[0].subset().copy()
+    before = env.children[0].current().copy()
     env.step(np.ones(env.action_space.shape, np.float32))
-    np.testing.assert_allclose(env.children[0].subset(), before + 0.1, rtol=1e-6)
+    np.testing.assert_allclose(env.children[0].current(), before + 0.1, rtol=1e-6)
 
 
 def test_unchosen_weights_keep_their_initial_values() -> None:
@@ -93,7 +93,7 @@ def test_unchosen_weights_keep_their_initial_values() -> None:
     start = child.weights.copy()
     env.reset(seed=0)
     env.step(env.action_space.sample())
-    rest = np.setdiff1d(np.arange(start.size), child.indices)
+    rest = np.setdiff1d(np.arange(start.size), child.subset.indices)
     np.testing.assert_array_equal(child.weights[rest], start[rest])
 
 
@@ -121,5 +121,43 @@ def test_same_seed_same_rewards_any_backend() -> None:
 
 
 def test_public_api_exports() -> None:
-    for name in rein2_tiers.__all__:
-        assert hasattr(rein2_tiers, name)
+    """``__all__`` is the public surface (SB3 style): exactly these names, each the real object."""
+    from pettingzoo import AECEnv, ParallelEnv
+
+    from rein2_tiers import envs, evaluation, run, training, wiring
+
+    assert set(rein2_tiers.__all__) == {
+        "AgentFileError", "Backend", "CheckpointError", "ConfigError", "EvalJob", "EvalResult",
+        "EvaluationError", "FactoryEnv", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv", "Rein2Error",
+        "RunConfig", "RunDirError", "RunResult", "SB3Learner", "System", "UnknownNameError", "build_graph",
+        "build_system", "env", "evaluate_prepared", "load_config", "make_backend", "parallel_env",
+        "parse_config", "register", "train",
+    }  # fmt: skip
+    assert rein2_tiers.train is run.train and rein2_tiers.parallel_env is wiring.parallel_env
+    assert rein2_tiers.OuterEnv is envs.outer.OuterEnv and rein2_tiers.RunResult is training.export.RunResult
+    assert rein2_tiers.make_backend is evaluation.make_backend
+    with pytest.raises(AttributeError):
+        rein2_tiers.Trainer  # noqa: B018  (gone: train() is the loop)
+    config = CONFIGS / "tiny_two_tier.yaml"
+    par = rein2_tiers.parallel_env(config)
+    assert isinstance(par, ParallelEnv) and par.possible_agents == ["meta"]
+    assert par.observation_spaces["meta"] is par.observation_space("meta")
+    obs, infos = par.reset(seed=0)
+    assert set(infos) == {"meta"} and par.state().shape == obs["meta"].shape
+    assert isinstance(rein2_tiers.env(config), AECEnv)
+
+
+def test_get_state_and_set_state_continue_the_same_episode() -> None:
+    """Two envs built alike: copying the state of one into the other makes them step the same."""
+    actions = np.random.default_rng(3).uniform(-1, 1, (5, _env().action_space.shape[0])).astype(np.float32)
+    first, second = _env(), _env()
+    first.reset(seed=1)
+    second.reset(seed=99)
+    for a in actions[:2]:
+        first.step(a)
+    second.set_state(first.get_state())
+    for a in actions[2:]:
+        o1, r1, _, t1, i1 = first.step(a)
+        o2, r2, _, t2, i2 = second.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, t1, i1["scores"]) == (r2, t2, i2["scores"])

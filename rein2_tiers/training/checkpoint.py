@@ -13,13 +13,16 @@ import json
 import re
 import shutil
 import zipfile
+from collections.abc import Callable
 from pathlib import Path, PurePosixPath
 from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError, field_validator
+from stable_baselines3.common.callbacks import BaseCallback
 
 from rein2_tiers.errors import CheckpointError
+from rein2_tiers.training.recorder import MetaStepLog
 
 MANIFEST = "manifest.json"
 REQUIRED = ("state.json", "arrays.npz")
@@ -147,3 +150,68 @@ def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.nd
         if rel.endswith(".zip") and not zipfile.is_zipfile(folder / rel):
             raise CheckpointError(f"checkpoint {folder} is corrupt: {rel} is not a zip file")
     return folder, state, arrays
+
+
+def split_arrays(tree: Any, prefix: str = "") -> tuple[Any, dict[str, np.ndarray]]:
+    """Replace every numpy array in a nested dict/list by ``{"__array__": key}``; return the arrays.
+
+    ``get_state()`` results mix JSON values and arrays; this is how they become ``state.json``
+    plus ``arrays.npz`` (and :func:`join_arrays` the way back).
+    """
+    arrays: dict[str, np.ndarray] = {}
+
+    def walk(node: Any, path: str) -> Any:
+        if isinstance(node, np.ndarray):
+            arrays[path] = node
+            return {"__array__": path}
+        if isinstance(node, dict):
+            return {k: walk(v, f"{path}/{k}") for k, v in node.items()}
+        if isinstance(node, list | tuple):
+            return [walk(v, f"{path}/{i}") for i, v in enumerate(node)]
+        return node
+
+    return walk(tree, prefix), arrays
+
+
+def join_arrays(tree: Any, arrays: dict[str, np.ndarray]) -> Any:
+    """The inverse of :func:`split_arrays`."""
+    if isinstance(tree, dict):
+        if set(tree) == {"__array__"}:
+            return arrays[tree["__array__"]]
+        return {k: join_arrays(v, arrays) for k, v in tree.items()}
+    if isinstance(tree, list):
+        return [join_arrays(v, arrays) for v in tree]
+    return tree
+
+
+class Checkpoints(BaseCallback):
+    """Saves a checkpoint once ``log.meta_steps`` has crossed a multiple of ``every``.
+
+    Checked at the start of every rollout (after the previous rollout's update, a clean point)
+    and after every block, so one ``learn()`` can span the whole run; and once at the end.
+    """
+
+    def __init__(self, every: int, log: MetaStepLog, save: Callable[[], None]) -> None:
+        super().__init__()
+        self.every, self.log, self.save = every, log, save
+        self.next = (log.meta_steps // every + 1) * every
+        self._saved_at = -1
+
+    def maybe(self) -> None:
+        if self.log.meta_steps >= self.next:
+            self._save()
+
+    def final(self) -> None:
+        if self._saved_at != self.log.meta_steps:
+            self._save()
+
+    def _save(self) -> None:
+        self.save()
+        self._saved_at = self.log.meta_steps
+        self.next = (self.log.meta_steps // self.every + 1) * self.every
+
+    def _on_rollout_start(self) -> None:
+        self.maybe()
+
+    def _on_step(self) -> bool:
+        return True
