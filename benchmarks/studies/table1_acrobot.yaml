@@ -1,4 +1,4 @@
-# Table 1, Acrobot-v1, first snapshot (meta-step 700) on seeds never used for tuning; paper-faithful vs best.
+# Table 1, Acrobot-v1, meta-steps 700 (all) and 3 500 (PPO rows) on seeds never used for tuning; paper-faithful vs best.
 # Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
 #   python benchmarks/study.py benchmarks/studies/table1_acrobot.yaml --workers 2
 name: table1_acrobot
@@ -6,13 +6,13 @@ description: Acrobot-v1 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 1
 trials:
   - config: configs/acrobot_ppo_dqn.yaml
     seeds: [10, 11, 12]
-    meta_steps: 700
-    snapshots: [700]
+    meta_steps: 3500
+    snapshots: [700, 3500]
     window: 50
   - config: configs/acrobot_ppo_dqn_best.yaml
     seeds: [10, 11, 12]
-    meta_steps: 700
-    snapshots: [700]
+    meta_steps: 3500
+    snapshots: [700, 3500]
     window: 50
     variants:
       base: {}
