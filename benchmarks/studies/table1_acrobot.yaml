@@ -14,8 +14,12 @@ trials:
     meta_steps: 3500
     snapshots: [700, 3500]
     window: 50
+  - config: configs/acrobot_ppo_dqn_best.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 700
+    snapshots: [700]
+    window: 50
     variants:
-      base: {}
       unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)
   - config: configs/acrobot_a2c_dqn.yaml
     seeds: [10, 11, 12]
