@@ -878,6 +878,29 @@ def run_study(
     return out, outcome
 
 
+def rehash(trials: Sequence[Trial], out: Path) -> list[str]:
+    """Re-stamp finished trials whose only difference is the config hash; the old one is kept.
+
+    Only for changes of rein2_tiers that keep a config's behaviour (checked elsewhere: the main job
+    gives the same numbers before and after); a trial that must train longer is left alone.
+    """
+    lines = []
+    for trial in trials:
+        path = out / f"{trial.id}.json"
+        if not path.is_file():
+            continue
+        data = json.loads(path.read_text())
+        same_plan = data.get("snapshots") == list(trial.snapshots) and data.get("window") == trial.window
+        long_enough = int(data.get("meta_steps", 0)) >= trial.config.train.meta_steps
+        if data.get("config_hash") == trial.config_hash or not (same_plan and long_enough):
+            continue
+        data["rehashed_from"] = data["config_hash"]
+        data["config_hash"] = trial.config_hash
+        path.write_text(json.dumps(data, indent=1) + "\n")
+        lines.append(f"rehashed {trial.id}: {data['rehashed_from']} -> {trial.config_hash}")
+    return lines
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("study", help="study YAML file")
@@ -889,8 +912,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--report", action="store_true", help="only rewrite and print report.md")
     parser.add_argument("--list", action="store_true", help="list the trials and their status")
     parser.add_argument("--plot", action="store_true", help="also draw <study>/<label>.png per trials entry")
+    parser.add_argument(
+        "--rehash",
+        action="store_true",
+        help="after a rein2_tiers change that keeps behaviour (e.g. a default moved into the schema): "
+        "accept finished trials of the same snapshots and length under the current config hash",
+    )
     args = parser.parse_args(argv)
     try:
+        if args.rehash:
+            study = load_study(args.study)
+            for line in rehash(build_trials(study, args.study), Path(args.results) / study.name):
+                print(line)
+            return 0
         if args.list:
             study = load_study(args.study)
             out = Path(args.results) / study.name
