@@ -1,0 +1,492 @@
+"""The fair race: inner-env steps until a first CONFIRMED solver, by one harness for every algorithm.
+
+REIN-2's cost is inner-environment steps (every meta-step is N whole episodes), so its baselines are
+raced on the same axis. For each env x algo x seed the algorithm trains; every ``--every`` env steps
+its current greedy policy plays 10 fresh episodes; when that mean reaches the env's solve threshold
+(CartPole-v1 475, Acrobot-v1 -100, MountainCar-v0 -110) the same policy plays 100 more fresh episodes,
+and the run stops at the first policy whose 100-episode mean passes too (or at ``--budget``).
+
+    python benchmarks/race.py --env CartPole-v1 --algos ppo a2c dqn ars cmaes --seeds 10 11 12 \\
+        --budget 200000 --every 2500 --out benchmarks/results/race/
+
+Algorithms: SB3 PPO, A2C, DQN and sb3-contrib ARS with RL Zoo hyperparameters (``ZOO`` below), and
+CMA-ES (the ``cma`` package) over the very network REIN-2 writes: an SB3 DQN ``MlpPolicy`` Q-net
+[64, 64] (its ``q_net`` weights only, 4 610 on CartPole), all weights searched from SB3's
+initialisation, each candidate scored greedily (argmax) on N = 10 episodes, every one of those
+episodes counted as cost. Needs the ``[bench]`` extra (``pip install -e '.[bench]'``).
+
+Accounting, the same for all: the env steps are the algorithm's own (SB3 ``num_timesteps``; for
+CMA-ES every step of every candidate episode). The 10-episode checkpoint evaluations and the
+100-episode confirmations are the referee's and are not charged to anyone. Episode seeds: the
+training envs use the run seed (SB3 ``make_vec_env(seed=...)``); CMA-ES fitness episodes, checkpoint
+episodes and confirmation episodes are drawn from three disjoint seed ranges, fresh at every use.
+
+Output per (env, algo, seed) under ``--out/<env>/``: ``<algo>_seed<seed>.json`` (steps to the first
+confirmed solver or null, steps to the first 10-episode hit, every confirmation tried, wall seconds,
+the hyperparameters) and ``<algo>_seed<seed>.csv`` (columns env_steps, score: the 10-episode curve,
+usable as a ``--baseline`` curve). ``--out/report.md`` is rebuilt from all JSON files on every run.
+A finished (env, algo, seed) is skipped on rerun unless it was cut short by a smaller budget.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # CPU is shared: one thread per process
+
+import argparse
+import csv
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+torch.set_num_threads(1)
+
+from stable_baselines3 import A2C, DQN, PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecNormalize
+
+THRESHOLD = {"CartPole-v1": 475.0, "Acrobot-v1": -100.0, "MountainCar-v0": -110.0}
+EVAL_EPISODES = 10
+CONFIRM_EPISODES = 100
+# Disjoint episode-seed ranges (training envs use the small run seeds themselves).
+FITNESS_SEEDS = (2**20, 2**30)
+EVAL_SEEDS = (2**30, 2**30 + 2**29)
+CONFIRM_SEEDS = (2**30 + 2**29, 2**31 - 1)
+
+# RL Zoo hyperparameters, copied from rl-baselines3-zoo hyperparams/{ppo,a2c,dqn,ars}.yml (master).
+# Where the zoo uses a linear schedule (PPO CartPole-v1: learning_rate lin_0.001, clip_range lin_0.2)
+# the race uses the constant start value: a schedule needs the run length, and a race that stops at
+# its first solver has none. ``normalize`` is the zoo's VecNormalize (obs and reward unless stated);
+# the greedy evaluations read observations through the training run's frozen obs statistics.
+NORM = {"norm_obs": True, "norm_reward": True}
+ARS_TUNED = {  # ars.yml "pendulum-params", reused by the zoo for Acrobot-v1 and MountainCar-v0
+    "policy": "MlpPolicy",
+    "n_envs": 1,
+    "normalize": {"norm_obs": True, "norm_reward": False},
+    "kwargs": {
+        "learning_rate": 0.018,
+        "n_delta": 4,
+        "n_top": 1,
+        "delta_std": 0.1,
+        "policy_kwargs": {"net_arch": [16]},
+        "zero_policy": False,
+    },
+}
+ZOO: dict[str, dict[str, dict[str, Any]]] = {
+    "ppo": {  # hyperparams/ppo.yml
+        "CartPole-v1": {
+            "n_envs": 8,
+            "kwargs": {
+                "n_steps": 32,
+                "batch_size": 256,
+                "gae_lambda": 0.8,
+                "gamma": 0.98,
+                "n_epochs": 20,
+                "ent_coef": 0.0,
+                "learning_rate": 1e-3,  # zoo: lin_0.001
+                "clip_range": 0.2,  # zoo: lin_0.2
+            },
+        },
+        "Acrobot-v1": {
+            "n_envs": 16,
+            "normalize": NORM,
+            "kwargs": {"n_steps": 256, "gae_lambda": 0.94, "gamma": 0.99, "n_epochs": 4, "ent_coef": 0.0},
+        },
+        "MountainCar-v0": {
+            "n_envs": 16,
+            "normalize": NORM,
+            "kwargs": {"n_steps": 16, "gae_lambda": 0.98, "gamma": 0.99, "n_epochs": 4, "ent_coef": 0.0},
+        },
+    },
+    "a2c": {  # hyperparams/a2c.yml
+        "CartPole-v1": {"n_envs": 8, "kwargs": {"ent_coef": 0.0}},
+        "Acrobot-v1": {"n_envs": 16, "normalize": NORM, "kwargs": {"ent_coef": 0.0}},
+        "MountainCar-v0": {"n_envs": 16, "normalize": NORM, "kwargs": {"ent_coef": 0.0}},
+    },
+    "dqn": {  # hyperparams/dqn.yml
+        "CartPole-v1": {
+            "kwargs": {
+                "learning_rate": 2.3e-3,
+                "batch_size": 64,
+                "buffer_size": 100_000,
+                "learning_starts": 1000,
+                "gamma": 0.99,
+                "target_update_interval": 10,
+                "train_freq": 256,
+                "gradient_steps": 128,
+                "exploration_fraction": 0.16,
+                "exploration_final_eps": 0.04,
+                "policy_kwargs": {"net_arch": [256, 256]},
+            },
+        },
+        "Acrobot-v1": {
+            "kwargs": {
+                "learning_rate": 6.3e-4,
+                "batch_size": 128,
+                "buffer_size": 50_000,
+                "learning_starts": 0,
+                "gamma": 0.99,
+                "target_update_interval": 250,
+                "train_freq": 4,
+                "gradient_steps": -1,
+                "exploration_fraction": 0.12,
+                "exploration_final_eps": 0.1,
+                "policy_kwargs": {"net_arch": [256, 256]},
+            },
+        },
+        "MountainCar-v0": {
+            "kwargs": {
+                "learning_rate": 4e-3,
+                "batch_size": 128,
+                "buffer_size": 10_000,
+                "learning_starts": 1000,
+                "gamma": 0.98,
+                "target_update_interval": 600,
+                "train_freq": 16,
+                "gradient_steps": 8,
+                "exploration_fraction": 0.2,
+                "exploration_final_eps": 0.07,
+                "policy_kwargs": {"net_arch": [256, 256]},
+            },
+        },
+    },
+    "ars": {  # hyperparams/ars.yml (sb3-contrib ARS)
+        "CartPole-v1": {"policy": "LinearPolicy", "n_envs": 1, "kwargs": {"n_delta": 2}},
+        "Acrobot-v1": ARS_TUNED,
+        "MountainCar-v0": {**ARS_TUNED, "kwargs": {**ARS_TUNED["kwargs"], "n_delta": 8}},
+    },
+}
+# CMA-ES over the inner network REIN-2 writes (SB3 DQN MlpPolicy q_net, default net_arch [64, 64]).
+# sigma0 0.1 around SB3's initialisation; separable CMA-ES (diagonal covariance, the ``cma`` option
+# CMA_diagonal): full covariance on 4 610+ dimensions costs O(n^2) per sample and O(n^3) per
+# eigendecomposition, far more wall time than the episodes themselves. Population: cma's default
+# 4 + 3 ln(n) (29 on CartPole).
+CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}}
+ALGOS = ["ppo", "a2c", "dqn", "ars", "cmaes"]
+
+
+class Solved(Exception):
+    """Raised from inside a learner's loop when the referee confirms a solver."""
+
+
+class Episodes:
+    """Greedy episodes of a batched policy ``act(obs[k, d]) -> actions[k]``, one env per episode."""
+
+    def __init__(self, env_id: str) -> None:
+        self.env_id = env_id
+        self.envs: list[gym.Env] = []
+
+    def run(self, act: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int]) -> tuple[np.ndarray, int]:
+        while len(self.envs) < len(seeds):
+            self.envs.append(gym.make(self.env_id))
+        envs = self.envs[: len(seeds)]
+        obs = np.stack([env.reset(seed=int(s))[0] for env, s in zip(envs, seeds, strict=True)])
+        returns = np.zeros(len(seeds))
+        active = np.ones(len(seeds), dtype=bool)
+        steps = 0
+        while active.any():
+            idx = np.flatnonzero(active)
+            actions = np.asarray(act(obs[idx])).reshape(-1)
+            for i, a in zip(idx, actions, strict=True):
+                o, r, terminated, truncated, _ = envs[i].step(int(a))
+                obs[i] = o
+                returns[i] += float(r)
+                steps += 1
+                if terminated or truncated:
+                    active[i] = False
+        return returns, steps
+
+
+class Referee:
+    """Checkpoint evaluations (10 episodes) and confirmations (100 episodes) on fresh seeds."""
+
+    def __init__(self, env_id: str, seed: int, every: int) -> None:
+        self.threshold = THRESHOLD[env_id]
+        self.episodes = Episodes(env_id)
+        self.every, self.next = every, every
+        self.eval_rng = np.random.default_rng([seed, 1])
+        self.confirm_rng = np.random.default_rng([seed, 2])
+        self.curve: list[tuple[int, float]] = []
+        self.confirmations: list[dict[str, float]] = []
+        self.first_hit: int | None = None
+        self.confirmed: int | None = None
+        self.extra: dict[str, Any] = {}
+
+    def due(self, steps: int) -> bool:
+        return steps >= self.next
+
+    def check(self, steps: int, act: Callable[[np.ndarray], np.ndarray]) -> None:
+        while self.next <= steps:
+            self.next += self.every
+        seeds = self.eval_rng.integers(*EVAL_SEEDS, size=EVAL_EPISODES)
+        score = float(self.episodes.run(act, seeds)[0].mean())
+        self.curve.append((steps, score))
+        if score < self.threshold:
+            return
+        if self.first_hit is None:
+            self.first_hit = steps
+        seeds = self.confirm_rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
+        score100 = float(self.episodes.run(act, seeds)[0].mean())
+        self.confirmations.append({"env_steps": steps, "score_10": score, "score_100": score100})
+        if score100 >= self.threshold:
+            self.confirmed = steps
+            raise Solved
+
+
+class RefereeCallback(BaseCallback):
+    def __init__(self, referee: Referee, act: Callable[[np.ndarray], np.ndarray]) -> None:
+        super().__init__()
+        self.referee, self.act = referee, act
+
+    def _on_step(self) -> bool:
+        if self.referee.due(self.num_timesteps):
+            self.referee.check(self.num_timesteps, self.act)
+        return True
+
+
+def sb3_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) -> tuple[int, dict[str, Any]]:
+    hp = ZOO[algo][env_id]
+    venv = make_vec_env(env_id, n_envs=hp.get("n_envs", 1), seed=seed)
+    norm = hp.get("normalize")
+    if norm:
+        venv = VecNormalize(venv, gamma=hp["kwargs"].get("gamma", 0.99), **norm)
+    if algo == "ars":
+        from sb3_contrib import ARS
+
+        cls: Any = ARS
+    else:
+        cls = {"ppo": PPO, "a2c": A2C, "dqn": DQN}[algo]
+    model = cls(hp.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", **hp["kwargs"])
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        if isinstance(venv, VecNormalize):
+            obs = venv.normalize_obs(obs)
+        return model.predict(obs, deterministic=True)[0]
+
+    try:
+        model.learn(budget, callback=RefereeCallback(referee, act))
+    except Solved:
+        pass
+    return int(model.num_timesteps), hp
+
+
+class NumpyQNet:
+    """Greedy argmax forward pass of an SB3 DQN q_net (Linear/ReLU stack) from a flat weight vector."""
+
+    def __init__(self, shapes: list[tuple[int, ...]]) -> None:
+        self.shapes = shapes
+
+    def layers(self, flat: np.ndarray) -> list[np.ndarray]:
+        out, i = [], 0
+        for shape in self.shapes:
+            n = math.prod(shape)
+            out.append(flat[i : i + n].reshape(shape))
+            i += n
+        return out
+
+    def policy(self, flat: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+        params = self.layers(np.asarray(flat, dtype=np.float64))
+        pairs = list(zip(params[0::2], params[1::2], strict=True))
+
+        def act(obs: np.ndarray) -> np.ndarray:
+            h = np.asarray(obs, dtype=np.float64)
+            for j, (w, b) in enumerate(pairs):
+                h = h @ w.T + b
+                if j < len(pairs) - 1:
+                    h = np.maximum(h, 0.0)
+            return h.argmax(axis=1)
+
+        return act
+
+
+def cmaes_run(env_id: str, seed: int, budget: int, referee: Referee) -> tuple[int, dict[str, Any]]:
+    import cma
+
+    model = DQN("MlpPolicy", gym.make(env_id), seed=seed, device="cpu")  # SB3's initialisation
+    params = [p.detach().cpu().numpy().astype(np.float64) for p in model.q_net.parameters()]
+    net = NumpyQNet([p.shape for p in params])
+    x0 = np.concatenate([p.ravel() for p in params])
+    options = {**CMAES["options"], "seed": 1000 + seed, "verbose": -9}
+    es = cma.CMAEvolutionStrategy(x0, CMAES["sigma0"], options)
+    fitness_rng = np.random.default_rng([seed, 0])
+    episodes = Episodes(env_id)
+    steps, generation = 0, 0
+    referee.extra = {"n_weights": int(x0.size), "popsize": int(es.popsize), "first_candidate_hit": None}
+    try:
+        while steps < budget:
+            candidates = es.ask()
+            fits: list[float] = []
+            for x in candidates:
+                seeds = fitness_rng.integers(*FITNESS_SEEDS, size=CMAES["episodes"])
+                returns, n = episodes.run(net.policy(x), seeds)
+                steps += n
+                fits.append(float(returns.mean()))
+                if fits[-1] >= referee.threshold and referee.extra["first_candidate_hit"] is None:
+                    referee.extra["first_candidate_hit"] = steps
+                if referee.due(steps):
+                    referee.check(steps, net.policy(es.mean))
+                if steps >= budget:
+                    break
+            if len(fits) < len(candidates):
+                break
+            es.tell(candidates, [-f for f in fits])
+            generation += 1
+    except Solved:
+        pass
+    referee.extra["generations"] = generation
+    hp = {"sigma0": CMAES["sigma0"], "episodes": CMAES["episodes"], "options": CMAES["options"]}
+    return steps, {**hp, "popsize": int(es.popsize), "net_arch": [64, 64]}
+
+
+def stem(out: Path, env_id: str, algo: str, seed: int) -> Path:
+    return out / env_id / f"{algo}_seed{seed}"
+
+
+def finished(path: Path, budget: int) -> bool:
+    if not path.with_suffix(".json").exists():
+        return False
+    result = json.loads(path.with_suffix(".json").read_text())
+    return result["confirmed_env_steps"] is not None or result["budget"] >= budget
+
+
+def race_one(env_id: str, algo: str, seed: int, budget: int, every: int, out: str) -> dict[str, Any]:
+    torch.set_num_threads(1)
+    path = stem(Path(out), env_id, algo, seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    referee = Referee(env_id, seed, every)
+    start = time.perf_counter()
+    if algo == "cmaes":
+        used, hp = cmaes_run(env_id, seed, budget, referee)
+    else:
+        used, hp = sb3_run(algo, env_id, seed, budget, referee)
+    result = {
+        "env": env_id,
+        "algo": algo,
+        "seed": seed,
+        "threshold": referee.threshold,
+        "budget": budget,
+        "every": every,
+        "confirmed_env_steps": referee.confirmed,
+        "first_hit_env_steps": referee.first_hit,
+        "env_steps_used": used,
+        "confirmations": referee.confirmations,
+        "final_score_10": referee.curve[-1][1] if referee.curve else None,
+        "wall_seconds": round(time.perf_counter() - start, 1),
+        "hyperparameters": hp,
+        **referee.extra,
+    }
+    with open(path.with_suffix(".csv"), "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["env_steps", "score"])
+        writer.writerows((s, round(m, 3)) for s, m in referee.curve)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=1) + "\n")
+    tmp.replace(path.with_suffix(".json"))  # the JSON is the "finished" marker: written last
+    return result
+
+
+def _steps(v: float | None) -> str:
+    return "—" if v is None or math.isinf(v) else f"{v / 1000:.1f}k"
+
+
+def _median(values: list[int | None]) -> float | None:
+    """Median with an unsolved seed counted as infinitely slow; None if the median seed is unsolved."""
+    if not values:
+        return None
+    m = float(np.median([math.inf if v is None else v for v in values]))
+    return None if math.isinf(m) or math.isnan(m) else m
+
+
+def write_report(out: Path) -> Path:
+    results = [json.loads(p.read_text()) for p in sorted(out.glob("*/*.json"))]
+    lines = [
+        "# The fair race: env steps to a first confirmed solver",
+        "",
+        "Written by `benchmarks/race.py`. A solver is a greedy policy whose 10-episode checkpoint mean",
+        "reaches the threshold and whose mean over 100 further fresh episodes does too. Env steps are the",
+        "algorithm's own (for CMA-ES every candidate episode); the referee's evaluation episodes are free.",
+        "Medians count an unsolved seed as slower than any solved one (— when the median seed is unsolved).",
+        "",
+    ]
+    for env_id in sorted({r["env"] for r in results}, key=list(THRESHOLD).index):
+        rows = [r for r in results if r["env"] == env_id]
+        budgets = sorted({r["budget"] for r in rows})
+        lines += [
+            f"## {env_id} (threshold {THRESHOLD[env_id]:g}, budget {', '.join(map(str, budgets))} env steps)",
+            "",
+            "| algo | solved | median confirmed | per seed confirmed | median 10-ep hit | per seed 10-ep hit"
+            " | wall s |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for algo in [a for a in ALGOS if any(r["algo"] == a for r in rows)]:
+            mine = sorted((r for r in rows if r["algo"] == algo), key=lambda r: r["seed"])
+            conf = [r["confirmed_env_steps"] for r in mine]
+            hits = [r["first_hit_env_steps"] for r in mine]
+            per_c = ", ".join(f"{r['seed']}: {_steps(r['confirmed_env_steps'])}" for r in mine)
+            per_h = ", ".join(f"{r['seed']}: {_steps(r['first_hit_env_steps'])}" for r in mine)
+            wall = sum(r["wall_seconds"] for r in mine)
+            solved = sum(c is not None for c in conf)
+            lines.append(
+                f"| {algo} | {solved}/{len(mine)} | {_steps(_median(conf))} | {per_c} | "
+                f"{_steps(_median(hits))} | {per_h} | {wall:.0f} |"
+            )
+        lines.append("")
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", nargs="+", default=["CartPole-v1"], choices=sorted(THRESHOLD))
+    parser.add_argument("--algos", nargs="+", default=ALGOS, choices=ALGOS)
+    parser.add_argument("--seeds", nargs="+", type=int, default=[10, 11, 12])
+    parser.add_argument("--budget", type=int, default=200_000, help="env steps per run")
+    parser.add_argument("--every", type=int, default=2500, help="env steps between checkpoints")
+    parser.add_argument("--out", default="benchmarks/results/race/")
+    parser.add_argument("--workers", type=int, default=1, help="processes at once (at most 2)")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    jobs = [
+        (env_id, algo, seed)
+        for env_id in args.env
+        for algo in args.algos
+        for seed in args.seeds
+        if not finished(stem(out, env_id, algo, seed), args.budget)
+    ]
+    skipped = len(args.env) * len(args.algos) * len(args.seeds) - len(jobs)
+    print(f"race: {len(jobs)} runs to do, {skipped} finished ones skipped", flush=True)
+
+    def show(r: dict[str, Any]) -> None:
+        print(
+            f"{r['env']} {r['algo']} seed {r['seed']}: confirmed {r['confirmed_env_steps']}, "
+            f"first 10-ep hit {r['first_hit_env_steps']}, {r['env_steps_used']} steps, {r['wall_seconds']} s",
+            flush=True,
+        )
+
+    workers = max(1, min(args.workers, 2))
+    if workers == 1:
+        for job in jobs:
+            show(race_one(*job, args.budget, args.every, str(out)))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(race_one, *job, args.budget, args.every, str(out)) for job in jobs]
+            for future in futures:
+                show(future.result())
+    if out.exists():
+        print(f"report: {write_report(out)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+"""benchmarks/race.py end to end on a tiny budget: per-run files, the report, and a rerun that skips."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+from conftest import ROOT
+
+pytest.importorskip("sb3_contrib")
+pytest.importorskip("cma")
+
+
+def _race():
+    spec = importlib.util.spec_from_file_location("race", ROOT / "benchmarks" / "race.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    race = _race()
+    argv = ["--env", "CartPole-v1", "--algos", "a2c", "cmaes", "--seeds", "10"]
+    argv += ["--budget", "1000", "--every", "500", "--out", str(tmp_path)]
+    race.main(argv)
+    for algo in ("a2c", "cmaes"):
+        result = json.loads((tmp_path / "CartPole-v1" / f"{algo}_seed10.json").read_text())
+        assert result["budget"] == 1000 and result["algo"] == algo and result["wall_seconds"] > 0
+        assert result["env_steps_used"] >= 1000 or result["confirmed_env_steps"] is not None
+        with open(tmp_path / "CartPole-v1" / f"{algo}_seed10.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert list(rows[0]) == ["env_steps", "score"]
+        steps = [int(r["env_steps"]) for r in rows]
+        assert steps == sorted(steps) and steps[0] >= 500
+    assert json.loads((tmp_path / "CartPole-v1" / "cmaes_seed10.json").read_text())["n_weights"] == 4610
+    report = (tmp_path / "report.md").read_text()
+    assert "## CartPole-v1" in report and "| a2c |" in report and "| cmaes |" in report
+    capsys.readouterr()
+    before = {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")}
+    race.main(argv)
+    assert "0 runs to do, 2 finished ones skipped" in capsys.readouterr().out
+    assert {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")} == before
+
+
+def test_numpy_forward_matches_sb3_q_net() -> None:
+    import gymnasium as gym
+    import numpy as np
+    import torch
+    from stable_baselines3 import DQN
+
+    race = _race()
+    model = DQN("MlpPolicy", gym.make("Acrobot-v1"), seed=3, device="cpu")
+    params = [p.detach().numpy() for p in model.q_net.parameters()]
+    act = race.NumpyQNet([p.shape for p in params]).policy(np.concatenate([p.ravel() for p in params]))
+    obs = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
+    expected = model.q_net(torch.as_tensor(obs)).argmax(dim=1).numpy()
+    assert (act(obs) == expected).all() and sum(p.size for p in params) == 4803
