@@ -39,6 +39,7 @@ import argparse
 import csv
 import json
 import math
+import sys
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -211,7 +212,8 @@ class Episodes:
 class Referee:
     """Checkpoint evaluations (10 episodes) and confirmations (100 episodes) on fresh seeds."""
 
-    def __init__(self, env_id: str, seed: int, every: int) -> None:
+    def __init__(self, env_id: str, seed: int, every: int, log: str = "") -> None:
+        self.log = log  # a prefix for progress lines on stderr, or "" for none
         self.threshold = THRESHOLD[env_id]
         self.episodes = Episodes(env_id)
         self.every, self.next = every, every
@@ -232,6 +234,8 @@ class Referee:
         seeds = self.eval_rng.integers(*EVAL_SEEDS, size=EVAL_EPISODES)
         score = float(self.episodes.run(act, seeds)[0].mean())
         self.curve.append((steps, score))
+        if self.log:
+            print(f"  {self.log} {steps} steps: 10-episode mean {score:.1f}", file=sys.stderr, flush=True)
         if score < self.threshold:
             return
         if self.first_hit is None:
@@ -239,6 +243,8 @@ class Referee:
         seeds = self.confirm_rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
         score100 = float(self.episodes.run(act, seeds)[0].mean())
         self.confirmations.append({"env_steps": steps, "score_10": score, "score_100": score100})
+        if self.log:
+            print(f"  {self.log} {steps} steps: 100-episode mean {score100:.1f}", file=sys.stderr, flush=True)
         if score100 >= self.threshold:
             self.confirmed = steps
             raise Solved
@@ -360,11 +366,13 @@ def finished(path: Path, budget: int) -> bool:
     return result["confirmed_env_steps"] is not None or result["budget"] >= budget
 
 
-def race_one(env_id: str, algo: str, seed: int, budget: int, every: int, out: str) -> dict[str, Any]:
+def race_one(
+    env_id: str, algo: str, seed: int, budget: int, every: int, out: str, verbose: bool = False
+) -> dict[str, Any]:
     torch.set_num_threads(1)
     path = stem(Path(out), env_id, algo, seed)
     path.parent.mkdir(parents=True, exist_ok=True)
-    referee = Referee(env_id, seed, every)
+    referee = Referee(env_id, seed, every, log=f"{env_id} {algo} seed {seed}:" if verbose else "")
     start = time.perf_counter()
     if algo == "cmaes":
         used, hp = cmaes_run(env_id, seed, budget, referee)
@@ -441,6 +449,13 @@ def write_report(out: Path) -> Path:
                 f"| {algo} | {solved}/{len(mine)} | {_steps(_median(conf))} | {per_c} | "
                 f"{_steps(_median(hits))} | {per_h} | {wall:.0f} |"
             )
+        cma_rows = sorted((r for r in rows if r["algo"] == "cmaes"), key=lambda r: r["seed"])
+        if cma_rows:
+            first = ", ".join(f"{r['seed']}: {_steps(r.get('first_candidate_hit'))}" for r in cma_rows)
+            lines += [
+                "",
+                f"CMA-ES, first candidate whose own 10 fitness episodes reach the threshold: {first}.",
+            ]
         lines.append("")
     path = out / "report.md"
     path.write_text("\n".join(lines))
@@ -455,6 +470,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--budget", type=int, default=200_000, help="env steps per run")
     parser.add_argument("--every", type=int, default=2500, help="env steps between checkpoints")
     parser.add_argument("--out", default="benchmarks/results/race/")
+    parser.add_argument("--verbose", action="store_true", help="every checkpoint's score on stderr")
     parser.add_argument("--workers", type=int, default=1, help="processes at once (at most 2)")
     args = parser.parse_args(argv)
     out = Path(args.out)
@@ -478,10 +494,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     workers = max(1, min(args.workers, 2))
     if workers == 1:
         for job in jobs:
-            show(race_one(*job, args.budget, args.every, str(out)))
+            show(race_one(*job, args.budget, args.every, str(out), args.verbose))
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(race_one, *job, args.budget, args.every, str(out)) for job in jobs]
+            futures = [
+                pool.submit(race_one, *job, args.budget, args.every, str(out), args.verbose) for job in jobs
+            ]
             for future in futures:
                 show(future.result())
     if out.exists():
