@@ -46,3 +46,25 @@ def one_line(text: str) -> str:
 
 class DivergenceError(Rein2Error):
     """A meta-learner whose own SB3 update produced NaN or inf weights."""
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped a run after it wrote a checkpoint at ``meta_steps``.
+
+    A ``KeyboardInterrupt`` (``except Exception`` does not swallow it); ``rein2 train`` prints the
+    ``--resume`` command and exits with 128 + the signal's number (130 for SIGINT, 143 for SIGTERM).
+    """
+
+    def __init__(self, signum: int, run_dir: str, meta_steps: int) -> None:
+        import signal
+
+        self.signum, self.run_dir, self.meta_steps = signum, run_dir, meta_steps
+        self.signal_name = signal.Signals(signum).name
+        super().__init__(
+            f"stopped by {self.signal_name} at meta-step {meta_steps};"
+            f" checkpoint saved in {run_dir}/checkpoint"
+        )
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum

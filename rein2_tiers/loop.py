@@ -15,8 +15,6 @@ of one SB3 step).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -31,17 +29,12 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from rein2_tiers.config import RunConfig
 from rein2_tiers.envs.agent import AgentEnv
 from rein2_tiers.envs.factory import FactoryEnv
-from rein2_tiers.errors import CheckpointError, ConfigError, one_line
+from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.hierarchy import is_leaf, learning_nodes, leaves
 from rein2_tiers.learners.divergence import divergence_as_error
-from rein2_tiers.training.checkpoint import (
-    Checkpoints,
-    join_arrays,
-    load_checkpoint,
-    save_checkpoint,
-    split_arrays,
-)
+from rein2_tiers.resume import log_files, restore_run, save_run_checkpoint
+from rein2_tiers.training.checkpoint import Checkpoints
 from rein2_tiers.training.export import NodeResult, RunResult, export_prepared
 from rein2_tiers.training.recorder import (
     ConsoleProgress,
@@ -51,6 +44,7 @@ from rein2_tiers.training.recorder import (
     csv_columns,
     sb3_logger,
 )
+from rein2_tiers.training.state import StopSignals, set_global_rng_state
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import System, build_system, derived_seed
 
@@ -92,7 +86,7 @@ def run_training(
         factory = system.factory() if len(agents) > 1 else None
         envs = {a: _training_env(system, factory, a, models) for a in agents}
         trackers = {leaf: _tracker(system, leaf) for leaf in leaves(system.graph)}
-        restored = _restore_checked(run_dir, system, factory, trackers) if resume else None
+        restored = restore_run(run_dir, system, factory, trackers, models) if resume else None
         if restored is not None and on_restored is not None:
             on_restored()
         log = _open_log(cfg, run_dir, system, trackers, models, restored)
@@ -101,36 +95,47 @@ def run_training(
             cfg.train.meta_steps, log.meta_steps, bar=cfg.train.progress_bar, every=summary_every
         )
         log.on_row = progress
+        turn = int(restored["state"].get("turn", 0)) if restored else 0
+        stop = StopSignals()
         checkpoints = Checkpoints(
             cfg.train.checkpoint_every,
             log,
-            lambda: _checkpoint(run_dir, cfg, system, factory, trackers, log, models),
+            lambda: save_run_checkpoint(run_dir, system, factory, trackers, log, models, turn),
+            stop=stop,
+            in_rollouts=factory is None,  # the factory's safe points are its block ends
+            run_dir=str(run_dir),
         )
         per_node = {
             a: CallbackList([Recorder(a, log), checkpoints, *_as_list((callbacks or {}).get(a))])
             for a in agents
         }
-        turn = 0
+        if restored is not None and restored["state"].get("rng") is not None:
+            set_global_rng_state(restored["state"]["rng"])  # last: nothing may draw after it
         try:
-            while not log.done:
-                agent = agents[turn % len(agents)]
-                turn += 1
-                size = cfg.train.meta_steps - log.meta_steps  # one agent: one learn() for the whole run
-                if len(agents) > 1:  # round-robin blocks, each ending on a checkpoint boundary
-                    size = min(size, cfg.train.block_steps, checkpoints.next - log.meta_steps)
-                model = models[agent]
-                if factory is not None:  # join the running factory episode (AgentEnv.reset)
-                    model.set_env(envs[agent], force_reset=True)
-                with divergence_as_error(agent, model):
-                    model.learn(
-                        _whole_rollouts(model, size),
-                        callback=per_node[agent],
-                        log_interval=1,
-                        reset_num_timesteps=False,
-                    )
-                model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
-                checkpoints.maybe()
-            checkpoints.final()
+            with stop:
+                while not log.done:
+                    agent = agents[turn % len(agents)]
+                    size = cfg.train.meta_steps - log.meta_steps  # one agent: one learn() for the whole run
+                    if len(agents) > 1:  # round-robin blocks, each ending on a checkpoint boundary
+                        size = min(size, cfg.train.block_steps, checkpoints.next - log.meta_steps)
+                    model = models[agent]
+                    if factory is not None:  # join the running factory episode (AgentEnv.reset)
+                        model.set_env(envs[agent], force_reset=True)
+                    with divergence_as_error(agent, model):
+                        model.learn(
+                            _whole_rollouts(model, size),
+                            callback=per_node[agent],
+                            log_interval=1,
+                            reset_num_timesteps=False,
+                        )
+                    model.logger.dump(
+                        model.num_timesteps
+                    )  # this block's last train/* keys, not the next block's
+                    turn += 1  # before the checkpoint: a resumed run starts with the next block
+                    checkpoints.maybe()
+                    checkpoints.stop_if_requested()
+                checkpoints.final()
+                checkpoints.stop_if_requested()
         finally:
             progress.close()
         return _finish(run_dir, cfg, system, trackers, log, models, restored)
@@ -184,13 +189,6 @@ def _whole_rollouts(model: BaseAlgorithm, size: int) -> int:
     return size
 
 
-def _log_files(run_dir: Path, agents: list[str]) -> dict[str, Path]:
-    logs = {"meta_steps.csv": run_dir / "meta_steps" / "progress.csv"}
-    for agent in agents:
-        logs[f"sb3_{agent}.csv"] = run_dir / "sb3" / agent / "progress.csv"
-    return logs
-
-
 def _open_log(
     cfg: RunConfig,
     run_dir: Path,
@@ -202,7 +200,7 @@ def _open_log(
     """The meta-step log (fixed-column CSV + other formats) and every node's SB3 logger."""
     texts = restored["logs"] if restored else {}
     step = restored["state"]["log"]["meta_steps"] if restored else 0
-    files = _log_files(run_dir, list(models))
+    files = log_files(run_dir, list(models))
     csv_file = MetaStepCSV(files["meta_steps.csv"], csv_columns(system.graph), texts.get("meta_steps.csv"))
     others: list[str] = [f for f in cfg.train.log_formats if f not in ("stdout", "csv")]
     logger = sb3_logger(run_dir / "meta_steps", others, None, step) if others else None
@@ -217,95 +215,6 @@ def _open_log(
             )
         )
     return log
-
-
-# -- checkpoint -------------------------------------------------------------------------
-def config_fingerprint(cfg: RunConfig) -> str:
-    """What a checkpoint must match to be resumed: everything but the run length and logging."""
-    data = cfg.model_dump(
-        mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}}
-    )
-    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
-
-
-def _checkpoint(
-    run_dir: Path,
-    cfg: RunConfig,
-    system: System,
-    factory: FactoryEnv | None,
-    trackers: dict[str, BestTracker],
-    log: MetaStepLog,
-    models: dict[str, BaseAlgorithm],
-) -> None:
-    state = {
-        "fingerprint": config_fingerprint(cfg),
-        "meta_steps": log.meta_steps,
-        "log": log.state(),
-        "agents": {a: system.learners[a].training_state() for a in models},
-        "envs": {n: env.get_state() for n, env in system.outer_envs.items()},
-        "factory": _without_outer(factory.get_state()) if factory is not None else None,
-        "subsets": {f"{p}/{c}": s.indices for (p, c), s in system.subsets.items()},
-        "trackers": {leaf: t.state() for leaf, t in trackers.items()},
-        "best": {leaf: t.best_weights for leaf, t in trackers.items() if t.best_weights is not None},
-    }
-    tree, arrays = split_arrays(state)
-    saves = {a: m.save for a, m in models.items()}
-    save_checkpoint(run_dir / "checkpoint", tree, arrays, saves, _log_files(run_dir, list(models)))
-
-
-def _without_outer(factory_state: dict[str, Any]) -> dict[str, Any]:
-    """The factory's own state; its outer envs' are saved once, under ``envs``."""
-    return {k: v for k, v in factory_state.items() if k != "outer"}
-
-
-def _restore_checked(
-    run_dir: Path, system: System, factory: FactoryEnv | None, trackers: dict[str, BestTracker]
-) -> dict[str, Any]:
-    """``_restore``; a state that does not fit this run is a CheckpointError, not a traceback."""
-    try:
-        return _restore(run_dir, system, factory, trackers)
-    except CheckpointError:
-        raise
-    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as err:
-        what = (
-            f"lacks {err}" if isinstance(err, KeyError) else f"has a bad value ({type(err).__name__}: {err})"
-        )
-        raise CheckpointError(
-            one_line(f"checkpoint in {run_dir / 'checkpoint'} does not fit this run: its state {what}")
-        ) from None
-
-
-def _restore(
-    run_dir: Path, system: System, factory: FactoryEnv | None, trackers: dict[str, BestTracker]
-) -> dict[str, Any]:
-    """Continue from ``run_dir/checkpoint``; raises CheckpointError and changes nothing on mismatch."""
-    folder, tree, arrays = load_checkpoint(run_dir / "checkpoint")
-    if tree.get("fingerprint") != config_fingerprint(system.cfg):
-        raise CheckpointError(f"checkpoint in {folder} was made with a different config")
-    state = join_arrays(tree, arrays)
-    for (p, c), subset in system.subsets.items():
-        saved = state.get("subsets", {}).get(f"{p}/{c}")
-        if saved is None or not np.array_equal(saved, subset.indices):
-            raise CheckpointError(f"checkpoint in {folder} has other weight subsets for {p} -> {c}")
-    for agent, learner_state in state["agents"].items():
-        try:
-            system.learners[agent].restore(str(folder / "models" / f"{agent}.zip"), learner_state)
-        except Exception as err:  # SB3 raises many kinds on a foreign zip
-            raise CheckpointError(f"checkpoint model for {agent!r} cannot be loaded: {err}") from None
-    if factory is not None:
-        factory.set_state({**state["factory"], "outer": state["envs"]})
-    else:
-        for node, env in system.outer_envs.items():
-            env.reset()  # gymnasium creates np_random lazily; set_state overwrites it
-            env.set_state(state["envs"][node])
-    for leaf, tracker in trackers.items():
-        tracker.load_state(state["trackers"][leaf], state["best"].get(leaf))
-    logs = {
-        name: (folder / "logs" / name).read_text()
-        for name in _log_files(run_dir, list(state["agents"]))
-        if (folder / "logs" / name).exists()
-    }
-    return {"state": state, "logs": logs}
 
 
 # -- export -----------------------------------------------------------------------------

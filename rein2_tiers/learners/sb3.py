@@ -109,21 +109,86 @@ class SB3Learner:
         """Greedy actions for a batch of observations, via the numpy forward pass."""
         return self.spec.act(self.get_flat(), obs)
 
-    def training_state(self) -> dict[str, int]:
-        """The counters a checkpoint keeps beside the model's zip (SB3 saves no ``num_timesteps``
-        into ``set_parameters``)."""
-        return {"num_timesteps": self.model.num_timesteps, "n_updates": getattr(self.model, "_n_updates", 0)}
+    def training_state(self) -> dict[str, Any]:
+        """What a checkpoint keeps beside the model's zip so ``learn()`` continues where it was.
 
-    def restore(self, zip_path: str, state: dict[str, int]) -> None:
+        SB3's zip holds the policy and its optimizer, not the counters nor the rollout position:
+        ``num_timesteps``, ``_n_updates``, the last observation and episode starts (so the next
+        ``learn(reset_num_timesteps=False)`` does not reset the env), the episode-info buffers and
+        the ``Monitor`` wrappers' running episodes. Plain data (JSON values and numpy arrays).
+        Taken at the start of a rollout, when the rollout buffer is empty.
+        """
+        model: Any = self.model
+        last_obs = model._last_obs
+        starts = model._last_episode_starts
+        return {
+            "num_timesteps": int(model.num_timesteps),
+            "n_updates": int(getattr(model, "_n_updates", 0)),
+            "episode_num": int(model._episode_num),
+            "last_obs": None if last_obs is None else np.array(last_obs),
+            "last_episode_starts": None if starts is None else np.array(starts, dtype=bool),
+            "ep_info": None if model.ep_info_buffer is None else [dict(e) for e in model.ep_info_buffer],
+            "ep_success": None
+            if model.ep_success_buffer is None
+            else [bool(x) for x in model.ep_success_buffer],
+            "monitors": [_monitor_state(m) for m in _monitors(model)],
+        }
+
+    def restore(self, zip_path: str, state: dict[str, Any]) -> None:
         """Load a checkpoint written by ``model.save`` plus :meth:`training_state`, in place.
 
-        The only place that sets SB3's private ``_n_updates`` (the ``train/n_updates`` log key
-        would restart at 0 otherwise); the adapter is the one module that knows SB3's internals.
+        The only place that sets SB3's private attributes (``_n_updates``, ``_last_obs``, ...);
+        the adapter is the one module that knows SB3's internals.
         """
-        self.model.set_parameters(zip_path, exact_match=True)
-        self.model.num_timesteps = int(state["num_timesteps"])
-        if hasattr(self.model, "_n_updates"):
-            self.model._n_updates = int(state["n_updates"])
+        from collections import deque
+
+        model: Any = self.model
+        model.set_parameters(zip_path, exact_match=True)
+        model.num_timesteps = int(state["num_timesteps"])
+        if hasattr(model, "_n_updates"):
+            model._n_updates = int(state["n_updates"])
+        if "episode_num" not in state:  # an older checkpoint: counters only
+            return
+        model._episode_num = int(state["episode_num"])
+        if state["last_obs"] is not None:
+            model._last_obs = np.array(state["last_obs"], dtype=model.observation_space.dtype)
+        if state["last_episode_starts"] is not None:
+            model._last_episode_starts = np.array(state["last_episode_starts"], dtype=bool)
+        window = model._stats_window_size
+        if state["ep_info"] is not None:
+            model.ep_info_buffer = deque((dict(e) for e in state["ep_info"]), maxlen=window)
+        if state["ep_success"] is not None:
+            model.ep_success_buffer = deque((bool(x) for x in state["ep_success"]), maxlen=window)
+        monitors = _monitors(model)
+        if len(monitors) != len(state["monitors"]):
+            raise ValueError(f"{len(state['monitors'])} saved Monitor states for {len(monitors)} Monitors")
+        for monitor, saved in zip(monitors, state["monitors"], strict=True):
+            monitor.needs_reset = bool(saved["needs_reset"])
+            monitor.rewards = [float(r) for r in saved["rewards"]]
+            monitor.episode_returns = [float(r) for r in saved["episode_returns"]]
+            monitor.episode_lengths = [int(n) for n in saved["episode_lengths"]]
+            monitor.episode_times = [float(t) for t in saved["episode_times"]]
+            monitor.total_steps = int(saved["total_steps"])
+
+
+def _monitors(model: BaseAlgorithm) -> list[Any]:
+    """The ``Monitor`` wrappers SB3 put around the model's envs (a ``DummyVecEnv`` of them)."""
+    from stable_baselines3.common.monitor import Monitor
+
+    venv = model.get_env()
+    envs = getattr(venv, "envs", None) or []
+    return [e for e in envs if isinstance(e, Monitor)]
+
+
+def _monitor_state(monitor: Any) -> dict[str, Any]:
+    return {
+        "needs_reset": bool(monitor.needs_reset),
+        "rewards": [float(r) for r in monitor.rewards],
+        "episode_returns": [float(r) for r in monitor.episode_returns],
+        "episode_lengths": [int(n) for n in monitor.episode_lengths],
+        "episode_times": [float(t) for t in monitor.episode_times],
+        "total_steps": int(monitor.total_steps),
+    }
 
 
 def build_model(

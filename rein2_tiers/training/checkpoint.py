@@ -21,8 +21,9 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError, field_validator
 from stable_baselines3.common.callbacks import BaseCallback
 
-from rein2_tiers.errors import CheckpointError
+from rein2_tiers.errors import CheckpointError, TrainingInterrupted
 from rein2_tiers.training.recorder import MetaStepLog
+from rein2_tiers.training.state import StopSignals
 
 MANIFEST = "manifest.json"
 REQUIRED = ("state.json", "arrays.npz")
@@ -185,17 +186,29 @@ def join_arrays(tree: Any, arrays: dict[str, np.ndarray]) -> Any:
 
 
 class Checkpoints(BaseCallback):
-    """Saves a checkpoint once ``log.meta_steps`` has crossed a multiple of ``every``.
+    """Saves a checkpoint once ``log.meta_steps`` has crossed a multiple of ``every``; honours stop signals.
 
-    Checked at the start of every rollout (after the previous rollout's update, a clean point)
-    and after every block, so one ``learn()`` can span the whole run; and once at the end.
+    Checked at the start of every rollout (after the previous rollout's update, a clean point:
+    the rollout buffer is empty) when ``in_rollouts``, and after every block, so one ``learn()``
+    can span the whole run; and once at the end. A stop requested by ``stop`` (SIGINT/SIGTERM)
+    is honoured at the next such point: a checkpoint there, then ``TrainingInterrupted``.
     """
 
-    def __init__(self, every: int, log: MetaStepLog, save: Callable[[], None]) -> None:
+    def __init__(
+        self,
+        every: int,
+        log: MetaStepLog,
+        save: Callable[[], None],
+        *,
+        stop: StopSignals | None = None,
+        in_rollouts: bool = True,
+        run_dir: str = ".",
+    ) -> None:
         super().__init__()
         self.every, self.log, self.save = every, log, save
+        self.stop, self.in_rollouts, self.run_dir = stop, in_rollouts, run_dir
         self.next = (log.meta_steps // every + 1) * every
-        self._saved_at = -1
+        self._saved_at = log.meta_steps if log.meta_steps > 0 else -1  # a resumed run starts saved
 
     def maybe(self) -> None:
         if self.log.meta_steps >= self.next:
@@ -205,13 +218,22 @@ class Checkpoints(BaseCallback):
         if self._saved_at != self.log.meta_steps:
             self._save()
 
+    def stop_if_requested(self) -> None:
+        """At a safe point: if a stop signal came, save (unless just saved) and raise TrainingInterrupted."""
+        if self.stop is None or self.stop.signum is None:
+            return
+        self.final()
+        raise TrainingInterrupted(self.stop.signum, self.run_dir, self.log.meta_steps)
+
     def _save(self) -> None:
         self.save()
         self._saved_at = self.log.meta_steps
         self.next = (self.log.meta_steps // self.every + 1) * self.every
 
     def _on_rollout_start(self) -> None:
-        self.maybe()
+        if self.in_rollouts:
+            self.maybe()
+            self.stop_if_requested()
 
     def _on_step(self) -> bool:
         return True

@@ -1,0 +1,173 @@
+"""Checkpoint and restore of a whole run, for a bit-identical ``--resume``.
+
+A checkpoint is taken only where SB3 has no half-filled rollout: at the start of a rollout (one
+agent: a callback inside its single ``learn()``) or at the end of a block (the factory's round
+robin). It holds every model (policy + optimizer, ``SB3Learner.training_state``: counters, last
+observation, episode starts, Monitor episodes), every outer env and its ``n_envs`` copies, the
+factory, the best-agent trackers, the meta-step log, the schedule's turn and the global torch /
+numpy / Python RNGs. Restoring all of it makes the next ``learn(reset_num_timesteps=False)``
+continue exactly where the checkpointed run was (SB3 resets the env only when ``_last_obs`` is
+None), so the resumed run's logs and result equal the uninterrupted run's, row for row.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from rein2_tiers.config import RunConfig
+from rein2_tiers.envs.factory import FactoryEnv
+from rein2_tiers.envs.outer_vec import OuterVecEnv
+from rein2_tiers.errors import CheckpointError, one_line
+from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
+from rein2_tiers.training.recorder import MetaStepLog
+from rein2_tiers.training.state import TrainerState, global_rng_state
+from rein2_tiers.training.tracker import BestTracker
+from rein2_tiers.wiring import System
+
+
+def config_fingerprint(cfg: RunConfig) -> str:
+    """What a checkpoint must match to be resumed: everything but the run length and logging."""
+    data = cfg.model_dump(
+        mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}}
+    )
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def log_files(run_dir: Path, agents: list[str]) -> dict[str, Path]:
+    logs = {"meta_steps.csv": run_dir / "meta_steps" / "progress.csv"}
+    for agent in agents:
+        logs[f"sb3_{agent}.csv"] = run_dir / "sb3" / agent / "progress.csv"
+    return logs
+
+
+def _vec_copies(models: dict[str, BaseAlgorithm]) -> dict[str, OuterVecEnv]:
+    """The agents that train on ``n_envs`` copies of their outer env (copy 0 is in ``outer_envs``)."""
+    return {a: env for a, m in models.items() if isinstance(env := m.get_env(), OuterVecEnv)}
+
+
+def save_run_checkpoint(
+    run_dir: Path,
+    system: System,
+    factory: FactoryEnv | None,
+    trackers: dict[str, BestTracker],
+    log: MetaStepLog,
+    models: dict[str, BaseAlgorithm],
+    turn: int,
+) -> None:
+    """Write ``run_dir/checkpoint`` (atomically); call it only at a rollout start or a block end."""
+    state = {
+        "fingerprint": config_fingerprint(system.cfg),
+        "meta_steps": log.meta_steps,
+        "turn": turn,
+        "log": log.state(),
+        "agents": {a: system.learners[a].training_state() for a in models},
+        "envs": {n: env.get_state() for n, env in system.outer_envs.items()},
+        "vec_envs": {a: [e.get_state() for e in v.envs] for a, v in _vec_copies(models).items()},
+        "factory": _without_outer(factory.get_state()) if factory is not None else None,
+        "subsets": {f"{p}/{c}": s.indices for (p, c), s in system.subsets.items()},
+        "trackers": {leaf: t.state() for leaf, t in trackers.items()},
+        "best": {leaf: t.best_weights for leaf, t in trackers.items() if t.best_weights is not None},
+        "rng": global_rng_state(),
+    }
+    tree, arrays = split_arrays(state)
+    saves = {a: m.save for a, m in models.items()}
+    save_checkpoint(run_dir / "checkpoint", tree, arrays, saves, log_files(run_dir, list(models)))
+
+
+def _without_outer(factory_state: dict[str, Any]) -> dict[str, Any]:
+    """The factory's own state; its outer envs' are saved once, under ``envs``."""
+    return {k: v for k, v in factory_state.items() if k != "outer"}
+
+
+def restore_run(
+    run_dir: Path,
+    system: System,
+    factory: FactoryEnv | None,
+    trackers: dict[str, BestTracker],
+    models: dict[str, BaseAlgorithm],
+) -> dict[str, Any]:
+    """:func:`_restore`; a state that does not fit this run is a CheckpointError, not a traceback."""
+    try:
+        return _restore(run_dir, system, factory, trackers, models)
+    except CheckpointError:
+        raise
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as err:
+        what = (
+            f"lacks {err}" if isinstance(err, KeyError) else f"has a bad value ({type(err).__name__}: {err})"
+        )
+        raise CheckpointError(
+            one_line(f"checkpoint in {run_dir / 'checkpoint'} does not fit this run: its state {what}")
+        ) from None
+
+
+def _invalid(folder: Path, err: ValidationError) -> CheckpointError:
+    first = err.errors()[0]
+    where = ".".join(str(p) for p in first["loc"])
+    return CheckpointError(
+        one_line(f"checkpoint {folder} has an invalid state.json: {where}: {first['msg']}")
+    )
+
+
+def _restore(
+    run_dir: Path,
+    system: System,
+    factory: FactoryEnv | None,
+    trackers: dict[str, BestTracker],
+    models: dict[str, BaseAlgorithm],
+) -> dict[str, Any]:
+    """Continue from ``run_dir/checkpoint``; raises CheckpointError and changes nothing on mismatch.
+
+    Returns ``{"state", "logs"}``; the caller restores ``state["rng"]`` (the global RNGs) last,
+    just before training resumes.
+    """
+    folder, tree, arrays = load_checkpoint(run_dir / "checkpoint")
+    if tree.get("fingerprint") != config_fingerprint(system.cfg):
+        raise CheckpointError(f"checkpoint in {folder} was made with a different config")
+    try:
+        TrainerState.model_validate(tree)
+    except ValidationError as err:
+        raise _invalid(folder, err) from None
+    state = join_arrays(tree, arrays)
+    for (p, c), subset in system.subsets.items():
+        saved = state.get("subsets", {}).get(f"{p}/{c}")
+        if saved is None or not np.array_equal(saved, subset.indices):
+            raise CheckpointError(f"checkpoint in {folder} has other weight subsets for {p} -> {c}")
+    if sorted(state["agents"]) != sorted(models):
+        raise CheckpointError(
+            f"checkpoint in {folder} has agents {sorted(state['agents'])}, not {sorted(models)}"
+        )
+    for agent, learner_state in state["agents"].items():
+        try:
+            system.learners[agent].restore(str(folder / "models" / f"{agent}.zip"), learner_state)
+        except Exception as err:  # SB3 raises many kinds on a foreign zip
+            raise CheckpointError(f"checkpoint model for {agent!r} cannot be loaded: {err}") from None
+    if factory is not None:
+        factory.set_state({**state["factory"], "outer": state["envs"]})
+    else:
+        for node, env in system.outer_envs.items():
+            env.reset()  # gymnasium creates np_random lazily; set_state overwrites it
+            env.set_state(state["envs"][node])
+        for agent, venv in _vec_copies(models).items():
+            saved_copies = state.get("vec_envs", {}).get(agent)
+            if saved_copies is None or len(saved_copies) != len(venv.envs):
+                raise CheckpointError(
+                    f"checkpoint in {folder} does not hold the {len(venv.envs)} envs of {agent!r}"
+                )
+            for env, saved_env in zip(venv.envs, saved_copies, strict=True):
+                env.reset()
+                env.set_state(saved_env)
+    for leaf, tracker in trackers.items():
+        tracker.load_state(state["trackers"][leaf], state["best"].get(leaf))
+    logs = {
+        name: (folder / "logs" / name).read_text()
+        for name in log_files(run_dir, list(state["agents"]))
+        if (folder / "logs" / name).exists()
+    }
+    return {"state": state, "logs": logs}

@@ -1,0 +1,212 @@
+"""What a checkpoint needs beyond the models: the process-wide RNGs, stop signals, and the
+pydantic model of the trainer's ``state.json`` (every field checked on load).
+
+A bit-identical resume restores, besides every object's own state, the three global RNGs
+SB3 draws from: torch (action sampling), numpy (minibatch permutations) and Python's
+``random``. :class:`StopSignals` turns the first SIGINT / SIGTERM into a request the loop
+honours at its next safe point (a checkpoint, then :class:`~rein2_tiers.errors.TrainingInterrupted`).
+"""
+
+from __future__ import annotations
+
+import random
+import signal
+import threading
+from types import FrameType, TracebackType
+from typing import Any
+
+import numpy as np
+import torch
+from pydantic import BaseModel, ConfigDict, Field
+
+# -- global RNGs ----------------------------------------------------------------------------
+
+
+def global_rng_state() -> dict[str, Any]:
+    """torch's, numpy's and Python's global RNG states as plain data (JSON values + arrays)."""
+    _, keys, pos, has_gauss, cached = np.random.get_state()
+    version, internal, gauss_next = random.getstate()
+    return {
+        "torch": torch.get_rng_state().numpy().copy(),
+        "numpy": {
+            "keys": np.array(keys),
+            "pos": int(pos),
+            "has_gauss": int(has_gauss),
+            "cached": float(cached),
+        },
+        "python": {
+            "version": int(version),
+            "internal": np.array(internal, np.int64),
+            "gauss_next": gauss_next,
+        },
+    }
+
+
+def set_global_rng_state(state: dict[str, Any]) -> None:
+    """Restore a :func:`global_rng_state` result."""
+    torch.set_rng_state(torch.from_numpy(np.asarray(state["torch"], np.uint8).copy()))
+    n = state["numpy"]
+    np.random.set_state(
+        ("MT19937", np.asarray(n["keys"], np.uint32), int(n["pos"]), int(n["has_gauss"]), float(n["cached"]))
+    )
+    p = state["python"]
+    internal = tuple(int(x) for x in np.asarray(p["internal"]))
+    random.setstate((int(p["version"]), internal, p["gauss_next"]))
+
+
+# -- stop signals ---------------------------------------------------------------------------
+
+
+class StopSignals:
+    """While active, the first SIGINT or SIGTERM is only noted (``signum``); a second one stops at once.
+
+    Installed only from the main thread (Python delivers signals there); elsewhere it does nothing.
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    @property
+    def requested(self) -> bool:
+        return self.signum is not None
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if self.signum is not None:  # asked twice: stop now (the last checkpoint is complete)
+            self._restore()
+            raise KeyboardInterrupt
+        self.signum = signum
+
+    def __enter__(self) -> StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            for sig in self.SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _restore(self) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous = {}
+
+    def __exit__(
+        self, kind: type[BaseException] | None, err: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self._restore()
+
+
+# -- state.json -----------------------------------------------------------------------------
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class ArrayRef(_Strict):
+    """``{"__array__": key}``: an array stored in ``arrays.npz``."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, populate_by_name=True)
+    key: str = Field(alias="__array__")
+
+
+class BitGenerator(BaseModel):
+    """A numpy ``bit_generator.state`` (PCG64 for gymnasium's and the trackers' generators)."""
+
+    model_config = ConfigDict(extra="allow", strict=True)
+    bit_generator: str
+    state: dict[str, int]
+
+
+class MonitorState(_Strict):
+    needs_reset: bool
+    rewards: list[float]
+    episode_returns: list[float]
+    episode_lengths: list[int]
+    episode_times: list[float]
+    total_steps: int = Field(ge=0)
+
+
+class AgentState(_Strict):
+    """One learning node's SB3 counters and rollout position (``SB3Learner.training_state``)."""
+
+    num_timesteps: int = Field(ge=0)
+    n_updates: int = Field(ge=0)
+    episode_num: int = Field(default=0, ge=0)
+    last_obs: ArrayRef | None = None
+    last_episode_starts: ArrayRef | None = None
+    ep_info: list[dict[str, float]] | None = None
+    ep_success: list[bool] | None = None
+    monitors: list[MonitorState] = Field(default_factory=list)
+
+
+class OuterState(_Strict):
+    """``OuterEnv.get_state()``."""
+
+    rng: BitGenerator
+    t: int = Field(ge=0)
+    prev: ArrayRef
+    last_action: ArrayRef
+    weights: dict[str, ArrayRef]
+
+
+class FactoryState(_Strict):
+    """``FactoryEnv.get_state()`` without its outer envs (saved once, under ``envs``)."""
+
+    agents: list[str]
+    obs: dict[str, ArrayRef]
+    last_rewards: dict[str, float]
+    last_steps: dict[str, int]
+    num_steps: int = Field(ge=0)
+    episode_steps: int = Field(ge=0)
+
+
+class LogState(_Strict):
+    meta_steps: int = Field(ge=0)
+    inner_steps: int = Field(ge=0)
+    node_steps: dict[str, int]
+    rewards: dict[str, list[float]]
+    elapsed: float = Field(ge=0)
+
+
+class TrackerState(_Strict):
+    best_screen: float
+    best_score: float
+    rechecks: int = Field(ge=0)
+    rng: BitGenerator
+
+
+class NumpyRng(_Strict):
+    keys: ArrayRef
+    pos: int
+    has_gauss: int
+    cached: float
+
+
+class PythonRng(_Strict):
+    version: int
+    internal: ArrayRef
+    gauss_next: float | None
+
+
+class GlobalRng(_Strict):
+    torch: ArrayRef
+    numpy: NumpyRng
+    python: PythonRng
+
+
+class TrainerState(_Strict):
+    """Every field of the trainer's ``state.json`` (arrays are :class:`ArrayRef` into ``arrays.npz``)."""
+
+    fingerprint: str = Field(pattern=r"^[0-9a-f]{64}$")
+    meta_steps: int = Field(ge=0)
+    turn: int = Field(default=0, ge=0)
+    log: LogState
+    agents: dict[str, AgentState]
+    envs: dict[str, OuterState]
+    vec_envs: dict[str, list[OuterState]] = Field(default_factory=dict)
+    factory: FactoryState | None
+    subsets: dict[str, ArrayRef]
+    trackers: dict[str, TrackerState]
+    best: dict[str, ArrayRef]
+    rng: GlobalRng | None = None
