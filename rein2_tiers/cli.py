@@ -8,13 +8,14 @@ shown, with a line asking to report it, and the exit code is 1.
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
-from rein2_tiers.errors import Rein2Error, one_line
+from rein2_tiers.errors import Rein2Error, TrainingInterrupted, one_line
 
 EXIT_USAGE = 2
 SUMMARY_EVERY = 10.0
@@ -157,17 +158,37 @@ def _train(args: argparse.Namespace) -> int:
     from rein2_tiers.rundir import finished_steps
 
     done = finished_steps(Path(args.resume)) if args.resume and Path(args.resume).is_dir() else None
-    result = train(
-        cfg,
-        out_dir=args.out,
-        resume=args.resume,
-        out_label="--out" if args.out else None,
-        summary_every=SUMMARY_EVERY,
-    )
+    try:
+        result = train(
+            cfg,
+            out_dir=args.out,
+            resume=args.resume,
+            out_label="--out" if args.out else None,
+            summary_every=SUMMARY_EVERY,
+        )
+    except TrainingInterrupted as stop:
+        print(f"rein2 train: {stop}", file=sys.stderr)
+        print(f"continue it with: {resume_command(args, stop.run_dir)}", file=sys.stderr)
+        return stop.exit_code
     if done is not None and result.meta_steps == done:
         print(f"run {args.resume} is finished ({done} meta-steps, result.json exists): nothing to resume")
     print(result.summary())
     return 0
+
+
+def resume_command(args: argparse.Namespace, run_dir: str) -> str:
+    """The exact command that continues the run: the same config and overrides, ``--resume RUN_DIR``."""
+    parts = ["rein2", "train", args.config, "--resume", run_dir]
+    for flag, value in (
+        ("--seed", args.seed),
+        ("--meta-steps", args.meta_steps),
+        ("--backend", args.backend),
+    ):
+        if value is not None:
+            parts += [flag, str(value)]
+    if args.verbose:
+        parts.append("-v")
+    return shlex.join(parts)
 
 
 def _evaluate(args: argparse.Namespace) -> int:

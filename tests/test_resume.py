@@ -1,0 +1,177 @@
+"""A stopped run resumes bit-identically: SIGKILL at any moment, SIGTERM / SIGINT with a checkpoint.
+
+Each case runs a tiny config uninterrupted, then again in a subprocess that is stopped after a
+checkpoint (synchronised on the checkpoint file, never on a sleep), resumes it, and compares
+``meta_steps/progress.csv`` row for row and ``result.json`` field for field (wall time aside).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from conftest import CONFIGS, ROOT, meta_rows, tiny_dict
+
+from rein2_tiers import cli
+from rein2_tiers.config import parse_config
+from rein2_tiers.errors import CheckpointError
+from rein2_tiers.run import train
+
+# Run inside the subprocess: train, and SIGKILL itself a few env steps after the checkpoint of
+# meta-step >= AFTER exists, so the kill lands mid-rollout and those steps are lost.
+KILLER = """
+import json, os, signal, sys
+from pathlib import Path
+from stable_baselines3.common.callbacks import BaseCallback
+from rein2_tiers.config import parse_config
+from rein2_tiers.run import train
+
+data, out, after, agents = json.loads(sys.argv[1]), Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4:]
+state = out / data["name"] / "checkpoint" / "state.json"
+
+class Kill(BaseCallback):
+    seen = 0
+    def _on_step(self):
+        if state.exists() and json.loads(state.read_text())["meta_steps"] >= after:
+            Kill.seen += 1
+            if Kill.seen == 3:
+                os.kill(os.getpid(), signal.SIGKILL)
+        return True
+
+train(parse_config(data), out_dir=out, callbacks={a: Kill() for a in agents})
+"""
+
+
+def _result(run: Path) -> dict[str, Any]:
+    text = (run / "result.json").read_text().replace(str(run), "RUN")  # prepared-agent paths
+    return {k: v for k, v in json.loads(text).items() if k != "wall_time"}
+
+
+def _env() -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def _assert_same_run(resumed: Path, uninterrupted: Path) -> None:
+    rows, expected = meta_rows(resumed), meta_rows(uninterrupted)
+    equal = sum(a == b for a, b in zip(rows, expected, strict=False))
+    assert (equal, len(rows)) == (len(expected), len(expected)), f"rows equal {equal}/{len(expected)}"
+    assert _result(resumed) == _result(uninterrupted)
+
+
+def _ppo() -> dict[str, Any]:
+    data = tiny_dict()
+    data["train"]["meta_steps"] = 32
+    return data
+
+
+def _a2c() -> dict[str, Any]:
+    data = tiny_dict(meta_algo="a2c")
+    data["train"]["meta_steps"] = 32
+    return data
+
+
+def _n_envs() -> dict[str, Any]:
+    data = tiny_dict()
+    data["train"].update(n_envs=2, meta_steps=48, checkpoint_every=16)
+    return data
+
+
+def _factory() -> dict[str, Any]:
+    data = yaml.safe_load((CONFIGS / "tiny_three_tier.yaml").read_text())
+    data["train"].update(meta_steps=24, checkpoint_every=4)
+    return data
+
+
+CASES = {  # name: (config, kill after the checkpoint of this meta-step, learning nodes)
+    "ppo": (_ppo, 8, ["meta"]),
+    "a2c": (_a2c, 8, ["meta"]),
+    "ppo_n_envs_2": (_n_envs, 16, ["meta"]),
+    "factory_three_tier": (_factory, 8, ["top", "mid_ppo", "mid_a2c"]),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(CASES))
+def test_resume_after_sigkill_is_bit_identical(name: str, tmp_path: Path) -> None:
+    make, after, agents = CASES[name]
+    data = make()
+    uninterrupted = train(parse_config(data), out_dir=tmp_path / "a").run_dir
+    out = tmp_path / "b"
+    proc = subprocess.run(
+        [sys.executable, "-c", KILLER, json.dumps(data), str(out), str(after), *agents],
+        env=_env(),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    run = out / data["name"]
+    saved = json.loads((run / "checkpoint" / "state.json").read_text())["meta_steps"]
+    assert after <= saved < data["train"]["meta_steps"] and not (run / "result.json").exists()
+    assert int(meta_rows(run)[-1]["meta_step"]) > saved  # killed after steps the checkpoint lacks
+    train(parse_config(data), resume=run)
+    _assert_same_run(run, uninterrupted)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_stop_signal_writes_a_checkpoint_and_says_how_to_resume(sig: int, tmp_path: Path) -> None:
+    """SIGTERM / SIGINT once the first checkpoint exists: a checkpoint at the next rollout start,
+    the exact ``--resume`` command, exit code 128 + signal; resuming equals an uninterrupted run."""
+    data = tiny_dict()
+    # Far more meta-steps than it will get: the signal, not a race with the end, stops it.
+    data["train"].update(meta_steps=100_000, checkpoint_every=16)
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path)],
+        env=_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    run = tmp_path / "tiny"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (run / "checkpoint" / "state.json").exists():
+        time.sleep(0.02)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + sig, err
+    saved = json.loads((run / "checkpoint" / "state.json").read_text())["meta_steps"]
+    name = signal.Signals(sig).name
+    assert f"rein2 train: stopped by {name} at meta-step {saved}; checkpoint saved in {run}/checkpoint" in err
+    assert f"continue it with: rein2 train {config} --resume {run}" in err
+    # Nothing since the last checkpoint is lost: it is where the run stopped, a rollout start.
+    assert saved >= 16 and saved % 8 == 0 and len(meta_rows(run)) == saved
+    assert not (run / "result.json").exists()
+    total = saved + 16
+    assert cli.main(["train", str(config), "--resume", str(run), "--meta-steps", str(total)]) == 0
+    data["train"]["meta_steps"] = total
+    _assert_same_run(run, train(parse_config(data), out_dir=tmp_path / "a").run_dir)
+
+
+def test_state_json_is_validated_field_by_field(tmp_path: Path) -> None:
+    """A state.json that passes its manifest but has a wrong field is refused, naming the field."""
+    import hashlib
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=8, checkpoint_every=8)
+    run = train(parse_config(data), out_dir=tmp_path).run_dir
+    (run / "result.json").unlink()
+    folder = run / "checkpoint"
+    state = json.loads((folder / "state.json").read_text())
+    state["agents"]["meta"]["num_timesteps"] = -1
+    (folder / "state.json").write_text(json.dumps(state))
+    manifest = json.loads((folder / "manifest.json").read_text())
+    manifest["state.json"] = hashlib.sha256((folder / "state.json").read_bytes()).hexdigest()
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(CheckpointError, match=r"invalid state\.json: agents\.meta\.num_timesteps"):
+        train(parse_config(data), resume=run)
