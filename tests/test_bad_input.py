@@ -445,7 +445,7 @@ CASES: dict[str, Case] = {
         lambda f, r: (r / "checkpoint" / "extra.bin").write_bytes(b"x") and None,
     ),
     "state lacks agents": Case(
-        RESUME, "does not fit this run: its state lacks 'agents'", _state(lambda s: s.pop("agents"))
+        RESUME, "invalid state.json: agents: Field required", _state(lambda s: s.pop("agents"))
     ),
     "state negative meta_steps": Case(
         RESUME,
@@ -457,7 +457,7 @@ CASES: dict[str, Case] = {
     ),
     "state bad rng": Case(
         RESUME,
-        "does not fit this run: its state has a bad value",
+        "invalid state.json: envs.meta.rng: Input should be a valid dictionary",
         _state(lambda s: s["envs"]["meta"].update(rng=5)),
     ),
     "state fingerprint edited": Case(
