@@ -27,7 +27,7 @@ from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, one_line
 from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
 from rein2_tiers.training.recorder import MetaStepLog
-from rein2_tiers.training.state import TrainerState, global_rng_state
+from rein2_tiers.training.state import TrainerState, global_rng_state, set_global_rng_state
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import System
 
@@ -165,6 +165,8 @@ def _restore(
                 env.set_state(saved_env)
     for leaf, tracker in trackers.items():
         tracker.load_state(state["trackers"][leaf], state["best"].get(leaf))
+    if state.get("rng") is not None:
+        set_global_rng_state(state["rng"])  # here, so a bad one is a CheckpointError; again before learn()
     logs = {
         name: (folder / "logs" / name).read_text()
         for name in log_files(run_dir, list(state["agents"]))
