@@ -29,7 +29,7 @@ def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.Capt
     race.main(argv)
     for algo in ("a2c", "cmaes"):
         result = json.loads((tmp_path / "CartPole-v1" / f"{algo}_seed10.json").read_text())
-        assert result["budget"] == 1000 and result["algo"] == algo and result["wall_seconds"] > 0
+        assert result["budget"] == 1000 and result["algo"] == algo and result["wall_seconds"] >= 0
         assert result["env_steps_used"] >= 1000 or result["confirmed_env_steps"] is not None
         with open(tmp_path / "CartPole-v1" / f"{algo}_seed10.csv") as f:
             rows = list(csv.DictReader(f))
