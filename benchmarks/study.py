@@ -506,9 +506,6 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
             try:
                 if longest > target:  # a checkpoint cannot be rewound
                     raise CheckpointError(f"the run went to {longest} meta-steps, the trial wants {target}")
-                finished = run_dir / "result.json"
-                if finished.is_file():  # extending a finished run: unfinished again until it ends
-                    finished.replace(run_dir / "result.previous.json")
                 result = train(cfg, resume=run_dir)
                 resumed_from = logged
             except CheckpointError as err:  # no checkpoint yet, corrupt, made with another config, too long

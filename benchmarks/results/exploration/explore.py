@@ -16,7 +16,6 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch
@@ -26,18 +25,10 @@ from rein2_tiers.config import parse_config
 from rein2_tiers.run import train
 
 HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE.parents[1]))  # benchmarks/: the study runner's dotted overrides
+from study import apply_override
+
 WINDOW = 50
-
-
-def set_path(data: Any, path: str, value: Any) -> None:
-    """Write ``value`` at a dotted path; list entries by position or by their ``id``."""
-    keys = path.split(".")
-    for key in keys[:-1]:
-        if isinstance(data, list):
-            data = data[int(key)] if key.isdigit() else next(n for n in data if n.get("id") == key)
-        else:
-            data = data.setdefault(key, {})
-    data[keys[-1]] = value
 
 
 def snapshots(rows: list[dict[str, str]], leaf: str, points: list[int]) -> dict[int, dict[str, float]]:
@@ -69,7 +60,7 @@ def main() -> None:
     for item in args.set:
         key, raw = item.split("=", 1)
         overrides[key] = yaml.safe_load(raw)
-        set_path(data, key, overrides[key])
+        apply_override(data, key, overrides[key])
     data["seed"] = args.seed
     data["train"].update(
         meta_steps=args.steps, progress_bar=False, log_formats=["csv"], checkpoint_every=max(args.steps, 250)
