@@ -29,9 +29,10 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from rein2_tiers.config import RunConfig
 from rein2_tiers.envs.agent import AgentEnv
 from rein2_tiers.envs.factory import FactoryEnv
+from rein2_tiers.envs.lockstep import Lockstep, LockstepAgentEnv, run_in_lockstep
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
-from rein2_tiers.hierarchy import is_leaf, learning_nodes, leaves
+from rein2_tiers.hierarchy import build_graph, is_leaf, learning_nodes, leaves
 from rein2_tiers.learners.divergence import divergence_as_error
 from rein2_tiers.resume import log_files, restore_run, save_run_checkpoint
 from rein2_tiers.training.checkpoint import Checkpoints
@@ -41,6 +42,7 @@ from rein2_tiers.training.recorder import (
     MetaStepCSV,
     MetaStepLog,
     Recorder,
+    StopWith,
     csv_columns,
     sb3_logger,
 )
@@ -76,6 +78,10 @@ def run_training(
         on_built: called once every learner is built, before anything is trained.
         on_restored: called once the checkpoint is restored (a refused one changes nothing).
     """
+    if resume and cfg.train.schedule == "simultaneous" and len(learning_nodes(build_graph(cfg))) > 1:
+        raise ConfigError(
+            "train.schedule", "simultaneous runs take no mid-run checkpoints, so they cannot resume"
+        )
     system = build_system(cfg, backend, live_children=True)
     if on_built is not None:
         on_built()
@@ -111,10 +117,17 @@ def run_training(
         }
         if restored is not None and restored["state"].get("rng") is not None:
             set_global_rng_state(restored["state"]["rng"])  # last: nothing may draw after it
+        trainers = [a for a in agents if a not in cfg.train.frozen]
+        if factory is not None and cfg.train.schedule == "simultaneous":
+            try:
+                _train_simultaneous(factory, models, trainers, log, callbacks or {}, cfg.seed)
+            finally:
+                progress.close()
+            return _finish(run_dir, cfg, system, trackers, log, models, restored)
         try:
             with stop:
                 while not log.done:
-                    agent = agents[turn % len(agents)]
+                    agent = trainers[turn % len(trainers)]
                     size = cfg.train.meta_steps - log.meta_steps  # one agent: one learn() for the whole run
                     if len(agents) > 1:  # round-robin blocks, each ending on a checkpoint boundary
                         size = min(size, cfg.train.block_steps, checkpoints.next - log.meta_steps)
@@ -141,6 +154,43 @@ def run_training(
         return _finish(run_dir, cfg, system, trackers, log, models, restored)
     finally:
         system.close()
+
+
+def _train_simultaneous(
+    factory: FactoryEnv,
+    models: dict[str, BaseAlgorithm],
+    trainers: list[str],
+    log: MetaStepLog,
+    callbacks: Callbacks,
+    seed: int,
+) -> None:
+    """Every trainer learns at every factory step, each in its own ``learn()`` (see ``envs/lockstep``).
+
+    The first trainer's :class:`Recorder` writes each factory step's row; the others only stop
+    with it. Frozen agents act with their deterministic policy.
+    """
+    lockstep = Lockstep(factory, trainers, {a: _deterministic(m) for a, m in models.items()})
+    size = log.stop_at - log.meta_steps if log.stop_at is not None else 0
+    learners: dict[str, Callable[[], None]] = {}
+    for i, agent in enumerate(trainers):
+        model = models[agent]
+        venv = DummyVecEnv([lambda a=agent: LockstepAgentEnv(lockstep, a)])
+        model.set_env(venv, force_reset=True)
+        venv.seed(seed)
+        first: BaseCallback = Recorder(agent, log) if i == 0 else StopWith(agent, log)
+        callback = CallbackList([first, *_as_list(callbacks.get(agent))])
+
+        def learn(
+            model: BaseAlgorithm = model, agent: str = agent, callback: BaseCallback = callback
+        ) -> None:
+            with divergence_as_error(agent, model):
+                model.learn(
+                    _whole_rollouts(model, size), callback=callback, log_interval=1, reset_num_timesteps=False
+                )
+            model.logger.dump(model.num_timesteps)
+
+        learners[agent] = learn
+    run_in_lockstep(lockstep, learners)
 
 
 def _check_callbacks(callbacks: Callbacks, agents: list[str]) -> None:

@@ -178,6 +178,16 @@ class TrainConfig(_Frozen):
         description="two tiers only: SB3 n_envs of the meta-learner; its n outer-env copies' agents are "
         "evaluated as one population batch per step, and each copy's step counts as a meta-step",
     )
+    schedule: Literal["round_robin", "simultaneous"] = Field(
+        default="round_robin",
+        description="factory: round_robin = agents learn in turn, block_steps each, the others only act; "
+        "simultaneous = every agent learns at every factory step (no mid-run checkpoints)",
+    )
+    frozen: list[str] = Field(
+        default_factory=list,
+        description="factory agents that never learn: they act with their initial deterministic policy "
+        "(e.g. a top frozen at its initial weights, as a control)",
+    )
     out_dir: str = Field(default="runs", description="parent folder of run directories")
     log_formats: list[LogFormat] = Field(
         default_factory=_default_log_formats, description="SB3 logger outputs"

@@ -10,6 +10,7 @@ from rein2_tiers import registry
 from rein2_tiers.config.references import REFERENCE_SCORES
 from rein2_tiers.config.schema import HierarchyConfig, RunConfig
 from rein2_tiers.errors import ConfigError, one_line
+from rein2_tiers.hierarchy.query import learning_nodes
 
 
 def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
@@ -56,10 +57,22 @@ def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
     meta_learners = [n for n in graph.nodes if graph.out_degree(n) > 0]
     if isinstance(cfg, RunConfig) and cfg.train.n_envs > 1 and len(meta_learners) > 1:
         raise ConfigError("train.n_envs", "n_envs > 1 needs two tiers (one meta-learner, only leaves below)")
+    if isinstance(cfg, RunConfig):
+        _check_frozen(graph, cfg.train.frozen)
     if isinstance(cfg, RunConfig) and not registry.is_registered("backend", cfg.evaluation.backend):
         known = ", ".join(registry.names("backend"))
         raise ConfigError("evaluation.backend", f"unknown backend {cfg.evaluation.backend!r}; known: {known}")
     return graph
+
+
+def _check_frozen(graph: nx.DiGraph, frozen: list[str]) -> None:
+    """``train.frozen`` names factory agents, and leaves at least one agent that learns."""
+    agents = learning_nodes(graph)
+    unknown = [n for n in frozen if n not in agents]
+    if unknown:
+        raise ConfigError("train.frozen", f"{unknown} are not agents of the factory; agents: {agents}")
+    if frozen and set(agents) <= set(frozen):
+        raise ConfigError("train.frozen", f"every agent ({agents}) is frozen: nothing would learn")
 
 
 def _check_acyclic(graph: nx.DiGraph) -> None:

@@ -169,16 +169,36 @@ class Recorder(BaseCallback):
         self.logger.record("rein2/inner_steps", self.log.inner_steps)
         for leaf, tracker in self.log.trackers.items():
             self.logger.record(f"rein2/{leaf}_best", tracker.best_score)
-        return not self.log.done or self._rollout_complete()
+        return not self.log.done or _rollout_complete(self.locals)
 
-    def _rollout_complete(self) -> bool:
-        """Whether this step completes an on-policy rollout (``collect_rollouts``' own locals).
 
-        At the target the run stops at once, except on a rollout's last step: then SB3 trains on
-        the complete rollout and ``learn()`` ends by itself (its total is a whole number of rollouts).
-        """
-        n_steps, n_rollout_steps = self.locals.get("n_steps"), self.locals.get("n_rollout_steps")
-        return n_steps is not None and n_rollout_steps is not None and n_steps + 1 == n_rollout_steps
+def _rollout_complete(local: dict[str, Any]) -> bool:
+    """Whether this step completes an on-policy rollout (``collect_rollouts``' own locals).
+
+    At the target the run stops at once, except on a rollout's last step: then SB3 trains on
+    the complete rollout and ``learn()`` ends by itself (its total is a whole number of rollouts).
+    """
+    n_steps, n_rollout_steps = local.get("n_steps"), local.get("n_rollout_steps")
+    return n_steps is not None and n_rollout_steps is not None and n_steps + 1 == n_rollout_steps
+
+
+class StopWith(BaseCallback):
+    """For the other agents of a simultaneous factory: log ``node``'s reward, stop with the run.
+
+    The first agent's :class:`Recorder` has already counted the factory step when this runs.
+    """
+
+    def __init__(self, node: str, log: MetaStepLog) -> None:
+        super().__init__()
+        self.node, self.log = node, log
+
+    def _on_step(self) -> bool:
+        self.logger.record("rein2/meta_step", self.log.meta_steps)
+        self.logger.record(
+            "rein2/reward",
+            float(np.mean([info["nodes"][self.node]["reward"] for info in self.locals["infos"]])),
+        )
+        return not self.log.done or _rollout_complete(self.locals)
 
 
 class ConsoleProgress:
