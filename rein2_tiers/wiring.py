@@ -23,7 +23,7 @@ from rein2_tiers.envs.children import Child, LeafChild, MetaChild
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
-from rein2_tiers.errors import ConfigError
+from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.evaluation import Backend, make_backend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
@@ -77,7 +77,7 @@ def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_childre
     for level in tiers(graph):
         for node in level:
             node_cfg = graph.nodes[node]["config"]
-            seed = derived_seed(cfg.seed, "model", node)
+            seed = derived_seed(cfg.seed, "model", _seed_name(graph, node))
             if is_leaf(graph, node):
                 env: gym.Env = gym.make(node_cfg.env.id, **node_cfg.env.kwargs)
             else:
@@ -91,6 +91,10 @@ def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_childre
                 system.outer_envs[node] = env
             system.learners[node] = SB3Learner(_build_model(graph, node, _model_env(system, env), seed))
     return system
+
+
+def _seed_name(graph: nx.DiGraph, node: str) -> str:
+    return graph.nodes[node]["config"].seed_name or node
 
 
 def _model_env(system: System, env: gym.Env) -> gym.Env | OuterVecEnv:
@@ -115,9 +119,22 @@ def _build_model(graph: nx.DiGraph, node: str, env: gym.Env | OuterVecEnv, seed:
             f"{graph.nodes[node]['path']}.learner.algo",
             f"{cfg.learner.algo} cannot act in {what}, whose action space is {env.action_space}",
         )
-    return build_model(
+    model = build_model(
         cfg.learner, env, seed, leaf=is_leaf(graph, node), path=f"{graph.nodes[node]['path']}.learner"
     )
+    if cfg.learner.init_from is not None:
+        _init_from(model, cfg.learner.init_from, f"{graph.nodes[node]['path']}.learner.init_from")
+    return model
+
+
+def _init_from(model: BaseAlgorithm, path: str, where: str) -> None:
+    """Start from a saved model's network weights (SB3's ``set_parameters``: tensors only, no pickle)."""
+    if not Path(path).is_file():
+        raise ConfigError(where, f"no such file: {path}")
+    try:
+        model.set_parameters(path, exact_match=True)
+    except Exception as err:  # a foreign zip, other spaces or another algorithm: SB3 says which
+        raise ConfigError(where, one_line(f"cannot start from {path}: {err}")) from None
 
 
 def _children(system: System, node: str, live: bool) -> list[Child]:
@@ -133,11 +150,21 @@ def _children(system: System, node: str, live: bool) -> list[Child]:
             k = strategy_size(strategy, learner.n_weights, strategy_cfg.fraction, strategy_cfg.size)
         except ValueError as err:
             raise ConfigError(f"{edge['path']}.strategy.size", f"{err} ({child!r})") from None
-        rng = np.random.default_rng(derived_seed(cfg.seed, "subset", node, child))
+        rng = np.random.default_rng(
+            derived_seed(cfg.seed, "subset", _seed_name(graph, node), _seed_name(graph, child))
+        )
         indices.append(strategy.select(learner.spec.tensor_sizes, k, rng))
         weights.append(learner.get_flat())
     outer = graph.nodes[node]["config"].outer
-    subsets = edge_subsets(indices, weights, outer.action_mode, outer.action_scale)
+    if outer.shared_action and len({i.size for i in indices}) > 1:
+        sizes = {c: int(i.size) for c, i in zip(names, indices, strict=True)}
+        raise ConfigError(
+            f"{graph.nodes[node]['path']}.outer.shared_action",
+            f"children that share one action need subsets of one size; got {sizes}",
+        )
+    subsets = edge_subsets(
+        indices, weights, outer.action_mode, outer.action_scale, shared=outer.shared_action
+    )
     out: list[Child] = []
     for child, subset, flat in zip(names, subsets, weights, strict=True):
         system.subsets[(node, child)] = subset

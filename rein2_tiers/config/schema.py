@@ -52,6 +52,12 @@ class LearnerConfig(_Frozen):
         "kwargs.learning_rate)",
     )
 
+    init_from: str | None = Field(
+        default=None,
+        description="an SB3 zip (e.g. a finished run's models/<node>.zip) whose network weights this "
+        "node starts from (weights only, nothing unpickled); same algorithm and spaces",
+    )
+
     @model_validator(mode="after")
     def _one_learning_rate(self) -> LearnerConfig:
         if self.learning_rate_times_k is not None and "learning_rate" in self.kwargs:
@@ -84,6 +90,11 @@ class OuterConfig(_Frozen):
     normalize: bool = Field(
         default=False, description="normalise each child's score: (score-random)/(solved-random)"
     )
+    shared_action: bool = Field(
+        default=False,
+        description="every child reads the same action (children need subsets of one size): one "
+        "generated vector for a family of interchangeable children, so a new child can join",
+    )
     observation: Literal["difference", "zeros", "state"] = Field(
         default="difference",
         description="what the parent observes: difference = the paper's a_t - a_(t-1) (as weights); "
@@ -102,6 +113,12 @@ class NodeConfig(_Frozen):
         default=True, description="meta-learners with a parent: also learn from their own reward"
     )
     outer: OuterConfig = Field(default_factory=OuterConfig, description="meta-learners only")
+    seed_name: str | None = Field(
+        default=None,
+        min_length=1,
+        description="derive this node's initial weights and its parent's subset from this name instead "
+        "of its id: nodes with one seed_name (and parents with one seed_name) start identical",
+    )
     reference: ReferenceScores | None = Field(
         default=None, description="leaves only: override the built-in normalisation scores"
     )

@@ -56,14 +56,16 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self.backend = backend
         self.episodes = episodes
         start = 0
-        for child in self.children:  # the children's subsets tile the action, in order
-            if child.subset.action.start != start:
+        for child in self.children:  # the subsets tile the action in order, or all read its start
+            if child.subset.action.start != (0 if cfg.shared_action else start):
                 raise ValueError(f"the subset of {child.node!r} does not follow its siblings' in the action")
             start = child.subset.action.stop
         self._initial = np.concatenate([c.subset.initial for c in self.children]).astype(np.float32)
-        size = self._initial.size
+        size = max(c.subset.action.stop for c in self.children)
         self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
-        self.observation_space: gym.spaces.Box = _observation_space(cfg, self._initial, len(self.children))
+        self.observation_space: gym.spaces.Box = _observation_space(
+            cfg, self._initial, len(self.children), size
+        )
         self._prev = self._initial.copy()
         self._last_action = np.zeros(size, np.float32)
         self._t = 0
@@ -192,14 +194,16 @@ def _score_feature(score: float) -> float:
     return float(np.clip(score, -STATE_SCORE_BOUND, STATE_SCORE_BOUND))
 
 
-def _observation_space(cfg: OuterConfig, initial: np.ndarray, n_children: int) -> gym.spaces.Box:
+def _observation_space(
+    cfg: OuterConfig, initial: np.ndarray, n_children: int, n_actions: int
+) -> gym.spaces.Box:
     """Finite bounds for each observation kind (the checkers insist on them)."""
     size = initial.size
     if cfg.observation == "zeros":
         # One constant entry: the policy's input carries nothing, so its size need not grow with k.
         return gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
     if cfg.observation == "state":
-        low = np.concatenate([-np.ones(size), np.full(n_children, -STATE_SCORE_BOUND)])
+        low = np.concatenate([-np.ones(n_actions), np.full(n_children, -STATE_SCORE_BOUND)])
         return gym.spaces.Box(low.astype(np.float32), -low.astype(np.float32), dtype=np.float32)
     bound = 2.0 * cfg.action_scale
     if cfg.action_mode == "absolute":

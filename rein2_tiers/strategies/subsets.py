@@ -160,11 +160,18 @@ def edge_subsets(
     initial: Sequence[np.ndarray],
     mode: ActionMode = "offset",
     scale: float = 1.0,
+    *,
+    shared: bool = False,
 ) -> list[EdgeSubset]:
-    """One parent's subsets, laid out one after another in its action (children in config order)."""
+    """One parent's subsets, laid out one after another in its action (children in config order).
+
+    ``shared``: every subset reads the same slice, the start of the action (equal sizes needed).
+    """
     subsets, start = [], 0
     for idx, values in zip(indices, initial, strict=True):
         sl = slice(start, start + int(idx.size))
+        if shared and sl.stop - sl.start != (subsets[0].size if subsets else sl.stop - sl.start):
+            raise ValueError("shared subsets need one size")
         subsets.append(EdgeSubset(idx, sl, np.asarray(values, np.float32)[idx].copy(), mode, scale))
-        start = sl.stop
+        start = 0 if shared else sl.stop
     return subsets
