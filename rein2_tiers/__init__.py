@@ -3,7 +3,9 @@
 Importing the package is light (no torch, SB3 or PettingZoo): the public names below load
 their module on first use. It registers ``Rein2Outer-v0`` with gymnasium, so
 ``gymnasium.make("rein2_tiers:Rein2Outer-v0", config="configs/cartpole_ppo_dqn.yaml")``
-builds the outer environment of a config's top meta-learner.
+builds the outer environment of a config's top meta-learner, and ``CartPoleFamily-v0``:
+CartPole-v1 with its physics as kwargs, ``gymnasium.make("rein2_tiers:CartPoleFamily-v0",
+length=0.8, masspole=0.2, gravity=12.0, force_mag=8.0)`` (:mod:`rein2_tiers.inner.family`).
 
 PettingZoo surface, as a PettingZoo env module has it: ``rein2_tiers.parallel_env(config)``
 (a ``ParallelEnv``) and ``rein2_tiers.env(config)`` (its AEC form), ``config`` being a YAML
@@ -46,6 +48,13 @@ __version__ = "0.1.0"
 if "Rein2Outer-v0" not in _env_registry:
     _register_env(
         id="Rein2Outer-v0", entry_point="rein2_tiers.wiring:make_outer_env", disable_env_checker=True
+    )
+if "CartPoleFamily-v0" not in _env_registry:  # = inner.family.CARTPOLE_FAMILY_ID; CartPole-v1's limits
+    _register_env(
+        id="CartPoleFamily-v0",
+        entry_point="rein2_tiers.inner.family:CartPoleFamilyEnv",
+        max_episode_steps=500,
+        reward_threshold=475.0,
     )
 
 # Public name -> the module that defines it, imported on first access (PEP 562).

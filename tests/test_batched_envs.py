@@ -21,6 +21,7 @@ from rein2_tiers.inner.batch import (
     NATIVE_BATCHES,
     AcrobotEpisodeBatch,
     CartPoleEpisodeBatch,
+    CartPoleFamilyEpisodeBatch,
     EpisodeBatch,
     GymEpisodeBatch,
     MountainCarEpisodeBatch,
@@ -40,6 +41,7 @@ Policy = Callable[[np.ndarray, int, npt.NDArray[np.int64]], np.ndarray]
 # compaction of the active set and truncation are all exercised.
 HEURISTICS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
     "CartPole-v1": lambda obs: (obs[:, 2] + 0.5 * obs[:, 3] > 0).astype(np.int64),
+    "CartPoleFamily-v0": lambda obs: (obs[:, 2] + 0.5 * obs[:, 3] > 0).astype(np.int64),
     "Acrobot-v1": lambda obs: np.where(obs[:, 4] + obs[:, 5] > 0, 2, 0),
     "MountainCar-v0": lambda obs: np.where(obs[:, 1] >= 0, 2, 0),
 }
@@ -146,6 +148,13 @@ NATIVE_CASES = [
     ("CartPole-v1", {}, 0.1),  # runs to truncation at 500
     ("CartPole-v1", {}, 0.3),
     ("CartPole-v1", {"sutton_barto_reward": True, "max_episode_steps": 150}, 0.4),  # -1 or 0 at the end
+    # The physics family: each constant changed (ints too, as YAML gives them), alone and together.
+    ("CartPoleFamily-v0", {}, 0.3),
+    ("CartPoleFamily-v0", {"length": 0.75}, None),
+    ("CartPoleFamily-v0", {"length": 0.3, "force_mag": 14.0}, 0.1),  # runs to truncation at 500
+    ("CartPoleFamily-v0", {"masspole": 0.3, "masscart": 0.7, "gravity": 12}, 0.3),
+    ("CartPoleFamily-v0", {"length": 0.8, "masspole": 0.2, "gravity": 12.0, "force_mag": 8.0}, 0.2),
+    ("CartPoleFamily-v0", {"force_mag": 7, "sutton_barto_reward": True, "max_episode_steps": 150}, 0.4),
     ("Acrobot-v1", {}, None),  # 500 steps of chaotic rk4: the hardest bit-identity check
     ("Acrobot-v1", {}, 0.0),
     ("Acrobot-v1", {"max_episode_steps": 90}, 0.0),
@@ -170,6 +179,18 @@ def test_native_batch_matches_single_envs(env_id: str, kwargs: dict[str, Any], e
         assert len(set(lengths)) > 1, "case meant to end episodes at different times"
 
 
+@pytest.mark.parametrize("explore", [None, 0.1, 0.3])
+def test_cartpole_family_defaults_are_cartpole_v1(explore: float | None) -> None:
+    """The family without kwargs is CartPole-v1 itself, in the batch and in gymnasium."""
+    policy = make_policy("CartPole-v1", len(SEEDS), explore)
+    assert_same_episodes(
+        "CartPole-v1", {}, CartPoleFamilyEpisodeBatch(len(SEEDS)), policy, compare_states=True
+    )
+    assert_same_episodes(
+        "CartPoleFamily-v0", {}, CartPoleEpisodeBatch(len(SEEDS)), policy, compare_states=True
+    )
+
+
 @pytest.mark.parametrize("env_id", ["Pendulum-v1", "CartPole-v1"])
 def test_gym_episode_batch_matches_single_envs(env_id: str) -> None:
     batch = GymEpisodeBatch(env_id, {}, 3)
@@ -183,6 +204,13 @@ def test_gym_episode_batch_matches_single_envs(env_id: str) -> None:
     [
         ("CartPole-v1", {}, CartPoleEpisodeBatch),
         ("CartPole-v1", {"render_mode": None, "sutton_barto_reward": True}, CartPoleEpisodeBatch),
+        ("CartPoleFamily-v0", {}, CartPoleFamilyEpisodeBatch),
+        (
+            "CartPoleFamily-v0",
+            {"length": 0.8, "gravity": 12.0, "render_mode": None},
+            CartPoleFamilyEpisodeBatch,
+        ),
+        ("CartPoleFamily-v0", {"length": 0.8, "render_mode": "rgb_array"}, GymEpisodeBatch),
         ("Acrobot-v1", {"max_episode_steps": 10}, AcrobotEpisodeBatch),
         ("MountainCar-v0", {"goal_velocity": 0.1}, MountainCarEpisodeBatch),
         ("CartPole-v1", {"render_mode": "rgb_array"}, GymEpisodeBatch),

@@ -2,8 +2,9 @@
 
 :class:`EpisodeBatch` implementations run n episodes side by side; finished ones drop out
 (no autoreset); episode ``i`` starts exactly like ``gymnasium.make(env_id).reset(seed=seeds[i])``.
-CartPole, Acrobot and MountainCar have numpy implementations over :mod:`rein2_tiers.inner.physics`;
-any other env id falls back to a list of gymnasium envs (:class:`GymEpisodeBatch`).
+CartPole (also its physics family, ``CartPoleFamily-v0``), Acrobot and MountainCar have numpy
+implementations over :mod:`rein2_tiers.inner.physics`; any other env id falls back to a list
+of gymnasium envs (:class:`GymEpisodeBatch`).
 """
 
 import math
@@ -17,8 +18,11 @@ import numpy.typing as npt
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
+from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID
 from rein2_tiers.inner.physics import (
+    CARTPOLE_PARAM_NAMES,
     BoolArray,
+    CartPoleParams,
     Dynamics,
     Float32Array,
     Float64Array,
@@ -188,6 +192,30 @@ class CartPoleEpisodeBatch(NativeEpisodeBatch):
         )
 
 
+class CartPoleFamilyEpisodeBatch(NativeEpisodeBatch):
+    """Batched ``CartPoleFamily-v0`` episodes: CartPole-v1 with its physics as keywords."""
+
+    supported_kwargs = frozenset({"max_episode_steps", "sutton_barto_reward", *CARTPOLE_PARAM_NAMES})
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        max_episode_steps: int | None = None,
+        sutton_barto_reward: bool = False,
+        **physics: float,
+    ) -> None:
+        # CartPoleParams rejects unknown names (TypeError) and bad values as the env does.
+        params = CartPoleParams(**physics)
+        super().__init__(
+            cartpole_dynamics(sutton_barto_reward=sutton_barto_reward, params=params),
+            CARTPOLE_FAMILY_ID,
+            num_envs,
+            max_episode_steps,
+        )
+        self.params = params
+
+
 class AcrobotEpisodeBatch(NativeEpisodeBatch):
     """Batched ``Acrobot-v1`` episodes."""
 
@@ -272,6 +300,7 @@ class NativeBatchClass(Protocol):
 
 NATIVE_BATCHES: dict[str, NativeBatchClass] = {
     "CartPole-v1": CartPoleEpisodeBatch,
+    CARTPOLE_FAMILY_ID: CartPoleFamilyEpisodeBatch,
     "Acrobot-v1": AcrobotEpisodeBatch,
     "MountainCar-v0": MountainCarEpisodeBatch,
 }

@@ -1,7 +1,8 @@
 """Numpy classic-control physics that reproduces gymnasium 1.4's single envs.
 
-The physics of CartPole-v1, Acrobot-v1 and MountainCar-v0 is written once as pure array
-functions (a :class:`Dynamics`) and shared by two front ends: the episode batches of
+The physics of CartPole-v1 (with any :class:`CartPoleParams`: the ``CartPoleFamily-v0``
+variants), Acrobot-v1 and MountainCar-v0 is written once as pure array functions (a
+:class:`Dynamics`) and shared by two front ends: the episode batches of
 :mod:`rein2_tiers.inner.batch` (what evaluation steps) and the gymnasium ``VectorEnv`` s of
 :mod:`rein2_tiers.inner.vector_env`.
 
@@ -11,6 +12,7 @@ arrays, like ``CartPoleVectorEnv.state``.
 """
 
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -61,16 +63,59 @@ def _transposed_float32(state: StateArray) -> Float32Array:
 
 # --- CartPole-v1 (gymnasium/envs/classic_control/cartpole.py, euler integrator) ---
 
-_CP_GRAVITY = 9.8
-_CP_MASSCART = 1.0
-_CP_MASSPOLE = 0.1
-_CP_TOTAL_MASS = _CP_MASSPOLE + _CP_MASSCART
-_CP_LENGTH = 0.5
-_CP_POLEMASS_LENGTH = _CP_MASSPOLE * _CP_LENGTH
-_CP_FORCE_MAG = 10.0
 _CP_TAU = 0.02
 _CP_THETA_THRESHOLD = 12 * 2 * math.pi / 360
 _CP_X_THRESHOLD = 2.4
+
+
+@dataclass(frozen=True, slots=True)
+class CartPoleParams:
+    """CartPole's physical constants (defaults = CartPole-v1's), so one step serves the whole family.
+
+    ``total_mass`` and ``polemass_length`` are derived, never given, so they cannot drift
+    from the masses and length; they are computed as ``CartPoleEnv.__init__`` does (same
+    float operations, hence bit-identical trajectories).
+
+    Attributes:
+        gravity: Gravitational acceleration (m/s^2).
+        masscart: Mass of the cart (kg).
+        masspole: Mass of the pole (kg).
+        length: Half the pole's length (m), as gymnasium names it.
+        force_mag: Magnitude of the push of either action (N).
+    """
+
+    gravity: float = 9.8
+    masscart: float = 1.0
+    masspole: float = 0.1
+    length: float = 0.5
+    force_mag: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in CARTPOLE_PARAM_NAMES:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise TypeError(f"CartPole {name} must be a number, got {value!r}")
+            value = float(value)  # ints (e.g. from YAML) behave as floats, like in gymnasium's arithmetic
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"CartPole {name} must be positive and finite, got {value!r}")
+            object.__setattr__(self, name, value)
+
+    @property
+    def total_mass(self) -> float:
+        """``masspole + masscart``, in gymnasium's order."""
+        return self.masspole + self.masscart
+
+    @property
+    def polemass_length(self) -> float:
+        """``masspole * length``, in gymnasium's order."""
+        return self.masspole * self.length
+
+
+CARTPOLE_PARAM_NAMES: tuple[str, ...] = ("gravity", "masscart", "masspole", "length", "force_mag")
+"""The keyword arguments of the CartPole family (fields of :class:`CartPoleParams`)."""
+
+CARTPOLE_V1 = CartPoleParams()
+"""CartPole-v1's own constants."""
 
 
 def cartpole_sample_state(rng: np.random.Generator, n: int, low: float, high: float) -> Float64Array:
@@ -78,17 +123,24 @@ def cartpole_sample_state(rng: np.random.Generator, n: int, low: float, high: fl
     return rng.uniform(low=low, high=high, size=(4, n))
 
 
-def cartpole_step(state: StateArray, actions: IntArray, *, sutton_barto_reward: bool = False) -> StepResult:
-    """One euler step of ``CartPoleEnv.step``, keeping its operation order."""
+def cartpole_step(
+    state: StateArray,
+    actions: IntArray,
+    *,
+    sutton_barto_reward: bool = False,
+    params: CartPoleParams = CARTPOLE_V1,
+) -> StepResult:
+    """One euler step of ``CartPoleEnv.step`` with ``params``' constants, keeping its operation order."""
     x, x_dot, theta, theta_dot = state
-    force = np.where(actions == 1, _CP_FORCE_MAG, -_CP_FORCE_MAG)
+    total_mass, polemass_length, masspole = params.total_mass, params.polemass_length, params.masspole
+    force = np.where(actions == 1, params.force_mag, -params.force_mag)
     costheta = np.cos(theta)
     sintheta = np.sin(theta)
-    temp = (force + _CP_POLEMASS_LENGTH * np.square(theta_dot) * sintheta) / _CP_TOTAL_MASS
-    thetaacc = (_CP_GRAVITY * sintheta - costheta * temp) / (
-        _CP_LENGTH * (4.0 / 3.0 - _CP_MASSPOLE * np.square(costheta) / _CP_TOTAL_MASS)
+    temp = (force + polemass_length * np.square(theta_dot) * sintheta) / total_mass
+    thetaacc = (params.gravity * sintheta - costheta * temp) / (
+        params.length * (4.0 / 3.0 - masspole * np.square(costheta) / total_mass)
     )
-    xacc = temp - _CP_POLEMASS_LENGTH * thetaacc * costheta / _CP_TOTAL_MASS
+    xacc = temp - polemass_length * thetaacc * costheta / total_mass
     new = np.empty_like(state, dtype=np.float64)
     np.add(x, _CP_TAU * x_dot, out=new[0])
     np.add(x_dot, _CP_TAU * xacc, out=new[1])
@@ -107,8 +159,9 @@ def cartpole_step(state: StateArray, actions: IntArray, *, sutton_barto_reward: 
     return new, reward, terminated
 
 
-def cartpole_dynamics(*, sutton_barto_reward: bool = False) -> Dynamics:
-    """Fresh CartPole-v1 dynamics (new space objects, so their RNGs are not shared)."""
+def cartpole_dynamics(*, sutton_barto_reward: bool = False, params: CartPoleParams = CARTPOLE_V1) -> Dynamics:
+    """Fresh CartPole dynamics (new space objects, so their RNGs are not shared); the
+    observation space does not depend on ``params`` (the failure thresholds are fixed)."""
     high = np.array(
         [_CP_X_THRESHOLD * 2, np.inf, _CP_THETA_THRESHOLD * 2, np.inf],
         dtype=np.float32,
@@ -118,7 +171,7 @@ def cartpole_dynamics(*, sutton_barto_reward: bool = False) -> Dynamics:
         action_space=spaces.Discrete(2),
         reset_bounds=(-0.05, 0.05),
         sample_state=cartpole_sample_state,
-        step=partial(cartpole_step, sutton_barto_reward=sutton_barto_reward),
+        step=partial(cartpole_step, sutton_barto_reward=sutton_barto_reward, params=params),
         observe=_transposed_float32,
     )
 
