@@ -27,7 +27,12 @@ PAPER_BASELINES: dict[tuple[str, str], dict[int, float]] = {
 }
 """The paper's PPO and A2C trained alone (as reported in the paper's text)."""
 
-SOLVE_THRESHOLD: dict[str, float] = {"CartPole-v1": 475.0, "Acrobot-v1": -100.0, "MountainCar-v0": -110.0}
+SOLVE_THRESHOLD: dict[str, float] = {
+    "CartPole-v1": 475.0,
+    "CartPoleFamily-v0": 475.0,  # CartPole-v1's reward threshold, registered with the family
+    "Acrobot-v1": -100.0,
+    "MountainCar-v0": -110.0,
+}
 """A prepared agent solves the env when its mean over 100 fresh episodes reaches this."""
 
 _ENV_ALIASES = {"cartpole": "CartPole-v1", "acrobot": "Acrobot-v1", "mountaincar": "MountainCar-v0"}

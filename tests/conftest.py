@@ -47,7 +47,9 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
 
 
-def tiny_dict(env: str = "CartPole-v1", backend: str = "vector", meta_algo: str = "ppo") -> dict[str, Any]:
+def tiny_dict(
+    env: str | dict[str, Any] = "CartPole-v1", backend: str = "vector", meta_algo: str = "ppo"
+) -> dict[str, Any]:
     kwargs = {"n_steps": 8, "batch_size": 8, "n_epochs": 1} if meta_algo == "ppo" else {"n_steps": 4}
     return {
         "name": "tiny",

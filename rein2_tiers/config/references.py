@@ -6,6 +6,9 @@ from rein2_tiers.config.schema import ReferenceScores
 
 REFERENCE_SCORES: dict[str, ReferenceScores] = {
     "CartPole-v1": ReferenceScores(random=22.0, solved=475.0),
+    # The physics family shares CartPole's: its variants (inner.family.cartpole_variants) move a
+    # uniform-random policy's mean return by a few steps at most (tests/test_cartpole_family.py).
+    "CartPoleFamily-v0": ReferenceScores(random=22.0, solved=475.0),
     "Acrobot-v1": ReferenceScores(random=-500.0, solved=-100.0),
     "MountainCar-v0": ReferenceScores(random=-200.0, solved=-110.0),
 }
