@@ -412,15 +412,29 @@ def summarise_leaf(
             }
         )
     first = None
+    own = cols.get(f"{leaf}/inner_steps", inner)
     if threshold is not None:
         first = {
-            "generated": _first_at(meta, inner, score, threshold),
-            "best": _first_at(meta, inner, best, threshold),
+            "generated": _first_at(meta, own, score, threshold),
+            "best": _first_at(meta, own, best, threshold),
         }
-    return {"solve_threshold": threshold, "snapshots": snaps, "first_solved": first}
+    quarter = max(1, len(meta) // 4)
+    quarters = {
+        "first": _num(float(np.nanmean(score[:quarter]))) if len(meta) else None,
+        "last": _num(float(np.nanmean(score[-quarter:]))) if len(meta) else None,
+    }
+    return {
+        "solve_threshold": threshold,
+        "snapshots": snaps,
+        "first_solved": first,  # inner_steps here: the leaf's own (its subtree's), not the run's
+        "quarters": quarters,  # mean generated score over the first / last quarter of the run
+        "leaf_inner_steps": int(own[-1]) if len(meta) else 0,
+    }
 
 
-def downsample(cols: dict[str, np.ndarray], leaves: Sequence[str], roots: Sequence[str]) -> str:
+def downsample(
+    cols: dict[str, np.ndarray], leaves: Sequence[str], roots: Sequence[str], middles: Sequence[str] = ()
+) -> str:
     """The meta-step log in at most MAX_CSV_ROWS bins: meta_step, inner_steps, score, best, reward.
 
     Bin means of score and reward; the last meta_step, inner_steps and best of each bin. With several
@@ -435,8 +449,12 @@ def downsample(cols: dict[str, np.ndarray], leaves: Sequence[str], roots: Sequen
     for leaf in leaves:
         pre = "" if len(leaves) == 1 else f"{leaf}/"
         spec += [(f"{pre}score", f"{leaf}/score", True), (f"{pre}best", f"{leaf}/best", False)]
+        if len(leaves) > 1:  # a factory: each leaf's own inner steps (the x axis of a fair comparison)
+            spec.append((f"{leaf}/inner_steps", f"{leaf}/inner_steps", False))
     for root in roots:
         spec.append(("reward" if len(roots) == 1 else f"{root}/reward", f"{root}/reward", True))
+    for node in middles:
+        spec.append((f"{node}/reward", f"{node}/reward", True))
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([name for name, _, _ in spec])
@@ -445,7 +463,9 @@ def downsample(cols: dict[str, np.ndarray], leaves: Sequence[str], roots: Sequen
         for name, src, mean in spec:
             col = cols.get(src, np.full(n, np.nan))[b]
             value = float(np.nanmean(col)) if mean and np.isfinite(col).any() else float(col[-1])
-            row.append(str(int(value)) if name in ("meta_step", "inner_steps") else f"{value:.6g}")
+            row.append(
+                str(int(value)) if name.endswith("inner_steps") or name == "meta_step" else f"{value:.6g}"
+            )
         writer.writerow(row)
     return out.getvalue()
 
@@ -522,7 +542,12 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
     leaves: dict[str, dict[str, Any]] = {}
     for leaf, env_id in job["leaves"].items():
         threshold = SOLVE_THRESHOLD.get(env_id)
-        entry = {"env_id": env_id, **summarise_leaf(cols, leaf, job["snapshots"], job["window"], threshold)}
+        kwargs = next(n.env.kwargs for n in cfg.hierarchy.nodes if n.id == leaf and n.env is not None)
+        entry = {
+            "env_id": env_id,
+            "env_kwargs": dict(kwargs),
+            **summarise_leaf(cols, leaf, job["snapshots"], job["window"], threshold),
+        }
         prep = result.leaves[leaf]
         entry["prepared"] = {
             "mean": prep.mean,
@@ -531,6 +556,16 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
             "solved": None if threshold is None else bool(prep.mean >= threshold),
         }
         leaves[leaf] = entry
+    nodes = {
+        n: {
+            "reward_start": r.reward_start,
+            "reward_end": r.reward_end,
+            "best": r.best,
+            "inner_steps": r.inner_steps,
+        }
+        for n, r in result.nodes.items()
+        if n not in job["leaves"]
+    }
     summary = {
         "trial": job["id"],
         **job["meta"],
@@ -544,9 +579,11 @@ def run_trial(job: dict[str, Any]) -> dict[str, Any]:
         "resumed_from": resumed_from,
         "restarted": restarted,
         "leaves": leaves,
+        "nodes": nodes,  # meta-learners: mean reward over the first / last 50 meta-steps, best, inner steps
         "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
-    return {"summary": summary, "csv": downsample(cols, list(job["leaves"]), job["roots"])}
+    middles = [n for n in nodes if n not in job["roots"]]
+    return {"summary": summary, "csv": downsample(cols, list(job["leaves"]), job["roots"], middles)}
 
 
 def _job(trial: Trial, out: Path, commit: str | None = None) -> dict[str, Any]:

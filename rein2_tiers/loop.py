@@ -169,15 +169,23 @@ def _train_simultaneous(
     The first trainer's :class:`Recorder` writes each factory step's row; the others only stop
     with it. Frozen agents act with their deterministic policy.
     """
-    lockstep = Lockstep(factory, trainers, {a: _deterministic(m) for a, m in models.items()})
+    lockstep = Lockstep(
+        factory, trainers, {a: _deterministic(m) for a, m in models.items()}, lambda: log.done
+    )
+    every = {a: factory.outer_envs[a].cfg.act_every for a in trainers}
+    recorder = next((a for a in trainers if every[a] == 1), None)
+    if recorder is None:
+        raise ConfigError(
+            "train.schedule", "simultaneous: at least one learning agent needs outer.act_every 1"
+        )
     size = log.stop_at - log.meta_steps if log.stop_at is not None else 0
     learners: dict[str, Callable[[], None]] = {}
-    for i, agent in enumerate(trainers):
+    for agent in trainers:
         model = models[agent]
         venv = DummyVecEnv([lambda a=agent: LockstepAgentEnv(lockstep, a)])
         model.set_env(venv, force_reset=True)
         venv.seed(seed)
-        first: BaseCallback = Recorder(agent, log) if i == 0 else StopWith(agent, log)
+        first: BaseCallback = Recorder(agent, log) if agent == recorder else StopWith(agent, log)
         callback = CallbackList([first, *_as_list(callbacks.get(agent))])
 
         def learn(

@@ -99,7 +99,10 @@ def _curves_from_table(
                 group=f"{group} / {leaf}" if leaf and len(leaves) > 1 else group,
                 source=str(path),
                 meta_steps=_bin(cols["meta_step"][order], MAX_POINTS, mean=False),
-                inner_steps=_bin(cols["inner_steps"][order], MAX_POINTS, mean=False),
+                # A factory's leaf against the steps of its own subtree (a two-tier log has them equal).
+                inner_steps=_bin(
+                    cols.get(f"{leaf}/inner_steps", cols["inner_steps"])[order], MAX_POINTS, mean=False
+                ),
                 score=_bin(cols[f"{pre}score"][order], MAX_POINTS, mean=True),
                 best=_bin(best[order], MAX_POINTS, mean=False),
                 env_id=env,

@@ -90,6 +90,17 @@ class OuterConfig(_Frozen):
     normalize: bool = Field(
         default=False, description="normalise each child's score: (score-random)/(solved-random)"
     )
+    act_every: int = Field(
+        default=1,
+        ge=1,
+        description="train.schedule simultaneous: a factory agent chooses a new action every this many "
+        "factory steps and holds it in between (e.g. over its children's whole rollout)",
+    )
+    hold_score: Literal["mean", "last", "improvement"] = Field(
+        default="mean",
+        description="with act_every > 1: the agent's reward over a hold is the mean, the last, or the "
+        "improvement (last - first) of its rewards over those steps",
+    )
     shared_action: bool = Field(
         default=False,
         description="every child reads the same action (children need subsets of one size): one "

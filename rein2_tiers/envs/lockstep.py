@@ -30,17 +30,36 @@ class LockstepAborted(Exception):
 
 
 class Lockstep:
-    """The token and the shared factory step of the agents in ``order``."""
+    """The token and the shared factory step of the agents in ``order``.
 
-    def __init__(self, factory: FactoryEnv, order: Sequence[str], policies: dict[str, Policy]) -> None:
+    An agent with ``outer.act_every: L`` chooses a new action every L factory steps and holds it
+    in between (e.g. a top whose action stays fixed over a whole rollout of the middle nodes);
+    its reward is then ``outer.hold_score`` of its rewards over those steps: their ``mean``, the
+    ``last`` one, or the ``improvement`` (last minus first: rewards a parent whose write makes its
+    children *learn*, not one whose first guess is good). An episode's end ends every hold.
+    """
+
+    def __init__(
+        self,
+        factory: FactoryEnv,
+        order: Sequence[str],
+        policies: dict[str, Policy],
+        done: Callable[[], bool] = lambda: False,
+    ) -> None:
         self.factory = factory
+        self.done = done  # the run's target is reached: step no more, release every waiting agent
         self.order = list(order)
         self.policies = policies
         self.live = list(order)  # agents whose thread still runs learn()
+        self.every = {a: factory.outer_envs[a].cfg.act_every for a in factory.possible_agents}
+        self.rule = {a: factory.outer_envs[a].cfg.hold_score for a in factory.possible_agents}
         self._cond = threading.Condition()
-        self._holder: str | None = self.live[0] if self.live else None
-        self._actions: dict[str, np.ndarray] = {}
-        self._result: tuple[dict, dict, dict, dict, dict] | None = None
+        self._due = list(self.live)  # who chooses an action before the next factory step
+        self._holder: str | None = self._due[0] if self._due else None
+        self._held: dict[str, np.ndarray] = {}
+        self._window: dict[str, list[float]] = {a: [] for a in self.order}
+        self._since = dict.fromkeys(self.order, 0)
+        self._out: dict[str, tuple[np.ndarray, float, bool, bool, dict[str, Any]]] = {}
         self.aborted = False
 
     # -- the token -----------------------------------------------------------------------
@@ -53,13 +72,16 @@ class Lockstep:
                 raise LockstepAborted
 
     def _pass_after(self, agent: str) -> None:
-        """Hand the token on; after the last live agent, step the factory first."""
-        later = self.live[self.live.index(agent) + 1 :]
+        """Hand the token to the next agent due; after the last one, step the factory first."""
+        later = self._due[self._due.index(agent) + 1 :] if agent in self._due else []
         if later:
             self._give(later[0])
             return
-        self._step_factory()
-        self._give(self.live[0] if self.live else None)
+        if not self.live or self.done():
+            self.abort()  # whoever still waits (e.g. mid-hold) ends with the run
+            return
+        self._advance()
+        self._give(self._due[0])
 
     def _give(self, agent: str | None) -> None:
         with self._cond:
@@ -81,41 +103,62 @@ class Lockstep:
             if agent not in self.live:
                 return
             holds = self._holder == agent and not self.aborted
-            later = self.live[self.live.index(agent) + 1 :]
+            later = self._due[self._due.index(agent) + 1 :] if agent in self._due else []
             self.live.remove(agent)
+            self._due = [a for a in self._due if a != agent]
             if holds and later:
                 self._give(later[0])
-            elif holds and self.live:  # it was the last to act: the others' actions are in
-                self._step_factory()
-                self._give(self.live[0])
+            elif holds and self.live and self.done():
+                self.abort()
+            elif holds and self.live:  # it was the last due: the others' actions are in
+                self._advance()
+                self._give(self._due[0])
             self._cond.notify_all()
 
     # -- one agent's step ------------------------------------------------------------------
     def submit(self, agent: str, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """``agent``'s action for this factory step; returns its part of the step once taken."""
-        self._actions[agent] = np.asarray(action, dtype=np.float32)
+        """``agent``'s action, held for its next ``act_every`` factory steps; returns their outcome."""
+        self._held[agent] = np.asarray(action, dtype=np.float32)
+        self._window[agent], self._since[agent] = [], 0
         self._pass_after(agent)
         self.wait_turn(agent)
-        assert self._result is not None
-        obs, rewards, terms, truncs, infos = self._result
-        info = dict(infos[agent])
-        info["nodes"] = self._node_infos
-        return obs[agent], float(rewards[agent]), bool(terms[agent]), bool(truncs[agent]), info
+        return self._out.pop(agent)
 
-    def _step_factory(self) -> None:
+    def _advance(self) -> None:
+        """Step the factory until some live agent is due; prepare what each due agent receives."""
         factory = self.factory
-        if not factory.agents:
-            factory.reset()
-        actions = {
-            a: self._actions[a] if a in self._actions else self.policies[a](factory.observe(a))
-            for a in factory.agents
-        }
-        self._actions = {}
-        self._result = factory.step(actions)
-        self._node_infos = {
-            node: {**factory.last_infos[node], "reward": factory.last_rewards[node]}
-            for node in factory.outer_envs
-        }
+        while True:
+            if not factory.agents:
+                factory.reset()
+            actions = {
+                a: self._held[a] if a in self.live else self.policies[a](factory.observe(a))
+                for a in factory.agents
+            }
+            obs, rewards, terms, truncs, infos = factory.step(actions)
+            nodes = {
+                node: {**factory.last_infos[node], "reward": factory.last_rewards[node]}
+                for node in factory.outer_envs
+            }
+            due = []
+            for a in self.live:
+                self._window[a].append(float(rewards[a]))
+                self._since[a] += 1
+                if self._since[a] >= self.every[a] or terms[a] or truncs[a]:
+                    due.append(a)
+                    info = {**infos[a], "nodes": nodes}
+                    reward = _held_reward(self._window[a], self.rule[a])
+                    self._out[a] = (obs[a], reward, bool(terms[a]), bool(truncs[a]), info)
+            if due:
+                self._due = due
+                return
+
+
+def _held_reward(window: list[float], rule: str) -> float:
+    if rule == "last":
+        return window[-1]
+    if rule == "improvement":
+        return window[-1] - window[0]
+    return float(np.mean(window))
 
 
 class LockstepAgentEnv(gym.Env[np.ndarray, np.ndarray]):
