@@ -4,9 +4,9 @@
 # the best two-tier meta-learner (configs/cartpole_ppo_dqn_best.yaml) and learns from its own
 # leaf; all agents learn at every factory step (train.schedule: simultaneous).
 #
-#   top (PPO) ─shared─> mid_a (PPO) ──> leaf_a (DQN, CartPole-v1)
-#                  ├──> mid_b (PPO) ──> leaf_b (DQN, CartPole-v1)
-#                  └──> mid_c (PPO) ──> leaf_c (DQN, CartPole-v1)
+#   top (PPO) ─shared─> mid_a (PPO) ──> leaf_a (DQN, CartPole, pole length 0.75)
+#                  ├──> mid_b (PPO) ──> leaf_b (DQN, CartPole, force 14)
+#                  └──> mid_c (PPO) ──> leaf_c (DQN, CartPole, gravity 14)
 #
 # seed_name makes the members of the family interchangeable: every middle node starts from the
 # same network, every leaf from the same Q-net with the same RBV subset, so the top's vector
@@ -36,9 +36,11 @@ hierarchy:
       outer: {horizon: 16, action_mode: offset, action_scale: 2.0, observation: zeros, normalize: true}
     - {<<: *mid, id: mid_b}
     - {<<: *mid, id: mid_c}
-    - {id: leaf_a, seed_name: leaf, learner: {algo: dqn}, env: CartPole-v1}
-    - {id: leaf_b, seed_name: leaf, learner: {algo: dqn}, env: CartPole-v1}
-    - {id: leaf_c, seed_name: leaf, learner: {algo: dqn}, env: CartPole-v1}
+    # Three members of the CartPole family (rein2_tiers.inner.family.cartpole_variants());
+    # short, weak and heavy are held out for the transfer experiment (docs/factory.md).
+    - {id: leaf_a, seed_name: leaf, learner: {algo: dqn}, env: {id: CartPoleFamily-v0, kwargs: {length: 0.75}}}
+    - {id: leaf_b, seed_name: leaf, learner: {algo: dqn}, env: {id: CartPoleFamily-v0, kwargs: {force_mag: 14.0}}}
+    - {id: leaf_c, seed_name: leaf, learner: {algo: dqn}, env: {id: CartPoleFamily-v0, kwargs: {gravity: 14.0}}}
   edges:
     # The middle actor's last tensor is its output bias (46 entries, one per generated weight).
     - {parent: top, child: mid_a, strategy: {name: output_first, size: 46}}
