@@ -27,7 +27,8 @@ A study file (every key is checked; an unknown key or a wrong type is one error 
           big_lr: {hierarchy.nodes.0.learner.kwargs.learning_rate: 1.0e-2, train.n_envs: 4}
 
 An override is a dotted path into the config mapping (the YAML as written, with the defaults
-filled in) applied before validation. A list is indexed by position (``hierarchy.nodes.0``) or by
+filled in) applied before validation; ``{seed}`` in a string value becomes the trial's seed.
+A list is indexed by position (``hierarchy.nodes.0``) or by
 id: ``nodes.<id>`` / ``hierarchy.nodes.<id>`` selects the node with that id and ``edges.<child>``
 the edge into that child (a forest: one parent per child). Missing mapping keys are created, so
 ``nodes.meta.learner.kwargs.policy_kwargs.net_arch: [256, 256]`` works.
@@ -288,6 +289,11 @@ def _resolve_config(path: str, study_path: Path) -> Path:
     return p  # load_config names the missing file
 
 
+def _with_seed(value: Any, seed: int) -> Any:
+    """``{seed}`` in a string override becomes the trial's seed (e.g. a per-seed ``init_from`` file)."""
+    return value.replace("{seed}", str(seed)) if isinstance(value, str) else value
+
+
 def build_trials(study: StudyFile, study_path: str | Path) -> list[Trial]:
     """Expand the study into trials (config x variant x seed), each config validated."""
     study_path = Path(study_path)
@@ -317,7 +323,7 @@ def build_trials(study: StudyFile, study_path: str | Path) -> list[Trial]:
                     src = "overrides" if key in group.overrides and key not in var_overrides else "variants"
                     loc = f"{where}.{src}{'' if src == 'overrides' else '.' + variant}.{key}"
                     try:
-                        apply_override(data, key, value)
+                        apply_override(data, key, _with_seed(value, seed))
                     except ConfigError as err:
                         raise ConfigError(loc, err.message) from None
                 data["name"] = trial_id

@@ -1,0 +1,208 @@
+"""The factory study: does each tier add to the one below, at equal inner-env steps per leaf?
+
+    python benchmarks/factory_study.py benchmarks/studies/factory_cartpole.yaml --workers 2
+    python benchmarks/factory_study.py benchmarks/studies/factory_cartpole.yaml --report   # tables only
+
+A study file of ``benchmarks/study.py`` (configs x variants x seeds; resumable, local processes or
+Ray, per-trial JSON + CSV committed under ``benchmarks/results/<study>/``), read per *task*: a
+leaf's env id and kwargs, so a factory's leaf and the two-tier run on the same task line up.
+Each trials entry is one condition (its ``label``; a variant name is appended when there are
+several). Writes ``factory_report.md`` beside the study's ``report.md``:
+
+* per condition and task: the generated-agent mean over the first and the last quarter of the
+  run, the mean over the first ``S`` inner steps of that leaf (S = the smallest budget any trial
+  of the task reached: the fair axis, since a factory's tiers above the leaves consume no inner
+  steps of their own), the prepared agent's 100-episode score, and the leaf's inner steps to its
+  first confirmed solver (best-so-far >= the solve threshold);
+* per condition and meta-learner: mean reward over the first and last 50 meta-steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import study as study_runner
+
+from rein2_tiers.errors import Rein2Error
+
+
+def task_name(entry: dict[str, Any]) -> str:
+    """A leaf's task: env id plus its kwargs, e.g. ``CartPoleFamily-v0 length=0.75``."""
+    kwargs = entry.get("env_kwargs") or {}
+    return " ".join(
+        [
+            entry["env_id"],
+            *(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(kwargs.items())),
+        ]
+    )
+
+
+def _leaf_curve(path: Path, leaf: str, single: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(leaf inner steps, generated score, best) from a trial's downsampled CSV."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    pre = "" if single else f"{leaf}/"
+    steps_key = "inner_steps" if single else f"{leaf}/inner_steps"
+    steps = np.array([float(r[steps_key]) for r in rows])
+    score = np.array([float(r[f"{pre}score"]) for r in rows])
+    best = np.array([float(r[f"{pre}best"]) for r in rows])
+    return steps, score, best
+
+
+def _condition(trial: study_runner.Trial, group_variants: int) -> str:
+    return trial.label if group_variants == 1 else f"{trial.label}/{trial.variant}"
+
+
+def collect(study_path: str | Path, results: Path) -> list[dict[str, Any]]:
+    """One record per finished trial and leaf: condition, task, seed and its numbers."""
+    study = study_runner.load_study(study_path)
+    trials = study_runner.build_trials(study, study_path)
+    out = results / study.name
+    records = []
+    for trial in trials:
+        path = out / f"{trial.id}.json"
+        if study_runner.trial_status(trial, out) != "finished":
+            continue
+        data = json.loads(path.read_text())
+        n_variants = len(study.trials[trial.group].variants)
+        for leaf, entry in data["leaves"].items():
+            steps, score, best = _leaf_curve(out / f"{trial.id}.csv", leaf, len(data["leaves"]) == 1)
+            first = (entry.get("first_solved") or {}).get("best")
+            records.append(
+                {
+                    "condition": _condition(trial, n_variants),
+                    "task": task_name(entry),
+                    "seed": trial.seed,
+                    "leaf": leaf,
+                    "first_quarter": entry["quarters"]["first"],
+                    "last_quarter": entry["quarters"]["last"],
+                    "prepared": entry["prepared"]["mean"],
+                    "solved": entry["prepared"]["solved"],
+                    "first_solver_steps": first["inner_steps"] if first else None,
+                    "steps": steps,
+                    "score": score,
+                    "best": best,
+                    "nodes": data.get("nodes", {}),
+                }
+            )
+    return records
+
+
+def _fmt(values: Sequence[float | None], fmt: str = "{:.1f}") -> str:
+    vals = [v for v in values if v is not None]
+    if not vals:
+        return "-"
+    text = fmt.format(float(np.mean(vals)))
+    if len(vals) > 1:
+        text += " ± " + fmt.format(float(np.std(vals)))
+    return text
+
+
+def mean_within(steps: np.ndarray, score: np.ndarray, budget: float) -> float:
+    """Mean generated score over the rows logged before the leaf had used ``budget`` inner steps."""
+    mask = steps <= budget
+    return float(np.mean(score[mask])) if mask.any() else float("nan")
+
+
+def make_report(records: list[dict[str, Any]], title: str) -> str:
+    lines = [f"# Factory study {title}", ""]
+    if not records:
+        return "\n".join([*lines, "No finished trials yet.", ""])
+    tasks = sorted({r["task"] for r in records})
+    conditions = list(dict.fromkeys(r["condition"] for r in records))
+    budgets = {t: min(float(r["steps"][-1]) for r in records if r["task"] == t) for t in tasks}
+    lines += [
+        "Per leaf task (mean ± std over seeds). Quarters: mean generated-agent score over the first / last "
+        "quarter of the run's meta-steps. @ S: mean score over the leaf's first S inner steps, S the "
+        "smallest budget any trial of the task reached. Prepared: the best agent on 100 fresh episodes. "
+        "First solver: the leaf's inner steps until the first agent confirmed >= 475 (per seed; - = none).",
+        "",
+        "| condition | task | seeds | first quarter | last quarter | @ S | S | prepared | solved "
+        "| first solver (leaf inner steps) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for cond in conditions:
+        for task in tasks:
+            rows = sorted(
+                (r for r in records if r["condition"] == cond and r["task"] == task), key=lambda r: r["seed"]
+            )
+            if not rows:
+                continue
+            within = [mean_within(r["steps"], r["score"], budgets[task]) for r in rows]
+            solved = [r["solved"] for r in rows]
+            firsts = ", ".join(
+                f"{r['first_solver_steps']:,}" if r["first_solver_steps"] else "-" for r in rows
+            )
+            lines.append(
+                f"| {cond} | {task} | {', '.join(str(r['seed']) for r in rows)} | "
+                f"{_fmt([r['first_quarter'] for r in rows])} | {_fmt([r['last_quarter'] for r in rows])} | "
+                f"{_fmt(within)} | {budgets[task]:,.0f} | {_fmt([r['prepared'] for r in rows])} | "
+                f"{sum(bool(s) for s in solved)}/{len(solved)} | {firsts} |"
+            )
+    lines += ["", "Per condition, over all its tasks and seeds:", ""]
+    lines += ["| condition | last quarter | @ S | prepared | solved |", "|---|---|---|---|---|"]
+    for cond in conditions:
+        rows = [r for r in records if r["condition"] == cond]
+        within = [mean_within(r["steps"], r["score"], budgets[r["task"]]) for r in rows]
+        lines.append(
+            f"| {cond} | {_fmt([r['last_quarter'] for r in rows])} | {_fmt(within)} | "
+            f"{_fmt([r['prepared'] for r in rows])} | {sum(bool(r['solved']) for r in rows)}/{len(rows)} |"
+        )
+    lines += ["", "Meta-learners: mean reward over the first / last 50 meta-steps (mean over seeds).", ""]
+    lines += ["| condition | node | reward start | reward end |", "|---|---|---|---|"]
+    for cond in conditions:
+        by_seed = {r["seed"]: r["nodes"] for r in records if r["condition"] == cond}
+        names = list(dict.fromkeys(n for nodes in by_seed.values() for n in nodes))
+        for name in names:
+            starts = [nodes[name]["reward_start"] for nodes in by_seed.values() if name in nodes]
+            ends = [nodes[name]["reward_end"] for nodes in by_seed.values() if name in nodes]
+            lines.append(f"| {cond} | {name} | {_fmt(starts, '{:.3f}')} | {_fmt(ends, '{:.3f}')} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("study", help="study YAML file (benchmarks/study.py format)")
+    parser.add_argument("--workers", type=int, default=2, help="trials at once")
+    parser.add_argument("--ray", action="store_true", help="run trials as Ray tasks on a local Ray")
+    parser.add_argument("--address", default=None, help="run trials on this Ray cluster")
+    parser.add_argument("--only", action="append", help="trial-id glob (or substring); repeatable")
+    parser.add_argument("--results", default=str(study_runner.RESULTS), help="parent of the results folder")
+    parser.add_argument("--report", action="store_true", help="only rewrite and print factory_report.md")
+    args = parser.parse_args(argv)
+    try:
+        study = study_runner.load_study(args.study)
+        outcome: dict[str, str] = {}
+        if not args.report:
+            _, outcome = study_runner.run_study(
+                args.study,
+                workers=args.workers,
+                ray=args.ray,
+                address=args.address,
+                only=args.only,
+                results=args.results,
+                log=lambda line: print(line) if line.startswith(("  ", "study")) else None,
+            )
+        text = make_report(collect(args.study, Path(args.results)), study.name)
+    except Rein2Error as err:
+        print(f"factory_study: error: {err}", file=sys.stderr)
+        return 2
+    out = Path(args.results) / study.name / "factory_report.md"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(text)
+    failed = [k for k, v in outcome.items() if v not in ("ok", "skipped")]
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
