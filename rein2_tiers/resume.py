@@ -33,9 +33,14 @@ from rein2_tiers.wiring import System
 
 
 def config_fingerprint(cfg: RunConfig) -> str:
-    """What a checkpoint must match to be resumed: everything but the run length and logging."""
+    """What a checkpoint must match to be resumed: everything but the run length, logging and
+    ``evaluation.batch_rollouts`` (it changes no result; leaving it out keeps older checkpoints valid)."""
     data = cfg.model_dump(
-        mode="json", exclude={"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}}
+        mode="json",
+        exclude={
+            "train": {"meta_steps", "out_dir", "log_formats", "progress_bar"},
+            "evaluation": {"batch_rollouts"},
+        },
     )
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 

@@ -87,6 +87,7 @@ def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_childre
                     node_cfg.outer,
                     system.backend,
                     cfg.evaluation.episodes,
+                    cfg.evaluation.batch_rollouts,
                 )
                 system.outer_envs[node] = env
             system.learners[node] = SB3Learner(_build_model(graph, node, _model_env(system, env), seed))

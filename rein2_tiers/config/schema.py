@@ -160,6 +160,13 @@ class EvaluationConfig(_Frozen):
     final_episodes: int = Field(
         default=100, ge=1, description="fresh episodes that score the best agent at the end"
     )
+    batch_rollouts: bool = Field(
+        default=True,
+        description="meta-learner children scored by a rollout of their own outer env (trainable: false "
+        "middle nodes under the only learning node): pool all their rollout steps into one backend call "
+        "per meta-step where their observations ignore scores (zeros, difference), else one call per "
+        "rollout step for all of them; false = one call per rollout step per child. Same results",
+    )
     address: str | None = Field(default=None, description="ray only: cluster address")
     num_workers: int = Field(default=2, ge=1, description="ray only: number of actors")
 

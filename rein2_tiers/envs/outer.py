@@ -4,11 +4,20 @@
 (leaves by greedy episodes through the backend, meta-learners by a deterministic rollout
 of their own outer env), reward = aggregate of the scores, observation = the difference
 between this generated subset and the previous one (``s_t = a_t - a_{t-1}``).
+
+Meta-learner children are rolled out batched (``batch_rollouts``, the default): every child's
+rollout is an evaluation plan (``envs/plans.py``) and the step pools them, so step ``t`` of all
+rollouts goes to the backend as one population; a child whose observations do not depend on
+scores (``zeros``, ``difference``) and whose children are leaves computes its whole action
+sequence first and sends ALL its rollout steps at once, so such a parent's step is one backend
+call. ``batch_rollouts=False`` keeps the reference path (``MetaChild.rollout``: one call per
+rollout step); both give identical results, bit for bit (tests/test_rollout_batch.py).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -16,9 +25,26 @@ import numpy as np
 
 from rein2_tiers.config.references import normalize
 from rein2_tiers.config.schema import OuterConfig
-from rein2_tiers.envs.children import Child, LeafChild, aggregate
+from rein2_tiers.envs.children import Child, LeafChild, MetaChild, aggregate
+from rein2_tiers.envs.plans import Plan, gather, run_plan
 from rein2_tiers.errors import EvaluationError
 from rein2_tiers.evaluation.base import SEED_HIGH, Backend, EvalJob, EvalResult
+
+StepTuple = tuple[np.ndarray, float, bool, bool, dict[str, Any]]
+
+
+@dataclass
+class Prepared:
+    """One prepared step: what ``finish`` needs once its evaluations are back.
+
+    Held per step (not on the env) so a rollout can prepare all its steps before scoring any.
+    """
+
+    values: np.ndarray  # the generated subset values, every child's in action order
+    prev: np.ndarray  # the previous step's values (the ``difference`` observation's a_{t-1})
+    last_action: np.ndarray  # the clipped action (the ``state`` observation)
+    seeds: np.ndarray
+    jobs: list[EvalJob]
 
 
 class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -47,6 +73,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         cfg: OuterConfig,
         backend: Backend,
         episodes: int,
+        batch_rollouts: bool = True,
     ) -> None:
         if not children:
             raise ValueError(f"node {node!r} has no children to act on")
@@ -55,6 +82,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self.cfg = cfg
         self.backend = backend
         self.episodes = episodes
+        self.batch_rollouts = batch_rollouts
         start = 0
         for child in self.children:  # the children's subsets tile the action, in order
             if child.subset.action.start != start:
@@ -67,6 +95,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._prev = self._initial.copy()
         self._last_action = np.zeros(size, np.float32)
         self._t = 0
+        self._pending: Prepared | None = None
 
     def weights_for(self, action: np.ndarray) -> np.ndarray:
         """The subset values an action generates, every child's in action order."""
@@ -82,7 +111,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         children = [child.copy() for child in self.children]
         for child in children:
             child.write(child.subset.initial)
-        return OuterEnv(self.node, children, self.cfg, self.backend, self.episodes)
+        return OuterEnv(self.node, children, self.cfg, self.backend, self.episodes, self.batch_rollouts)
 
     def get_state(self) -> dict[str, Any]:
         """What changes between two steps: RNG, step count, last action and generated weights.
@@ -122,26 +151,74 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_action = np.zeros(self.action_space.shape, np.float32)
         return np.zeros(self.observation_space.shape, np.float32), {}
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+    def step(self, action: np.ndarray) -> StepTuple:
+        if self.batch_rollouts and self._rolled_out():
+            return run_plan(self.step_plan(action), self.backend)
         return self.finish(self.backend.evaluate(self.prepare(action)))
 
     def prepare(self, action: np.ndarray) -> list[EvalJob]:
         """Write the generated weights into the children; return the leaf evaluation jobs."""
+        self._pending = self._prepare(action)
+        return self._pending.jobs
+
+    def finish(
+        self, results: Sequence[EvalResult], external: Mapping[str, tuple[float, int]] | None = None
+    ) -> StepTuple:
+        """Score the children (leaf ``results`` in order; ``external`` scores for meta children).
+
+        Meta children without an ``external`` score are rolled out here, one after the other.
+        """
+        assert self._pending is not None, "finish() without prepare()"
+        step, self._pending = self._pending, None
+        scores, child_steps = self._scores(step, results, external)
+        reward = aggregate(self._reward_scores(scores), self.cfg)
+        obs, truncated = self._advance(step, scores)
+        return obs, reward, False, truncated, self._info(step, scores, child_steps, reward)
+
+    def step_plan(self, action: np.ndarray) -> Plan[StepTuple]:
+        """``step`` as an evaluation plan: leaf jobs and every meta child's rollout pooled."""
+        step = self._prepare(action)
+        metas = self._rolled_out()
+        seed = int(step.seeds[0])
+        results, rolled = yield from gather(step.jobs, [rollout_plan(c, seed) for c in metas])
+        external = {c.node: r for c, r in zip(metas, rolled, strict=True)}
+        scores, child_steps = self._scores(step, results, external)
+        reward = aggregate(self._reward_scores(scores), self.cfg)
+        obs, truncated = self._advance(step, scores)
+        return obs, reward, False, truncated, self._info(step, scores, child_steps, reward)
+
+    @property
+    def scores_blind(self) -> bool:
+        """Whether a rollout's actions can be computed before any score is known.
+
+        True when the observation ignores scores and every child is a leaf (a meta child's
+        rollout would run on weights that later steps overwrite).
+        """
+        return self.cfg.observation != "state" and all(isinstance(c, LeafChild) for c in self.children)
+
+    def _rolled_out(self) -> list[MetaChild]:
+        return [c for c in self.children if isinstance(c, MetaChild)]
+
+    def _prepare(self, action: np.ndarray) -> Prepared:
         action = np.asarray(action, dtype=np.float32).reshape(self.action_space.shape)
         if not np.all(np.isfinite(action)):
             raise EvaluationError(f"node {self.node!r} received a NaN or inf action")
         self._last_action = np.clip(action, -1.0, 1.0)
-        self._values = self.weights_for(action)
+        values = self.weights_for(action)
         for child in self.children:
-            child.write(self._values[child.subset.action])
-        self._seeds = self.np_random.integers(0, SEED_HIGH, size=self.episodes)
-        self._jobs = [c.job(self._seeds) for c in self.children if isinstance(c, LeafChild)]
-        return self._jobs
+            child.write(values[child.subset.action])
+        seeds = self.np_random.integers(0, SEED_HIGH, size=self.episodes)
+        self._seeds = seeds  # the latest step's evaluation seeds (read by tests)
+        jobs = [c.job(seeds) for c in self.children if isinstance(c, LeafChild)]
+        return Prepared(values, self._prev, self._last_action, seeds, jobs)
 
-    def finish(
-        self, results: Sequence[EvalResult], external: Mapping[str, tuple[float, int]] | None = None
-    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Score the children (leaf ``results`` in order; ``external`` scores for meta children)."""
+    def _scores(
+        self,
+        step: Prepared,
+        results: Sequence[EvalResult],
+        external: Mapping[str, tuple[float, int]] | None,
+    ) -> tuple[dict[str, float], dict[str, int]]:
+        """Each child's raw score and inner steps, in child order."""
         leaf_results = iter(results)
         scores: dict[str, float] = {}
         child_steps: dict[str, int] = {}
@@ -152,36 +229,81 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
             elif external is not None and child.node in external:
                 score, used = external[child.node]
             else:
-                score, used = child.rollout(int(self._seeds[0]))
+                score, used = child.rollout(int(step.seeds[0]))
             scores[child.node] = score
             child_steps[child.node] = int(used)
-        reward = aggregate(self._reward_scores(scores), self.cfg)
-        obs = self._observe(scores)
-        self._prev = self._values
+        return scores, child_steps
+
+    def _advance(self, step: Prepared, scores: Mapping[str, float] | None) -> tuple[np.ndarray, bool]:
+        """Move to the next step: its observation, and whether the episode is truncated."""
+        obs = self._observe(step, scores)
+        self._prev = step.values
         self._t += 1
-        info = {
+        return obs.astype(np.float32), self._t >= self.cfg.horizon
+
+    def _info(
+        self, step: Prepared, scores: dict[str, float], child_steps: dict[str, int], reward: float
+    ) -> dict[str, Any]:
+        return {
             "scores": scores,
             "inner_steps": sum(child_steps.values()),
             "child_steps": child_steps,
-            "generated": {job.name: job.weights for job in self._jobs},  # the copies that were scored
+            "generated": {job.name: job.weights for job in step.jobs},  # the copies that were scored
             "reward": reward,
         }
-        return obs.astype(np.float32), reward, False, self._t >= self.cfg.horizon, info
 
-    def _observe(self, scores: dict[str, float]) -> np.ndarray:
-        """The parent's next observation (``outer.observation``)."""
+    def _observe(self, step: Prepared, scores: Mapping[str, float] | None) -> np.ndarray:
+        """The parent's next observation (``outer.observation``); ``state`` needs the scores."""
         mode = self.cfg.observation
         if mode == "zeros":
             return np.zeros(self.observation_space.shape, np.float32)
         if mode == "state":
+            assert scores is not None
             last = [_score_feature(normalize(scores[c.node], c.reference, c.env_id)) for c in self.children]
-            return np.concatenate([self._last_action, np.asarray(last, np.float32)]).astype(np.float32)
-        return np.clip(self._values - self._prev, self.observation_space.low, self.observation_space.high)
+            return np.concatenate([step.last_action, np.asarray(last, np.float32)]).astype(np.float32)
+        return np.clip(step.values - step.prev, self.observation_space.low, self.observation_space.high)
 
     def _reward_scores(self, scores: dict[str, float]) -> dict[str, float]:
         if not self.cfg.normalize:
             return scores
         return {c.node: normalize(scores[c.node], c.reference, c.env_id) for c in self.children}
+
+
+def rollout_plan(child: MetaChild, seed: int) -> Plan[tuple[float, int]]:
+    """``child.rollout(seed)`` as an evaluation plan: the same seeds, weights, scores and end state.
+
+    With a scores-blind outer env the whole episode is prepared first (every step's weights
+    written, seeds drawn, observation computed: none needs a score) and ALL its jobs go out in
+    one yield; otherwise one yield per step (the children's rollouts pooled in lockstep).
+    """
+    outer = child.outer
+    if not isinstance(outer, OuterEnv):  # some other OuterLike: its own, unbatched rollout
+        return child.rollout(seed)
+    obs, _ = outer.reset(seed=seed)
+    params = child.spec.unpack(child.weights)
+    rewards: list[float] = []
+    steps, done = 0, False
+    if not outer.scores_blind:
+        while not done:
+            action = child.spec.forward(params, obs[None])[0]
+            obs, reward, terminated, truncated, info = yield from outer.step_plan(action)
+            rewards.append(float(reward))
+            steps += int(info["inner_steps"])
+            done = terminated or truncated
+        return float(np.mean(rewards)), steps
+    prepared: list[Prepared] = []
+    while not done:
+        step = outer._prepare(child.spec.forward(params, obs[None])[0])
+        obs, done = outer._advance(step, None)
+        prepared.append(step)
+    results = yield [job for step in prepared for job in step.jobs]
+    pos = 0
+    for step in prepared:
+        scores, child_steps = outer._scores(step, results[pos : pos + len(step.jobs)], None)
+        pos += len(step.jobs)
+        rewards.append(float(aggregate(outer._reward_scores(scores), outer.cfg)))
+        steps += sum(child_steps.values())
+    return float(np.mean(rewards)), steps
 
 
 STATE_SCORE_BOUND = 10.0
