@@ -143,6 +143,8 @@ def test_train_csv_rows_batched_equal_unbatched(tmp_path: Path) -> None:
     rows = {}
     for batch in (True, False):
         result = train(fixed_three_tier("difference", batch), out_dir=tmp_path / str(batch))
-        rows[batch] = [{k: v for k, v in r.items() if not k.startswith("time")} for r in meta_rows(result.run_dir)]
+        rows[batch] = [
+            {k: v for k, v in r.items() if not k.startswith("time")} for r in meta_rows(result.run_dir)
+        ]
         assert rows[batch]
     assert rows[True] == rows[False]

@@ -27,7 +27,7 @@ def run_plan(plan: Plan[T], backend: Backend) -> T:
         while True:
             jobs = plan.send(backend.evaluate(jobs) if jobs else [])
     except StopIteration as stop:
-        return stop.value  # type: ignore[no-any-return]
+        return stop.value
 
 
 def gather(jobs: Sequence[EvalJob], plans: Sequence[Plan[Any]]) -> Plan[tuple[list[EvalResult], list[Any]]]:
