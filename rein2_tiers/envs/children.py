@@ -103,7 +103,11 @@ class MetaChild:
         return replace(self, own_weights=self.own_weights.copy(), outer=copy_outer())
 
     def rollout(self, seed: int) -> tuple[float, int]:
-        """Mean reward of one deterministic outer episode, and the inner steps it cost."""
+        """Mean reward of one deterministic outer episode, and the inner steps it cost.
+
+        The reference path: one backend call per outer step. ``OuterEnv`` pools its children's
+        rollouts instead (``envs.outer.rollout_plan``, same results) unless ``batch_rollouts`` is off.
+        """
         obs, _ = self.outer.reset(seed=seed)
         rewards, steps, done = [], 0, False
         params = self.spec.unpack(self.weights)
