@@ -1,7 +1,7 @@
 """Top-level meta-steps per second of the bundled factory: batched rollouts against the reference.
 
-    python benchmarks/factory_throughput.py            # ~3 min on 2 cores
-    python benchmarks/factory_throughput.py --quick    # ~1 min: fewer steps, no lockstep row
+    python benchmarks/factory_throughput.py            # ~2 min on 2 cores
+    python benchmarks/factory_throughput.py --quick    # ~30 s: fewer steps, no lockstep row
     python benchmarks/factory_throughput.py --json out.json
 
 ``configs/three_tier_factory_fixed.yaml`` is the bundled factory with frozen middle nodes: the top
@@ -93,16 +93,19 @@ class Measured:
     steps: int = 0
     inner: int = 0
     calls: int = 0
+    rounds: list[tuple[float, int, int]] = field(default_factory=list)  # (seconds, steps, inner steps)
     outputs: list[tuple[float, int, dict[str, float]]] = field(default_factory=list)
 
     @property
     def rate(self) -> float:
-        return self.steps / self.seconds
+        """Top meta-steps/s of the fastest round: other jobs share the cores, and only ever slow one down."""
+        return max(steps / seconds for seconds, steps, _ in self.rounds)
 
     def row(self) -> dict[str, float]:
         return {
             "top_steps_per_s": self.rate,
-            "inner_steps_per_s": self.inner / self.seconds,
+            "top_steps_per_s_overall": self.steps / self.seconds,
+            "inner_steps_per_s": max(inner / seconds for seconds, _, inner in self.rounds),
             "calls_per_top_step": self.calls / self.steps,
             "inner_steps_per_top_step": self.inner / self.steps,
         }
@@ -121,14 +124,15 @@ def env_rates(paths: list[Measured], rounds: int, steps: int) -> None:
     for r in range(rounds):
         actions = [rng.uniform(-1, 1, live[0][1].action_space.shape).astype(np.float32) for _ in range(steps)]
         for p, top, backend in live if r % 2 == 0 else live[::-1]:
-            calls = backend.calls
+            calls, inner = backend.calls, 0
             start = time.perf_counter()
             for action in actions:
                 _, reward, _, _, info = top.step(action)
                 p.outputs.append((reward, info["inner_steps"], info["scores"]))
-                p.inner += info["inner_steps"]
-            p.seconds += time.perf_counter() - start
-            p.steps += steps
+                inner += info["inner_steps"]
+            seconds = time.perf_counter() - start
+            p.rounds.append((seconds, steps, inner))
+            p.seconds, p.steps, p.inner = p.seconds + seconds, p.steps + steps, p.inner + inner
             p.calls += backend.calls - calls
     for p in paths[1:]:
         if p.outputs != paths[0].outputs:
@@ -197,17 +201,24 @@ def report(
     out = [
         "## three_tier_factory_fixed: the top's OuterEnv.step (identical outputs checked)",
         "",
-        "| path | top meta-steps/s | inner steps/s | backend calls / top step | inner steps / top step |",
-        "|---|---|---|---|---|",
+        "| path | top meta-steps/s | (all rounds) | inner steps/s | backend calls / top step "
+        "| inner steps / top step |",
+        "|---|---|---|---|---|---|",
     ]
     for p in paths + lockstep:
         r = p.row()
         out.append(
-            f"| {p.label} | {r['top_steps_per_s']:.2f} | {r['inner_steps_per_s'] / 1e3:,.0f}k | "
+            f"| {p.label} | {r['top_steps_per_s']:.2f} | {r['top_steps_per_s_overall']:.2f} | "
+            f"{r['inner_steps_per_s'] / 1e3:,.0f}k | "
             f"{r['calls_per_top_step']:.0f} | {r['inner_steps_per_top_step']:,.0f} |"
         )
     ratio = paths[0].rate / paths[1].rate
-    out += ["", f"batched / reference: {ratio:.2f}x"]
+    out += [
+        "",
+        "top meta-steps/s and inner steps/s: the fastest of the interleaved rounds; (all rounds): total",
+        "",
+        f"batched / reference: {ratio:.2f}x",
+    ]
     if lockstep:
         out.append(f"lockstep / reference (observation: state): {lockstep[0].rate / lockstep[1].rate:.2f}x")
     out += [

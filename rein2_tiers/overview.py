@@ -9,7 +9,7 @@ import networkx as nx
 
 from rein2_tiers.config.schema import NodeConfig, RunConfig
 from rein2_tiers.evaluation.serial import SerialBackend
-from rein2_tiers.hierarchy import children, is_leaf, learning_nodes, roots, tier
+from rein2_tiers.hierarchy import children, is_leaf, learning_nodes, roots, tier, tiers
 from rein2_tiers.wiring import System, build_system
 
 # Box colours (fill, edge) by role, so a frozen middle node stands out in the drawing.
@@ -101,7 +101,9 @@ def describe(cfg: RunConfig) -> str:
     system = build_system(cfg, SerialBackend())
     graph, costs = system.graph, node_costs(system)
     top = roots(graph)
-    per_step = [costs[r][0] for r in top]
+    # One learning node trains on its own outer env, where meta children are scored by rollout.
+    alone = len(learning_nodes(graph)) == 1
+    per_step = [costs[r][1 if alone else 0] for r in top]
     total = None if None in per_step else sum(per_step)  # type: ignore[arg-type]
     run_total = None if total is None else total * cfg.train.meta_steps
     horizon = min(graph.nodes[r]["config"].outer.horizon for r in top)
@@ -110,7 +112,8 @@ def describe(cfg: RunConfig) -> str:
         f"backend {cfg.evaluation.backend}, N = {cfg.evaluation.episodes}",
         *_table(system, costs),
         f"factory: agents {', '.join(learning_nodes(graph))}; episode = {horizon} meta-steps; "
-        f"one meta-step costs at most {_count(total)} inner-env steps "
+        f"one meta-step costs at most {_count(total)} inner-env steps"
+        f"{' (its meta children rolled out)' if alone and tiers(graph)[2:] else ''} "
         f"({cfg.train.meta_steps:,} meta-steps: at most {_count(run_total)})",
         "role: agent = learns with its own algorithm, fixed = trainable: false (acts with the weights "
         "its parent writes), leaf = generated and scored, never trained",
