@@ -170,10 +170,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         """
         assert self._pending is not None, "finish() without prepare()"
         step, self._pending = self._pending, None
-        scores, child_steps = self._scores(step, results, external)
-        reward = aggregate(self._reward_scores(scores), self.cfg)
-        obs, truncated = self._advance(step, scores)
-        return obs, reward, False, truncated, self._info(step, scores, child_steps, reward)
+        return self._complete(step, results, external)
 
     def step_plan(self, action: np.ndarray) -> Plan[StepTuple]:
         """``step`` as an evaluation plan: leaf jobs and every meta child's rollout pooled."""
@@ -181,11 +178,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         metas = self._rolled_out()
         seed = int(step.seeds[0])
         results, rolled = yield from gather(step.jobs, [rollout_plan(c, seed) for c in metas])
-        external = {c.node: r for c, r in zip(metas, rolled, strict=True)}
-        scores, child_steps = self._scores(step, results, external)
-        reward = aggregate(self._reward_scores(scores), self.cfg)
-        obs, truncated = self._advance(step, scores)
-        return obs, reward, False, truncated, self._info(step, scores, child_steps, reward)
+        return self._complete(step, results, {c.node: r for c, r in zip(metas, rolled, strict=True)})
 
     @property
     def scores_blind(self) -> bool:
@@ -211,6 +204,18 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         self._seeds = seeds  # the latest step's evaluation seeds (read by tests)
         jobs = [c.job(seeds) for c in self.children if isinstance(c, LeafChild)]
         return Prepared(values, self._prev, self._last_action, seeds, jobs)
+
+    def _complete(
+        self,
+        step: Prepared,
+        results: Sequence[EvalResult],
+        external: Mapping[str, tuple[float, int]] | None,
+    ) -> StepTuple:
+        """Score a prepared step, then move to the next one."""
+        scores, child_steps = self._scores(step, results, external)
+        reward = aggregate(self._reward_scores(scores), self.cfg)
+        obs, truncated = self._advance(step, scores)
+        return obs, reward, False, truncated, self._info(step, scores, child_steps, reward)
 
     def _scores(
         self,
