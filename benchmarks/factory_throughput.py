@@ -1,6 +1,6 @@
 """Top-level meta-steps per second of the bundled factory: batched rollouts against the reference.
 
-    python benchmarks/factory_throughput.py            # ~2 min on 2 cores
+    python benchmarks/factory_throughput.py            # ~1.5 min on 2 cores
     python benchmarks/factory_throughput.py --quick    # ~30 s: fewer steps, no lockstep row
     python benchmarks/factory_throughput.py --json out.json
 
