@@ -19,6 +19,7 @@ from conftest import CONFIGS, CountingBackend, meta_rows
 
 from rein2_tiers.config import RunConfig, parse_config
 from rein2_tiers.evaluation.vector import VectorBackend
+from rein2_tiers.resume import config_fingerprint
 from rein2_tiers.run import train
 from rein2_tiers.wiring import System, build_system
 
@@ -148,3 +149,10 @@ def test_train_csv_rows_batched_equal_unbatched(tmp_path: Path) -> None:
         ]
         assert rows[batch]
     assert rows[True] == rows[False]
+
+
+def test_a_checkpoint_resumes_with_either_path() -> None:
+    """The flag changes no result, so it is not part of what a checkpoint must match."""
+    assert config_fingerprint(fixed_three_tier("zeros", True)) == config_fingerprint(
+        fixed_three_tier("zeros", False)
+    )

@@ -36,7 +36,7 @@ class FactoryEnv(ParallelEnv):
 
     The episode ends (every agent truncated) when the first root reaches its ``outer.horizon``,
     so with several roots the shortest root horizon is the factory's; a middle node's horizon
-    matters only when it is scored on its own (``MetaChild.rollout``).
+    matters only when it is scored on its own by a rollout (out of the factory: ``envs/outer.py``).
 
     Built from the graph, one outer env per meta-learner node and the backend that scores the
     leaves (``rein2_tiers.parallel_env(config)`` wires them from a config). ``state()`` is the
