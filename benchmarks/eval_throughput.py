@@ -19,8 +19,9 @@ agent) x P (agents evaluated together):
 naive and serial step one episode at a time, so their rate does not depend on N or P: they
 run once per env x net for ``CAP`` seconds. Also: gymnasium's ``SyncVectorEnv`` against the
 numpy vector envs at 100 envs, the peak memory of evaluating 64 [256, 256] agents, and
-end-to-end meta-steps per second of the two-tier PPO configs with each backend. numpy,
-torch and Ray workers run single-threaded (the issue's figures are per core).
+end-to-end meta-steps per second of the two-tier PPO configs with each backend (the three-tier
+factory's rollouts: benchmarks/factory_throughput.py). numpy, torch and Ray workers run
+single-threaded (the issue's figures are per core).
 """
 
 from __future__ import annotations
