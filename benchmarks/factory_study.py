@@ -7,7 +7,9 @@ A study file of ``benchmarks/study.py`` (configs x variants x seeds; resumable, 
 Ray, per-trial JSON + CSV committed under ``benchmarks/results/<study>/``), read per *task*: a
 leaf's env id and kwargs, so a factory's leaf and the two-tier run on the same task line up.
 Each trials entry is one condition (its ``label``; a variant name is appended when there are
-several). Writes ``factory_report.md`` beside the study's ``report.md``:
+several). Each finished trial's root models (e.g. the trained top) are copied to
+``<study>/models/<trial>-<node>.zip`` for a transfer study to start from (``learner.init_from``).
+Writes ``factory_report.md`` beside the study's ``report.md``:
 
 * per condition and task: the generated-agent mean over the first and the last quarter of the
   run, the mean over the first ``S`` inner steps of that leaf (S = the smallest budget any trial
@@ -22,6 +24,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import shutil
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -169,6 +172,27 @@ def make_report(records: list[dict[str, Any]], title: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def keep_top_models(study_path: str | Path, results: Path) -> list[Path]:
+    """Copy each finished trial's root models to ``<study>/models/<trial>-<node>.zip`` (committed).
+
+    Run directories are not committed; a trained top is what a transfer study starts from.
+    """
+    study = study_runner.load_study(study_path)
+    out = results / study.name
+    kept = []
+    for trial in study_runner.build_trials(study, study_path):
+        if study_runner.trial_status(trial, out) != "finished":
+            continue
+        for root in trial.roots:
+            src = out / "runs" / trial.id / "models" / f"{root}.zip"
+            dst = out / "models" / f"{trial.id}-{root}.zip"
+            if src.is_file() and not dst.is_file():
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(src, dst)
+                kept.append(dst)
+    return kept
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("study", help="study YAML file (benchmarks/study.py format)")
@@ -192,6 +216,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 results=args.results,
                 log=lambda line: print(line) if line.startswith(("  ", "study")) else None,
             )
+            for path in keep_top_models(args.study, Path(args.results)):
+                print(f"kept {path}")
         text = make_report(collect(args.study, Path(args.results)), study.name)
     except Rein2Error as err:
         print(f"factory_study: error: {err}", file=sys.stderr)
