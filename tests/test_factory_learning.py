@@ -147,3 +147,20 @@ def test_init_from_starts_from_a_saved_model(tmp_path: Path) -> None:
     data["hierarchy"]["nodes"][0]["learner"]["init_from"] = str(bad)
     with pytest.raises(ConfigError, match="cannot start from"):
         build_system(parse_config(data))
+
+
+@pytest.mark.parametrize("batched", [True, False])
+def test_rolled_out_leaves_are_recorded(tmp_path: Path, batched: bool) -> None:
+    """Only the top learns: the leaves, scored inside the middle nodes' rollouts, still get rows."""
+    data = tiny_factory()
+    for mid in ("mid_ppo", "mid_a2c"):
+        node(data, mid)["trainable"] = False
+    data["evaluation"]["batch_rollouts"] = batched
+    result = run(data, tmp_path)
+    rows = meta_rows(result.run_dir)
+    assert len(rows) == 16
+    for leaf in ("cart_a", "cart_b", "cart_c"):
+        scores = [float(r[f"{leaf}/score"]) for r in rows]
+        assert all(s >= 8 for s in scores)  # a CartPole episode lasts at least 8 steps
+        assert float(rows[-1][f"{leaf}/best"]) == max(float(r[f"{leaf}/best"]) for r in rows)
+        assert result.leaves[leaf].mean > 0

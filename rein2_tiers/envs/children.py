@@ -67,6 +67,8 @@ class MetaChild:
     own_weights: np.ndarray | None = None
     learner: WeightHolder | None = None
     reference: ReferenceScores | None = field(default=None)
+    last_rollout: dict[str, dict[str, Any]] | None = field(default=None, repr=False)
+    """The leaves of the latest rollout (see :func:`rollout_leaves`), for the run's records."""
 
     @property
     def env_id(self) -> str | None:
@@ -111,16 +113,33 @@ class MetaChild:
         obs, _ = self.outer.reset(seed=seed)
         rewards, steps, done = [], 0, False
         params = self.spec.unpack(self.weights)
+        infos = []
         while not done:
             action = self.spec.forward(params, obs[None])[0]
             obs, reward, terminated, truncated, info = self.outer.step(action)
             rewards.append(float(reward))
             steps += int(info["inner_steps"])
+            infos.append(info)
             done = terminated or truncated
+        self.last_rollout = rollout_leaves(infos)
         return float(np.mean(rewards)), steps
 
 
 Child = LeafChild | MetaChild
+
+
+def rollout_leaves(infos: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """What a rollout did to the leaves below: each one's mean score over the rollout's steps, the
+    inner steps it used and its last generated weights (``scores`` / ``child_steps`` / ``generated``).
+
+    Lets a parent that scores a meta child by rollout record the leaves too (their best agents).
+    """
+    leaves = list(infos[-1]["generated"]) if infos else []
+    return {
+        "scores": {leaf: float(np.mean([info["scores"][leaf] for info in infos])) for leaf in leaves},
+        "child_steps": {leaf: int(sum(int(info["child_steps"][leaf]) for info in infos)) for leaf in leaves},
+        "generated": {leaf: infos[-1]["generated"][leaf] for leaf in leaves},
+    }
 
 
 def aggregate(scores: Mapping[str, float], cfg: OuterConfig) -> float:

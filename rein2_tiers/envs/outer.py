@@ -25,7 +25,7 @@ import numpy as np
 
 from rein2_tiers.config.references import normalize
 from rein2_tiers.config.schema import OuterConfig
-from rein2_tiers.envs.children import Child, LeafChild, MetaChild, aggregate
+from rein2_tiers.envs.children import Child, LeafChild, MetaChild, aggregate, rollout_leaves
 from rein2_tiers.envs.plans import Plan, gather, run_plan
 from rein2_tiers.errors import EvaluationError
 from rein2_tiers.evaluation.base import SEED_HIGH, Backend, EvalJob, EvalResult
@@ -217,7 +217,13 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         scores, child_steps = self._scores(step, results, external)
         reward = aggregate(self._reward_scores(scores), self.cfg)
         obs, truncated = self._advance(step, scores)
-        return obs, reward, False, truncated, self._info(step, scores, child_steps, reward)
+        info = self._info(step, scores, child_steps, reward)
+        for child in self._rolled_out():  # the leaves below a child rolled out just now, for the records
+            if child.last_rollout is not None:
+                for key in ("scores", "child_steps", "generated"):
+                    info[key] = {**info[key], **child.last_rollout[key]}
+                child.last_rollout = None
+        return obs, reward, False, truncated, info
 
     def _scores(
         self,
@@ -290,13 +296,16 @@ def rollout_plan(child: MetaChild, seed: int) -> Plan[tuple[float, int]]:
     params = child.spec.unpack(child.weights)
     rewards: list[float] = []
     steps, done = 0, False
+    infos: list[dict[str, Any]] = []
     if not outer.scores_blind:
         while not done:
             action = child.spec.forward(params, obs[None])[0]
             obs, reward, terminated, truncated, info = yield from outer.step_plan(action)
             rewards.append(float(reward))
             steps += int(info["inner_steps"])
+            infos.append(info)
             done = terminated or truncated
+        child.last_rollout = rollout_leaves(infos)
         return float(np.mean(rewards)), steps
     prepared: list[Prepared] = []
     while not done:
@@ -310,6 +319,14 @@ def rollout_plan(child: MetaChild, seed: int) -> Plan[tuple[float, int]]:
         pos += len(step.jobs)
         rewards.append(float(aggregate(outer._reward_scores(scores), outer.cfg)))
         steps += sum(child_steps.values())
+        infos.append(
+            {
+                "scores": scores,
+                "child_steps": child_steps,
+                "generated": {j.name: j.weights for j in step.jobs},
+            }
+        )
+    child.last_rollout = rollout_leaves(infos)
     return float(np.mean(rewards)), steps
 
 
