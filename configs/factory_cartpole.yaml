@@ -2,7 +2,7 @@
 # (docs/factory.md). top writes one shared vector into every middle node: the output bias of
 # its acting network, i.e. a common offset of the generated DQN weights; each middle node is
 # the best two-tier meta-learner (configs/cartpole_ppo_dqn_best.yaml) and learns from its own
-# leaf; all agents learn at every factory step (train.schedule: simultaneous).
+# leaf at every factory step (train.schedule: simultaneous); the top acts once per middle rollout.
 #
 #   top (PPO) ─shared─> mid_a (PPO) ──> leaf_a (DQN, CartPole, pole length 0.75)
 #                  ├──> mid_b (PPO) ──> leaf_b (DQN, CartPole, force 14)
@@ -20,10 +20,22 @@ hierarchy:
         algo: ppo
         net_arch: [64, 64]
         learning_rate_times_k: 0.095
+        # A quiet top: its exploration noise moves every middle node's policy, and a middle's
+        # PPO update is only sound for the policy that collected its rollout. With the
+        # two-tier std (log_std -0.95) and scale 1 the leaves learned 3x slower (docs/factory.md).
         kwargs: {n_steps: 8, batch_size: 8, n_epochs: 20, clip_range: 0.3, gamma: 0.0,
-                 ent_coef: 0.0, policy_kwargs: {log_std_init: -0.95}}
-      outer: {horizon: 16, action_mode: offset, action_scale: 1.0, observation: zeros,
-              shared_action: true}
+                 ent_coef: 0.0, policy_kwargs: {log_std_init: -2.5}}
+      outer:
+        horizon: 16
+        action_mode: offset
+        action_scale: 0.5
+        observation: zeros
+        shared_action: true
+        # One top action per middle rollout (the middles' n_steps: 8), rewarded by how much the
+        # middles' reward rose over it: a parent is good when its children learn, not when its
+        # first guess is good.
+        act_every: 8
+        hold_score: improvement
     - &mid
       id: mid_a
       seed_name: mid

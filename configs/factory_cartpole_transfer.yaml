@@ -19,9 +19,9 @@ hierarchy:
         net_arch: [64, 64]
         learning_rate_times_k: 0.095
         kwargs: {n_steps: 8, batch_size: 8, n_epochs: 20, clip_range: 0.3, gamma: 0.0,
-                 ent_coef: 0.0, policy_kwargs: {log_std_init: -0.95}}
-      outer: {horizon: 16, action_mode: offset, action_scale: 1.0, observation: zeros,
-              shared_action: true}
+                 ent_coef: 0.0, policy_kwargs: {log_std_init: -2.5}}
+      outer: {horizon: 16, action_mode: offset, action_scale: 0.5, observation: zeros,
+              shared_action: true, act_every: 8, hold_score: improvement}
     - id: mid_new
       seed_name: mid
       learner:
