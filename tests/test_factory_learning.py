@@ -137,7 +137,9 @@ def test_init_from_starts_from_a_saved_model(tmp_path: Path) -> None:
     data = tiny_dict()
     data["hierarchy"]["nodes"][0]["learner"]["init_from"] = str(saved)
     system = build_system(parse_config(data))
-    np.testing.assert_array_equal(system.learners["meta"].get_flat(), SB3Learner(first.models["meta"]).get_flat())
+    np.testing.assert_array_equal(
+        system.learners["meta"].get_flat(), SB3Learner(first.models["meta"]).get_flat()
+    )
     system.close()
     data["hierarchy"]["nodes"][0]["learner"]["init_from"] = str(tmp_path / "missing.zip")
     with pytest.raises(ConfigError, match=r"learner.init_from: no such file"):
