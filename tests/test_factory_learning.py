@@ -71,7 +71,7 @@ def test_frozen_agent_keeps_its_initial_weights(tmp_path: Path, schedule: str) -
 def test_frozen_must_name_agents_and_leave_one_learning() -> None:
     from rein2_tiers.hierarchy import build_graph
 
-    with pytest.raises(ConfigError, match="train.frozen: .*not agents"):
+    with pytest.raises(ConfigError, match=r"train\.frozen: .*not agents"):
         build_graph(parse_config(tiny_factory(frozen=["cart_a"])))
     with pytest.raises(ConfigError, match="nothing would learn"):
         build_graph(parse_config(tiny_factory(frozen=["top", "mid_ppo", "mid_a2c"])))
@@ -96,7 +96,7 @@ def test_simultaneous_cannot_resume(tmp_path: Path) -> None:
     cfg = parse_config(tiny_factory(schedule="simultaneous"))
     result = train(cfg, out_dir=tmp_path)
     (result.run_dir / "result.json").unlink()  # as if it had been stopped before the end
-    with pytest.raises(ConfigError, match="simultaneous runs .* cannot resume"):
+    with pytest.raises(ConfigError, match=r"simultaneous runs .* cannot resume"):
         train(cfg, resume=result.run_dir)
 
 
@@ -125,7 +125,7 @@ def test_shared_action_needs_one_subset_size() -> None:
     data = tiny_factory()
     node(data, "top")["outer"]["shared_action"] = True
     data["hierarchy"]["edges"][0]["strategy"] = {"name": "random", "size": 5}
-    with pytest.raises(ConfigError, match="shared_action: .*one size"):
+    with pytest.raises(ConfigError, match=r"shared_action: .*one size"):
         build_system(parse_config(data))
 
 
