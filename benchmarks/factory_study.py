@@ -80,14 +80,21 @@ def collect(study_path: str | Path, results: Path) -> list[dict[str, Any]]:
         for leaf, entry in data["leaves"].items():
             steps, score, best = _leaf_curve(out / f"{trial.id}.csv", leaf, len(data["leaves"]) == 1)
             first = (entry.get("first_solved") or {}).get("best")
+            quarter = max(
+                1, len(score) // 4
+            )  # trials summarised before the study kept quarters: the CSV's bins
+            quarters = entry.get("quarters") or {
+                "first": float(np.mean(score[:quarter])),
+                "last": float(np.mean(score[-quarter:])),
+            }
             records.append(
                 {
                     "condition": _condition(trial, n_variants),
                     "task": task_name(entry),
                     "seed": trial.seed,
                     "leaf": leaf,
-                    "first_quarter": entry["quarters"]["first"],
-                    "last_quarter": entry["quarters"]["last"],
+                    "first_quarter": quarters["first"],
+                    "last_quarter": quarters["last"],
                     "prepared": entry["prepared"]["mean"],
                     "solved": entry["prepared"]["solved"],
                     "first_solver_steps": first["inner_steps"] if first else None,
@@ -108,6 +115,13 @@ def _fmt(values: Sequence[float | None], fmt: str = "{:.1f}") -> str:
     if len(vals) > 1:
         text += " ± " + fmt.format(float(np.std(vals)))
     return text
+
+
+def _seeds(rows: list[dict[str, Any]]) -> str:
+    """The seeds, and how many leaves when several leaves of one run share the task."""
+    seeds = sorted({r["seed"] for r in rows})
+    text = ", ".join(map(str, seeds))
+    return text if len(rows) == len(seeds) else f"{text} ({len(rows)} leaves)"
 
 
 def mean_within(steps: np.ndarray, score: np.ndarray, budget: float) -> float:
@@ -146,7 +160,7 @@ def make_report(records: list[dict[str, Any]], title: str) -> str:
                 f"{r['first_solver_steps']:,}" if r["first_solver_steps"] else "-" for r in rows
             )
             lines.append(
-                f"| {cond} | {task} | {', '.join(str(r['seed']) for r in rows)} | "
+                f"| {cond} | {task} | {_seeds(rows)} | "
                 f"{_fmt([r['first_quarter'] for r in rows])} | {_fmt([r['last_quarter'] for r in rows])} | "
                 f"{_fmt(within)} | {budgets[task]:,.0f} | {_fmt([r['prepared'] for r in rows])} | "
                 f"{sum(bool(s) for s in solved)}/{len(solved)} | {firsts} |"
