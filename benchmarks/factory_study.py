@@ -187,7 +187,7 @@ def make_report(records: list[dict[str, Any]], title: str) -> str:
 
 
 def keep_top_models(study_path: str | Path, results: Path) -> list[Path]:
-    """Copy each finished trial's root models to ``<study>/models/<trial>-<node>.zip`` (committed).
+    """Copy each finished factory trial's root models to ``<study>/models/<trial>-<node>.zip`` (committed).
 
     Run directories are not committed; a trained top is what a transfer study starts from.
     """
@@ -197,6 +197,8 @@ def keep_top_models(study_path: str | Path, results: Path) -> list[Path]:
     for trial in study_runner.build_trials(study, study_path):
         if study_runner.trial_status(trial, out) != "finished":
             continue
+        if sum(n.env is None for n in trial.config.hierarchy.nodes) < 2:
+            continue  # two tiers: nothing above the meta-learner to carry over
         for root in trial.roots:
             src = out / "runs" / trial.id / "models" / f"{root}.zip"
             dst = out / "models" / f"{trial.id}-{root}.zip"

@@ -42,7 +42,7 @@ def test_factory_report_lines_up_tasks_and_keeps_the_tops(tmp_path: Path) -> Non
         assert f"| {condition} | CartPole-v1 |" in report  # every leaf is the task CartPole-v1
     assert "| factory/learning | mid_ppo |" in report and "| factory/learning | top |" in report
     kept = sorted(p.name for p in (out / "models").iterdir())
-    assert kept == ["factory-frozen-s0-top.zip", "factory-learning-s0-top.zip", "solo-base-s0-meta.zip"]
+    assert kept == ["factory-frozen-s0-top.zip", "factory-learning-s0-top.zip"]  # two tiers: none
     records = factory_study.collect(study, tmp_path / "results")
     leaves = {(r["condition"], r["leaf"]) for r in records}
     assert ("solo", "inner") in leaves and ("factory/learning", "cart_c") in leaves
