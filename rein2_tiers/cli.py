@@ -126,6 +126,10 @@ def _parser() -> argparse.ArgumentParser:
         "--smooth", type=_integer(1), default=None, help="moving average in points (default: auto)"
     )
     p.add_argument("--title", default=None)
+    p.add_argument(
+        "--leaf", action="append", default=[], metavar="NAME",
+        help="only these leaves of a factory's logs (repeatable); one-leaf logs are always drawn",
+    )  # fmt: skip
 
     p = sub.add_parser("status", help="say whether a run directory is finished, unfinished or in use")
     p.add_argument("run_dir")
@@ -222,6 +226,7 @@ def _plot(args: argparse.Namespace) -> int:
     from rein2_tiers.plot import plot
 
     opts = {"paper": args.paper, "baselines": args.baseline, "band": args.band, "smooth": args.smooth}
+    opts["leaves"] = args.leaf
     try:
         out = plot(args.inputs, args.output, title=args.title, **opts)
     except OSError as err:

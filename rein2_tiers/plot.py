@@ -47,6 +47,7 @@ class Curve:
     score: np.ndarray
     best: np.ndarray
     env_id: str | None = None
+    leaf: str = ""  # the leaf's node id when the log has several leaves
 
 
 def _read_csv(path: Path) -> dict[str, np.ndarray]:
@@ -106,6 +107,7 @@ def _curves_from_table(
                 score=_bin(cols[f"{pre}score"][order], MAX_POINTS, mean=True),
                 best=_bin(best[order], MAX_POINTS, mean=False),
                 env_id=env,
+                leaf=leaf,
             )
         )
     return curves
@@ -252,8 +254,12 @@ def plot(
     band: str = "minmax",
     smooth: int | None = None,
     title: str | None = None,
+    leaves: Sequence[str] = (),
 ) -> Path:
-    """Draw the curves of ``inputs`` (grouped over seeds) into ``output`` (.png, .svg or .pdf)."""
+    """Draw the curves of ``inputs`` (grouped over seeds) into ``output`` (.png, .svg or .pdf).
+
+    ``leaves``: of a log with several leaves (a factory), draw only these; a one-leaf log always.
+    """
     output = Path(output)
     if output.suffix.lower() not in FORMATS:
         raise ConfigError("-o", f"unknown output format {output.suffix!r}: use one of {', '.join(FORMATS)}")
@@ -269,8 +275,13 @@ def plot(
         cells.append(key)
     groups: dict[str, list[Curve]] = {}
     for item in _expand(inputs):
-        for curve in load_curves(item):
+        curves = load_curves(item)
+        for curve in curves:
+            if leaves and len(curves) > 1 and curve.leaf not in leaves:
+                continue
             groups.setdefault(curve.group, []).append(curve)
+    if not groups:
+        raise ConfigError("--leaf", f"no input has a leaf named {' or '.join(leaves)}")
     base = {str(p): load_baseline(p) for p in baselines}
 
     import matplotlib

@@ -77,3 +77,20 @@ def test_plot_module_imports_neither_torch_nor_sb3() -> None:
     names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     names |= {n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     assert not {n for n in names if n.split(".")[0] in ("torch", "stable_baselines3")}
+
+
+FACTORY_CSV = (
+    "meta_step,inner_steps,a/score,a/best,a/inner_steps,b/score,b/best,b/inner_steps\n"
+    "1,30,9,9,10,20,20,20\n2,80,12,12,30,30,30,50\n"
+)
+
+
+def test_factory_leaves_use_their_own_inner_steps_and_can_be_chosen(tmp_path: Path) -> None:
+    csv = tmp_path / "f.csv"
+    csv.write_text(FACTORY_CSV)
+    curves = {c.leaf: c for c in load_curves(csv)}
+    assert list(curves["a"].inner_steps) == [10, 30]  # the leaf's own steps, not the run's 30 / 80
+    assert list(curves["b"].inner_steps) == [20, 50]
+    assert plot([csv], tmp_path / "a.png", leaves=["a"]).is_file()
+    with pytest.raises(ConfigError, match="no input has a leaf named c"):
+        plot([csv], tmp_path / "c.png", leaves=["c"])
