@@ -1,4 +1,4 @@
-# The factory study (docs/factory.md) on held-out seeds 10, 11, 12 (seeds 0-2 were for tuning):
+# The factory study (docs/factory.md) on held-out seeds 10-15 (seeds 0-2 were for tuning; 13-15 added to tell the learning top from the frozen one):
 # does each tier add to the one below, at equal inner-env steps per leaf?
 #   python benchmarks/factory_study.py benchmarks/studies/factory_cartpole.yaml --workers 2
 # (a) the three-tier factory (configs/factory_cartpole.yaml: learning top, trainable middles)
@@ -8,11 +8,11 @@
 #     horizon, here 1 step, so a top step costs what a factory step costs)
 # plus the tops tried on the way (docs/factory.md: every configuration tried)
 name: factory_cartpole
-description: Three-tier CartPole-family factory vs independent two-tier runs, frozen top and frozen middles; seeds 10-12, 1 000 meta-steps.
+description: Three-tier CartPole-family factory vs independent two-tier runs, frozen top and frozen middles; seeds 10-15, 1 000 meta-steps.
 trials:
   - config: configs/factory_cartpole.yaml
     label: factory
-    seeds: [10, 11, 12]
+    seeds: [10, 11, 12, 13, 14, 15]
     meta_steps: 1000
     snapshots: [250, 1000]
     window: 100
@@ -23,7 +23,7 @@ trials:
       top_every_step: {nodes.top.outer.act_every: 1, nodes.top.outer.hold_score: mean}
   - config: configs/factory_cartpole.yaml
     label: frozen_middles
-    seeds: [10, 11, 12]
+    seeds: [10, 11, 12, 13, 14, 15]
     meta_steps: 1000
     snapshots: [250, 1000]
     window: 100
@@ -41,7 +41,7 @@ trials:
       nodes.top.outer.act_every: 1
   - config: configs/cartpole_ppo_dqn_best.yaml
     label: two_tier
-    seeds: [10, 11, 12]
+    seeds: [10, 11, 12, 13, 14, 15]
     meta_steps: 1000
     snapshots: [250, 1000]
     window: 100

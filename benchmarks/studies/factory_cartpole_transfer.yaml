@@ -3,6 +3,7 @@
 # them in benchmarks/results/factory_cartpole/models/); run from the repository root:
 #   python benchmarks/factory_study.py benchmarks/studies/factory_cartpole_transfer.yaml --workers 2
 # Per held-out CartPole variant (short pole, weak force, heavy pole):
+#   transfer_d     as transfer, under the top of the frozen-middles factory (the only learner there)
 #   transfer       a new middle node under the trained top (frozen), which writes its learned vector
 #   untrained_top  the same, under a top at its initial weights ("a middle node with untrained weights")
 #   two_tier       a fresh two-tier run on the variant (same initial networks: seed_name mid / leaf)
@@ -42,3 +43,18 @@ trials:
       short: {nodes.inner.env.kwargs: {length: 0.3}}
       weak: {nodes.inner.env.kwargs: {force_mag: 7.0}}
       heavy: {nodes.inner.env.kwargs: {masspole: 0.15}}
+  # The same, under the top of the frozen-middles factory (condition d of factory_cartpole.yaml):
+  # there the top is the only learner, so its vector carries everything the factory learned.
+  - config: configs/factory_cartpole_transfer.yaml
+    label: transfer_d
+    seeds: [10, 11, 12]
+    meta_steps: 600
+    snapshots: [150, 600]
+    window: 100
+    paper: null
+    overrides:
+      nodes.top.learner.init_from: benchmarks/results/factory_cartpole/models/frozen_middles-base-s{seed}-top.zip
+      nodes.top.learner.kwargs.policy_kwargs.log_std_init: -0.95
+      nodes.top.outer.action_scale: 1.0
+      nodes.top.outer.act_every: 1
+    variants: *heldout

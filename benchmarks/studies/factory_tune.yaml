@@ -72,3 +72,15 @@ trials:
       long: {nodes.inner.env.kwargs: {length: 0.75}}
       strong: {nodes.inner.env.kwargs: {force_mag: 14.0}}
       high_gravity: {nodes.inner.env.kwargs: {gravity: 14.0}}
+  # Round 4, around the chosen top: what it writes, what it observes, the middles' reward scale.
+  - config: configs/factory_cartpole.yaml
+    label: r4
+    seeds: [0, 1, 2]
+    meta_steps: 600
+    snapshots: [150, 600]
+    window: 100
+    paper: null
+    variants:
+      writes_random_46: {edges.mid_a.strategy: {name: random, size: 46}, edges.mid_b.strategy: {name: random, size: 46}, edges.mid_c.strategy: {name: random, size: 46}}
+      observes_state: {nodes.top.outer.observation: state}
+      middles_unnormalized: {nodes.mid_a.outer.normalize: false, nodes.mid_b.outer.normalize: false, nodes.mid_c.outer.normalize: false}
