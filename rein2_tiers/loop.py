@@ -182,7 +182,7 @@ def _train_simultaneous(
     learners: dict[str, Callable[[], None]] = {}
     for agent in trainers:
         model = models[agent]
-        venv = DummyVecEnv([lambda a=agent: LockstepAgentEnv(lockstep, a)])
+        venv = DummyVecEnv([_lockstep_env(lockstep, agent)])
         model.set_env(venv, force_reset=True)
         venv.seed(seed)
         first: BaseCallback = Recorder(agent, log) if agent == recorder else StopWith(agent, log)
@@ -199,6 +199,10 @@ def _train_simultaneous(
 
         learners[agent] = learn
     run_in_lockstep(lockstep, learners)
+
+
+def _lockstep_env(lockstep: Lockstep, agent: str) -> Callable[[], LockstepAgentEnv]:
+    return lambda: LockstepAgentEnv(lockstep, agent)
 
 
 def _check_callbacks(callbacks: Callbacks, agents: list[str]) -> None:

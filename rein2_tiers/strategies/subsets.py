@@ -167,7 +167,8 @@ def edge_subsets(
 
     ``shared``: every subset reads the same slice, the start of the action (equal sizes needed).
     """
-    subsets, start = [], 0
+    subsets: list[EdgeSubset] = []
+    start = 0
     for idx, values in zip(indices, initial, strict=True):
         sl = slice(start, start + int(idx.size))
         if shared and sl.stop - sl.start != (subsets[0].size if subsets else sl.stop - sl.start):
