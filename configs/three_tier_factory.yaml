@@ -9,6 +9,10 @@
 # own reward with its own algorithm, while the top node learns to write part of each middle
 # node's network. Training is round-robin (train.block_steps meta-steps per agent in turn).
 #
+# This factory mixes algorithms and unrelated tasks under round-robin training, and its tiers do not
+# learn at these budgets (docs/factory.md says why). configs/factory_cartpole.yaml is the factory
+# that learns: a family of CartPole tasks, every agent learning at every step.
+#
 # Cost: one factory meta-step scores every leaf once on N = evaluation.episodes episodes,
 # i.e. at most 10 x (500 + 500 + 200) = 12,000 inner-env steps; `rein2 validate` prints it.
 name: three_tier_factory
