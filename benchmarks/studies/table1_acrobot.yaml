@@ -1,4 +1,5 @@
-# Table 1, Acrobot-v1, meta-steps 700 (all) and 3 500 (PPO rows) on seeds never used for tuning; paper-faithful vs best.
+# Table 1, Acrobot-v1, meta-steps 700 (all), 3 500 (PPO rows) and 10 000 (best PPO) on seeds never used for tuning;
+# paper-faithful vs best.
 # Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
 #   python benchmarks/study.py benchmarks/studies/table1_acrobot.yaml --workers 2
 name: table1_acrobot
@@ -11,8 +12,8 @@ trials:
     window: 50
   - config: configs/acrobot_ppo_dqn_best.yaml
     seeds: [10, 11, 12]
-    meta_steps: 3500
-    snapshots: [700, 3500]
+    meta_steps: 10000
+    snapshots: [700, 3500, 10000]
     window: 50
   - config: configs/acrobot_ppo_dqn_best.yaml
     seeds: [10, 11, 12]
