@@ -38,10 +38,14 @@ class EvalJob:
 
 @dataclass(frozen=True)
 class EvalResult:
-    """Per-episode returns and the inner-environment steps they cost."""
+    """Per-episode returns and the inner-environment steps they cost.
+
+    ``lengths``: per-episode steps (they sum to ``steps``), when the backend reports them.
+    """
 
     returns: np.ndarray
     steps: int
+    lengths: np.ndarray | None = field(default=None, compare=False)
 
     @property
     def mean(self) -> float:

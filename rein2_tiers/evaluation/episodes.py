@@ -27,8 +27,9 @@ def run_population(
     episodes = len(jobs[0].seeds)
     net = net or make_net(jobs[0].spec, [job.weights for job in jobs], episodes)
     obs = batch.reset([int(s) for job in jobs for s in job.seeds])
-    returns = np.zeros(len(jobs) * episodes)
-    lengths = np.zeros(len(jobs) * episodes, dtype=np.int64)
+    n = len(jobs) * episodes
+    returns = np.zeros(n)
+    lengths = np.zeros(n, dtype=np.int64)
     t = 0
     while batch.active.size:
         idx = batch.active
@@ -36,13 +37,19 @@ def run_population(
         if actions.dtype.kind == "f":
             _check_finite(actions, idx, jobs, episodes)
         obs, rewards, done = batch.step(actions)
-        returns[idx] += rewards
+        if idx.size == n:  # every episode still running: ``active`` is 0..n-1, no fancy indexing
+            returns += rewards
+        else:
+            returns[idx] += rewards
         t += 1
-        if done.any():
+        if np.count_nonzero(done):  # not .any(): ~4x cheaper on small arrays, and this runs every step
             lengths[idx[done]] = t
             net.drop(done, batch.active)
-    steps = lengths.reshape(len(jobs), episodes).sum(axis=1)
-    return [EvalResult(r, int(s)) for r, s in zip(returns.reshape(len(jobs), episodes), steps, strict=True)]
+    per_job = lengths.reshape(len(jobs), episodes)
+    return [
+        EvalResult(r, int(n.sum()), n)
+        for r, n in zip(returns.reshape(len(jobs), episodes), per_job, strict=True)
+    ]
 
 
 def _check_finite(actions: np.ndarray, idx: np.ndarray, jobs: Sequence[EvalJob], episodes: int) -> None:

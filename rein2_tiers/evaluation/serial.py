@@ -37,7 +37,8 @@ class SerialBackend:
         env, net = self._env(job), ReferenceNet(job.spec, job.weights)
         episodes = [run_population(env, [replace(job, seeds=(seed,))], net)[0] for seed in job.seeds]
         returns = np.array([float(e.returns[0]) for e in episodes])
-        return EvalResult(returns, sum(e.steps for e in episodes))
+        lengths = np.array([e.steps for e in episodes], dtype=np.int64)
+        return EvalResult(returns, int(lengths.sum()), lengths)
 
     def close(self) -> None:
         for env in self._envs.values():

@@ -23,6 +23,7 @@ from rein2_tiers.inner.physics import (
     Float32Array,
     Float64Array,
     IntArray,
+    MountainCarInPlace,
     StateArray,
     acrobot_dynamics,
     cartpole_dynamics,
@@ -143,11 +144,11 @@ class NativeEpisodeBatch:
     def step(self, actions: npt.ArrayLike) -> tuple[Float32Array, Float64Array, BoolArray]:
         """Advance the active episodes and drop those that ended."""
         actions = self._checked_actions(actions)
-        state, reward, done = self._dynamics.step(self.state, actions)
+        state, reward, done = self._advance(self.state, actions)
         self._elapsed_steps += 1
         if self._max_episode_steps is not None and self._elapsed_steps >= self._max_episode_steps:
             done = np.ones_like(done)
-        if done.any():
+        if np.count_nonzero(done):  # not .any(): this runs once per step of every episode batch
             keep = ~done
             state = state[:, keep]
             self.active = self.active[keep]
@@ -157,13 +158,18 @@ class NativeEpisodeBatch:
     def close(self) -> None:
         """Nothing to release; present for the :class:`EpisodeBatch` protocol."""
 
+    def _advance(self, state: StateArray, actions: IntArray) -> tuple[StateArray, Float64Array, BoolArray]:
+        """The next state of the active episodes (``Dynamics.step``; subclasses may step in place)."""
+        return self._dynamics.step(state, actions)
+
     def _checked_actions(self, actions: npt.ArrayLike) -> IntArray:
         """Integer actions in the discrete space, as the single envs require."""
         actions = np.asarray(actions)
         _check_can_step(self.active, actions)
-        if actions.ndim != 1 or not np.issubdtype(actions.dtype, np.integer):
+        if actions.ndim != 1 or actions.dtype.kind not in "iu":
             raise TypeError(f"expected a 1-D integer action array, got {actions.dtype} {actions.shape}")
-        if actions.min() < 0 or actions.max() >= self.action_space.n:
+        # One comparison for both bounds: a negative action is a huge unsigned one.
+        if np.count_nonzero(actions.astype(np.int64, copy=False).view(np.uint64) >= self.action_space.n):
             raise ValueError(f"actions must lie in {self.action_space}")
         return actions
 
@@ -209,6 +215,12 @@ class MountainCarEpisodeBatch(NativeEpisodeBatch):
             num_envs,
             max_episode_steps,
         )
+        self._in_place = MountainCarInPlace(self.num_envs, goal_velocity=goal_velocity)
+
+    def _advance(self, state: StateArray, actions: IntArray) -> tuple[StateArray, Float64Array, BoolArray]:
+        """In place (the batch owns its state): bit-identical to ``mountain_car_step``, fewer temporaries."""
+        reward, terminated = self._in_place.step(state, actions)
+        return state, reward, terminated
 
 
 class GymEpisodeBatch:
@@ -275,6 +287,19 @@ NATIVE_BATCHES: dict[str, NativeBatchClass] = {
     "Acrobot-v1": AcrobotEpisodeBatch,
     "MountainCar-v0": MountainCarEpisodeBatch,
 }
+
+
+LOWEST_REWARD: dict[str, float] = {"MountainCar-v0": -1.0, "Acrobot-v1": -1.0}
+"""Envs whose every step's reward is at least this (so a return is at least this x the step limit)."""
+
+
+def lowest_return(env_id: str, env_kwargs: dict[str, Any]) -> float:
+    """The lowest return an episode of ``env_id`` can have; -inf when unknown or unbounded."""
+    reward = LOWEST_REWARD.get(env_id)
+    if reward is None:
+        return -math.inf
+    limit = _resolve_max_episode_steps(env_id, env_kwargs.get("max_episode_steps"))
+    return -math.inf if limit is None else reward * limit
 
 
 def has_native_batch(env_id: str) -> bool:

@@ -260,6 +260,49 @@ def mountain_car_step(state: StateArray, actions: IntArray, *, goal_velocity: fl
     return new, np.full(terminated.shape, -1.0), terminated
 
 
+class MountainCarInPlace:
+    """:func:`mountain_car_step` on a state it owns, in place: the same float64 operations in the
+    same order (so the same bits), without the temporaries. The evaluation hot loop: a bad agent's
+    MountainCar episodes all run the full 200 steps.
+
+    ``step(state, actions)`` overwrites ``state`` (``(2, m)``, C-contiguous rows, ``m <= n``) with
+    the next state and returns the rewards (a read-only view of a constant buffer) and the
+    terminated flags.
+    """
+
+    def __init__(self, n: int, *, goal_velocity: float = 0) -> None:
+        self.goal_velocity = goal_velocity
+        self._force = (np.arange(3) - 1) * _MC_FORCE  # (action - 1) * force, per action
+        self._tmp = np.empty(n)
+        self._flag = np.empty(n, dtype=np.bool_)
+        self._reward = np.full(n, -1.0)
+        self._reward.flags.writeable = False
+
+    def step(self, state: StateArray, actions: IntArray) -> tuple[Float64Array, BoolArray]:
+        m = state.shape[1]
+        position, velocity = state
+        tmp = self._tmp[:m]
+        np.multiply(position, 3, out=tmp)
+        np.cos(tmp, out=tmp)
+        np.multiply(tmp, -_MC_GRAVITY, out=tmp)
+        np.add(self._force.take(actions), tmp, out=tmp)
+        np.add(velocity, tmp, out=velocity)
+        _clip(velocity, -_MC_MAX_SPEED, _MC_MAX_SPEED, out=velocity)
+        np.add(position, velocity, out=position)
+        _clip(position, _MC_MIN_POSITION, _MC_MAX_POSITION, out=position)
+        wall = np.equal(position, _MC_MIN_POSITION, out=self._flag[:m])
+        if np.count_nonzero(wall):  # count_nonzero: ~4x cheaper than .any() on small arrays
+            velocity[wall & (velocity < 0)] = 0.0
+        terminated = position >= _MC_GOAL_POSITION
+        if np.count_nonzero(terminated):
+            terminated &= velocity >= self.goal_velocity
+        return self._reward[:m], terminated
+
+
+_clip = np.clip if not hasattr(np, "_core") else np._core.umath.clip
+"""The ufunc behind ``np.clip`` (same results, without its Python wrapper)."""
+
+
 def mountain_car_dynamics(*, goal_velocity: float = 0) -> Dynamics:
     """Fresh MountainCar-v0 dynamics (new space objects, so their RNGs are not shared)."""
     low = np.array([_MC_MIN_POSITION, -_MC_MAX_SPEED], dtype=np.float32)
