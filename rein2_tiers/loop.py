@@ -32,6 +32,7 @@ from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.hierarchy import is_leaf, learning_nodes, leaves
+from rein2_tiers.inner.batch import lowest_return
 from rein2_tiers.learners.divergence import divergence_as_error
 from rein2_tiers.resume import log_files, restore_run, save_run_checkpoint
 from rein2_tiers.training.checkpoint import Checkpoints
@@ -76,7 +77,7 @@ def run_training(
         on_built: called once every learner is built, before anything is trained.
         on_restored: called once the checkpoint is restored (a refused one changes nothing).
     """
-    system = build_system(cfg, backend, live_children=True)
+    system = build_system(cfg, backend, live_children=True, prefetch=True)
     if on_built is not None:
         on_built()
     try:
@@ -178,7 +179,9 @@ def _deterministic(model: BaseAlgorithm) -> Any:
 def _tracker(system: System, leaf: str) -> BestTracker:
     env = system.graph.nodes[leaf]["config"].env
     rng = np.random.default_rng(derived_seed(system.cfg.seed, "fresh", leaf))
-    return BestTracker(leaf, env, system.learners[leaf].spec, system.cfg.evaluation.recheck_episodes, rng)
+    recheck = system.cfg.evaluation.recheck_episodes
+    floor = lowest_return(env.id, env.kwargs)
+    return BestTracker(leaf, env, system.learners[leaf].spec, recheck, rng, floor=floor)
 
 
 def _whole_rollouts(model: BaseAlgorithm, size: int) -> int:

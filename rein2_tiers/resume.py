@@ -26,7 +26,7 @@ from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, one_line
 from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
-from rein2_tiers.training.recorder import MetaStepLog
+from rein2_tiers.training.recorder import MetaStepLog, flush_tensorboard
 from rein2_tiers.training.state import TrainerState, global_rng_state, set_global_rng_state
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import System
@@ -62,6 +62,7 @@ def save_run_checkpoint(
     turn: int,
 ) -> None:
     """Write ``run_dir/checkpoint`` (atomically); call it only at a rollout start or a block end."""
+    flush_tensorboard([log.logger, *(m.logger for m in models.values())])
     state = {
         "fingerprint": config_fingerprint(system.cfg),
         "meta_steps": log.meta_steps,

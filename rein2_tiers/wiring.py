@@ -25,6 +25,7 @@ from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, make_backend
+from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
 from rein2_tiers.strategies import EdgeSubset, edge_subsets, make_strategy, strategy_size
@@ -66,14 +67,19 @@ def make_system_backend(cfg: RunConfig) -> Backend:
     return make_backend(cfg.evaluation.backend, **kwargs)
 
 
-def build_system(cfg: RunConfig, backend: Backend | None = None, *, live_children: bool = False) -> System:
+def build_system(
+    cfg: RunConfig, backend: Backend | None = None, *, live_children: bool = False, prefetch: bool = False
+) -> System:
     """Build every learner and outer env of the hierarchy, bottom-up.
 
     ``live_children``: meta-learner children that are trainable keep their weights in their
     SB3 model (the factory); otherwise each parent's child holds a copy of the weights.
+    ``prefetch``: wrap the backend in a :class:`PrefetchBackend` (training: certain re-checks
+    run with the screening episodes; the same results).
     """
     graph = build_graph(cfg)
-    system = System(cfg, graph, backend or make_system_backend(cfg))
+    backend = backend or make_system_backend(cfg)
+    system = System(cfg, graph, PrefetchBackend(backend) if prefetch else backend)
     for level in tiers(graph):
         for node in level:
             node_cfg = graph.nodes[node]["config"]

@@ -21,6 +21,7 @@ from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoard
 from torch.utils.tensorboard import SummaryWriter
 
 from rein2_tiers.evaluation.base import Backend
+from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import is_leaf, leaves, roots
 from rein2_tiers.training.tracker import BestTracker
 
@@ -109,6 +110,8 @@ class MetaStepLog:
                 row[f"{leaf}/score"] = float(np.mean([info["scores"][leaf] for info in infos]))
                 row[f"{leaf}/best"] = tracker.best_score
                 row[f"{leaf}/inner_steps"] = self.node_steps[leaf]
+                if isinstance(self.backend, PrefetchBackend):  # the next step's certain re-checks
+                    self.backend.expect(leaf, tracker.upcoming_rechecks(len(infos)))
         self.csv.write(row)
         if self.logger is not None:
             for key, value in row.items():
@@ -215,16 +218,50 @@ def leaf_trackers(graph: nx.DiGraph, make: Callable[[str], BestTracker]) -> dict
     return {leaf: make(leaf) for leaf in leaves(graph)}
 
 
+TENSORBOARD_FLUSH_EVERY = 5.0
+"""Seconds between TensorBoard flushes (SB3 flushes on every dump: once per meta-step here, and
+each flush waits for the event writer's thread). Checkpoints and ``close`` flush at once."""
+
+
+class ThrottledFlush:
+    """A ``SummaryWriter.flush`` that runs at most every ``every`` seconds, unless ``force``d."""
+
+    def __init__(self, flush: Callable[[], None], every: float = TENSORBOARD_FLUSH_EVERY) -> None:
+        self._flush, self.every, self._last = flush, every, time.monotonic()
+
+    def __call__(self) -> None:
+        if time.monotonic() - self._last >= self.every:
+            self.force()
+
+    def force(self) -> None:
+        self._last = time.monotonic()
+        self._flush()
+
+
+def flush_tensorboard(loggers: list[Logger | None]) -> None:
+    """Flush the throttled TensorBoard writers of ``loggers`` now (at a checkpoint)."""
+    for logger in loggers:
+        for fmt in logger.output_formats if logger is not None else []:
+            flush = getattr(getattr(fmt, "writer", None), "flush", None)
+            if isinstance(flush, ThrottledFlush):
+                flush.force()
+
+
 def sb3_logger(folder: Path, formats: list[str], restored_csv: str | None, step: int) -> Logger:
-    """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged."""
+    """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged.
+
+    TensorBoard flushes are throttled (:class:`ThrottledFlush`): the same events, fewer waits.
+    """
     logger = configure(str(folder), formats)
     for fmt in logger.output_formats:
         if isinstance(fmt, CSVOutputFormat) and restored_csv:
             fmt.file.write(restored_csv)
             fmt.file.flush()
             fmt.keys = restored_csv.splitlines()[0].split(",")
-        elif isinstance(fmt, TensorBoardOutputFormat) and step > 0:
-            # Events logged after the checkpoint by the killed run would show twice otherwise.
-            fmt.writer.close()
-            fmt.writer = SummaryWriter(log_dir=str(folder), purge_step=step + 1)
+        elif isinstance(fmt, TensorBoardOutputFormat):
+            if step > 0:
+                # Events logged after the checkpoint by the killed run would show twice otherwise.
+                fmt.writer.close()
+                fmt.writer = SummaryWriter(log_dir=str(folder), purge_step=step + 1)
+            fmt.writer.flush = ThrottledFlush(fmt.writer.flush)  # type: ignore[method-assign]
     return logger

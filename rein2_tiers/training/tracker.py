@@ -28,9 +28,24 @@ class BestTracker:
     best_screen: float = -np.inf
     best_score: float = -np.inf
     rechecks: int = field(default=0)
+    floor: float = -np.inf
+    """No screening score can be lower (the env's lowest return; -inf: unknown)."""
 
     def fresh_seeds(self, n: int) -> tuple[int, ...]:
         return tuple(int(s) for s in self.rng.integers(0, SEED_HIGH, size=n))
+
+    def upcoming_rechecks(self, agents: int) -> list[tuple[int, ...]]:
+        """The seeds the next ``agents`` re-checks will draw, without drawing them; [] unless the
+        next offer is sure to be re-checked (the best screening score is still at the floor).
+
+        Later ones assume every earlier agent is re-checked too (a wrong guess only costs time:
+        :class:`~rein2_tiers.evaluation.prefetch.PrefetchBackend` serves exact matches only).
+        """
+        if self.best_screen > self.floor:
+            return []
+        peek = np.random.Generator(type(self.rng.bit_generator)())
+        peek.bit_generator.state = self.rng.bit_generator.state
+        return [tuple(int(s) for s in peek.integers(0, SEED_HIGH, size=self.recheck)) for _ in range(agents)]
 
     def score(
         self, backend: Backend, weights: np.ndarray, episodes: int
