@@ -3,6 +3,8 @@
     python benchmarks/meta_throughput.py configs/mountaincar_ppo_dqn.yaml --meta-steps 2000
     python benchmarks/meta_throughput.py configs/mountaincar_ppo_dqn_best.yaml --n-envs 1 4 8 16
     python benchmarks/meta_throughput.py CONFIG --keep /tmp/runs    # keep the run dirs (CSV diffs)
+    python benchmarks/meta_throughput.py CONFIG --n-envs 8 --set nodes.meta.learner.kwargs.n_steps=1
+    python benchmarks/meta_throughput.py CONFIG --as-study          # CSV logs only, like a study trial
 
 Each run trains in a fresh temporary run directory (deleted afterwards unless ``--keep``), in
 this process, single-threaded like a study worker (OMP/MKL/torch threads = 1). Reported:
@@ -21,6 +23,7 @@ for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # this checkout's rein2_tiers, installed or not
+sys.path.insert(1, str(ROOT / "benchmarks"))
 
 import argparse
 import json
@@ -29,9 +32,23 @@ import tempfile
 import time
 from typing import Any
 
+import yaml
+from study import apply_override
 
-def measure(config: str, meta_steps: int, n_envs: int, seed: int, keep: Path | None) -> dict[str, Any]:
-    """Train ``config`` for ``meta_steps`` with ``train.n_envs = n_envs``; its timings and counts."""
+
+def measure(
+    config: str,
+    meta_steps: int,
+    n_envs: int,
+    seed: int,
+    keep: Path | None,
+    overrides: dict[str, Any] | None = None,
+    as_study: bool = False,
+) -> dict[str, Any]:
+    """Train ``config`` for ``meta_steps`` with ``train.n_envs = n_envs``; its timings and counts.
+
+    ``overrides``: dotted paths as in a study file; ``as_study``: CSV logs only, no progress bar.
+    """
     import torch
 
     from rein2_tiers.config import load_config
@@ -44,6 +61,10 @@ def measure(config: str, meta_steps: int, n_envs: int, seed: int, keep: Path | N
     data["train"]["meta_steps"] = meta_steps
     data["train"]["n_envs"] = n_envs
     data["train"]["log_formats"] = [f for f in data["train"]["log_formats"] if f != "stdout"]
+    if as_study:
+        data["train"].update(progress_bar=False, log_formats=["csv"])
+    for dotted, value in (overrides or {}).items():
+        apply_override(data, dotted, value)
     cfg = parse_config(data)
     out = Path(tempfile.mkdtemp(prefix="rein2_throughput_")) if keep is None else keep
     try:
@@ -55,6 +76,8 @@ def measure(config: str, meta_steps: int, n_envs: int, seed: int, keep: Path | N
             shutil.rmtree(out, ignore_errors=True)
     return {
         "config": config,
+        "overrides": overrides or {},
+        "as_study": as_study,
         "n_envs": n_envs,
         "seed": seed,
         "meta_steps": result.meta_steps,
@@ -69,7 +92,8 @@ def measure(config: str, meta_steps: int, n_envs: int, seed: int, keep: Path | N
 
 def row(m: dict[str, Any], extrapolate: int) -> str:
     text = (
-        f"{Path(m['config']).stem} n_envs={m['n_envs']} seed={m['seed']}: {m['meta_steps']} meta-steps, "
+        f"{Path(m['config']).stem} n_envs={m['n_envs']} {m['overrides'] or ''} seed={m['seed']}: "
+        f"{m['meta_steps']} meta-steps, "
         f"{m['inner_steps'] / 1e6:.2f} M inner steps in {m['wall_s']:.1f} s wall / {m['cpu_s']:.1f} s CPU = "
         f"{m['meta_per_s_wall']:.1f} / {m['meta_per_s_cpu']:.1f} meta-steps/s, "
         f"{m['inner_per_s_cpu'] / 1e3:.0f} k inner steps/s (CPU)"
@@ -95,10 +119,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--keep", type=Path, help="parent folder for the run dirs, kept")
     parser.add_argument("--json", type=Path, help="append the measurements to this JSON-lines file")
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="PATH=YAML", help="a study-style override"
+    )
+    parser.add_argument(
+        "--as-study", action="store_true", help="CSV logs only, no progress bar (a study trial)"
+    )
     args = parser.parse_args(argv)
+    overrides = {k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in args.set)}
     for config in args.configs:
         for n_envs in args.n_envs:
-            m = measure(config, args.meta_steps, n_envs, args.seed, args.keep)
+            m = measure(config, args.meta_steps, n_envs, args.seed, args.keep, overrides, args.as_study)
             print(row(m, args.extrapolate), flush=True)
             if args.json:
                 with args.json.open("a") as f:

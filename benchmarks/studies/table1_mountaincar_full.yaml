@@ -1,0 +1,41 @@
+# Table 1, MountainCar-v0, the paper's later snapshots (70 000 and 150 000 meta-steps), held-out seeds 10, 11, 12.
+# Sized by benchmarks/meta_throughput.py (docs/reproduction.md, "MountainCar: making a run fit"): one trial of
+# 70 000 meta-steps takes ~10-16 min of one core, 150 000 ~20-33 min, while every agent still fails (a better
+# agent ends its episodes earlier, so a run only gets faster). 14 trials x 150 000 ~ 6 h of two cores.
+#   python benchmarks/study.py benchmarks/studies/table1_mountaincar_full.yaml --workers 2
+#   python benchmarks/study.py benchmarks/studies/table1_mountaincar_full.yaml --only 'mountaincar_ppo_dqn_best-base-s10'
+# Now at 70 000; raise meta_steps to 150000 and add 150000 to snapshots to continue every finished run from its
+# checkpoint (the study runner resumes them).
+name: table1_mountaincar_full
+description: >-
+  MountainCar-v0 REIN-2 at the paper's 70 000 / 150 000 meta-steps, paper-faithful vs best, held-out seeds 10, 11, 12.
+  Variant population: train.n_envs 8 with n_steps 1 (8 agents scored per SB3 step, in one backend call). With
+  observation zeros and gamma 0 the outer MDP is a bandit, so this is the same update (8 samples of one policy,
+  the same epochs and minibatch) as n_steps 8 on one env, only with other random draws.
+trials:
+  - config: configs/mountaincar_ppo_dqn.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 70000
+    snapshots: [250, 70000]
+    window: 50
+  - config: configs/mountaincar_ppo_dqn_best.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 70000
+    snapshots: [250, 70000]
+    window: 50
+    variants:
+      base: {}
+      population: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1}
+  - config: configs/mountaincar_a2c_dqn.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 70000
+    snapshots: [250, 70000]
+    window: 50
+  - config: configs/mountaincar_a2c_dqn_best.yaml
+    seeds: [10, 11, 12]
+    meta_steps: 70000
+    snapshots: [250, 70000]
+    window: 50
+    variants:
+      base: {}
+      population: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1}
