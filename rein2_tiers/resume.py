@@ -31,18 +31,41 @@ from rein2_tiers.training.state import TrainerState, global_rng_state, set_globa
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import System
 
+_FREE = {"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}, "evaluation": {"batch_rollouts"}}
+"""Keys a resumed run may change: the run length, logging, and ``evaluation.batch_rollouts``
+(it changes no result)."""
+
 
 def config_fingerprint(cfg: RunConfig) -> str:
-    """What a checkpoint must match to be resumed: everything but the run length, logging and
-    ``evaluation.batch_rollouts`` (it changes no result; leaving it out keeps older checkpoints valid)."""
-    data = cfg.model_dump(
-        mode="json",
-        exclude={
-            "train": {"meta_steps", "out_dir", "log_formats", "progress_bar"},
-            "evaluation": {"batch_rollouts"},
-        },
-    )
+    """What a checkpoint must match to be resumed: everything but the keys in ``_FREE``."""
+    return _fingerprint(cfg.model_dump(mode="json"))
+
+
+def _fingerprint(dump: dict[str, Any]) -> str:
+    data = dict(dump)
+    for section, keys in _FREE.items():
+        if isinstance(data.get(section), dict):
+            data[section] = {k: v for k, v in data[section].items() if k not in keys}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def made_by_an_earlier_schema(fingerprint: object, run_dir: Path, cfg: RunConfig) -> bool:
+    """Whether a checkpoint whose fingerprint differs was made by this same config under an earlier
+    rein2_tiers that lacked some of today's keys (each at its default now).
+
+    The run's ``config.json`` is the config as that version dumped it: its fingerprint must be the
+    checkpoint's, and read by today's schema (which fills the new keys' defaults) it must equal
+    ``cfg`` outside ``_FREE``. So adding a config key with a default keeps every checkpoint valid.
+    """
+    from rein2_tiers.config import parse_config
+
+    try:
+        saved = json.loads((run_dir / "config.json").read_text())
+        if _fingerprint(saved) != fingerprint:
+            return False
+        return config_fingerprint(parse_config(saved)) == config_fingerprint(cfg)
+    except Exception:  # no copy, unreadable or no longer valid: not provably the same run
+        return False
 
 
 def log_files(run_dir: Path, agents: list[str]) -> dict[str, Path]:
@@ -134,7 +157,10 @@ def _restore(
     just before training resumes.
     """
     folder, tree, arrays = load_checkpoint(run_dir / "checkpoint")
-    if tree.get("fingerprint") != config_fingerprint(system.cfg):
+    fingerprint = tree.get("fingerprint")
+    if fingerprint != config_fingerprint(system.cfg) and not made_by_an_earlier_schema(
+        fingerprint, run_dir, system.cfg
+    ):
         raise CheckpointError(f"checkpoint in {folder} was made with a different config")
     try:
         TrainerState.model_validate(tree)

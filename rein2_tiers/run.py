@@ -122,6 +122,10 @@ def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
         saved = json.loads(saved_path.read_text())
     except (OSError, ValueError):
         return
+    try:  # an earlier version's copy lacks later keys: today's schema fills in their defaults
+        saved = parse_config(saved).model_dump(mode="json")
+    except Exception:
+        pass  # no longer valid: compare as written
     diff = _differences(saved, now)
     if diff:
         shown = "; ".join(diff[:5]) + (f"; and {len(diff) - 5} more" if len(diff) > 5 else "")

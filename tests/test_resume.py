@@ -175,3 +175,50 @@ def test_state_json_is_validated_field_by_field(tmp_path: Path) -> None:
     (folder / "manifest.json").write_text(json.dumps(manifest))
     with pytest.raises(CheckpointError, match=r"invalid state\.json: agents\.meta\.num_timesteps"):
         train(parse_config(data), resume=run)
+
+
+def _as_an_earlier_version_wrote_it(run_dir: Path, edit: Any = None) -> None:
+    """Drop today's keys that sit at their defaults from config.json, as an earlier rein2_tiers
+    (without them) wrote it, and give the checkpoint that version's fingerprint."""
+    import hashlib
+
+    from rein2_tiers.resume import _fingerprint
+
+    saved = json.loads((run_dir / "config.json").read_text())
+    for node in saved["hierarchy"]["nodes"]:
+        for key in ("act_every", "hold_score", "shared_action"):
+            node["outer"].pop(key)
+    saved["evaluation"].pop("batch_rollouts")
+    if edit is not None:
+        edit(saved)
+    (run_dir / "config.json").write_text(json.dumps(saved))
+    ckpt = run_dir / "checkpoint"
+    state = json.loads((ckpt / "state.json").read_text())
+    state["fingerprint"] = _fingerprint(saved)
+    (ckpt / "state.json").write_text(json.dumps(state))
+    manifest = json.loads((ckpt / "manifest.json").read_text())
+    manifest["state.json"] = hashlib.sha256((ckpt / "state.json").read_bytes()).hexdigest()
+    (ckpt / "manifest.json").write_text(json.dumps(manifest))
+
+
+def test_a_checkpoint_from_before_a_new_config_key_still_resumes(tmp_path: Path) -> None:
+    """A key added to the schema later (at its default) must not turn old checkpoints stale."""
+    data = tiny_dict()
+    data["train"].update(meta_steps=16, checkpoint_every=8)
+    whole = meta_rows(train(parse_config(data), out_dir=tmp_path / "whole").run_dir)
+    data["train"]["meta_steps"] = 8
+    first = train(parse_config(data), out_dir=tmp_path / "parts")
+    _as_an_earlier_version_wrote_it(first.run_dir)
+    data["train"]["meta_steps"] = 16
+    extended = train(parse_config(data), resume=first.run_dir)
+    assert meta_rows(extended.run_dir) == whole
+
+
+def test_an_earlier_checkpoint_of_another_config_is_still_refused(tmp_path: Path) -> None:
+    data = tiny_dict()
+    data["train"].update(meta_steps=8, checkpoint_every=8)
+    first = train(parse_config(data), out_dir=tmp_path)
+    _as_an_earlier_version_wrote_it(first.run_dir, edit=lambda saved: saved.update(seed=7))
+    data["train"]["meta_steps"] = 16
+    with pytest.raises(CheckpointError, match="different config"):
+        train(parse_config(data), resume=first.run_dir)
