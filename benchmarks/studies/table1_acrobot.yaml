@@ -7,8 +7,8 @@ description: Acrobot-v1 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 1
 trials:
   - config: configs/acrobot_ppo_dqn.yaml
     seeds: [10, 11, 12]
-    meta_steps: 3500
-    snapshots: [700, 3500]
+    meta_steps: 10000
+    snapshots: [700, 3500, 10000]
     window: 50
   - config: configs/acrobot_ppo_dqn_best.yaml
     seeds: [10, 11, 12]
