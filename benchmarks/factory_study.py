@@ -211,12 +211,7 @@ def keep_top_models(study_path: str | Path, results: Path) -> list[Path]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("study", help="study YAML file (benchmarks/study.py format)")
-    parser.add_argument("--workers", type=int, default=2, help="trials at once")
-    parser.add_argument("--ray", action="store_true", help="run trials as Ray tasks on a local Ray")
-    parser.add_argument("--address", default=None, help="run trials on this Ray cluster")
-    parser.add_argument("--only", action="append", help="trial-id glob (or substring); repeatable")
-    parser.add_argument("--results", default=str(study_runner.RESULTS), help="parent of the results folder")
+    study_runner.add_run_arguments(parser)
     parser.add_argument("--report", action="store_true", help="only rewrite and print factory_report.md")
     args = parser.parse_args(argv)
     try:

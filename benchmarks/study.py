@@ -941,14 +941,19 @@ def rehash(trials: Sequence[Trial], out: Path) -> list[str]:
     return lines
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments that say which study to run and where (shared with ``factory_study.py``)."""
     parser.add_argument("study", help="study YAML file")
     parser.add_argument("--workers", type=int, default=2, help="trials at once (0: in this process)")
     parser.add_argument("--ray", action="store_true", help="run trials as Ray tasks on a local Ray")
     parser.add_argument("--address", default=None, help="run trials as Ray tasks on this Ray cluster")
     parser.add_argument("--only", action="append", help="trial-id glob (or substring); repeatable")
     parser.add_argument("--results", default=str(RESULTS), help="parent of the study's results folder")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    add_run_arguments(parser)
     parser.add_argument("--report", action="store_true", help="only rewrite and print report.md")
     parser.add_argument("--list", action="store_true", help="list the trials and their status")
     parser.add_argument("--plot", action="store_true", help="also draw <study>/<label>.png per trials entry")

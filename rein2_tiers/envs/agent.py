@@ -63,8 +63,5 @@ class AgentEnv(gym.Env[np.ndarray, np.ndarray]):
         obs, rewards, terms, truncs, infos = self.factory.step(actions)
         a = self.agent
         info = dict(infos[a])
-        info["nodes"] = {
-            node: {**self.factory.last_infos[node], "reward": self.factory.last_rewards[node]}
-            for node in self.factory.outer_envs
-        }
+        info["nodes"] = self.factory.node_infos()
         return obs[a], float(rewards[a]), bool(terms[a]), bool(truncs[a]), info

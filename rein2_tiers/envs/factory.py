@@ -119,6 +119,13 @@ class FactoryEnv(ParallelEnv):
             self.agents = []
         return obs, rewards, terms, truncs, infos
 
+    def node_infos(self) -> dict[str, dict[str, Any]]:
+        """Every meta-learner's outer-env info of the last step, with its ``reward``: what one
+        recorder reads for the whole factory (``info["nodes"]``)."""
+        return {
+            node: {**self.last_infos[node], "reward": self.last_rewards[node]} for node in self.outer_envs
+        }
+
     def _agent_info(self, agent: str) -> dict[str, Any]:
         info = self.last_infos[agent]
         steps = self.last_steps[agent]

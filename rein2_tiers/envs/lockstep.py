@@ -135,10 +135,7 @@ class Lockstep:
                 for a in factory.agents
             }
             obs, rewards, terms, truncs, infos = factory.step(actions)
-            nodes = {
-                node: {**factory.last_infos[node], "reward": factory.last_rewards[node]}
-                for node in factory.outer_envs
-            }
+            nodes = factory.node_infos()
             due = []
             for a in self.live:
                 self._window[a].append(float(rewards[a]))
