@@ -32,7 +32,7 @@ from rein2_tiers.config import parse_config
 from rein2_tiers.run import train
 
 
-def sample(trial: optuna.Trial, algo: str) -> dict[str, Any]:
+def sample(trial: optuna.Trial, algo: str, obs_bounds: bool = False) -> dict[str, Any]:
     """The search space: meta-learner hyperparameters and the outer formulation."""
     params: dict[str, Any] = {
         "observation": trial.suggest_categorical("observation", ["difference", "zeros", "state"]),
@@ -45,6 +45,8 @@ def sample(trial: optuna.Trial, algo: str) -> dict[str, Any]:
     if algo == "ppo":
         params["n_epochs"] = trial.suggest_categorical("n_epochs", [1, 5, 10, 20])
         params["clip_range"] = trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
+    if obs_bounds:
+        params["scale_by_obs_bounds"] = trial.suggest_categorical("scale_by_obs_bounds", [False, True])
     return params
 
 
@@ -64,6 +66,8 @@ def apply(data: dict[str, Any], params: dict[str, Any], seed: int, meta_steps: i
         action_scale=params["action_scale"],
         action_mode=params["action_mode"],
     )
+    if "scale_by_obs_bounds" in params:
+        meta["outer"]["scale_by_obs_bounds"] = params["scale_by_obs_bounds"]
     data["seed"] = seed
     data["train"].update(
         meta_steps=meta_steps, progress_bar=False, log_formats=["csv"], checkpoint_every=meta_steps
@@ -119,6 +123,9 @@ def main() -> None:
     parser.add_argument("--out", required=True, help="folder of the study database and trials.jsonl")
     parser.add_argument("--sampler-seed", type=int, default=0, help="give a second process another one")
     parser.add_argument("--report", action="store_true", help="print every trial as markdown and exit")
+    parser.add_argument(
+        "--obs-bounds", action="store_true", help="also search outer.scale_by_obs_bounds (on or off)"
+    )
     args = parser.parse_args()
     out = Path(args.out)
     if args.report:
@@ -138,7 +145,7 @@ def main() -> None:
     )
 
     def objective(trial: optuna.Trial) -> float:
-        params, per_seed, start = sample(trial, algo), [], time.time()
+        params, per_seed, start = sample(trial, algo, args.obs_bounds), [], time.time()
         status = "complete"
         try:
             for i, seed in enumerate(args.seeds):

@@ -9,7 +9,7 @@ the node/edge names, so adding a node changes no other seed.
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -28,7 +28,7 @@ from rein2_tiers.evaluation import Backend, make_backend
 from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
-from rein2_tiers.strategies import EdgeSubset, edge_subsets, make_strategy, strategy_size
+from rein2_tiers.strategies import EdgeSubset, edge_subsets, input_scales, make_strategy, strategy_size
 
 if TYPE_CHECKING:
     from pettingzoo import AECEnv
@@ -172,6 +172,8 @@ def _children(system: System, node: str, live: bool) -> list[Child]:
     subsets = edge_subsets(
         indices, weights, outer.action_mode, outer.action_scale, shared=outer.shared_action
     )
+    if outer.scale_by_obs_bounds:
+        subsets = [_scaled_by_obs_bounds(system, node, c, s) for c, s in zip(names, subsets, strict=True)]
     out: list[Child] = []
     for child, subset, flat in zip(names, subsets, weights, strict=True):
         system.subsets[(node, child)] = subset
@@ -191,6 +193,24 @@ def _children(system: System, node: str, live: bool) -> list[Child]:
             )
         )
     return out
+
+
+def _scaled_by_obs_bounds(system: System, node: str, child: str, subset: EdgeSubset) -> EdgeSubset:
+    """``outer.scale_by_obs_bounds``: the leaf's first-layer weights scaled by its observation bounds."""
+    if not is_leaf(system.graph, child):
+        raise ConfigError(
+            f"{system.graph.nodes[node]['path']}.outer.scale_by_obs_bounds",
+            f"needs leaf children (inner agents with an observation space); {child!r} is a meta-learner",
+        )
+    learner = system.learners[child]
+    space = learner.model.observation_space
+    if not isinstance(space, gym.spaces.Box) or space.shape != (learner.spec.layers[0][0],):
+        raise ConfigError(
+            f"{system.graph.nodes[node]['path']}.outer.scale_by_obs_bounds",
+            f"{child!r} needs a flat Box observation space; got {space}",
+        )
+    scale = input_scales(subset.indices, learner.spec.layers[0], space.low, space.high, subset.max_scale)
+    return replace(subset, scale=scale)
 
 
 def make_outer_env(

@@ -90,6 +90,13 @@ class OuterConfig(_Frozen):
     normalize: bool = Field(
         default=False, description="normalise each child's score: (score-random)/(solved-random)"
     )
+    scale_by_obs_bounds: bool = Field(
+        default=False,
+        description="leaf children: each first-layer weight's action scale is divided by half the "
+        "width of its input's observation bounds (where finite), so the generated weights act as on "
+        "observations rescaled to [-1, 1] (MountainCar's velocity spans +-0.07); the network and "
+        "its export are unchanged",
+    )
     act_every: int = Field(
         default=1,
         ge=1,

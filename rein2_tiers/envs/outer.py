@@ -92,7 +92,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         size = max(c.subset.action.stop for c in self.children)
         self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
         self.observation_space: gym.spaces.Box = _observation_space(
-            cfg, self._initial, len(self.children), size
+            cfg, self._initial, len(self.children), size, max(c.subset.max_scale for c in self.children)
         )
         self._prev = self._initial.copy()
         self._last_action = np.zeros(size, np.float32)
@@ -339,7 +339,7 @@ def _score_feature(score: float) -> float:
 
 
 def _observation_space(
-    cfg: OuterConfig, initial: np.ndarray, n_children: int, n_actions: int
+    cfg: OuterConfig, initial: np.ndarray, n_children: int, n_actions: int, scale: float
 ) -> gym.spaces.Box:
     """Finite bounds for each observation kind (the checkers insist on them)."""
     size = initial.size
@@ -349,7 +349,7 @@ def _observation_space(
     if cfg.observation == "state":
         low = np.concatenate([-np.ones(n_actions), np.full(n_children, -STATE_SCORE_BOUND)])
         return gym.spaces.Box(low.astype(np.float32), -low.astype(np.float32), dtype=np.float32)
-    bound = 2.0 * cfg.action_scale
+    bound = 2.0 * scale
     if cfg.action_mode == "absolute":
-        bound = cfg.action_scale + max(cfg.action_scale, float(np.abs(initial).max()))
+        bound = scale + max(scale, float(np.abs(initial).max()))
     return gym.spaces.Box(-bound, bound, (size,), np.float32)

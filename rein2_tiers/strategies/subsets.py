@@ -131,14 +131,14 @@ class EdgeSubset:
         action: the slice of the parent's action that holds this child's values.
         initial: the child's weights at ``indices`` when the run was built (float32).
         mode: ``offset`` (weight = initial + scale * a) or ``absolute`` (weight = scale * a).
-        scale: the scale of the [-1, 1] action.
+        scale: the scale of the [-1, 1] action: one number, or one per weight (``input_scales``).
     """
 
     indices: npt.NDArray[np.int64]
     action: slice
     initial: npt.NDArray[np.float32]
     mode: ActionMode = "offset"
-    scale: float = 1.0
+    scale: float | npt.NDArray[np.float32] = 1.0
 
     @property
     def size(self) -> int:
@@ -149,6 +149,11 @@ class EdgeSubset:
         """The weight values that this child's part of a parent's (whole) action generates."""
         scaled = self.scale * np.clip(action[self.action], -1.0, 1.0).astype(np.float32)
         return scaled + self.initial if self.mode == "offset" else scaled
+
+    @property
+    def max_scale(self) -> float:
+        """The largest scale of any of its weights (bounds of what the parent can generate)."""
+        return float(np.max(self.scale))
 
     def write(self, weights: np.ndarray, values: np.ndarray) -> None:
         """Write ``values`` (from :meth:`values`) into the child's flat ``weights`` in place."""
@@ -176,3 +181,28 @@ def edge_subsets(
         subsets.append(EdgeSubset(idx, sl, np.asarray(values, np.float32)[idx].copy(), mode, scale))
         start = 0 if shared else sl.stop
     return subsets
+
+
+def input_scales(
+    indices: npt.NDArray[np.int64],
+    first_layer: tuple[int, int],
+    low: npt.NDArray[np.floating],
+    high: npt.NDArray[np.floating],
+    scale: float,
+) -> npt.NDArray[np.float32]:
+    """Per-weight scales: a first-layer weight's ``scale`` over half its input's bound width.
+
+    Writing ``w = s / h_i * a`` on raw input ``x_i`` acts like ``s * a`` on ``x_i / h_i``, the
+    input rescaled to about [-1, 1]; unbounded inputs (CartPole's velocities) keep ``scale``. The
+    flat layout is torch's: the first weight tensor is (out, in) row-major, so weight ``j`` reads
+    input ``j % in``; biases and later layers keep ``scale``.
+    """
+    n_in, n_out = first_layer
+    half = (np.asarray(high, np.float64).ravel() - np.asarray(low, np.float64).ravel()) / 2.0
+    if half.size != n_in:
+        raise ValueError(f"observation bounds have {half.size} entries for {n_in} inputs")
+    per_input = np.where(np.isfinite(half) & (half > 0), 1.0 / np.where(half > 0, half, 1.0), 1.0)
+    scales = np.full(indices.size, scale, np.float64)
+    in_first = indices < n_in * n_out
+    scales[in_first] *= per_input[indices[in_first] % n_in]
+    return scales.astype(np.float32)
