@@ -35,3 +35,13 @@ trials:
     variants:
       base: {}
       unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)
+  - config: configs/acrobot_ppo_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+    seeds: [10, 11, 12]
+    meta_steps: 10000
+    snapshots: [700, 3500, 10000]
+    window: 50
+  - config: configs/acrobot_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+    seeds: [10, 11, 12]
+    meta_steps: 10000
+    snapshots: [700, 3500, 10000]
+    window: 50

@@ -30,3 +30,13 @@ trials:
     variants:
       base: {}
       unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)
+  - config: configs/cartpole_ppo_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+    seeds: [10, 11, 12]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+  - config: configs/cartpole_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+    seeds: [10, 11, 12]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
