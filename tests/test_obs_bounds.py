@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+import yaml
+from stable_baselines3 import DQN
 
 from rein2_tiers.config import parse_config
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.run import train
 from rein2_tiers.strategies import input_scales
 from rein2_tiers.wiring import build_system, make_outer_env
-from tests.conftest import tiny_dict
+from conftest import CONFIGS, meta_rows, tiny_dict
 
 
 def _linear_full(env: str, **outer: object) -> dict:
@@ -74,3 +78,32 @@ def test_meta_children_are_refused() -> None:
     data["hierarchy"]["edges"].append({"parent": "top", "child": "meta", "strategy": {"name": "random", "size": 4}})
     with pytest.raises(ConfigError, match="scale_by_obs_bounds.*meta-learner"):
         build_system(parse_config(data))
+
+
+def _short_run(tmp_path, bounds: bool):
+    data = yaml.safe_load((CONFIGS / "mountaincar_ppo_dqn_linear_best.yaml").read_text())
+    data["hierarchy"]["nodes"][0]["outer"]["scale_by_obs_bounds"] = bounds
+    data["evaluation"].update(final_episodes=10)
+    data["train"] = {"meta_steps": 200, "log_formats": ["csv"], "progress_bar": False, "checkpoint_every": 200}
+    result = train(parse_config(data), out_dir=tmp_path / str(bounds))
+    return result, [float(r["inner/score"]) for r in meta_rows(result.run_dir)]
+
+
+def test_mountaincar_linear_agents_reach_the_flag_only_with_bounds(tmp_path) -> None:
+    """The option's reason to exist: MountainCar's raw velocity is too small for unscaled weights."""
+    with_bounds, scores = _short_run(tmp_path, True)
+    without, plain_scores = _short_run(tmp_path, False)
+    assert max(plain_scores) == -200.0 and without.leaves["inner"].mean == -200.0
+    assert max(scores) > -190.0  # most of its 10 episodes reach the flag
+    # The export is a plain SB3 DQN on the raw env: the scaling lives in its weights.
+    model = DQN.load(with_bounds.leaves["inner"].path)
+    env = gym.make("MountainCar-v0")
+    lengths = []
+    for seed in range(20):
+        obs, _ = env.reset(seed=seed)
+        for steps in range(1, 201):
+            obs, _, terminated, truncated, _ = env.step(int(model.predict(obs, deterministic=True)[0]))
+            if terminated or truncated:
+                break
+        lengths.append(steps if terminated else 200)
+    assert min(lengths) < 200, "the exported agent never reaches the flag"
