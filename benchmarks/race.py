@@ -13,7 +13,8 @@ Algorithms: SB3 PPO, A2C, DQN and sb3-contrib ARS with RL Zoo hyperparameters (`
 CMA-ES (the ``cma`` package) over the very network REIN-2 writes: an SB3 DQN ``MlpPolicy`` Q-net
 [64, 64] (its ``q_net`` weights only, 4 610 on CartPole), all weights searched from SB3's
 initialisation, each candidate scored greedily (argmax) on N = 10 episodes, every one of those
-episodes counted as cost. Needs the ``[bench]`` extra (``pip install -e '.[bench]'``).
+episodes counted as cost; ``cmaes_linear``: the same over the linear Q-net (``net_arch: []``) that the
+``*_linear_best`` configs write. Needs the ``[bench]`` extra (``pip install -e '.[bench]'``).
 
 Accounting, the same for all: the env steps are the algorithm's own (SB3 ``num_timesteps``; for
 CMA-ES every step of every candidate episode). The 10-episode checkpoint evaluations and the
@@ -173,8 +174,11 @@ ZOO: dict[str, dict[str, dict[str, Any]]] = {
 # CMA_diagonal): full covariance on 4 610+ dimensions costs O(n^2) per sample and O(n^3) per
 # eigendecomposition, far more wall time than the episodes themselves. Population: cma's default
 # 4 + 3 ln(n) (29 on CartPole).
-CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}}
-ALGOS = ["ppo", "a2c", "dqn", "ars", "cmaes"]
+CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}, "net_arch": [64, 64]}
+# The same CMA-ES over the linear Q-net (net_arch []) the linear REIN-2 configs write: 9-21 weights, so
+# full covariance; sigma0 0.5 (SB3's initialisation of such a layer is ~U(-0.5, 0.5)).
+CMAES_LINEAR = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
+ALGOS = ["ppo", "a2c", "dqn", "ars", "cmaes", "cmaes_linear"]
 
 
 class Solved(Exception):
@@ -316,15 +320,18 @@ class NumpyQNet:
         return act
 
 
-def cmaes_run(env_id: str, seed: int, budget: int, referee: Referee) -> tuple[int, dict[str, Any]]:
+def cmaes_run(
+    env_id: str, seed: int, budget: int, referee: Referee, settings: dict[str, Any] = CMAES
+) -> tuple[int, dict[str, Any]]:
     import cma
 
-    model = DQN("MlpPolicy", gym.make(env_id), seed=seed, device="cpu")  # SB3's initialisation
+    kwargs = {"net_arch": settings["net_arch"]}
+    model = DQN("MlpPolicy", gym.make(env_id), seed=seed, device="cpu", policy_kwargs=kwargs)  # SB3's init
     params = [p.detach().cpu().numpy().astype(np.float64) for p in model.q_net.parameters()]
     net = NumpyQNet([p.shape for p in params])
     x0 = np.concatenate([p.ravel() for p in params])
-    options = {**CMAES["options"], "seed": 1000 + seed, "verbose": -9}
-    es = cma.CMAEvolutionStrategy(x0, CMAES["sigma0"], options)
+    options = {**settings["options"], "seed": 1000 + seed, "verbose": -9}
+    es = cma.CMAEvolutionStrategy(x0, settings["sigma0"], options)
     fitness_rng = np.random.default_rng([seed, 0])
     episodes = Episodes(env_id)
     steps, generation = 0, 0
@@ -334,7 +341,7 @@ def cmaes_run(env_id: str, seed: int, budget: int, referee: Referee) -> tuple[in
             candidates = es.ask()
             fits: list[float] = []
             for x in candidates:
-                seeds = fitness_rng.integers(*FITNESS_SEEDS, size=CMAES["episodes"])
+                seeds = fitness_rng.integers(*FITNESS_SEEDS, size=settings["episodes"])
                 returns, n = episodes.run(net.policy(x), seeds)
                 steps += n
                 fits.append(float(returns.mean()))
@@ -351,8 +358,8 @@ def cmaes_run(env_id: str, seed: int, budget: int, referee: Referee) -> tuple[in
     except Solved:
         pass
     referee.extra["generations"] = generation
-    hp = {"sigma0": CMAES["sigma0"], "episodes": CMAES["episodes"], "options": CMAES["options"]}
-    return steps, {**hp, "popsize": int(es.popsize), "net_arch": [64, 64]}
+    hp = {k: settings[k] for k in ("sigma0", "episodes", "options", "net_arch")}
+    return steps, {**hp, "popsize": int(es.popsize)}
 
 
 def stem(out: Path, env_id: str, algo: str, seed: int) -> Path:
@@ -374,8 +381,8 @@ def race_one(
     path.parent.mkdir(parents=True, exist_ok=True)
     referee = Referee(env_id, seed, every, log=f"{env_id} {algo} seed {seed}:" if verbose else "")
     start = time.perf_counter()
-    if algo == "cmaes":
-        used, hp = cmaes_run(env_id, seed, budget, referee)
+    if algo in ("cmaes", "cmaes_linear"):
+        used, hp = cmaes_run(env_id, seed, budget, referee, CMAES if algo == "cmaes" else CMAES_LINEAR)
     else:
         used, hp = sb3_run(algo, env_id, seed, budget, referee)
     result = {
@@ -449,13 +456,14 @@ def write_report(out: Path) -> Path:
                 f"| {algo} | {solved}/{len(mine)} | {_steps(_median(conf))} | {per_c} | "
                 f"{_steps(_median(hits))} | {per_h} | {wall:.0f} |"
             )
-        cma_rows = sorted((r for r in rows if r["algo"] == "cmaes"), key=lambda r: r["seed"])
-        if cma_rows:
-            first = ", ".join(f"{r['seed']}: {_steps(r.get('first_candidate_hit'))}" for r in cma_rows)
-            lines += [
-                "",
-                f"CMA-ES, first candidate whose own 10 fitness episodes reach the threshold: {first}.",
-            ]
+        for cma_algo in ("cmaes", "cmaes_linear"):
+            cma_rows = sorted((r for r in rows if r["algo"] == cma_algo), key=lambda r: r["seed"])
+            if cma_rows:
+                first = ", ".join(f"{r['seed']}: {_steps(r.get('first_candidate_hit'))}" for r in cma_rows)
+                lines += [
+                    "",
+                    f"{cma_algo}, first candidate whose own 10 fitness episodes reach the threshold: {first}.",
+                ]
         lines.append("")
     path = out / "report.md"
     path.write_text("\n".join(lines))

@@ -24,10 +24,10 @@ def _race():
 
 def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     race = _race()
-    argv = ["--env", "CartPole-v1", "--algos", "a2c", "cmaes", "--seeds", "10"]
+    argv = ["--env", "CartPole-v1", "--algos", "a2c", "cmaes", "cmaes_linear", "--seeds", "10"]
     argv += ["--budget", "1000", "--every", "500", "--out", str(tmp_path)]
     race.main(argv)
-    for algo in ("a2c", "cmaes"):
+    for algo in ("a2c", "cmaes", "cmaes_linear"):
         result = json.loads((tmp_path / "CartPole-v1" / f"{algo}_seed10.json").read_text())
         assert result["budget"] == 1000 and result["algo"] == algo and result["wall_seconds"] >= 0
         assert result["env_steps_used"] >= 1000 or result["confirmed_env_steps"] is not None
@@ -37,12 +37,13 @@ def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.Capt
         steps = [int(r["env_steps"]) for r in rows]
         assert steps == sorted(steps) and steps[0] >= 500
     assert json.loads((tmp_path / "CartPole-v1" / "cmaes_seed10.json").read_text())["n_weights"] == 4610
+    assert json.loads((tmp_path / "CartPole-v1" / "cmaes_linear_seed10.json").read_text())["n_weights"] == 10
     report = (tmp_path / "report.md").read_text()
-    assert "## CartPole-v1" in report and "| a2c |" in report and "| cmaes |" in report
+    assert "## CartPole-v1" in report and "| a2c |" in report and "| cmaes |" in report and "| cmaes_linear |" in report
     capsys.readouterr()
     before = {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")}
     race.main(argv)
-    assert "0 runs to do, 2 finished ones skipped" in capsys.readouterr().out
+    assert "0 runs to do, 3 finished ones skipped" in capsys.readouterr().out
     assert {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")} == before
 
 
