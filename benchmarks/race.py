@@ -178,7 +178,11 @@ CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}, "net_
 # The same CMA-ES over the linear Q-net (net_arch []) the linear REIN-2 configs write: 9-21 weights, so
 # full covariance; sigma0 0.5 (SB3's initialisation of such a layer is ~U(-0.5, 0.5)).
 CMAES_LINEAR = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
-ALGOS = ["ppo", "a2c", "dqn", "ars", "cmaes", "cmaes_linear"]
+# REIN-2 itself, on the same clock: the bundled linear formulation (configs/<env>_<algo>_dqn_linear_best.yaml).
+REIN2 = {"rein2_ppo": "ppo", "rein2_a2c": "a2c"}
+ENV_STEM = {"CartPole-v1": "cartpole", "Acrobot-v1": "acrobot", "MountainCar-v0": "mountaincar"}
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+ALGOS = ["ppo", "a2c", "dqn", "ars", "cmaes", "cmaes_linear", *REIN2]
 
 
 class Solved(Exception):
@@ -362,6 +366,59 @@ def cmaes_run(
     return steps, {**hp, "popsize": int(es.popsize)}
 
 
+class Rein2Referee(BaseCallback):
+    """REIN-2 on the referee's clock: its inner-env steps, its deployable agent (best screened so far).
+
+    The agent REIN-2 would hand over now is the generated agent with the best screening score (N = 10
+    episodes) so far; the referee checks it every ``every`` inner steps like any baseline's policy.
+    Charged: every screening episode (the outer env's ``inner_steps``). The training loop's own
+    20-episode re-checks of new bests are not charged: this race's choice of agent never uses them.
+    """
+
+    def __init__(self, referee: Referee, net: NumpyQNet, budget: int) -> None:
+        super().__init__()
+        self.referee, self.net, self.budget = referee, net, budget
+        self.steps, self.best, self.best_flat = 0, -math.inf, None
+        self.solved = False
+
+    def _on_step(self) -> bool:
+        for info in self.locals["infos"]:
+            self.steps += int(info["inner_steps"])
+            (score,) = info["scores"].values()
+            if score > self.best:
+                (flat,) = info["generated"].values()
+                self.best, self.best_flat = float(score), np.array(flat, dtype=np.float64)
+        if self.referee.due(self.steps) and self.best_flat is not None:
+            try:
+                self.referee.check(self.steps, self.net.policy(self.best_flat))
+            except Solved:
+                self.solved = True
+        return not self.solved and self.steps < self.budget
+
+
+def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) -> tuple[int, dict[str, Any]]:
+    import tempfile
+
+    import yaml
+
+    from rein2_tiers.config import parse_config
+    from rein2_tiers.run import train
+
+    path = CONFIGS / f"{ENV_STEM[env_id]}_{REIN2[algo]}_dqn_linear_best.yaml"
+    data = yaml.safe_load(path.read_text())
+    data["seed"] = seed
+    data["evaluation"]["final_episodes"] = 1  # the referee scores the agents, not the run's final check
+    data["train"].update(meta_steps=budget, log_formats=["csv"], progress_bar=False, checkpoint_every=budget)
+    assert data["hierarchy"]["nodes"][1]["learner"]["net_arch"] == [], "the race reads a linear Q-net"
+    space = gym.make(env_id)
+    n_in, n_out = int(space.observation_space.shape[0]), int(space.action_space.n)
+    net = NumpyQNet([(n_out, n_in), (n_out,)])  # torch's Linear layout: the flat vector REIN-2 writes
+    callback = Rein2Referee(referee, net, budget)
+    with tempfile.TemporaryDirectory() as out:
+        train(parse_config(data), out_dir=out, callbacks={"meta": callback})
+    return callback.steps, {"config": str(path.relative_to(CONFIGS.parent)), "best_screen": callback.best}
+
+
 def stem(out: Path, env_id: str, algo: str, seed: int) -> Path:
     return out / env_id / f"{algo}_seed{seed}"
 
@@ -383,6 +440,8 @@ def race_one(
     start = time.perf_counter()
     if algo in ("cmaes", "cmaes_linear"):
         used, hp = cmaes_run(env_id, seed, budget, referee, CMAES if algo == "cmaes" else CMAES_LINEAR)
+    elif algo in REIN2:
+        used, hp = rein2_run(algo, env_id, seed, budget, referee)
     else:
         used, hp = sb3_run(algo, env_id, seed, budget, referee)
     result = {

@@ -44,6 +44,7 @@ from rein2_tiers.training.recorder import (
     MetaStepLog,
     Recorder,
     StopWith,
+    UserCallbacks,
     csv_columns,
     sb3_logger,
 )
@@ -112,10 +113,8 @@ def run_training(
             in_rollouts=factory is None,  # the factory's safe points are its block ends
             run_dir=str(run_dir),
         )
-        per_node = {
-            a: CallbackList([Recorder(a, log), checkpoints, *_as_list((callbacks or {}).get(a))])
-            for a in agents
-        }
+        users = {a: UserCallbacks(_as_list((callbacks or {}).get(a))) for a in agents}
+        per_node = {a: CallbackList([Recorder(a, log), checkpoints, users[a]]) for a in agents}
         if restored is not None and restored["state"].get("rng") is not None:
             set_global_rng_state(restored["state"]["rng"])  # last: nothing may draw after it
         trainers = [a for a in agents if a not in cfg.train.frozen]
@@ -146,6 +145,8 @@ def run_training(
                         model.num_timesteps
                     )  # this block's last train/* keys, not the next block's
                     turn += 1  # before the checkpoint: a resumed run starts with the next block
+                    if users[agent].stopped:  # the user's callback ended the run: finish it here
+                        break
                     checkpoints.maybe()
                     checkpoints.stop_if_requested()
                 checkpoints.final()

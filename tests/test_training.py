@@ -15,7 +15,7 @@ import pytest
 from conftest import CONFIGS, ROOT, meta_rows, tiny_dict
 
 from rein2_tiers import cli
-from rein2_tiers.config import parse_config
+from rein2_tiers.config import load_config, parse_config
 from rein2_tiers.errors import CheckpointError, ConfigError
 from rein2_tiers.run import train
 
@@ -216,6 +216,23 @@ def test_per_node_callbacks_reach_learn_and_results_come_back(tmp_path: Path) ->
     assert inner.best == result.nodes["inner"].best and inner.inner_steps == meta.inner_steps > 0
     with pytest.raises(ConfigError, match="not learning nodes"):
         train(parse_config(tiny_dict()), out_dir=tmp_path, callbacks={"inner": count})
+
+
+@pytest.mark.parametrize("three_tier", [False, True], ids=["two-tier", "factory"])
+def test_a_callback_that_returns_false_ends_the_run(tmp_path: Path, three_tier: bool) -> None:
+    """SB3's way to stop early (e.g. StopTrainingOnRewardThreshold): the run ends and exports there."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class StopAfter(BaseCallback):
+        def _on_step(self) -> bool:
+            return self.n_calls < 3
+
+    cfg = load_config(CONFIGS / "tiny_three_tier.yaml") if three_tier else parse_config(tiny_dict())
+    node = cfg.hierarchy.nodes[0].id
+    result = train(cfg, out_dir=tmp_path, callbacks={node: StopAfter()})
+    assert 3 <= result.meta_steps < cfg.train.meta_steps
+    assert len(meta_rows(result.run_dir)) == result.meta_steps
+    assert all(Path(leaf.path).is_file() for leaf in result.leaves.values())
 
 
 def test_a_single_agent_trains_directly_on_its_outer_env(finished_run) -> None:

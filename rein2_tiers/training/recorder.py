@@ -16,7 +16,7 @@ from typing import Any
 
 import networkx as nx
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat, configure
 from torch.utils.tensorboard import SummaryWriter
 
@@ -202,6 +202,19 @@ class StopWith(BaseCallback):
             float(np.mean([info["nodes"][self.node]["reward"] for info in self.locals["infos"]])),
         )
         return not self.log.done or _rollout_complete(self.locals)
+
+
+class UserCallbacks(CallbackList):
+    """A node's own callbacks; remembers when one asks to stop, so the run ends there (SB3's way:
+    ``StopTrainingOnRewardThreshold`` and friends return False) instead of the loop restarting
+    ``learn()`` for the rest of its meta-steps."""
+
+    stopped = False
+
+    def _on_step(self) -> bool:
+        go = super()._on_step()
+        self.stopped = self.stopped or not go
+        return go
 
 
 class ConsoleProgress:
