@@ -178,7 +178,8 @@ CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}, "net_
 # The same CMA-ES over the linear Q-net (net_arch []) the linear REIN-2 configs write: 9-21 weights, so
 # full covariance; sigma0 0.5 (SB3's initialisation of such a layer is ~U(-0.5, 0.5)).
 CMAES_LINEAR = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
-# REIN-2 itself, on the same clock: the bundled linear formulation (configs/<env>_<algo>_dqn_linear_best.yaml).
+# REIN-2 itself, on the same clock: the bundled linear formulation
+# (configs/<env>_<algo>_dqn_linear_best.yaml).
 REIN2 = {"rein2_ppo": "ppo", "rein2_a2c": "a2c"}
 ENV_STEM = {"CartPole-v1": "cartpole", "Acrobot-v1": "acrobot", "MountainCar-v0": "mountaincar"}
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
@@ -521,7 +522,8 @@ def write_report(out: Path) -> Path:
                 first = ", ".join(f"{r['seed']}: {_steps(r.get('first_candidate_hit'))}" for r in cma_rows)
                 lines += [
                     "",
-                    f"{cma_algo}, first candidate whose own 10 fitness episodes reach the threshold: {first}.",
+                    f"{cma_algo}, first candidate whose own 10 fitness episodes reach the threshold: "
+                    f"{first}.",
                 ]
         lines.append("")
     path = out / "report.md"

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from conftest import CONFIGS, meta_rows, tiny_dict
 from stable_baselines3 import DQN
 
 from rein2_tiers.config import parse_config
@@ -14,7 +15,6 @@ from rein2_tiers.errors import ConfigError
 from rein2_tiers.run import train
 from rein2_tiers.strategies import input_scales
 from rein2_tiers.wiring import build_system, make_outer_env
-from conftest import CONFIGS, meta_rows, tiny_dict
 
 
 def _linear_full(env: str, **outer: object) -> dict:
@@ -75,8 +75,10 @@ def test_meta_children_are_refused() -> None:
     data = tiny_dict()
     nodes = data["hierarchy"]["nodes"]
     nodes.insert(0, {"id": "top", "learner": nodes[0]["learner"], "outer": {"scale_by_obs_bounds": True}})
-    data["hierarchy"]["edges"].append({"parent": "top", "child": "meta", "strategy": {"name": "random", "size": 4}})
-    with pytest.raises(ConfigError, match="scale_by_obs_bounds.*meta-learner"):
+    data["hierarchy"]["edges"].append(
+        {"parent": "top", "child": "meta", "strategy": {"name": "random", "size": 4}}
+    )
+    with pytest.raises(ConfigError, match=r"scale_by_obs_bounds.*meta-learner"):
         build_system(parse_config(data))
 
 
@@ -84,7 +86,12 @@ def _short_run(tmp_path, bounds: bool):
     data = yaml.safe_load((CONFIGS / "mountaincar_ppo_dqn_linear_best.yaml").read_text())
     data["hierarchy"]["nodes"][0]["outer"]["scale_by_obs_bounds"] = bounds
     data["evaluation"].update(final_episodes=10)
-    data["train"] = {"meta_steps": 200, "log_formats": ["csv"], "progress_bar": False, "checkpoint_every": 200}
+    data["train"] = {
+        "meta_steps": 200,
+        "log_formats": ["csv"],
+        "progress_bar": False,
+        "checkpoint_every": 200,
+    }
     result = train(parse_config(data), out_dir=tmp_path / str(bounds))
     return result, [float(r["inner/score"]) for r in meta_rows(result.run_dir)]
 
@@ -98,12 +105,11 @@ def test_mountaincar_linear_agents_reach_the_flag_only_with_bounds(tmp_path) -> 
     # The export is a plain SB3 DQN on the raw env: the scaling lives in its weights.
     model = DQN.load(with_bounds.leaves["inner"].path)
     env = gym.make("MountainCar-v0")
-    lengths = []
+    reached = []
     for seed in range(20):
         obs, _ = env.reset(seed=seed)
-        for steps in range(1, 201):
+        terminated = truncated = False
+        while not (terminated or truncated):
             obs, _, terminated, truncated, _ = env.step(int(model.predict(obs, deterministic=True)[0]))
-            if terminated or truncated:
-                break
-        lengths.append(steps if terminated else 200)
-    assert min(lengths) < 200, "the exported agent never reaches the flag"
+        reached.append(terminated)
+    assert any(reached), "the exported agent never reaches the flag"

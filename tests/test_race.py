@@ -39,7 +39,12 @@ def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.Capt
     assert json.loads((tmp_path / "CartPole-v1" / "cmaes_seed10.json").read_text())["n_weights"] == 4610
     assert json.loads((tmp_path / "CartPole-v1" / "cmaes_linear_seed10.json").read_text())["n_weights"] == 10
     report = (tmp_path / "report.md").read_text()
-    assert "## CartPole-v1" in report and "| a2c |" in report and "| cmaes |" in report and "| cmaes_linear |" in report
+    assert (
+        "## CartPole-v1" in report
+        and "| a2c |" in report
+        and "| cmaes |" in report
+        and "| cmaes_linear |" in report
+    )
     capsys.readouterr()
     before = {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")}
     race.main(argv)
@@ -60,3 +65,31 @@ def test_numpy_forward_matches_sb3_q_net() -> None:
     obs = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
     expected = model.q_net(torch.as_tensor(obs)).argmax(dim=1).numpy()
     assert (act(obs) == expected).all() and sum(p.size for p in params) == 4803
+
+
+def test_rein2_races_on_the_same_clock(tmp_path: Path) -> None:
+    """REIN-2 (the linear config) stops at the budget of inner steps, like every baseline."""
+    race = _race()
+    race.main(
+        [
+            "--env",
+            "CartPole-v1",
+            "--algos",
+            "rein2_a2c",
+            "--seeds",
+            "10",
+            "--budget",
+            "3000",
+            "--every",
+            "1000",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    result = json.loads((tmp_path / "CartPole-v1" / "rein2_a2c_seed10.json").read_text())
+    assert result["hyperparameters"]["config"] == "configs/cartpole_a2c_dqn_linear_best.yaml"
+    assert 3000 <= result["env_steps_used"] < 3000 + 10 * 500  # at most one meta-step past the budget
+    assert result["confirmed_env_steps"] is None and len(result["confirmations"]) == 0
+    with open(tmp_path / "CartPole-v1" / "rein2_a2c_seed10.csv") as f:
+        steps = [int(r["env_steps"]) for r in csv.DictReader(f)]
+    assert steps and steps == sorted(steps) and steps[0] >= 1000
