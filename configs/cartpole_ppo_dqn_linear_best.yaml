@@ -11,6 +11,9 @@
 #   observation zeros          the paper's a_t - a_(t-1) is sampling noise; with gamma 0 the outer MDP is a bandit
 #   normalize true             rewards (score - random) / (solved - random)
 #   meta-learner settings      Optuna trial 34 of benchmarks/results/tune/cartpole_ppo_linear (CartPole, seeds 0-2)
+#   target_kl 0.05             after convergence one failing sample among solvers gave an update of
+#                              approx_kl ~3 000 and a collapse that never recovered (every later reward
+#                              equal: no gradient); stable on CartPole seeds 0-2 at 2 500 meta-steps
 name: cartpole_ppo_dqn_linear_best
 seed: 0
 hierarchy:
@@ -21,7 +24,8 @@ hierarchy:
         net_arch: [64, 64]
         learning_rate_times_k: 0.134   # SB3 gets lr = this / k
         kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3, gamma: 0.0,
-                 ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}
+                 ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253},
+                 target_kl: 0.05}   # stops PPO's epochs once an update has moved too far (see below)
       outer:
         horizon: 16
         action_mode: absolute

@@ -149,3 +149,17 @@ def test_cli_validate_prints_the_hierarchy(capsys: pytest.CaptureFixture[str]) -
 def test_missing_file_is_a_config_error() -> None:
     with pytest.raises(ConfigError, match="cannot read config"):
         load_config("does/not/exist.yaml")
+
+
+def test_cli_output_into_a_closed_pipe_is_quiet(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`rein2 validate x.yaml | head -1`: no traceback when the reader leaves early."""
+    import os
+
+    read, write = os.pipe()
+    os.close(read)  # the reader has gone: every write is EPIPE
+    with capsys.disabled(), open(write, "w", buffering=1) as closed:
+        monkeypatch.setattr("sys.stdout", closed)
+        assert cli.main(["validate", str(CONFIGS / "cartpole_ppo_dqn.yaml")]) == 0
+        monkeypatch.undo()
