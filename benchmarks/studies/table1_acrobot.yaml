@@ -40,6 +40,11 @@ trials:
     meta_steps: 10000
     snapshots: [700, 3500, 10000]
     window: 50
+    variants:
+      base: {}
+      # the first linear config, before target_kl (it collapsed after converging on one seed):
+      no_target_kl: {nodes.meta.learner.kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3,
+                                                 gamma: 0.0, ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}}
   - config: configs/acrobot_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 10000
