@@ -11,7 +11,10 @@ trials:
     meta_steps: 2500
     snapshots: [75, 1000, 2500]
     window: 50
+    # (the config now carries target_kl 0.05, this study's outcome; the variants spell out their kwargs)
     variants:
-      t34: {}
+      t34: {nodes.meta.learner.kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3, gamma: 0.0,
+                                        ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}}
       target_kl_005: {nodes.meta.learner.kwargs.target_kl: 0.05}
-      epochs5: {nodes.meta.learner.kwargs.n_epochs: 5}
+      epochs5: {nodes.meta.learner.kwargs: {n_steps: 4, batch_size: 4, n_epochs: 5, clip_range: 0.3, gamma: 0.0,
+                                            ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}}
