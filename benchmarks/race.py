@@ -245,8 +245,11 @@ class Referee:
         self.curve.append((steps, score))
         if self.log:
             print(f"  {self.log} {steps} steps: 10-episode mean {score:.1f}", file=sys.stderr, flush=True)
-        if score < self.threshold:
-            return
+        if score >= self.threshold:
+            self.confirm(steps, act, score)
+
+    def confirm(self, steps: int, act: Callable[[np.ndarray], np.ndarray], score: float) -> None:
+        """A policy whose 10-episode mean reached the threshold: 100 fresh episodes; Solved if it holds."""
         if self.first_hit is None:
             self.first_hit = steps
         seeds = self.confirm_rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
@@ -368,12 +371,14 @@ def cmaes_run(
 
 
 class Rein2Referee(BaseCallback):
-    """REIN-2 on the referee's clock: its inner-env steps, its deployable agent (best screened so far).
+    """REIN-2 on the referee's clock: inner-env steps to the first generated agent confirmed a solver.
 
-    The agent REIN-2 would hand over now is the generated agent with the best screening score (N = 10
-    episodes) so far; the referee checks it every ``every`` inner steps like any baseline's policy.
-    Charged: every screening episode (the outer env's ``inner_steps``). The training loop's own
-    20-episode re-checks of new bests are not charged: this race's choice of agent never uses them.
+    Every generated agent is screened by REIN-2 itself on N = 10 episodes (its reward, paid for in
+    inner steps); one whose screening mean reaches the threshold plays the referee's 100 fresh
+    episodes, like a baseline's 10-episode checkpoint hit. Every ``every`` inner steps the referee also
+    scores the best screened agent so far on 10 episodes, for the curve. Charged: every screening
+    episode (the outer env's ``inner_steps``); the training loop's own 20-episode re-checks of new
+    bests are not charged, as nothing here uses them.
     """
 
     def __init__(self, referee: Referee, net: NumpyQNet, budget: int) -> None:
@@ -383,17 +388,19 @@ class Rein2Referee(BaseCallback):
         self.solved = False
 
     def _on_step(self) -> bool:
-        for info in self.locals["infos"]:
-            self.steps += int(info["inner_steps"])
-            (score,) = info["scores"].values()
-            if score > self.best:
+        try:
+            for info in self.locals["infos"]:
+                self.steps += int(info["inner_steps"])
+                (score,) = info["scores"].values()
                 (flat,) = info["generated"].values()
-                self.best, self.best_flat = float(score), np.array(flat, dtype=np.float64)
-        if self.referee.due(self.steps) and self.best_flat is not None:
-            try:
+                if score > self.best:
+                    self.best, self.best_flat = float(score), np.array(flat, dtype=np.float64)
+                if score >= self.referee.threshold:
+                    self.referee.confirm(self.steps, self.net.policy(np.asarray(flat, np.float64)), score)
+            if self.referee.due(self.steps) and self.best_flat is not None:
                 self.referee.check(self.steps, self.net.policy(self.best_flat))
-            except Solved:
-                self.solved = True
+        except Solved:
+            self.solved = True
         return not self.solved and self.steps < self.budget
 
 
