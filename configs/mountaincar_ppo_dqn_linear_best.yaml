@@ -10,7 +10,11 @@
 #                              velocity spans +-0.07: without it no linear agent reaches the flag)
 #   observation zeros          the paper's a_t - a_(t-1) is sampling noise; with gamma 0 the outer MDP is a bandit
 #   normalize true             rewards (score - random) / (solved - random)
-#   meta-learner settings      Optuna trial 5 of benchmarks/results/tune/cartpole_ppo_linear (CartPole, seeds 0-2)
+#   meta-learner settings      Optuna trial 23 of benchmarks/results/tune/cartpole_ppo_linear (CartPole, seeds 0-2)
+#   target_kl 0.05, trial 23   trial 5 (one epoch, lr 2.9e-2) fell to -200 for good on held-out seed 10
+#                              at ~6 000 meta-steps; trial 34 with target_kl sat at -200 on 2 of the
+#                              tuning seeds; trial 23 with target_kl stayed at ~-131 on all three
+#                              over 5 000 meta-steps (benchmarks/studies/linear_explore_mc_stability.yaml)
 name: mountaincar_ppo_dqn_linear_best
 seed: 0
 hierarchy:
@@ -19,9 +23,10 @@ hierarchy:
       learner:
         algo: ppo
         net_arch: [64, 64]
-        learning_rate_times_k: 0.263   # SB3 gets lr = this / k
-        kwargs: {n_steps: 16, batch_size: 16, n_epochs: 1, clip_range: 0.3, gamma: 0.0,
-                 ent_coef: 0.0, policy_kwargs: {log_std_init: -0.488}}
+        learning_rate_times_k: 0.04   # SB3 gets lr = this / k
+        kwargs: {n_steps: 8, batch_size: 8, n_epochs: 10, clip_range: 0.3, gamma: 0.0,
+                 ent_coef: 0.0, policy_kwargs: {log_std_init: 0.186},
+                 target_kl: 0.05}   # stops PPO's epochs once an update has moved too far (see below)
       outer:
         horizon: 16
         action_mode: absolute

@@ -42,11 +42,11 @@ trials:
       population: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1}
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
-    meta_steps: 150000
-    snapshots: [250, 70000, 150000]
+    meta_steps: 70000               # 150000 (snapshots [250, 70000, 150000]) continues them from their checkpoints
+    snapshots: [250, 70000]
     window: 50
   - config: configs/mountaincar_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
-    meta_steps: 150000
-    snapshots: [250, 70000, 150000]
+    meta_steps: 70000               # 150000 (snapshots [250, 70000, 150000]) continues them from their checkpoints
+    snapshots: [250, 70000]
     window: 50
