@@ -68,7 +68,9 @@ import json
 import multiprocessing as mp
 import re
 import shutil
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -711,7 +713,10 @@ def run_trials(
         _run_ray(jobs, workers, address, done)
     else:
         with ProcessPoolExecutor(
-            max_workers=min(workers, len(jobs)), mp_context=mp.get_context("spawn")
+            max_workers=min(workers, len(jobs)),
+            mp_context=mp.get_context("spawn"),
+            initializer=_stop_with_parent,
+            initargs=(os.getpid(),),
         ) as pool:
             pending: dict[Future[dict[str, Any]], dict[str, Any]] = {
                 pool.submit(run_trial, job): job for job in jobs
@@ -726,6 +731,21 @@ def run_trials(
                     fut.cancel()
                 raise
     return outcome
+
+
+def _stop_with_parent(parent: int) -> None:
+    """Pool initializer: a worker whose study process died stops too, instead of training on as an
+    orphan (and racing the next study for the same run directory). SIGTERM first, so a trial in
+    training saves its checkpoint; then, if it is still there, exit."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(20.0)  # time to save a checkpoint
+        os._exit(1)
+
+    threading.Thread(target=watch, name="stop-with-parent", daemon=True).start()
 
 
 def _run_ray(

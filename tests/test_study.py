@@ -144,3 +144,42 @@ def test_a_trial_is_trained_by_one_process_at_a_time(tmp_path: Path) -> None:
         with pytest.raises(st.TrialBusy, match="another process"), st._trial_lock(run_dir):
             pass
     assert not st._is_locked(run_dir)
+
+
+def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
+    """A SIGKILLed study leaves no orphan training on: its worker checkpoints and exits."""
+    import signal
+    import subprocess
+    import time
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=100_000, checkpoint_every=50)
+    (tmp_path / "c.json").write_text(__import__("json").dumps(data))
+    study = _study(tmp_path, f"name: orphan\ntrials:\n  - config: {tmp_path / 'c.json'}\n    seeds: [0]\n")
+    runs = tmp_path / "out" / "orphan" / "runs"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            str(ROOT / "benchmarks" / "study.py"),
+            str(study),
+            "--workers",
+            "1",
+            "--results",
+            str(tmp_path / "out"),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    run_dir = runs / "c-base-s0"
+    try:
+        deadline = time.time() + 120
+        while not (run_dir / "checkpoint").is_dir() and time.time() < deadline:
+            time.sleep(0.5)
+        assert st._is_locked(run_dir), "the worker should be training"
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    deadline = time.time() + 60
+    while st._is_locked(run_dir) and time.time() < deadline:
+        time.sleep(0.5)
+    assert not st._is_locked(run_dir), "an orphaned worker is still training"
