@@ -418,8 +418,9 @@ def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) 
     data["evaluation"]["final_episodes"] = 1  # the referee scores the agents, not the run's final check
     data["train"].update(meta_steps=budget, log_formats=["csv"], progress_bar=False, checkpoint_every=budget)
     assert data["hierarchy"]["nodes"][1]["learner"]["net_arch"] == [], "the race reads a linear Q-net"
-    space = gym.make(env_id)
-    n_in, n_out = int(space.observation_space.shape[0]), int(space.action_space.n)
+    env = gym.make(env_id)
+    n_in, n_out = int(env.observation_space.shape[0]), int(env.action_space.n)
+    env.close()
     net = NumpyQNet([(n_out, n_in), (n_out,)])  # torch's Linear layout: the flat vector REIN-2 writes
     callback = Rein2Referee(referee, net, budget)
     with tempfile.TemporaryDirectory() as out:

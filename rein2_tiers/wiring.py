@@ -197,18 +197,15 @@ def _children(system: System, node: str, live: bool) -> list[Child]:
 
 def _scaled_by_obs_bounds(system: System, node: str, child: str, subset: EdgeSubset) -> EdgeSubset:
     """``outer.scale_by_obs_bounds``: the leaf's first-layer weights scaled by its observation bounds."""
+    where = f"{system.graph.nodes[node]['path']}.outer.scale_by_obs_bounds"
     if not is_leaf(system.graph, child):
         raise ConfigError(
-            f"{system.graph.nodes[node]['path']}.outer.scale_by_obs_bounds",
-            f"needs leaf children (inner agents with an observation space); {child!r} is a meta-learner",
+            where, f"needs leaf children (inner agents with observations); {child!r} is a meta-learner"
         )
     learner = system.learners[child]
     space = learner.model.observation_space
     if not isinstance(space, gym.spaces.Box) or space.shape != (learner.spec.layers[0][0],):
-        raise ConfigError(
-            f"{system.graph.nodes[node]['path']}.outer.scale_by_obs_bounds",
-            f"{child!r} needs a flat Box observation space; got {space}",
-        )
+        raise ConfigError(where, f"{child!r} needs a flat Box observation space; got {space}")
     scale = input_scales(subset.indices, learner.spec.layers[0], space.low, space.high, subset.max_scale)
     return replace(subset, scale=scale)
 

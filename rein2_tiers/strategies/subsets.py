@@ -201,7 +201,9 @@ def input_scales(
     half = (np.asarray(high, np.float64).ravel() - np.asarray(low, np.float64).ravel()) / 2.0
     if half.size != n_in:
         raise ValueError(f"observation bounds have {half.size} entries for {n_in} inputs")
-    per_input = np.where(np.isfinite(half) & (half > 0), 1.0 / np.where(half > 0, half, 1.0), 1.0)
+    bounded = np.isfinite(half) & (half > 0)
+    per_input = np.ones_like(half)
+    per_input[bounded] = 1.0 / half[bounded]
     scales = np.full(indices.size, scale, np.float64)
     in_first = indices < n_in * n_out
     scales[in_first] *= per_input[indices[in_first] % n_in]
