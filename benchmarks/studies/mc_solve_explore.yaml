@@ -20,6 +20,7 @@ trials:
       recheck100: {evaluation.recheck_episodes: 100}
       std_m2_recheck100: {evaluation.recheck_episodes: 100, nodes.meta.learner.kwargs.policy_kwargs.log_std_init: -2.0}
       std_m4_recheck100: {evaluation.recheck_episodes: 100, nodes.meta.learner.kwargs.policy_kwargs.log_std_init: -4.0}
+      std_m3_recheck100: {evaluation.recheck_episodes: 100, nodes.meta.learner.kwargs.policy_kwargs.log_std_init: -3.0}
   - config: configs/mountaincar_a2c_dqn_linear_best.yaml
     seeds: [0, 1, 2]
     meta_steps: 20000
@@ -28,3 +29,4 @@ trials:
     variants:
       recheck100: {evaluation.recheck_episodes: 100}
       std_m4_recheck100: {evaluation.recheck_episodes: 100, nodes.meta.learner.kwargs.policy_kwargs.log_std_init: -4.0}
+      std_m2_recheck100: {evaluation.recheck_episodes: 100, nodes.meta.learner.kwargs.policy_kwargs.log_std_init: -2.0}

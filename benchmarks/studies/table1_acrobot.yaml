@@ -24,8 +24,8 @@ trials:
       unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)
   - config: configs/acrobot_a2c_dqn.yaml
     seeds: [10, 11, 12]
-    meta_steps: 3500
-    snapshots: [700, 3500]
+    meta_steps: 10000
+    snapshots: [700, 3500, 10000]
     window: 50
   - config: configs/acrobot_a2c_dqn_best.yaml
     seeds: [10, 11, 12]

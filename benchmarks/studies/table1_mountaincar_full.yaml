@@ -16,8 +16,8 @@ description: >-
 trials:
   - config: configs/mountaincar_ppo_dqn.yaml
     seeds: [10, 11, 12]
-    meta_steps: 70000
-    snapshots: [250, 70000]
+    meta_steps: 150000
+    snapshots: [250, 70000, 150000]
     window: 50
   - config: configs/mountaincar_ppo_dqn_best.yaml
     seeds: [10, 11, 12]
@@ -29,8 +29,8 @@ trials:
       population: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1}
   - config: configs/mountaincar_a2c_dqn.yaml
     seeds: [10, 11, 12]
-    meta_steps: 70000
-    snapshots: [250, 70000]
+    meta_steps: 150000
+    snapshots: [250, 70000, 150000]
     window: 50
   - config: configs/mountaincar_a2c_dqn_best.yaml
     seeds: [10, 11, 12]
@@ -42,11 +42,17 @@ trials:
       population: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1}
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
-    meta_steps: 70000               # 150000 (snapshots [250, 70000, 150000]) continues them from their checkpoints
-    snapshots: [250, 70000]
+    meta_steps: 150000
+    snapshots: [250, 70000, 150000]
     window: 50
+    variants:
+      base: {}
+      solve: {evaluation.recheck_episodes: 100, nodes.meta.learner.kwargs.policy_kwargs.log_std_init: -2.0}
   - config: configs/mountaincar_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
-    meta_steps: 70000               # 150000 (snapshots [250, 70000, 150000]) continues them from their checkpoints
-    snapshots: [250, 70000]
+    meta_steps: 150000
+    snapshots: [250, 70000, 150000]
     window: 50
+    variants:
+      base: {}
+      solve: {evaluation.recheck_episodes: 100}
