@@ -72,7 +72,9 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=401, help="grid of start positions (default 401)")
     parser.add_argument("--action-scale", type=float, default=0.5, help="outer.action_scale of the config")
     parser.add_argument("--samples", type=int, default=300, help="agents drawn per sigma")
-    parser.add_argument("--verify", type=int, default=0, help="compare the simulator with gymnasium on N episodes")
+    parser.add_argument(
+        "--verify", type=int, default=0, help="check the simulator against gymnasium on N episodes"
+    )
     args = parser.parse_args()
     if args.verify:
         print(f"largest |simulator - gymnasium| return over {args.verify} episodes: {verify(args.verify)}")

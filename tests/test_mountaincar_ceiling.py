@@ -7,7 +7,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
-import mountaincar_ceiling as ceiling  # noqa: E402
+import mountaincar_ceiling as ceiling
 
 
 def test_simulator_matches_gymnasium() -> None:
