@@ -19,26 +19,29 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
-FORCE, GRAVITY, MAX_SPEED, MIN_POS, MAX_POS, GOAL, HORIZON = 0.001, 0.0025, 0.07, -1.2, 0.6, 0.5, 200
+from rein2_tiers.inner.physics import mountain_car_step
+
+HORIZON = 200  # MountainCar-v0's TimeLimit
 
 
 def scores(weights: np.ndarray, bias: np.ndarray, starts: np.ndarray) -> np.ndarray:
-    """Mean return over ``starts`` of each agent ``argmax(W [x, v] + b)``; W (n, 3, 2), b (n, 3)."""
+    """Mean return over ``starts`` of each agent ``argmax(W [x, v] + b)``; W (n, 3, 2), b (n, 3).
+
+    Steps every (agent, start) pair with the package's own ``mountain_car_step`` (the physics
+    the vector backend uses, bit-identical to gymnasium's)."""
     x = np.tile(starts, (len(weights), 1))
-    v = np.zeros_like(x)
-    done = np.zeros(x.shape, dtype=bool)
-    steps = np.zeros(x.shape)
+    state = np.stack([x, np.zeros_like(x)]).reshape(2, -1)
+    done = np.zeros(x.size, dtype=bool)
+    steps = np.zeros(x.size)
     for _ in range(HORIZON):
-        q = weights[:, None, :, 0] * x[..., None] + weights[:, None, :, 1] * v[..., None] + bias[:, None, :]
-        action = q.argmax(-1)
-        v = np.clip(v + (action - 1) * FORCE - GRAVITY * np.cos(3 * x), -MAX_SPEED, MAX_SPEED)
-        x = np.clip(x + v, MIN_POS, MAX_POS)
-        v = np.where((x == MIN_POS) & (v < 0), 0.0, v)
+        obs = np.moveaxis(state.reshape(2, *x.shape), 0, -1)  # (agents, starts, [x, v])
+        q = np.einsum("nai,nmi->nma", weights, obs) + bias[:, None, :]
+        state, _, terminated = mountain_car_step(state, q.argmax(-1).ravel())
         steps += ~done
-        done |= x >= GOAL
+        done |= terminated
         if done.all():
             break
-    return -steps.mean(axis=1)
+    return -steps.reshape(x.shape).mean(axis=1)
 
 
 def boundary_agent(c1: float, c0: float, k: float = 1.0, noop: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -93,7 +96,9 @@ def main() -> None:
     c1, c0 = grid[order[0]]
 
     # In action units: weight = a * action_scale / half-width of its input (x: 0.9, v: 0.07; bias: 1).
-    space = gym.make("MountainCar-v0").observation_space
+    probe = gym.make("MountainCar-v0")
+    space = probe.observation_space
+    probe.close()
     scale = args.action_scale / np.append((space.high - space.low) / 2, 1.0)
     k, noop = 2 * scale[1], -scale[2]  # velocity and no-op bias actions at the clip bound
     rng = np.random.default_rng(0)

@@ -1,4 +1,4 @@
-"""benchmarks/mountaincar_ceiling.py: its vectorised MountainCar must be gymnasium's, return for return."""
+"""benchmarks/mountaincar_ceiling.py: its batched rollouts give gymnasium's returns, episode for episode."""
 
 import sys
 from pathlib import Path

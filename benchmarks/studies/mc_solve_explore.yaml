@@ -1,8 +1,8 @@
 # Why MountainCar's linear agents plateau at about -130, and what lifts their prepared agents past -110.
 # MountainCar is deterministic given its start position, so a policy's expected score can be computed on a
-# grid of starts (/docs/reproduction.md, "MountainCar: the -130 plateau"): "push with the velocity" scores
+# grid of starts (docs/reproduction.md, "MountainCar: the -130 plateau"): "push with the velocity" scores
 # -129.9, and the best linear-argmax agent found by a grid search scores -107.8, but agents drawn around it
-# with noise sigma 0.03 (in action units) average -117.8 and with 0.1 -132.0. The peak is narrow, and the
+# with noise sigma 0.03 (in action units) average -117.8 and with 0.1 -131.9. The peak is narrow, and the
 # tracker's 20-episode re-check picks lucky agents (winner's curse). Variants on the tuning seeds 0-2:
 #   recheck100    the best-agent re-check on 100 episodes instead of 20 (selection only)
 #   std_m2/_m4    the meta-policy's exploration log_std_init -2 / -4 (argmax is scale-invariant, so a small
