@@ -170,7 +170,12 @@ def _children(system: System, node: str, live: bool) -> list[Child]:
             f"children that share one action need subsets of one size; got {sizes}",
         )
     subsets = edge_subsets(
-        indices, weights, outer.action_mode, outer.action_scale, shared=outer.shared_action
+        indices,
+        weights,
+        outer.action_mode,
+        outer.action_scale,
+        shared=outer.shared_action,
+        bound=outer.action_bound,
     )
     if outer.scale_by_obs_bounds:
         subsets = [_scaled_by_obs_bounds(system, node, c, s) for c, s in zip(names, subsets, strict=True)]

@@ -98,6 +98,11 @@ BAD = {
         "hierarchy.edges[0].child",
         "unknown node 'ghost'",
     ),
+    "infinite action bound": (
+        lambda d: d["hierarchy"]["nodes"][0]["outer"].update(action_bound=float("inf")),
+        "hierarchy.nodes[0].outer.action_bound",
+        "finite number",
+    ),
     "unknown backend": (
         lambda d: d["evaluation"].update(backend="gpu"),
         "evaluation.backend",

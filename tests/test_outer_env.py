@@ -87,6 +87,19 @@ def test_offset_mode_and_scale() -> None:
     np.testing.assert_allclose(env.children[0].current(), before + 0.1, rtol=1e-6)
 
 
+def test_action_bound_widens_the_box_and_clips_there() -> None:
+    env = _env(action_mode="absolute", action_scale=0.5, action_bound=100.0, observation="state")
+    gym_check_env(env, skip_render_check=True)
+    assert env.action_space.high.max() == 100.0 and env.action_space.low.min() == -100.0
+    env.reset(seed=0)
+    k = env.action_space.shape[0]
+    action = np.linspace(-150, 150, k, dtype=np.float32)
+    obs, *_ = env.step(action)
+    np.testing.assert_allclose(env.children[0].current(), 0.5 * np.clip(action, -100, 100), rtol=1e-6)
+    np.testing.assert_allclose(obs[:k], np.clip(action, -100, 100))  # inside the observation space
+    assert env.observation_space.contains(obs)
+
+
 def test_unchosen_weights_keep_their_initial_values() -> None:
     env = _env()
     child = env.children[0]

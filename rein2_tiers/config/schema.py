@@ -81,6 +81,15 @@ class OuterConfig(_Frozen):
         description="absolute: weight = scale*a; offset: weight = initial weight + scale*a",
     )
     action_scale: float = Field(default=1.0, gt=0, description="scale of the [-1, 1] action")
+    action_bound: float = Field(
+        default=1.0,
+        gt=0,
+        allow_inf_nan=False,
+        description="half-width of the action Box (weight = scale*a, a within +-bound). SB3 clips "
+        "samples to the Box, so a policy whose mean leaves it draws one agent over and over (zero "
+        "gradient); for agents that only an action's direction matters to (a linear argmax "
+        "Q-network, absolute mode), a wide bound such as 100 keeps those corners out of reach",
+    )
     aggregate: Literal["mean", "min", "weighted"] = Field(
         default="mean", description="how the children's scores become one reward"
     )

@@ -48,7 +48,7 @@ class Prepared:
 
 
 class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
-    """A gymnasium env whose actions, in [-1, 1], are weights of the children's subsets.
+    """A gymnasium env whose actions, in +-``action_bound`` (1 by default), are the children's subset weights.
 
     ``info`` carries ``scores`` (raw score per child), ``inner_steps`` (inner-environment
     steps this meta-step consumed, the sum of ``child_steps``: per child, the steps of its
@@ -90,7 +90,8 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
             start = child.subset.action.stop
         self._initial = np.concatenate([c.subset.initial for c in self.children]).astype(np.float32)
         size = max(c.subset.action.stop for c in self.children)
-        self.action_space: gym.spaces.Box = gym.spaces.Box(-1.0, 1.0, (size,), np.float32)
+        bound = cfg.action_bound
+        self.action_space: gym.spaces.Box = gym.spaces.Box(-bound, bound, (size,), np.float32)
         self.observation_space: gym.spaces.Box = _observation_space(
             cfg, self._initial, len(self.children), size, max(c.subset.max_scale for c in self.children)
         )
@@ -198,7 +199,7 @@ class OuterEnv(gym.Env[np.ndarray, np.ndarray]):
         action = np.asarray(action, dtype=np.float32).reshape(self.action_space.shape)
         if not np.all(np.isfinite(action)):
             raise EvaluationError(f"node {self.node!r} received a NaN or inf action")
-        self._last_action = np.clip(action, -1.0, 1.0)
+        self._last_action = np.clip(action, -self.cfg.action_bound, self.cfg.action_bound)
         values = self.weights_for(action)
         for child in self.children:
             child.write(values[child.subset.action])
@@ -347,8 +348,9 @@ def _observation_space(
         # One constant entry: the policy's input carries nothing, so its size need not grow with k.
         return gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
     if cfg.observation == "state":
-        low = np.concatenate([-np.ones(n_actions), np.full(n_children, -STATE_SCORE_BOUND)])
+        low = np.concatenate([np.full(n_actions, -cfg.action_bound), np.full(n_children, -STATE_SCORE_BOUND)])
         return gym.spaces.Box(low.astype(np.float32), -low.astype(np.float32), dtype=np.float32)
+    scale *= cfg.action_bound
     bound = 2.0 * scale
     if cfg.action_mode == "absolute":
         bound = scale + max(scale, float(np.abs(initial).max()))

@@ -132,6 +132,7 @@ class EdgeSubset:
         initial: the child's weights at ``indices`` when the run was built (float32).
         mode: ``offset`` (weight = initial + scale * a) or ``absolute`` (weight = scale * a).
         scale: the scale of the [-1, 1] action: one number, or one per weight (``input_scales``).
+        bound: the action's half-width (``outer.action_bound``); actions are clipped to it.
     """
 
     indices: npt.NDArray[np.int64]
@@ -139,6 +140,7 @@ class EdgeSubset:
     initial: npt.NDArray[np.float32]
     mode: ActionMode = "offset"
     scale: float | npt.NDArray[np.float32] = 1.0
+    bound: float = 1.0
 
     @property
     def size(self) -> int:
@@ -147,7 +149,7 @@ class EdgeSubset:
 
     def values(self, action: np.ndarray) -> npt.NDArray[np.float32]:
         """The weight values that this child's part of a parent's (whole) action generates."""
-        scaled = self.scale * np.clip(action[self.action], -1.0, 1.0).astype(np.float32)
+        scaled = self.scale * np.clip(action[self.action], -self.bound, self.bound).astype(np.float32)
         return scaled + self.initial if self.mode == "offset" else scaled
 
     @property
@@ -167,6 +169,7 @@ def edge_subsets(
     scale: float = 1.0,
     *,
     shared: bool = False,
+    bound: float = 1.0,
 ) -> list[EdgeSubset]:
     """One parent's subsets, laid out one after another in its action (children in config order).
 
@@ -178,7 +181,7 @@ def edge_subsets(
         sl = slice(start, start + int(idx.size))
         if shared and sl.stop - sl.start != (subsets[0].size if subsets else sl.stop - sl.start):
             raise ValueError("shared subsets need one size")
-        subsets.append(EdgeSubset(idx, sl, np.asarray(values, np.float32)[idx].copy(), mode, scale))
+        subsets.append(EdgeSubset(idx, sl, np.asarray(values, np.float32)[idx].copy(), mode, scale, bound))
         start = 0 if shared else sl.stop
     return subsets
 
