@@ -22,3 +22,4 @@ trials:
     window: 50
     variants:
       bound100_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100}
+      bound100: {nodes.meta.outer.action_bound: 100.0}

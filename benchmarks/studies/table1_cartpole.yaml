@@ -40,6 +40,7 @@ trials:
       # the first linear config, before target_kl (it collapsed after converging on one seed):
       no_target_kl: {nodes.meta.learner.kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3,
                                                  gamma: 0.0, ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}}
+      recheck100: {evaluation.recheck_episodes: 100}   # selection only (linear_bound_explore.yaml)
   - config: configs/cartpole_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 2500

@@ -1,0 +1,25 @@
+# Does the wide action Box that lifts MountainCar off its clip corner (benchmarks/studies/mc_bound_explore.yaml)
+# also help, or harm, the CartPole linear configs? Tuning seeds 0-2, the full 2 500 meta-steps. The bound-1
+# baselines on the same seeds: linear_explore_stability.yaml (target_kl_005 = the CartPole PPO config) and
+# linear_explore_perenv.yaml (the A2C config). (Acrobot was not tried: no time left in the session.)
+#   python benchmarks/study.py benchmarks/studies/linear_bound_explore.yaml --workers 2
+name: linear_bound_explore
+description: The CartPole linear configs with outer.action_bound 100; tuning seeds 0-2.
+trials:
+  - config: configs/cartpole_ppo_dqn_linear_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+    variants:
+      bound100: {nodes.meta.outer.action_bound: 100.0}
+      # the tracker keeps the first agent that re-checks at 500 (a tie never replaces it), and 500 on 20
+      # episodes does not make a solver (prepared 450.7 above): re-check on 100 (selection only)
+      recheck100: {evaluation.recheck_episodes: 100}
+  - config: configs/cartpole_a2c_dqn_linear_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+    variants:
+      bound100: {nodes.meta.outer.action_bound: 100.0}
