@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from conftest import ROOT, tiny_dict
 
+from rein2_tiers.config import load_config
 from rein2_tiers.errors import ConfigError
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -183,3 +184,13 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
     while st._is_locked(run_dir) and time.time() < deadline:
         time.sleep(0.5)
     assert not st._is_locked(run_dir), "an orphaned worker is still training"
+
+
+def test_bundled_wide_config_is_the_held_out_study_variant() -> None:
+    """The Table 1 rows of ``mountaincar_ppo_dqn_linear_wide_best`` are a study variant's runs."""
+    path = ROOT / "benchmarks" / "studies" / "table1_mountaincar_full.yaml"
+    trials = st.build_trials(st.load_study(path), path)
+    trial = next(t for t in trials if t.id == "mountaincar_ppo_dqn_linear_best-bound100_std12_recheck100-s10")
+    bundled = load_config(ROOT / "configs" / "mountaincar_ppo_dqn_linear_wide_best.yaml")
+    ignore = {"name": True, "seed": True, "train": {"out_dir", "progress_bar", "log_formats"}}  # the study's
+    assert trial.config.model_dump(exclude=ignore) == bundled.model_dump(exclude=ignore)

@@ -51,6 +51,9 @@ trials:
       bound100: {nodes.meta.outer.action_bound: 100.0}   # no clip corners (mc_bound_explore.yaml)
       # the same learning, 100-episode re-checks: bound100's tracker kept a lucky agent on seed 11 (-112.4)
       bound100_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100}
+      # + a wider starting exploration, which keeps the clipped Box's early speed (mc_bound_early, mc_bound_std)
+      bound100_std12_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100,
+                                  nodes.meta.learner.kwargs.policy_kwargs.log_std_init: 1.2}
   - config: configs/mountaincar_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 150000
