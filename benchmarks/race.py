@@ -179,8 +179,13 @@ CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}, "net_
 # full covariance; sigma0 0.5 (SB3's initialisation of such a layer is ~U(-0.5, 0.5)).
 CMAES_LINEAR = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
 # REIN-2 itself, on the same clock: the bundled linear formulation
-# (configs/<env>_<algo>_dqn_linear_best.yaml).
-REIN2 = {"rein2_ppo": "ppo", "rein2_a2c": "a2c"}
+# (configs/<env>_<algo>_dqn_<formulation>.yaml); ``_wide``: the wide-action-Box one (MountainCar only).
+REIN2 = {
+    "rein2_ppo": ("ppo", "linear_best"),
+    "rein2_a2c": ("a2c", "linear_best"),
+    "rein2_ppo_wide": ("ppo", "linear_wide_best"),
+    "rein2_a2c_wide": ("a2c", "linear_wide_best"),
+}
 ENV_STEM = {"CartPole-v1": "cartpole", "Acrobot-v1": "acrobot", "MountainCar-v0": "mountaincar"}
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ALGOS = ["ppo", "a2c", "dqn", "ars", "cmaes", "cmaes_linear", *REIN2]
@@ -412,7 +417,10 @@ def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) 
     from rein2_tiers.config import parse_config
     from rein2_tiers.run import train
 
-    path = CONFIGS / f"{ENV_STEM[env_id]}_{REIN2[algo]}_dqn_linear_best.yaml"
+    meta_algo, formulation = REIN2[algo]
+    path = CONFIGS / f"{ENV_STEM[env_id]}_{meta_algo}_dqn_{formulation}.yaml"
+    if not path.is_file():
+        raise SystemExit(f"race: {algo} has no config for {env_id} ({path.relative_to(CONFIGS.parent)})")
     data = yaml.safe_load(path.read_text())
     data["seed"] = seed
     data["evaluation"]["final_episodes"] = 1  # the referee scores the agents, not the run's final check

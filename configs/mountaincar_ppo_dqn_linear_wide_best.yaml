@@ -11,7 +11,7 @@
 #   recheck_episodes 100       the best-agent tracker re-checks on 100 episodes (a 20-episode re-check kept a
 #                              lucky agent on a held-out seed: -112.4 on fresh episodes)
 # It is the study variant bound100_std12_recheck100 of benchmarks/studies/table1_mountaincar_full.yaml
-# (tests/test_config.py checks that the two are the same config).
+# (tests/test_study.py checks that the two are the same config).
 name: mountaincar_ppo_dqn_linear_wide_best
 seed: 0
 hierarchy:

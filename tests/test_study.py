@@ -186,11 +186,20 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
     assert not st._is_locked(run_dir), "an orphaned worker is still training"
 
 
-def test_bundled_wide_config_is_the_held_out_study_variant() -> None:
-    """The Table 1 rows of ``mountaincar_ppo_dqn_linear_wide_best`` are a study variant's runs."""
+@pytest.mark.parametrize(
+    ("config", "trial_id"),
+    [
+        (
+            "mountaincar_ppo_dqn_linear_wide_best",
+            "mountaincar_ppo_dqn_linear_best-bound100_std12_recheck100-s1",
+        ),
+        ("mountaincar_a2c_dqn_linear_wide_best", "mountaincar_a2c_dqn_linear_best-bound100-s10"),
+    ],
+)
+def test_bundled_wide_configs_are_the_held_out_study_variants(config: str, trial_id: str) -> None:
+    """The Table 1 rows of the ``*_linear_wide_best`` configs are a study variant's runs: same config."""
     path = ROOT / "benchmarks" / "studies" / "table1_mountaincar_full.yaml"
-    trials = st.build_trials(st.load_study(path), path)
-    trial = next(t for t in trials if t.id == "mountaincar_ppo_dqn_linear_best-bound100_std12_recheck100-s10")
-    bundled = load_config(ROOT / "configs" / "mountaincar_ppo_dqn_linear_wide_best.yaml")
+    trial = next(t for t in st.build_trials(st.load_study(path), path) if t.id.startswith(trial_id))
+    bundled = load_config(ROOT / "configs" / f"{config}.yaml")
     ignore = {"name": True, "seed": True, "train": {"out_dir", "progress_bar", "log_formats"}}  # the study's
     assert trial.config.model_dump(exclude=ignore) == bundled.model_dump(exclude=ignore)
