@@ -16,6 +16,10 @@ trials:
       # the tracker keeps the first agent that re-checks at 500 (a tie never replaces it), and 500 on 20
       # episodes does not make a solver (prepared 450.7 above): re-check on 100 (selection only)
       recheck100: {evaluation.recheck_episodes: 100}
+      # MountainCar's wide-Box config (mc_bound_std.yaml): a wider starting noise gave back the early speed.
+      # Held-out seed 10's prepared agent (428.2) sits in a corner: 3 of its 4 Q-differences saturated
+      bound100_std12_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100,
+                                  nodes.meta.learner.kwargs.policy_kwargs.log_std_init: 1.2}
   - config: configs/cartpole_a2c_dqn_linear_best.yaml
     seeds: [0, 1, 2]
     meta_steps: 2500

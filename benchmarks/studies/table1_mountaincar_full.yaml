@@ -54,6 +54,10 @@ trials:
       # + a wider starting exploration, which keeps the clipped Box's early speed (mc_bound_early, mc_bound_std)
       bound100_std12_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100,
                                   nodes.meta.learner.kwargs.policy_kwargs.log_std_init: 1.2}
+      # the held-out bound100 runs' means grew past 100 by 150 000 meta-steps (seed 12: to 113.5, the corner
+      # again, -135.2): a Box the means never reach in a run
+      bound1000_std12_recheck100: {nodes.meta.outer.action_bound: 1000.0, evaluation.recheck_episodes: 100,
+                                   nodes.meta.learner.kwargs.policy_kwargs.log_std_init: 1.2}
   - config: configs/mountaincar_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 150000
