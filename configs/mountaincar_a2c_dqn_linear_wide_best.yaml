@@ -1,10 +1,12 @@
 # REIN-2 on MountainCar with an A2C meta-learner and a wide action Box (docs/reproduction.md, "MountainCar: a
-# wide action Box, off the corner"): mountaincar_a2c_dqn_linear_best.yaml with one change, measured on the
+# wide action Box, off the corner"): mountaincar_a2c_dqn_linear_best.yaml with two changes, measured on the
 # tuning seeds 0-2 (benchmarks/studies/mc_bound_explore.yaml):
 #   outer.action_bound 100     the action Box is +-100, not +-1: no clip corner where every sample becomes one
 #                              agent ("push with the velocity", -129.9); generated agents -114.2 +- 0.7 at 5 000
 #                              meta-steps (clipped: -130.7), prepared agents -107.4, -107.1, -105.6
-# It is the study variant bound100 of benchmarks/studies/table1_mountaincar_full.yaml
+#   recheck_episodes 100       the best-agent tracker re-checks on 100 episodes, as in the PPO wide config (on
+#                              the held-out seeds, 20-episode re-checks kept lucky agents: -111.4, -112.2)
+# It is the study variant bound100_recheck100 of benchmarks/studies/table1_mountaincar_full.yaml
 # (tests/test_study.py checks that the two are the same config).
 name: mountaincar_a2c_dqn_linear_wide_best
 seed: 0
@@ -34,7 +36,7 @@ hierarchy:
 evaluation:
   backend: vector
   episodes: 10
-  recheck_episodes: 20
+  recheck_episodes: 100
   final_episodes: 100
 train:
   meta_steps: 150000

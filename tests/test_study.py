@@ -193,7 +193,7 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
             "mountaincar_ppo_dqn_linear_wide_best",
             "mountaincar_ppo_dqn_linear_best-bound100_std12_recheck100-s1",
         ),
-        ("mountaincar_a2c_dqn_linear_wide_best", "mountaincar_a2c_dqn_linear_best-bound100-s10"),
+        ("mountaincar_a2c_dqn_linear_wide_best", "mountaincar_a2c_dqn_linear_best-bound100_recheck100-s10"),
     ],
 )
 def test_bundled_wide_configs_are_the_held_out_study_variants(config: str, trial_id: str) -> None:

@@ -67,3 +67,5 @@ trials:
       base: {}
       solve: {evaluation.recheck_episodes: 100}
       bound100: {nodes.meta.outer.action_bound: 100.0}   # no clip corners (mc_bound_explore.yaml)
+      # = configs/mountaincar_a2c_dqn_linear_wide_best.yaml: + 100-episode re-checks, as the PPO one (selection only)
+      bound100_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100}
