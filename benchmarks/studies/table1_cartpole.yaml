@@ -46,3 +46,6 @@ trials:
     meta_steps: 2500
     snapshots: [75, 1000, 2500]
     window: 50
+    variants:
+      base: {}
+      n_steps4: {nodes.meta.learner.kwargs.n_steps: 4}   # faster at 75 on the tuning seeds (cp_a2c_early.yaml)
