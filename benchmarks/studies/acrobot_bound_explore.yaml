@@ -1,0 +1,21 @@
+# The wide action Box of the MountainCar wide configs (mc_bound_explore.yaml) on the Acrobot linear configs.
+# Tuning seeds 0-2, 700 meta-steps (the paper's first Acrobot snapshot). The bound-1 rows on the same seeds and
+# budget are in docs/reproduction.md ("A linear inner agent"; linear_explore_cross / linear_explore_perenv).
+#   python benchmarks/study.py benchmarks/studies/acrobot_bound_explore.yaml --workers 2
+name: acrobot_bound_explore
+description: The Acrobot linear configs with outer.action_bound 100; tuning seeds 0-2, 700 meta-steps.
+trials:
+  - config: configs/acrobot_ppo_dqn_linear_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 700
+    snapshots: [250, 700]
+    window: 50
+    variants:
+      bound100: {nodes.meta.outer.action_bound: 100.0}
+  - config: configs/acrobot_a2c_dqn_linear_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 700
+    snapshots: [250, 700]
+    window: 50
+    variants:
+      bound100: {nodes.meta.outer.action_bound: 100.0}
