@@ -80,7 +80,7 @@ class OuterConfig(_Frozen):
         default="offset",
         description="absolute: weight = scale*a; offset: weight = initial weight + scale*a",
     )
-    action_scale: float = Field(default=1.0, gt=0, description="scale of the [-1, 1] action")
+    action_scale: float = Field(default=1.0, gt=0, description="scale of the action (weight = scale*a)")
     action_bound: float = Field(
         default=1.0,
         gt=0,

@@ -131,7 +131,7 @@ class EdgeSubset:
         action: the slice of the parent's action that holds this child's values.
         initial: the child's weights at ``indices`` when the run was built (float32).
         mode: ``offset`` (weight = initial + scale * a) or ``absolute`` (weight = scale * a).
-        scale: the scale of the [-1, 1] action: one number, or one per weight (``input_scales``).
+        scale: the scale of the action: one number, or one per weight (``input_scales``).
         bound: the action's half-width (``outer.action_bound``); actions are clipped to it.
     """
 
