@@ -41,6 +41,8 @@ trials:
       no_target_kl: {nodes.meta.learner.kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3,
                                                  gamma: 0.0, ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}}
       recheck100: {evaluation.recheck_episodes: 100}   # selection only (linear_bound_explore.yaml)
+      # a Box of +-2: as fast at 75 on the tuning seeds, less clipping (cp_robust_explore.yaml)
+      bound2_recheck100: {nodes.meta.outer.action_bound: 2.0, evaluation.recheck_episodes: 100}
   - config: configs/cartpole_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 2500
