@@ -179,7 +179,8 @@ CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}, "net_
 # full covariance; sigma0 0.5 (SB3's initialisation of such a layer is ~U(-0.5, 0.5)).
 CMAES_LINEAR = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
 # REIN-2 itself, on the same clock: the bundled linear formulation
-# (configs/<env>_<algo>_dqn_<formulation>.yaml); ``_wide``: the wide-action-Box one (MountainCar only).
+# (configs/<env>_<algo>_dqn_<formulation>.yaml); ``_wide``: the wide-action-Box one (MountainCar, and
+# CartPole's PPO).
 REIN2 = {
     "rein2_ppo": ("ppo", "linear_best"),
     "rein2_a2c": ("a2c", "linear_best"),

@@ -1,9 +1,11 @@
 # REIN-2 on CartPole-v1, PPO meta-learner, a wider action Box (docs/reproduction.md, "CartPole: a Box of
 # +-2"): cartpole_ppo_dqn_linear_best.yaml with two changes, measured on the tuning seeds 0-2
 # (benchmarks/studies/cp_robust_explore.yaml):
-#   outer.action_bound 2       the action Box is +-2, not +-1. The meta-policy's std stays ~1.2, so at +-1
-#                              about 4 samples in 10 clip per weight and most generated agents are corners;
-#                              on held-out seed 10 the bundled config froze on a 430 corner agent.
+#   outer.action_bound 2       the action Box is +-2, not +-1. At the start (std 1.29) 12 % of the weights
+#                              clip instead of 44 %, so fewer early agents are corner (bang-bang) ones.
+#                              The runs still end in a corner (the final means lie past the bound in 8-10
+#                              of the 10 weights), a different one: on held-out seed 10 the +-1 config froze
+#                              on a 430 corner agent, this one on a solver (why is not established).
 #                              Tuning seeds: 259.3 / 499.8 / 500.0 at 75 / 1 000 / 2 500 (the +-1 Box:
 #                              247.2 / 500.0 / 500.0); +-4 cost the early cell (127.0 at 75)
 #   recheck_episodes 100       the best-agent tracker re-checks on 100 episodes: with 20, seed 0 kept an
@@ -26,7 +28,7 @@ hierarchy:
         horizon: 16
         action_mode: absolute
         action_scale: 0.5
-        action_bound: 2.0   # a Box of +-2, not +-1: fewer samples clip to one corner agent
+        action_bound: 2.0   # a Box of +-2, not +-1
         scale_by_obs_bounds: true
         observation: zeros
         normalize: true
