@@ -19,3 +19,13 @@ trials:
     window: 50
     variants:
       bound100: {nodes.meta.outer.action_bound: 100.0}
+  # PPO's bound100 (better at 250 and 700 above), carried to the paper's full 10 000 meta-steps on the
+  # same tuning seeds: does it hold, or collapse after converging as the CartPole wide ones did?
+  - config: configs/acrobot_ppo_dqn_linear_best.yaml
+    label: acrobot_ppo_dqn_linear_best_10000
+    seeds: [0, 1, 2]
+    meta_steps: 10000
+    snapshots: [700, 3500, 10000]
+    window: 50
+    variants:   # with the 100-episode re-checks of the other wide configs (selection only)
+      bound100_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100}

@@ -45,6 +45,8 @@ trials:
       # the first linear config, before target_kl (it collapsed after converging on one seed):
       no_target_kl: {nodes.meta.learner.kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3,
                                                  gamma: 0.0, ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}}
+      # the wide action Box (acrobot_bound_explore.yaml: better at 700 on the tuning seeds, stable to 10 000)
+      bound100_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100}
   - config: configs/acrobot_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 10000
