@@ -23,7 +23,7 @@ hierarchy:
         learning_rate_times_k: 0.04   # SB3 gets lr = this / k
         kwargs: {n_steps: 8, batch_size: 8, n_epochs: 10, clip_range: 0.3, gamma: 0.0,
                  ent_coef: 0.0, policy_kwargs: {log_std_init: 1.2},
-                 target_kl: 0.05}   # stops PPO's epochs once an update has moved too far (see below)
+                 target_kl: 0.05}   # stops PPO's epochs once an update has moved too far
       outer:
         horizon: 16
         action_mode: absolute

@@ -187,20 +187,34 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(
-    ("config", "trial_id"),
+    ("study", "config", "trial_id"),
     [
         (
+            "table1_mountaincar_full",
             "mountaincar_ppo_dqn_linear_wide_best",
             "mountaincar_ppo_dqn_linear_best-bound100_std12_recheck100-s10",
         ),
-        ("mountaincar_a2c_dqn_linear_wide_best", "mountaincar_a2c_dqn_linear_best-bound100_recheck100-s10"),
-        ("cartpole_ppo_dqn_linear_wide_best", "cartpole_ppo_dqn_linear_best-bound2_recheck100-s10"),
-        ("cartpole_ppo_dqn_linear_recheck100_best", "cartpole_ppo_dqn_linear_best-recheck100-s10"),
+        (
+            "table1_mountaincar_full",
+            "mountaincar_a2c_dqn_linear_wide_best",
+            "mountaincar_a2c_dqn_linear_best-bound100_recheck100-s10",
+        ),
+        (
+            "table1_cartpole",
+            "cartpole_ppo_dqn_linear_wide_best",
+            "cartpole_ppo_dqn_linear_best-bound2_recheck100-s10",
+        ),
+        (
+            "table1_cartpole",
+            "cartpole_ppo_dqn_linear_recheck100_best",
+            "cartpole_ppo_dqn_linear_best-recheck100-s10",
+        ),
     ],
 )
-def test_bundled_variant_configs_are_the_held_out_study_variants(config: str, trial_id: str) -> None:
+def test_bundled_variant_configs_are_the_held_out_study_variants(
+    study: str, config: str, trial_id: str
+) -> None:
     """Each bundled variant config (``*_wide_best``, ``*_recheck100_best``) is its Table 1 study variant."""
-    study = "table1_cartpole" if config.startswith("cartpole") else "table1_mountaincar_full"
     path = ROOT / "benchmarks" / "studies" / f"{study}.yaml"
     trial = next(t for t in st.build_trials(st.load_study(path), path) if t.id == trial_id)
     bundled = load_config(ROOT / "configs" / f"{config}.yaml")
