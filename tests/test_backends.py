@@ -1,8 +1,8 @@
 """Every backend returns the serial backend's returns and steps, bit for bit.
 
-The vector backend batches episodes, and stacks jobs into populations; BLAS rounds a row
-differently depending on the batch shape unless the forward pass pads narrow layers and
-single rows (``MIN_WIDTH``), so these tests compare bytes, not values within a tolerance.
+The vector backend batches episodes, and stacks jobs into populations; BLAS rounds a row of a
+batched product differently depending on the batch, so the forward pass takes one product per
+row (``forward.matmul_rows``), and these tests compare bytes, not values within a tolerance.
 """
 
 from __future__ import annotations
@@ -101,8 +101,8 @@ def test_mixed_call_keeps_job_order() -> None:
     jobs = [
         *_jobs("CartPole-v1", _spec(4, 2), 2, 3, seed=3),
         *_jobs("MountainCar-v0", _spec(2, 3, (16,)), 1, 2, seed=4),
-        *_jobs("CartPole-v1", _spec(4, 2), 2, 1, seed=5),  # one episode: single rows are padded
-        *_jobs("CartPole-v1", _spec(4, 2, (8,)), 1, 3, seed=6),  # hidden layer narrower than MIN_WIDTH
+        *_jobs("CartPole-v1", _spec(4, 2), 2, 1, seed=5),  # one episode: single rows
+        *_jobs("CartPole-v1", _spec(4, 2, (8,)), 1, 3, seed=6),  # a narrow hidden layer
     ]
     order = [4, 0, 5, 2, 1, 3]
     jobs = [jobs[i] for i in order]
@@ -141,10 +141,11 @@ def test_forward_rows_do_not_depend_on_the_batch() -> None:
                 for f, o in zip(flats, obs, strict=True)
             ]
         )
-        for rows in (1, 2, 7, 50):
-            stacked = spec.forward(spec.unpack_stack(flats), obs[:, :rows])
-            assert stacked.tobytes() == alone[:, :rows].tobytes()
-            assert spec.act(flats[1], obs[1, :rows]).tobytes() == alone[1, :rows].tobytes()
+        for start, rows in ((0, 1), (0, 2), (5, 2), (3, 7), (9, 16), (0, 50)):
+            part = slice(start, start + rows)  # a row's place in the batch must not matter either
+            stacked = spec.forward(spec.unpack_stack(flats), obs[:, part])
+            assert stacked.tobytes() == alone[:, part].tobytes()
+            assert spec.act(flats[1], obs[1, part]).tobytes() == alone[1, part].tobytes()
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")

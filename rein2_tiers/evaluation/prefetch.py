@@ -9,7 +9,7 @@ both) and answers the re-check from memory.
 
 It is pure memoisation: an episode's return depends only on (env, acting network, weights,
 seed), and every backend's per-row forward pass is independent of the batch it is in
-(``forward.MIN_WIDTH``), so each result equals the one the two separate calls would give. A
+(``forward.matmul_rows``), so each result equals the one the two separate calls would give. A
 prefetched result is served only to a job with equal env, spec, weights and seeds; any other
 job (or one whose prediction failed) is evaluated as usual.
 """

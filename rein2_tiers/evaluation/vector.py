@@ -2,8 +2,9 @@
 
 Episodes run in an ``EpisodeBatch`` (numpy-vectorised classic control, else a loop over
 gymnasium envs). Jobs that share env, network shape and episode count (a population: SB3's
-``n_envs``, the children of a parent) are stacked: one ``np.matmul`` per layer over their
-per-agent weights covers every running episode of every agent. Nothing is allocated per
+``n_envs``, the children of a parent) are stacked: one ``np.matmul`` call per layer over their
+per-agent weights (a product per row, ``forward.matmul_rows``) covers every running episode of
+every agent. Nothing is allocated per
 step beyond what the env does: weights and activations live in float32 buffers kept between
 calls, each step runs a prebuilt list of in-place numpy calls, and a finished episode (or
 agent) drops out of the batch instead of being computed and ignored.

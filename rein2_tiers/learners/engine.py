@@ -1,7 +1,7 @@
 """The batched forward-pass engine: one agent (``SingleNet``) or a population (``StackedNet``).
 
 ``MLPSpec.forward`` is the readable definition of the acting network; this engine runs the
-very same arithmetic (padded matrices, the same matmul shapes per row, the same activation
+very same arithmetic (one matmul per row, ``forward.matmul_rows``, and the same activation
 functions) over float32 buffers kept between calls, as a prebuilt list of in-place numpy
 calls per live-episode layout, so its actions equal ``MLPSpec.forward``'s bit for bit.
 Finished episodes (and agents) drop out of the batch instead of being computed and ignored.
@@ -16,7 +16,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from rein2_tiers.learners.forward import ACTIVATIONS, Activation, MLPSpec
+from rein2_tiers.learners.forward import ACTIVATIONS, Activation, MLPSpec, matmul_rows
 
 
 class ActingNet(Protocol):
@@ -66,7 +66,7 @@ class _Net:
     """Float32 activation buffers and the plans that run ``MLPSpec.forward`` on them.
 
     A plan is built once per live-episode layout and kept; a step then costs its numpy calls
-    only. The arithmetic (padded matrices, matmul shapes per row) is exactly
+    only. The arithmetic (a matmul per row, then bias and activation) is exactly
     ``MLPSpec.forward``'s, so results equal the serial backend's.
     """
 
@@ -84,10 +84,10 @@ class _Net:
         views = [buf[:size].reshape(*shape, -1) for buf in self.buffers]
         calls: list[Call] = []
         for n, ((w, b), x, h) in enumerate(zip(weights, views, views[1:], strict=False)):
-            calls += [partial(np.matmul, x, w, out=h), partial(np.add, h, b, out=h)]
+            calls += [partial(matmul_rows, x, w, out=h), partial(np.add, h, b, out=h)]
             if n < len(weights) - 1:
                 calls += _activation_calls(h, self.spec.activation)
-        q = self.buffers[-1][:live, : self.spec.n_out]
+        q = self.buffers[-1][:live]
         actions = None
         if self.argmax is not None:
             actions = self.argmax[:live]
@@ -104,7 +104,7 @@ class SingleNet(_Net):
     """One agent: the live episodes are the first rows, in the batch's ``active`` order."""
 
     def __init__(self, spec: MLPSpec, weights: Sequence[np.ndarray], episodes: int) -> None:
-        super().__init__(spec, weights[:1], max(episodes, 2))
+        super().__init__(spec, weights[:1], episodes)
         self._weights = [(w[0], b[0]) for w, b in self.params]
 
     def load(self, weights: Sequence[np.ndarray]) -> None:
@@ -115,7 +115,7 @@ class SingleNet(_Net):
         live = len(obs)
         plan = self._plans.get((live,))
         if plan is None:
-            plan = self._plans[(live,)] = self._plan((max(live, 2),), live, self._weights)  # 2: see MIN_WIDTH
+            plan = self._plans[(live,)] = self._plan((live,), live, self._weights)
         plan.x[:live] = obs
         return self._run(plan)
 
@@ -127,7 +127,7 @@ class StackedNet(_Net):
     """The acting networks of P agents, run on the live episodes of a P x N batch.
 
     Live episodes sit in a (k, M) layout: k agents that still have episodes, M rows each
-    (the most live episodes any of them has, at least 2). ``pos`` maps the batch's active
+    (the most live episodes any of them has). ``pos`` maps the batch's active
     episodes to rows. When an agent finishes, a live agent's weights move into its slot, so
     each death copies one agent's weights instead of re-slicing all of them.
     """
@@ -140,7 +140,7 @@ class StackedNet(_Net):
 
     def __init__(self, spec: MLPSpec, weights: Sequence[np.ndarray], episodes: int) -> None:
         self.n_agents, self.episodes = len(weights), episodes
-        super().__init__(spec, weights, self.n_agents * max(self.episodes, 2))
+        super().__init__(spec, weights, self.n_agents * self.episodes)
         self._start()
 
     def load(self, weights: Sequence[np.ndarray]) -> None:
@@ -166,14 +166,14 @@ class StackedNet(_Net):
         if not active.size:
             return
         counts = np.bincount(active // self.episodes, minlength=self.n_agents)
-        if np.count_nonzero(counts) * max(int(counts.max()), 2) < self.k * self.rows:
+        if np.count_nonzero(counts) * int(counts.max()) < self.k * self.rows:
             self._layout(active, counts)
 
     def _layout(self, active: np.ndarray, counts: np.ndarray) -> None:
         k = int(np.count_nonzero(counts))
         if k < self.k:
             self._compact(counts > 0, k)
-        self.k, self.rows = k, max(int(counts.max()), 2)
+        self.k, self.rows = k, int(counts.max())
         agent = active // self.episodes
         rank = np.arange(active.size) - (np.cumsum(counts) - counts)[agent]
         self.pos = self._slot_of_agent[agent] * self.rows + rank

@@ -17,14 +17,18 @@ Head = Literal["argmax", "clip", "tanh"]
 Activation = Literal["relu", "tanh", "identity", "elu", "leaky_relu"]
 
 
-MIN_WIDTH = 16
-"""Narrowest layer output the forward pass hands to BLAS.
+def matmul_rows(x: np.ndarray, w: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``x @ w`` as one ``(1, d) @ (d, n)`` product per row; ``w`` (d, n), or (P, d, n) for (P, B, d) rows.
 
-OpenBLAS picks kernels by matrix shape, and for outputs narrower than this (a Q-head of 2
-or 3 actions) or a single row (gemv) the rounding of a row depends on how many rows are in
-the batch. Padding outputs with zero columns and single rows to two keeps each row's result
-independent of the batch, so serial, vector, population and Ray evaluations agree bit for bit.
-"""
+    BLAS rounds a row of a batched product differently depending on how many rows the batch has
+    and where the row sits in it (OpenBLAS's AVX2 kernels at every size; its AVX-512 ones for
+    narrow outputs and single rows). A product per row makes a row's bits a function of that row
+    and the weights only, so serial, vector, population and Ray evaluations agree bit for bit on
+    any CPU, at about twice the cost of one batched product (benchmarks/eval_throughput.py).
+    """
+    weights = w[..., None, :, :] if w.ndim == 3 else w
+    rows = np.matmul(x[..., None, :], weights, out=None if out is None else out[..., None, :])
+    return rows[..., 0, :]
 
 
 def _elu(x: np.ndarray) -> np.ndarray:
@@ -89,55 +93,42 @@ class MLPSpec:
         return [s for i, o in self.layers for s in (i * o, o)]
 
     def unpack(self, flat: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Flat vector -> [(W (in', out'), b (out',)), ...], contiguous float32.
-
-        Widths below ``MIN_WIDTH`` are zero-padded (``in'`` follows the previous ``out'``),
-        which keeps every backend's forward pass bit-identical (see ``MIN_WIDTH``).
-        """
+        """Flat vector -> [(W (in, out), b (out,)), ...], contiguous float32."""
         return [(w[0], b[0]) for w, b in self.unpack_stack([flat])]
 
     def unpack_stack(
         self, flats: Sequence[np.ndarray], out: list[tuple[np.ndarray, np.ndarray]] | None = None
     ) -> list[tuple[np.ndarray, np.ndarray]]:
-        """P flat vectors -> stacked [(W (P, in', out'), b (P, out')), ...] for a population.
+        """P flat vectors -> stacked [(W (P, in, out), b (P, out)), ...] for a population.
 
-        ``out``: a previous result for as many vectors, refilled in place (its padding stays zero).
+        ``out``: a previous result for as many vectors, refilled in place.
         """
         if out is None:
-            out, rows = [], self.layers[0][0]
-            for _, o in self.layers:
-                width = max(o, MIN_WIDTH)
-                out.append(
-                    (
-                        np.zeros((len(flats), rows, width), np.float32),
-                        np.zeros((len(flats), width), np.float32),
-                    )
-                )
-                rows = width
+            out = [
+                (np.zeros((len(flats), i, o), np.float32), np.zeros((len(flats), o), np.float32))
+                for i, o in self.layers
+            ]
         for p, flat in enumerate(flats):
             flat = np.asarray(flat, dtype=np.float32)
             if flat.shape != (self.n_weights,):
                 raise ValueError(f"expected {self.n_weights} weights, got shape {flat.shape}")
             pos = 0
             for (i, o), (w, b) in zip(self.layers, out, strict=True):
-                _transpose_into(w[p, :i, :o], flat[pos : pos + i * o].reshape(o, i))
-                b[p, :o] = flat[pos + i * o : pos + i * o + o]
+                _transpose_into(w[p], flat[pos : pos + i * o].reshape(o, i))
+                b[p] = flat[pos + i * o : pos + i * o + o]
                 pos += i * o + o
         return out
 
     def forward(self, params: Sequence[tuple[np.ndarray, np.ndarray]], obs: np.ndarray) -> np.ndarray:
         """Greedy actions for a batch. ``obs``: (B, d) with 2-D params, or (P, B, d) with stacked params."""
         x = np.asarray(obs, dtype=np.float32)
-        rows = x.shape[-2]
-        if rows == 1:  # one row would take BLAS's gemv path, whose rounding differs from gemm's
-            x = np.concatenate([x, x], axis=-2)
         last = len(params) - 1
         for n, (w, b) in enumerate(params):
-            x = np.matmul(x, w)
+            x = matmul_rows(x, w)
             x += b[..., None, :] if b.ndim == 2 else b
             if n < last:
                 x = activate(x, self.activation)
-        return self.to_actions(x[..., :rows, : self.n_out])
+        return self.to_actions(x)
 
     def act(self, flat: np.ndarray, obs: np.ndarray) -> np.ndarray:
         return self.forward(self.unpack(flat), obs)
