@@ -43,6 +43,9 @@ trials:
       recheck100: {evaluation.recheck_episodes: 100}   # selection only (linear_bound_explore.yaml)
       # a Box of +-2: as fast at 75 on the tuning seeds, less clipping (cp_robust_explore.yaml)
       bound2_recheck100: {nodes.meta.outer.action_bound: 2.0, evaluation.recheck_episodes: 100}
+      # recheck100 with AMSGrad: no large first step after a silence (cp_adam_silence.yaml)
+      recheck100_amsgrad: {evaluation.recheck_episodes: 100,
+                           nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
   - config: configs/cartpole_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 2500

@@ -1,0 +1,44 @@
+# PPO's first step after a long silence (docs/reproduction.md, "Fresh seeds 20-32"): once every sampled
+# agent solves, every reward is equal and PPO's gradients are exactly 0 for hundreds of meta-steps. Adam's
+# second-moment estimate decays towards 0 meanwhile (beta2 0.999 over ~15 000 zero-gradient steps), so the
+# first non-zero gradient is divided by almost nothing: a step of ~3 x lr in every weight at once, taken
+# before target_kl is measured. AMSGrad keeps the largest second moment seen, so that step stays small.
+# Tuning seeds 0-2 first, at the paper's 2 500 meta-steps, on both bundled CartPole PPO linear configs.
+#   python benchmarks/study.py benchmarks/studies/cp_adam_silence.yaml --workers 2
+name: cp_adam_silence
+description: CartPole PPO linear (+-1 recheck100, +-2) with AMSGrad, against the post-silence collapse; seeds 0-2.
+trials:
+  - config: configs/cartpole_ppo_dqn_linear_recheck100_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+    variants:
+      amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
+  - config: configs/cartpole_ppo_dqn_linear_wide_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+    variants:
+      amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
+  # The mechanism, on the one non-tuning seed where a collapse was seen (cp_box_seeds: the +-2 config's
+  # seed 23 fell from 500 to ~40 at meta-step ~1 100). A diagnosis of the cause, not a tuning run: the
+  # verdict on AMSGrad comes from the tuning seeds above and the fresh seeds below.
+  - config: configs/cartpole_ppo_dqn_linear_wide_best.yaml
+    seeds: [23]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+    variants:
+      base: {}
+      amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
+  # Fresh seeds no run had used (40-47), the bundled +-1 recheck100 config with and without AMSGrad.
+  - config: configs/cartpole_ppo_dqn_linear_recheck100_best.yaml
+    seeds: [40, 41, 42, 43, 44, 45, 46, 47]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+    variants:
+      base: {}
+      amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
