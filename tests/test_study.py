@@ -209,12 +209,17 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
             "cartpole_ppo_dqn_linear_recheck100_best",
             "cartpole_ppo_dqn_linear_best-recheck100-s10",
         ),
+        (
+            "table1_cartpole",
+            "cartpole_ppo_dqn_linear_amsgrad_best",
+            "cartpole_ppo_dqn_linear_best-recheck100_amsgrad-s10",
+        ),
     ],
 )
 def test_bundled_variant_configs_are_the_held_out_study_variants(
     study: str, config: str, trial_id: str
 ) -> None:
-    """Each bundled variant config (``*_wide_best``, ``*_recheck100_best``) is its Table 1 study variant."""
+    """Each bundled variant config (``*_wide_best``, ``*_recheck100_best``, ...) is its study variant."""
     path = ROOT / "benchmarks" / "studies" / f"{study}.yaml"
     trial = next(t for t in st.build_trials(st.load_study(path), path) if t.id == trial_id)
     bundled = load_config(ROOT / "configs" / f"{config}.yaml")

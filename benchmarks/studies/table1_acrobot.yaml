@@ -47,6 +47,8 @@ trials:
                                                  gamma: 0.0, ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}}}
       # the wide action Box (acrobot_bound_explore.yaml: better at 700 on the tuning seeds, stable to 10 000)
       bound100_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100}
+      # AMSGrad: no large first step after a silence (cp_adam_silence.yaml, acrobot_adam_silence.yaml)
+      amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
   - config: configs/acrobot_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
     seeds: [10, 11, 12]
     meta_steps: 10000

@@ -1,0 +1,13 @@
+# AMSGrad (cp_adam_silence.yaml: it removed CartPole PPO's post-silence collapses) on the Acrobot PPO linear
+# config, tuning seeds 0-2, the paper's 10 000 meta-steps: does it cost Acrobot anything?
+#   python benchmarks/study.py benchmarks/studies/acrobot_adam_silence.yaml --workers 2
+name: acrobot_adam_silence
+description: Acrobot PPO linear with AMSGrad; seeds 0-2, 10 000 meta-steps.
+trials:
+  - config: configs/acrobot_ppo_dqn_linear_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 10000
+    snapshots: [700, 3500, 10000]
+    window: 50
+    variants:
+      amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
