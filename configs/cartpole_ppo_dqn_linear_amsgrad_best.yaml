@@ -1,8 +1,8 @@
 # REIN-2 on CartPole-v1, PPO meta-learner: cartpole_ppo_dqn_linear_recheck100_best.yaml (the +-1 action Box,
 # 100-episode re-checks) with PPO's Adam switched to AMSGrad (docs/reproduction.md, "PPO's first step after
 # a silence, and AMSGrad"). Once every sampled agent solves, every reward is equal and the gradients are 0 for
-# hundreds of meta-steps; Adam's second-moment estimate decays towards 0 meanwhile, so the first non-zero
-# gradient moves every weight by ~3 x lr at once (approx_kl up to 306 on one update), before target_kl is
+# hundreds of meta-steps; Adam's second-moment estimate decays meanwhile, so the first non-zero gradient
+# moves every weight by up to ~3 x lr at once (approx_kl up to 306 on one update), before target_kl is
 # measured, and the generated agents can collapse. AMSGrad keeps the largest second moment seen. It changes
 # nothing while the gradients grow (the first ~1 000 meta-steps are the same as without it), and on the fresh
 # seeds 40-47 (benchmarks/studies/cp_adam_silence.yaml) it removed the collapses: 0 of 8 runs with a 250-step
@@ -22,7 +22,7 @@ hierarchy:
         kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3, gamma: 0.0,
                  ent_coef: 0.0,
                  policy_kwargs: {log_std_init: 0.253,
-                                 # AMSGrad: no lr-times-3 step in every weight after a silence
+                                 # AMSGrad: no step of up to 3 x lr in every weight after a silence
                                  optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}},   # eps: SB3's PPO default
                  target_kl: 0.05}   # stops PPO's epochs once an update has moved too far (see cartpole_ppo_dqn_linear_best.yaml)
       outer:

@@ -1,9 +1,12 @@
 # PPO's first step after a long silence (docs/reproduction.md, "Fresh seeds 20-32"): once every sampled
 # agent solves, every reward is equal and PPO's gradients are exactly 0 for hundreds of meta-steps. Adam's
-# second-moment estimate decays towards 0 meanwhile (beta2 0.999 over ~15 000 zero-gradient steps), so the
-# first non-zero gradient is divided by almost nothing: a step of ~3 x lr in every weight at once, taken
-# before target_kl is measured. AMSGrad keeps the largest second moment seen, so that step stays small.
+# second-moment estimate decays meanwhile (to ~2 % over 3 750 zero-gradient steps), so the first non-zero
+# gradient is divided by a shrunken sqrt(v): a step of up to ~3 x lr in every weight at once, taken before
+# target_kl is measured. AMSGrad keeps the largest second moment seen, so that step stays small.
 # Tuning seeds 0-2 first, at the paper's 2 500 meta-steps, on both bundled CartPole PPO linear configs.
+# Outcome (docs/reproduction.md, "PPO's first step after a silence, and AMSGrad"): no cost on the tuning seeds;
+# on the fresh seeds 40-47 no collapse with AMSGrad, 2 of 8 without; bundled as
+# configs/cartpole_ppo_dqn_linear_amsgrad_best.yaml.
 #   python benchmarks/study.py benchmarks/studies/cp_adam_silence.yaml --workers 2
 name: cp_adam_silence
 description: CartPole PPO linear (+-1 recheck100, +-2) with AMSGrad, against the post-silence collapse; seeds 0-2.
