@@ -11,3 +11,12 @@ trials:
     window: 50
     variants:
       amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
+  # The same config without AMSGrad to 700 meta-steps on this machine: a same-machine reference for the
+  # 700 cell (acrobot_bound_explore.yaml's bundled-config runs ran elsewhere).
+  - config: configs/acrobot_ppo_dqn_linear_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 700
+    snapshots: [250, 700]
+    window: 50
+    variants:
+      base: {}

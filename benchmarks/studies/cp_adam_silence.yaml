@@ -45,3 +45,17 @@ trials:
     variants:
       base: {}
       amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
+  # A2C's RMSprop decays its second moment too (alpha 0.99: far faster than Adam's beta2). SB3 replaces
+  # A2C's optimizer_kwargs whenever use_rms_prop is on, so AMSGrad means Adam here: a different optimizer,
+  # not only a different denominator. Tuning seeds 0-2, for the bundled config and its n_steps 4 variant
+  # (which slipped from 500 to 368 at 2 500 on held-out seed 11).
+  - config: configs/cartpole_a2c_dqn_linear_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 2500
+    snapshots: [75, 1000, 2500]
+    window: 50
+    variants:
+      amsgrad: {nodes.meta.learner.kwargs.use_rms_prop: false,
+                nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
+      n4_amsgrad: {nodes.meta.learner.kwargs.n_steps: 4, nodes.meta.learner.kwargs.use_rms_prop: false,
+                   nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
