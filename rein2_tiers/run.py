@@ -69,7 +69,7 @@ def check_config(cfg: RunConfig) -> RunConfig:
     from rein2_tiers.wiring import build_system
 
     cfg = parse_config(cfg.model_dump())
-    build_system(cfg, SerialBackend()).close()
+    build_system(cfg, SerialBackend())  # every learner built; nothing evaluated, nothing to close
     check_backend(cfg)
     return cfg
 
@@ -156,7 +156,8 @@ def train(
         resume: an existing run directory to continue from its last checkpoint. A finished run
             (``result.json`` exists) is returned as it is when it already has
             ``train.meta_steps``; with more, it is extended (unfinished until it ends again).
-        backend: an evaluation backend instance (default: the one the config names).
+        backend: an evaluation backend instance (default: the one the config names). It stays
+            open: whoever made it closes it (a backend built from the config is closed here).
         out_label: how error messages name ``out_dir`` (the CLI passes ``--out``).
         callbacks: per node id, SB3 callbacks (``EvalCallback``, ``CheckpointCallback``, your
             own) passed to that node's every ``learn()`` call, after the recorder.

@@ -51,13 +51,16 @@ class System:
     learners: dict[str, SB3Learner] = field(default_factory=dict)
     outer_envs: dict[str, OuterEnv] = field(default_factory=dict)
     subsets: dict[tuple[str, str], EdgeSubset] = field(default_factory=dict)
+    owns_backend: bool = True  # False for a backend passed in: whoever made it closes it
 
     def factory(self) -> FactoryEnv:
         """The whole hierarchy as a PettingZoo ``ParallelEnv`` over these outer envs."""
         return FactoryEnv(self.graph, self.outer_envs, self.backend)
 
     def close(self) -> None:
-        self.backend.close()
+        """Close the backend if this system built it; a backend passed in stays usable by its owner."""
+        if self.owns_backend:
+            self.backend.close()
 
 
 def make_system_backend(cfg: RunConfig) -> Backend:
@@ -78,8 +81,9 @@ def build_system(
     run with the screening episodes; the same results).
     """
     graph = build_graph(cfg)
+    owned = backend is None
     backend = backend or make_system_backend(cfg)
-    system = System(cfg, graph, PrefetchBackend(backend) if prefetch else backend)
+    system = System(cfg, graph, PrefetchBackend(backend) if prefetch else backend, owns_backend=owned)
     for level in tiers(graph):
         for node in level:
             node_cfg = graph.nodes[node]["config"]

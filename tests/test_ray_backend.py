@@ -265,3 +265,14 @@ def test_yaml_backend_ray_trains(backend: RayBackend, tmp_path: Path) -> None:
     result = train(parse_config(data), out_dir=tmp_path)
     assert result.meta_steps == 8 and (tmp_path / "tiny_two_tier" / "prepared" / "inner.zip").exists()
     assert backend.evaluate(make_jobs("CartPole-v1", 1, 1, seed=0))  # the module's Ray is still up
+
+
+@pytest.mark.ray
+def test_train_leaves_a_backend_passed_in_open(backend: RayBackend, tmp_path: Path) -> None:
+    """``train(backend=...)`` uses the caller's backend and leaves it to the caller to close."""
+    from rein2_tiers.run import train
+
+    data = yaml.safe_load(CONFIG.read_text())
+    data["train"].update(meta_steps=4, progress_bar=False)
+    train(parse_config(data), out_dir=tmp_path, backend=backend)
+    assert backend.evaluate(make_jobs("CartPole-v1", 1, 1, seed=0))
