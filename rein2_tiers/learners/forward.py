@@ -21,8 +21,8 @@ def matmul_rows(x: np.ndarray, w: np.ndarray, out: np.ndarray | None = None) -> 
     """``x @ w`` as one ``(1, d) @ (d, n)`` product per row; ``w`` (d, n), or (P, d, n) for (P, B, d) rows.
 
     BLAS rounds a row of a batched product differently depending on how many rows the batch has
-    and where the row sits in it (OpenBLAS's AVX2 kernels at every size; its AVX-512 ones for
-    narrow outputs and single rows). A product per row makes a row's bits a function of that row
+    and where the row sits in it (OpenBLAS's AVX2 kernels at every size; on another machine only
+    for narrow outputs and single rows). A product per row makes a row's bits a function of that row
     and the weights only, so serial, vector, population and Ray evaluations agree bit for bit on
     any CPU, at about twice the cost of one batched product (benchmarks/eval_throughput.py).
     """
