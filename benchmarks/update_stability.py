@@ -37,11 +37,15 @@ def approx_kl(run_dir: Path) -> list[float]:
     return values
 
 
+HEADER = [
+    f"| trial | {BLOCK}-step block means | worst after the first | max approx_kl | updates > 1 | > 10 |",
+    "|---|---|---|---|---|---|",
+]
+
+
 def rows(results: Path, only: str | None) -> list[str]:
-    lines = [
-        f"| trial | {BLOCK}-step block means | worst after the first | max approx_kl | updates > 1 | > 10 |",
-        "|---|---|---|---|---|---|",
-    ]
+    """One table row per trial of a results folder."""
+    lines = []
     for trial_csv in sorted(results.glob("*.csv")):
         trial = trial_csv.stem
         if only and only not in trial:
@@ -63,8 +67,8 @@ def main() -> None:
     parser.add_argument("--only", help="only trials whose id contains this")
     parser.add_argument("-o", "--out", type=Path, help="also write the table to this file")
     args = parser.parse_args()
-    lines = [line for folder in args.results for line in rows(folder, args.only)]
-    text = "\n".join(dict.fromkeys(lines)) + "\n"  # one header row for several folders
+    lines = HEADER + [line for folder in args.results for line in rows(folder, args.only)]
+    text = "\n".join(lines) + "\n"
     print(text, end="")
     if args.out:
         args.out.write_text(text)

@@ -21,10 +21,7 @@ def test_a_mid_run_collapse_is_the_worst_block_and_the_largest_kl_is_read_from_s
     log.mkdir(parents=True)
     log.joinpath("progress.csv").write_text("rein2/meta_step,train/approx_kl\n1,\n4,0.0\n8,43.5\n12,2.0\n")
 
-    base, amsgrad = (
-        update_stability.rows(tmp_path, "base")[2:],
-        update_stability.rows(tmp_path, "amsgrad")[2:],
-    )
+    base, amsgrad = update_stability.rows(tmp_path, "base"), update_stability.rows(tmp_path, "amsgrad")
 
     assert base == ["| t-base-s0 | 100, 500, 40, 500 | 40.0 | 43.50 | 2 | 1 |"]
     assert amsgrad == ["| t-amsgrad-s0 | 100, 500 | 500.0 | - | - | - |"]  # no run directory: no SB3 log

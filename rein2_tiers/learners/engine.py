@@ -16,7 +16,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from rein2_tiers.learners.forward import ACTIVATIONS, Activation, MLPSpec, matmul_rows
+from rein2_tiers.learners.forward import ACTIVATIONS, Activation, MLPSpec, row_operands
 
 
 class ActingNet(Protocol):
@@ -84,7 +84,8 @@ class _Net:
         views = [buf[:size].reshape(*shape, -1) for buf in self.buffers]
         calls: list[Call] = []
         for n, ((w, b), x, h) in enumerate(zip(weights, views, views[1:], strict=False)):
-            calls += [partial(matmul_rows, x, w, out=h), partial(np.add, h, b, out=h)]
+            x_rows, w_rows = row_operands(x, w)  # built once per plan, not per step
+            calls += [partial(np.matmul, x_rows, w_rows, out=h[..., None, :]), partial(np.add, h, b, out=h)]
             if n < len(weights) - 1:
                 calls += _activation_calls(h, self.spec.activation)
         q = self.buffers[-1][:live]

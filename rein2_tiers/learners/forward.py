@@ -26,9 +26,13 @@ def matmul_rows(x: np.ndarray, w: np.ndarray, out: np.ndarray | None = None) -> 
     and the weights only, so serial, vector, population and Ray evaluations agree bit for bit on
     any CPU, at about twice the cost of one batched product (benchmarks/eval_throughput.py).
     """
-    weights = w[..., None, :, :] if w.ndim == 3 else w
-    rows = np.matmul(x[..., None, :], weights, out=None if out is None else out[..., None, :])
-    return rows[..., 0, :]
+    x_rows, w_rows = row_operands(x, w)
+    return np.matmul(x_rows, w_rows, out=None if out is None else out[..., None, :])[..., 0, :]
+
+
+def row_operands(x: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The views ``matmul_rows`` multiplies: each row as a (1, d) matrix, ``w`` broadcast over rows."""
+    return x[..., None, :], w[..., None, :, :] if w.ndim == 3 else w
 
 
 def _elu(x: np.ndarray) -> np.ndarray:
