@@ -5,7 +5,7 @@
 # two-tier meta-learner does. seed_name mid / leaf make the new nodes start exactly as the
 # factory's members did, so the top's vector means the same to them.
 #
-#   python benchmarks/factory_study.py benchmarks/studies/factory_cartpole_transfer.yaml
+#   rein2 study run benchmarks/studies/factory_cartpole_transfer.yaml
 #
 # learner.init_from (below, set per seed by the study) names the trained top's zip; without it
 # the top is at its initial weights: the "untrained" control.

@@ -1,4 +1,4 @@
-"""The ``rein2`` command: validate | train | evaluate | graph | plot | status. Parsing and printing only.
+"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study. Parsing, printing.
 
 Every expected failure is one line on stderr and exit code 2: a bad argument (argparse), a
 bad config, file or run directory (``Rein2Error``). Anything else is a bug: its traceback is
@@ -17,6 +17,8 @@ from pathlib import Path
 from typing import NoReturn
 
 from rein2_tiers.errors import Rein2Error, TrainingInterrupted, one_line
+from rein2_tiers.study.cli import add_parser as add_study_parser
+from rein2_tiers.study.cli import main as study_main
 
 EXIT_USAGE = 2
 SUMMARY_EVERY = 10.0
@@ -131,6 +133,8 @@ def _parser() -> argparse.ArgumentParser:
         "--leaf", action="append", default=[], metavar="NAME",
         help="only these leaves of a factory's logs (repeatable); one-leaf logs are always drawn",
     )  # fmt: skip
+
+    add_study_parser(sub)
 
     p = sub.add_parser("status", help="say whether a run directory is finished, unfinished or in use")
     p.add_argument("run_dir")
@@ -255,6 +259,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "graph": _graph,
         "plot": _plot,
         "status": _status,
+        "study": study_main,
     }
     try:
         return handlers[args.command](args)

@@ -3,7 +3,8 @@
 Two panels: the generated agents' score (solid) and the best-so-far agent (dashed) against
 meta-steps, and the same against inner-environment steps consumed (log scale). Inputs are run
 directories (their ``meta_steps/progress.csv``), study trial CSVs (``<trial>.csv`` from
-``benchmarks/study.py``; its ``<trial>.json`` beside it names the config and variant) or a study's
+``rein2 study``, read by :mod:`rein2_tiers.study.format`; its ``<trial>.json`` beside it names the
+config and variant) or a study's
 results folder (all its trials). Inputs whose
 names differ only by a trailing ``-s<seed>`` (study trials) or ``_<n>`` (``rein2 train``'s numbered
 runs) form one group: its mean over seeds, with a min-max (or ± std) band. Long logs are averaged
@@ -19,7 +20,6 @@ matplotlib is imported only when a plot is drawn (Agg backend); nothing here imp
 from __future__ import annotations
 
 import csv
-import json
 import re
 import warnings
 from collections.abc import Sequence
@@ -31,6 +31,7 @@ import numpy as np
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.paper_values import PAPER_TABLE1, SOLVE_THRESHOLD, paper_key, paper_keys
+from rein2_tiers.study.format import leaf_envs, read_columns, read_json, trial_csvs, trial_group
 
 MAX_POINTS = 500
 FORMATS = (".png", ".svg", ".pdf")
@@ -51,21 +52,10 @@ class Curve:
 
 
 def _read_csv(path: Path) -> dict[str, np.ndarray]:
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as err:
-        raise ConfigError(str(path), f"cannot read: {err.strerror}") from None
-    if not rows:
+    cols = read_columns(path)
+    if not cols:
         raise ConfigError(str(path), "the CSV has no rows")
-
-    def number(text: str | None) -> float:
-        try:
-            return float(text) if text else np.nan
-        except ValueError:
-            return np.nan
-
-    return {k: np.array([number(r.get(k)) for r in rows]) for k in rows[0] if k is not None}
+    return cols
 
 
 def _bin(x: np.ndarray, n: int, mean: bool) -> np.ndarray:
@@ -113,22 +103,6 @@ def _curves_from_table(
     return curves
 
 
-def _json(path: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return {}
-    return data if isinstance(data, dict) else {}
-
-
-def _envs(data: dict[str, Any]) -> dict[str, str]:
-    """leaf -> env id from a result.json or a trial JSON."""
-    leaves = data.get("leaves", {})
-    if not isinstance(leaves, dict):
-        return {}
-    return {k: str(v["env_id"]) for k, v in leaves.items() if isinstance(v, dict) and "env_id" in v}
-
-
 def load_curves(path: str | Path) -> list[Curve]:
     """The curves of a run directory or a study trial CSV (one per leaf)."""
     path = Path(path)
@@ -138,25 +112,20 @@ def load_curves(path: str | Path) -> list[Curve]:
         log = path / "meta_steps" / "progress.csv"
         if not log.is_file():
             raise ConfigError(str(path), "not a run directory: no meta_steps/progress.csv in it")
-        result = _json(path / "result.json")
-        return _curves_from_table(_read_csv(log), path, _group_name(path.name), _envs(result))
+        result = read_json(path / "result.json")
+        return _curves_from_table(_read_csv(log), path, _group_name(path.name), leaf_envs(result))
     if path.suffix != ".csv":
         raise ConfigError(str(path), f"unknown input {path.suffix!r}: give a run directory or a .csv")
-    meta = _json(path.with_suffix(".json"))
-    if "label" in meta and "variant" in meta:
-        group = f"{meta['label']}-{meta['variant']}"
-    else:
-        group = _group_name(path.stem)
-    return _curves_from_table(_read_csv(path), path, group, _envs(meta))
+    meta = read_json(path.with_suffix(".json"))
+    group = trial_group(meta) or _group_name(path.stem)
+    return _curves_from_table(_read_csv(path), path, group, leaf_envs(meta))
 
 
 def _expand(inputs: Sequence[str | Path]) -> list[Path]:
     """A study's results folder (trial CSVs with their JSONs, no progress.csv) stands for its trials."""
     out: list[Path] = []
     for item in map(Path, inputs):
-        trials = (
-            sorted(c for c in item.glob("*.csv") if c.with_suffix(".json").is_file()) if item.is_dir() else []
-        )
+        trials = trial_csvs(item) if item.is_dir() else []
         if trials and not (item / "meta_steps" / "progress.csv").is_file():
             out += trials
         else:

@@ -1,18 +1,19 @@
-"""benchmarks/factory_study.py on a tiny real study: a factory, its frozen-top control and a two-tier run."""
+"""rein2_tiers.study.factory on a tiny real study: a factory, its frozen-top control and a two-tier run."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "benchmarks"))
-import factory_study
+from rein2_tiers.cli import main as rein2
+from rein2_tiers.study import factory as factory_study
+from rein2_tiers.study import open_study
 
 STUDY = f"""
 name: tiny_factory
+factory_report: true
 trials:
   - config: {ROOT}/configs/tiny_three_tier.yaml
     label: factory
@@ -34,7 +35,7 @@ trials:
 def test_factory_report_lines_up_tasks_and_keeps_the_tops(tmp_path: Path) -> None:
     study = tmp_path / "tiny.yaml"
     study.write_text(STUDY)
-    code = factory_study.main([str(study), "--workers", "0", "--results", str(tmp_path / "results")])
+    code = rein2(["study", "run", str(study), "--workers", "0", "--results", str(tmp_path / "results")])
     assert code == 0
     out = tmp_path / "results" / "tiny_factory"
     report = (out / "factory_report.md").read_text()
@@ -43,7 +44,8 @@ def test_factory_report_lines_up_tasks_and_keeps_the_tops(tmp_path: Path) -> Non
     assert "| factory/learning | mid_ppo |" in report and "| factory/learning | top |" in report
     kept = sorted(p.name for p in (out / "models").iterdir())
     assert kept == ["factory-frozen-s0-top.zip", "factory-learning-s0-top.zip"]  # two tiers: none
-    records = factory_study.collect(study, tmp_path / "results")
+    s = open_study(study, tmp_path / "results")
+    records = factory_study.collect(s.study, s.trials, s.out)
     leaves = {(r["condition"], r["leaf"]) for r in records}
     assert ("solo", "inner") in leaves and ("factory/learning", "cart_c") in leaves
     for r in records:  # the leaf's own inner steps: a factory leaf's are a share of the run's

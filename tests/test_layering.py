@@ -7,6 +7,7 @@ imports included: a type-only import is still a dependency).
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -28,7 +29,8 @@ LAYERS: list[set[str]] = [
     {"envs"},
     {"training"},
     {"wiring"},
-    {"run", "loop", "resume", "overview", "plot"},
+    {"run", "loop", "resume", "overview"},
+    {"study", "plot"},
     {"cli"},
 ]
 LAYER_OF = {part: i for i, parts in enumerate(LAYERS) for part in parts}
@@ -94,6 +96,54 @@ def test_no_cycles_between_modules() -> None:
         graph.add_edges_from((name, t) for t in _imports(name, path) if t != "rein2_tiers")
     cycles = list(nx.simple_cycles(graph))
     assert not cycles, f"module import cycles: {cycles}"
+
+
+def _documented_layers() -> dict[int, set[str]]:
+    """The layer block of docs/architecture.md: ``N  name.py  dir/  ...`` (names in its first 32 columns)."""
+    text = (ROOT / "docs" / "architecture.md").read_text()
+    block = text.split("## Layers", 1)[1].split("```", 2)[1]
+    layers: dict[int, set[str]] = {}
+    current = None
+    for line in block.splitlines():
+        if line[:3].strip().isdigit():
+            current = int(line[:3])
+        if current is not None:
+            layers.setdefault(current, set()).update(re.findall(r"([a-z_]+)(?:\.py|/)", line[3:32]))
+    return layers
+
+
+def test_the_documented_layer_table_is_layers() -> None:
+    documented = _documented_layers()
+    assert documented == dict(enumerate(LAYERS)), (
+        f"docs/architecture.md's layer table {documented} != LAYERS {dict(enumerate(LAYERS))}"
+    )
+
+
+def _defines(path: Path, attr: str) -> bool:
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, (ast.ClassDef, ast.FunctionDef)) and node.name == attr:
+            return True
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == attr for t in node.targets
+        ):
+            return True
+    return False
+
+
+def test_registry_string_targets_exist_in_a_layer() -> None:
+    """The registry's lazy ``"module:attr"`` targets are imports too: each names a module of a layer
+    (above the registry: that is why they are strings) that defines the attribute."""
+    from rein2_tiers import registry
+
+    own = [t for table in registry._TABLES.values() for t in table.values() if isinstance(t, str)]
+    ours = [t for t in own if t.startswith("rein2_tiers.")]
+    assert ours, "the registry names no rein2_tiers targets: the test reads the wrong table"
+    for target in ours:
+        module, attr = target.split(":")
+        assert module in MODULES, f"registry target {target}: no module {module}"
+        assert _layer(module) is not None, f"registry target {target}: {module} is in no layer"
+        assert _layer(module) > LAYER_OF["registry"], f"{target} could be a plain import"
+        assert _defines(MODULES[module], attr), f"registry target {target}: {module} defines no {attr}"
 
 
 def test_modules_stay_small() -> None:

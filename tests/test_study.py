@@ -1,20 +1,35 @@
-"""benchmarks/study.py: the study file, overrides, metrics; a whole study interrupted, resumed, skipped."""
+"""rein2_tiers.study: study file, overrides, metrics, CLI; a whole study interrupted, resumed, skipped."""
 
 from __future__ import annotations
 
+import csv
+import json
+import shutil
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import yaml
 from conftest import ROOT, tiny_dict
 
+from rein2_tiers.cli import main as rein2
 from rein2_tiers.config import load_config
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.study import api, metrics, overrides, schema, trials
 
-sys.path.insert(0, str(ROOT / "benchmarks"))
-import paper_table
-import study as st
+st = SimpleNamespace(
+    apply_override=overrides.apply_override,
+    build_trials=trials.build_trials,
+    load_study=schema.load_study,
+    summarise_leaf=metrics.summarise_leaf,
+    downsample=metrics.downsample,
+    MAX_CSV_ROWS=metrics.MAX_CSV_ROWS,
+    TrialBusy=trials.TrialBusy,
+    is_locked=trials.is_locked,
+    trial_lock=trials.trial_lock,
+)
 
 
 def _study(tmp_path: Path, body: str) -> Path:
@@ -111,12 +126,90 @@ def test_snapshot_window_and_downsampling() -> None:
     assert text[-1].split(",")[:2] == ["1200", "12000"]
 
 
+def test_a_trailing_window_ends_at_the_snapshot() -> None:
+    """``window_kind: trailing`` reads (t - w, t]: nothing after t; the centred default is unchanged."""
+    meta = np.arange(1, 201, dtype=float)
+    cols = {"meta_step": meta, "inner_steps": meta, "inner/score": meta, "inner/best": meta}
+    trailing = st.summarise_leaf(cols, "inner", [100], 50, None, kind="trailing")["snapshots"][0]
+    assert trailing["score"] == pytest.approx(np.mean(np.arange(51, 101))) and trailing["rows"] == 50
+    assert trailing["window"] == [50, 100]
+    centred = st.summarise_leaf(cols, "inner", [100], 50, None)["snapshots"][0]
+    assert centred["score"] == pytest.approx(np.mean(np.arange(75, 125))) and centred["window"] == [75, 125]
+    cols["inner/score"] = np.where(meta > 100, 1e6, meta)  # a look-ahead would see the jump
+    assert st.summarise_leaf(cols, "inner", [100], 50, None, kind="trailing")["snapshots"][0]["score"] < 101
+
+
+def _write_study(path: Path, name: str, groups: list[dict[str, object]]) -> Path:
+    path.write_text(yaml.safe_dump({"name": name, "trials": groups}, sort_keys=False))
+    return path
+
+
 @pytest.mark.slow
 def test_quick_study_is_interrupted_resumed_and_skipped(tmp_path: Path) -> None:
-    """``paper_table.py --quick``: 2 CartPole trials in 2 worker processes (the CI check)."""
-    paper_table.quick(tmp_path, workers=2, log=lambda _: None)
-    report = (tmp_path / "quick" / "report.md").read_text()
+    """2 CartPole trials in 2 worker processes: seed 1 interrupted (a shorter budget first), then the
+    whole study (seed 0 new, seed 1 resumed from its checkpoint), then the same command (skipped)."""
+    group = {"config": "configs/cartpole_ppo_dqn.yaml", "seeds": [0, 1], "snapshots": [16, 32], "window": 16}
+    short = _write_study(tmp_path / "short.yaml", "quick", [{**group, "meta_steps": 16, "snapshots": [16]}])
+    full = _write_study(tmp_path / "quick.yaml", "quick", [{**group, "meta_steps": 32}])
+    log = lambda _: None  # noqa: E731
+    _, first = api.run_study(short, workers=0, only=["*-s1"], results=tmp_path, log=log)
+    assert first == {"cartpole_ppo_dqn-base-s1": "ok"}, first
+    _, second = api.run_study(full, workers=2, results=tmp_path, log=log)
+    assert set(second.values()) == {"ok"} and len(second) == 2, second
+    out = tmp_path / "quick"
+    assert json.loads((out / "cartpole_ppo_dqn-base-s1.json").read_text())["resumed_from"] == 16
+    assert json.loads((out / "cartpole_ppo_dqn-base-s0.json").read_text())["resumed_from"] is None
+    _, third = api.run_study(full, workers=2, results=tmp_path, log=log)
+    assert set(third.values()) == {"skipped"}, third
+    for seed in (0, 1):
+        trial = f"cartpole_ppo_dqn-base-s{seed}"
+        summary = json.loads((out / f"{trial}.json").read_text())
+        snaps = summary["leaves"]["inner"]["snapshots"]
+        assert [s["meta_step"] for s in snaps] == [16, 32] and all(s["score"] is not None for s in snaps)
+        assert summary["meta_steps"] >= 32 and summary["inner_steps"] > 0
+        with open(out / f"{trial}.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert 0 < len(rows) <= st.MAX_CSV_ROWS and set(rows[0]) >= {
+            "meta_step",
+            "inner_steps",
+            "score",
+            "best",
+        }
+        assert (out / "runs" / trial / "checkpoint").is_dir()
+    report = (out / "report.md").read_text()
+    assert "| base | 0, 1 |" in report and "Unfinished trials (0 of 2)" in report, report
     assert "paper @" not in report  # snapshots 16 and 32 are none of the paper's
+
+
+@pytest.mark.parametrize("name", ["cp_a2c_early", "factory_tune"])
+def test_committed_reports_rebuild_byte_equal(tmp_path: Path, name: str) -> None:
+    """``rein2 study report`` on a copy of the committed trial files writes the committed reports."""
+    src = ROOT / "benchmarks" / "results" / name
+    dst = tmp_path / name
+    dst.mkdir()
+    for path in src.glob("*.json"):
+        shutil.copy(path, dst)
+        shutil.copy(path.with_suffix(".csv"), dst)
+    study = ROOT / "benchmarks" / "studies" / f"{name}.yaml"
+    assert rein2(["study", "report", str(study), "--results", str(tmp_path)]) == 0
+    reports = sorted(p.name for p in src.glob("*report.md"))
+    assert reports == (["factory_report.md", "report.md"] if "factory" in name else ["report.md"])
+    for report in reports:
+        assert (dst / report).read_text() == (src / report).read_text(), report
+
+
+def test_status_lists_every_committed_trial_as_finished(capsys: pytest.CaptureFixture[str]) -> None:
+    assert rein2(["study", "status", str(ROOT / "benchmarks" / "studies" / "cp_a2c_early.yaml")]) == 0
+    rows = [line.split("\t") for line in capsys.readouterr().out.splitlines()]
+    assert rows and all(state == "finished" for _, state, _ in rows), rows
+
+
+def test_a_bad_study_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text("name: x\ntrials: [{config: configs/tiny_two_tier.yaml, seeds: [0], sead: 1}]\n")
+    assert rein2(["study", "run", str(path), "--results", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("rein2 study: error:") and "sead: unknown key" in err and "\n" not in err
 
 
 def _yaml_blocks(text: str) -> list[str]:
@@ -125,26 +218,29 @@ def _yaml_blocks(text: str) -> list[str]:
 
 def test_documented_study_files_are_valid(tmp_path: Path) -> None:
     """The README's study, the docstring's and the bundled ones build their trials."""
-    doc = (st.__doc__ or "").split("A study file")[1].split("\n\n", 1)[1].split("\n\nAn override")[0]
-    texts = [*_yaml_blocks((ROOT / "README.md").read_text()), "\n".join(x[4:] for x in doc.splitlines())]
-    texts = [t for t in texts if "trials:" in t]
-    assert len(texts) == 2
-    (tmp_path / "readme.yaml").write_text(texts[0])
-    (tmp_path / "doc.yaml").write_text(texts[1])
+    doc = (schema.__doc__ or "").split("A study file")[1].split("\n\n", 1)[1].split("\n\nAn override")[0]
+    docs = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    texts = [b for d in docs for b in _yaml_blocks(d.read_text()) if "trials:" in b]
+    texts.append("\n".join(x[4:] for x in doc.splitlines()))
+    assert len(texts) >= 2  # docs/studies.md's and the docstring's at least
+    paths = []
+    for i, text in enumerate(texts):
+        paths.append(tmp_path / f"doc{i}.yaml")
+        paths[-1].write_text(text)
     bundled = sorted((ROOT / "benchmarks" / "studies").glob("*.yaml"))
-    for path in [tmp_path / "readme.yaml", tmp_path / "doc.yaml", *bundled]:
+    for path in [*paths, *bundled]:
         assert st.build_trials(st.load_study(path), path), path
 
 
 def test_a_trial_is_trained_by_one_process_at_a_time(tmp_path: Path) -> None:
     run_dir = tmp_path / "runs" / "t-base-s0"
     run_dir.parent.mkdir()
-    assert not st._is_locked(run_dir)
-    with st._trial_lock(run_dir):
-        assert st._is_locked(run_dir)
-        with pytest.raises(st.TrialBusy, match="another process"), st._trial_lock(run_dir):
+    assert not st.is_locked(run_dir)
+    with st.trial_lock(run_dir):
+        assert st.is_locked(run_dir)
+        with pytest.raises(st.TrialBusy, match="another process"), st.trial_lock(run_dir):
             pass
-    assert not st._is_locked(run_dir)
+    assert not st.is_locked(run_dir)
 
 
 def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
@@ -161,7 +257,10 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
     proc = subprocess.Popen(
         [
             sys.executable,
-            str(ROOT / "benchmarks" / "study.py"),
+            "-m",
+            "rein2_tiers.cli",
+            "study",
+            "run",
             str(study),
             "--workers",
             "1",
@@ -176,14 +275,14 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
         deadline = time.time() + 120
         while not (run_dir / "checkpoint").is_dir() and time.time() < deadline:
             time.sleep(0.5)
-        assert st._is_locked(run_dir), "the worker should be training"
+        assert st.is_locked(run_dir), "the worker should be training"
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
     deadline = time.time() + 60
-    while st._is_locked(run_dir) and time.time() < deadline:
+    while st.is_locked(run_dir) and time.time() < deadline:
         time.sleep(0.5)
-    assert not st._is_locked(run_dir), "an orphaned worker is still training"
+    assert not st.is_locked(run_dir), "an orphaned worker is still training"
 
 
 @pytest.mark.parametrize(

@@ -1,6 +1,6 @@
 # AMSGrad (cp_adam_silence.yaml: it removed CartPole PPO's post-silence collapses) on the Acrobot PPO linear
 # config, tuning seeds 0-2, the paper's 10 000 meta-steps: does it cost Acrobot anything?
-#   python benchmarks/study.py benchmarks/studies/acrobot_adam_silence.yaml --workers 2
+#   rein2 study run benchmarks/studies/acrobot_adam_silence.yaml --workers 2
 name: acrobot_adam_silence
 description: Acrobot PPO linear with AMSGrad; seeds 0-2, 10 000 meta-steps.
 trials:

@@ -1,7 +1,7 @@
 # The wide action Box of the MountainCar wide configs (mc_bound_explore.yaml) on the Acrobot linear configs.
 # Tuning seeds 0-2, 700 meta-steps (the paper's first Acrobot snapshot). The bound-1 rows on the same seeds and
 # budget are in docs/reproduction.md ("A linear inner agent"; linear_explore_cross / linear_explore_perenv).
-#   python benchmarks/study.py benchmarks/studies/acrobot_bound_explore.yaml --workers 2
+#   rein2 study run benchmarks/studies/acrobot_bound_explore.yaml --workers 2
 name: acrobot_bound_explore
 description: The Acrobot linear configs with outer.action_bound 100; tuning seeds 0-2, 700 meta-steps.
 trials:

@@ -1,5 +1,5 @@
 # A quick study (about a minute on 2 cores): the paper's CartPole PPO config for 100 meta-steps,
-# the paper's observation against zeros, 2 seeds. `python benchmarks/study.py benchmarks/studies/cartpole_quick.yaml`
+# the paper's observation against zeros, 2 seeds. `rein2 study run benchmarks/studies/cartpole_quick.yaml`
 name: cartpole_quick
 description: CartPole-v1, PPO -> DQN, 100 meta-steps; the paper's observation (a_t - a_t-1) against zeros.
 trials:

@@ -1,7 +1,7 @@
 # The three configs that meet issue 9's goal on the held-out seeds 10-12, once more on seeds 20, 21, 22:
 # seeds no run of this project had used before (neither for tuning nor for choosing between variants on
 # 10-12). Paper budgets and snapshots, as in the table1_<env> studies. MountainCar first: the long pole.
-#   python benchmarks/study.py benchmarks/studies/confirm_fresh_seeds.yaml --workers 2
+#   rein2 study run benchmarks/studies/confirm_fresh_seeds.yaml --workers 2
 name: confirm_fresh_seeds
 description: The goal-meeting configs (CartPole PPO wide, Acrobot PPO linear, MountainCar A2C wide) on fresh seeds 20-22.
 trials:

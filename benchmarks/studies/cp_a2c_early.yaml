@@ -1,7 +1,7 @@
 # The CartPole A2C linear config solves (prepared 500.0, 499.7, 480.8 held-out) but its 75 cell (105.9 held-out,
 # 181.2 +- 73.9 on the tuning seeds) is below the paper's PPO row (207.2). Settings not tried before
 # (linear_explore_cross tried log_std 0.19, n_steps 16 and lr x3: all slower). Tuning seeds 0-2, 1 000 meta-steps.
-#   python benchmarks/study.py benchmarks/studies/cp_a2c_early.yaml --workers 2
+#   rein2 study run benchmarks/studies/cp_a2c_early.yaml --workers 2
 name: cp_a2c_early
 description: CartPole A2C linear, the first 1 000 meta-steps; n_steps, log_std and lr; seeds 0-2.
 trials:

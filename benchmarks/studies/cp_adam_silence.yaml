@@ -7,7 +7,7 @@
 # Outcome (docs/reproduction.md, "PPO's first step after a silence, and AMSGrad"): no cost on the tuning seeds;
 # on the fresh seeds 40-47 no collapse with AMSGrad, 2 of 8 without; bundled as
 # configs/cartpole_ppo_dqn_linear_amsgrad_best.yaml.
-#   python benchmarks/study.py benchmarks/studies/cp_adam_silence.yaml --workers 2
+#   rein2 study run benchmarks/studies/cp_adam_silence.yaml --workers 2
 name: cp_adam_silence
 description: CartPole PPO linear (+-1 recheck100, +-2) with AMSGrad, against the post-silence collapse; seeds 0-2.
 trials:

@@ -1,7 +1,7 @@
 # Is the +-2 Box better than +-1 for CartPole PPO, or was held-out seed 10 luck? Both Boxes on ten seeds no
 # run had used (23-32; the fresh-seed confirmation used 20-22), the paper's 2 500 meta-steps. Nothing here
 # was tuned: the configs are the bundled ones as they are.
-#   python benchmarks/study.py benchmarks/studies/cp_box_seeds.yaml --workers 2
+#   rein2 study run benchmarks/studies/cp_box_seeds.yaml --workers 2
 name: cp_box_seeds
 description: CartPole PPO linear, action Box +-1 vs +-2 (the bundled configs), ten fresh seeds 23-32.
 trials:

@@ -9,7 +9,7 @@
 #    that the tiny gradients left after convergence stay tiny steps instead of lr-sized ones.
 # Outcome (docs/reproduction.md, "CartPole: a Box of +-2"): bound2_recheck100 carried to the held-out seeds;
 # without advantage normalisation PPO collapsed anyway; the larger RMSprop eps slowed A2C's start.
-#   python benchmarks/study.py benchmarks/studies/cp_robust_explore.yaml --workers 2
+#   rein2 study run benchmarks/studies/cp_robust_explore.yaml --workers 2
 name: cp_robust_explore
 description: CartPole linear PPO / A2C (n_steps 4) at 2 500 meta-steps; Box width, advantage normalisation, RMSprop eps; seeds 0-2.
 trials:

@@ -1,6 +1,6 @@
 # The factory study (docs/factory.md) on held-out seeds 10-15 (seeds 0-2 were for tuning; 13-15 added to tell the learning top from the frozen one):
 # does each tier add to the one below, at equal inner-env steps per leaf?
-#   python benchmarks/factory_study.py benchmarks/studies/factory_cartpole.yaml --workers 2
+#   rein2 study run benchmarks/studies/factory_cartpole.yaml --workers 2
 # (a) the three-tier factory (configs/factory_cartpole.yaml: learning top, trainable middles)
 # (b) the same middle meta-learners as independent two-tier runs, one per task
 # (c) the factory with its top frozen at its initial weights
@@ -8,6 +8,7 @@
 #     horizon, here 1 step, so a top step costs what a factory step costs)
 # plus the tops tried on the way (docs/factory.md: every configuration tried)
 name: factory_cartpole
+factory_report: true
 description: Three-tier CartPole-family factory vs independent two-tier runs, frozen top and frozen middles; seeds 10-15, 1 000 meta-steps.
 trials:
   - config: configs/factory_cartpole.yaml

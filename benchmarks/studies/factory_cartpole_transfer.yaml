@@ -1,13 +1,14 @@
 # Carrying the factory to tasks it never saw (docs/factory.md, "Transfer"), seeds 10-12.
 # Needs the trained tops of benchmarks/studies/factory_cartpole.yaml (its factory_study run keeps
 # them in benchmarks/results/factory_cartpole/models/); run from the repository root:
-#   python benchmarks/factory_study.py benchmarks/studies/factory_cartpole_transfer.yaml --workers 2
+#   rein2 study run benchmarks/studies/factory_cartpole_transfer.yaml --workers 2
 # Per held-out CartPole variant (short pole, weak force, heavy pole):
 #   transfer_d     as transfer, under the top of the frozen-middles factory (the only learner there)
 #   transfer       a new middle node under the trained top (frozen), which writes its learned vector
 #   untrained_top  the same, under a top at its initial weights ("a middle node with untrained weights")
 #   two_tier       a fresh two-tier run on the variant (same initial networks: seed_name mid / leaf)
 name: factory_cartpole_transfer
+factory_report: true
 description: A new middle node on a held-out CartPole variant under the factory's trained top, vs an untrained top and a fresh two-tier run; seeds 10-12, 600 meta-steps.
 trials:
   - config: configs/factory_cartpole_transfer.yaml

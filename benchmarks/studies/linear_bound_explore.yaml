@@ -3,7 +3,7 @@
 # Tuning seeds 0-2, the full 2 500 meta-steps. The bound-1 baselines on the same seeds:
 # linear_explore_stability.yaml (target_kl_005 = the CartPole PPO config) and linear_explore_perenv.yaml (the
 # A2C config). Acrobot was not tried.
-#   python benchmarks/study.py benchmarks/studies/linear_bound_explore.yaml --workers 2
+#   rein2 study run benchmarks/studies/linear_bound_explore.yaml --workers 2
 name: linear_bound_explore
 description: The CartPole linear configs with outer.action_bound 100; tuning seeds 0-2.
 trials:

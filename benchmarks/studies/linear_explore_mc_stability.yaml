@@ -1,7 +1,7 @@
 # MountainCar linear PPO/A2C over 5 000 meta-steps on the tuning seeds: on held-out seed 10 the first
 # MountainCar PPO config (trial 5: one epoch, lr 2.9e-2) fell from ~-130 to -200 at ~6 000 meta-steps and
 # stayed there (every reward equal: no gradient). Candidates with bounded updates.
-#   python benchmarks/study.py benchmarks/studies/linear_explore_mc_stability.yaml --workers 2
+#   rein2 study run benchmarks/studies/linear_explore_mc_stability.yaml --workers 2
 name: linear_explore_mc_stability
 description: MountainCar linear meta-learners at 5 000 meta-steps on seeds 0-2; which ones stay off the -200 floor.
 trials:

@@ -2,7 +2,7 @@
 # on held-out seed 11 it collapsed from 500 to ~9 at meta-step ~2 300 (one failing sample among
 # solvers -> a huge update, approx_kl in the thousands -> every later agent fails, every reward equal,
 # no gradient ever again). Variants that bound PPO's step.
-#   python benchmarks/study.py benchmarks/studies/linear_explore_stability.yaml --workers 2
+#   rein2 study run benchmarks/studies/linear_explore_stability.yaml --workers 2
 name: linear_explore_stability
 description: CartPole linear PPO at 2 500 meta-steps on seeds 0-2; bounding the update after convergence.
 trials:

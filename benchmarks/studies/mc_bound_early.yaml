@@ -1,7 +1,7 @@
 # The wide action Box (mc_bound_explore.yaml) lifts MountainCar's plateau but learns more slowly at first:
 # -167.5 +- 21.6 @ 250 on seeds 0-2 and about -197 on held-out seeds 10 and 11, against -131 for the clipped
 # Box. Which Box width, or which starting exploration, keeps the early speed? Tuning seeds 0-2, 1 000 meta-steps.
-#   python benchmarks/study.py benchmarks/studies/mc_bound_early.yaml --workers 2
+#   rein2 study run benchmarks/studies/mc_bound_early.yaml --workers 2
 name: mc_bound_early
 description: MountainCar PPO linear, the first 1 000 meta-steps, action Box widths and starting log_std; seeds 0-2.
 trials:

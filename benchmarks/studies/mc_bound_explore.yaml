@@ -3,7 +3,7 @@
 # ("push with the velocity", -129.9) and the gradient is zero (docs/reproduction.md). A linear argmax
 # Q-network only cares about the direction of its weight vector, so a wide Box (outer.action_bound 100)
 # removes the corners without changing which agents can be generated. Tuning seeds 0-2, 20 000 meta-steps.
-#   python benchmarks/study.py benchmarks/studies/mc_bound_explore.yaml --workers 2
+#   rein2 study run benchmarks/studies/mc_bound_explore.yaml --workers 2
 name: mc_bound_explore
 description: MountainCar linear agents with a wide action Box (no clip corners); tuning seeds 0-2.
 trials:

@@ -2,7 +2,7 @@
 # clipped Box's early speed (-149.7 @ 250 vs -148.4) with the wide Box's later gain. Does it hold to 20 000
 # meta-steps? Tuning seeds 0-2; 100-episode re-checks (selection only) since the held-out bound100 run on
 # seed 11 prepared a lucky agent (-112.4) with 20.
-#   python benchmarks/study.py benchmarks/studies/mc_bound_std.yaml --workers 2
+#   rein2 study run benchmarks/studies/mc_bound_std.yaml --workers 2
 name: mc_bound_std
 description: MountainCar PPO linear, action_bound 100, log_std_init 1.2, 20 000 meta-steps; seeds 0-2.
 trials:

@@ -7,7 +7,7 @@
 #   recheck100    the best-agent re-check on 100 episodes instead of 20 (selection only)
 #   std_m2/_m4    the meta-policy's exploration log_std_init -2 / -4 (argmax is scale-invariant, so a small
 #                 sigma around a mean near 0 still draws every direction; near the clip bound it is local)
-#   python benchmarks/study.py benchmarks/studies/mc_solve_explore.yaml --workers 2
+#   rein2 study run benchmarks/studies/mc_solve_explore.yaml --workers 2
 name: mc_solve_explore
 description: MountainCar linear agents past the -130 plateau; tuning seeds 0-2, 20 000 meta-steps.
 trials:

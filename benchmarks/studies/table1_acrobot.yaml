@@ -1,7 +1,7 @@
 # Table 1, Acrobot-v1, meta-steps 700 (all), 3 500 (PPO rows) and 10 000 (best PPO) on seeds never used for tuning;
 # paper-faithful vs best.
 # Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
-#   python benchmarks/study.py benchmarks/studies/table1_acrobot.yaml --workers 2
+#   rein2 study run benchmarks/studies/table1_acrobot.yaml --workers 2
 name: table1_acrobot
 description: Acrobot-v1 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 12.
 trials:

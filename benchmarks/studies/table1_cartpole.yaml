@@ -1,6 +1,6 @@
 # Table 1, CartPole-v1, at the paper's budget (2 500 meta-steps), on seeds never used for tuning.
 # The paper-faithful configs beside our best formulation (docs/reproduction.md).
-#   python benchmarks/study.py benchmarks/studies/table1_cartpole.yaml --workers 2
+#   rein2 study run benchmarks/studies/table1_cartpole.yaml --workers 2
 name: table1_cartpole
 description: CartPole-v1 REIN-2 at 2 500 meta-steps; paper-faithful vs best; held-out seeds 10, 11, 12.
 trials:

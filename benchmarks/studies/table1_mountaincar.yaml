@@ -1,6 +1,6 @@
 # Table 1, MountainCar-v0, first snapshot (meta-step 250) on seeds never used for tuning; paper-faithful vs best.
 # Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
-#   python benchmarks/study.py benchmarks/studies/table1_mountaincar.yaml --workers 2
+#   rein2 study run benchmarks/studies/table1_mountaincar.yaml --workers 2
 name: table1_mountaincar
 description: MountainCar-v0 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 12.
 trials:

@@ -3,8 +3,8 @@
 # 70 000 meta-steps takes ~9-15 min of one core, 150 000 ~20-32 min, while every agent still fails (a better
 # agent ends its episodes earlier, so a run only gets faster). 18 trials: ~3.2 h of one core at 70 000, ~6.4 h
 # at 150 000 (half that with --workers 2 on an idle machine).
-#   python benchmarks/study.py benchmarks/studies/table1_mountaincar_full.yaml --workers 2
-#   python benchmarks/study.py benchmarks/studies/table1_mountaincar_full.yaml --only 'mountaincar_ppo_dqn_best-base-s10'
+#   rein2 study run benchmarks/studies/table1_mountaincar_full.yaml --workers 2
+#   rein2 study run benchmarks/studies/table1_mountaincar_full.yaml --only 'mountaincar_ppo_dqn_best-base-s10'
 # Now at 70 000; raise meta_steps to 150000 and add 150000 to snapshots to continue every finished run from its
 # checkpoint (the study runner resumes them).
 name: table1_mountaincar_full

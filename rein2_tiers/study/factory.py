@@ -1,41 +1,32 @@
-"""The factory study: does each tier add to the one below, at equal inner-env steps per leaf?
+"""``factory_report.md``: does each tier add to the one below, at equal inner-env steps per leaf?
 
-    python benchmarks/factory_study.py benchmarks/studies/factory_cartpole.yaml --workers 2
-    python benchmarks/factory_study.py benchmarks/studies/factory_cartpole.yaml --report   # tables only
+Written beside ``report.md`` for a study with ``factory_report: true``. The trials are read per
+*task*: a leaf's env id and kwargs, so a factory's leaf and the two-tier run on the same task line
+up. Each trials entry is one condition (its ``label``; a variant name is appended when there are
+several). Per condition and task: the generated-agent mean over the first and the last quarter of
+the run, the mean over the first ``S`` inner steps of that leaf (S = the smallest budget any trial
+of the task reached: the fair axis, since a factory's tiers above the leaves consume no inner
+steps of their own), the prepared agent's 100-episode score, and the leaf's inner steps to its
+first confirmed solver (best-so-far >= the solve threshold); per condition and meta-learner: mean
+reward over the first and last 50 meta-steps.
 
-A study file of ``benchmarks/study.py`` (configs x variants x seeds; resumable, local processes or
-Ray, per-trial JSON + CSV committed under ``benchmarks/results/<study>/``), read per *task*: a
-leaf's env id and kwargs, so a factory's leaf and the two-tier run on the same task line up.
-Each trials entry is one condition (its ``label``; a variant name is appended when there are
-several). Each finished trial's root models (e.g. the trained top) are copied to
+After a run, each finished factory trial's root models (e.g. the trained top) are copied to
 ``<study>/models/<trial>-<node>.zip`` for a transfer study to start from (``learner.init_from``).
-Writes ``factory_report.md`` beside the study's ``report.md``:
-
-* per condition and task: the generated-agent mean over the first and the last quarter of the
-  run, the mean over the first ``S`` inner steps of that leaf (S = the smallest budget any trial
-  of the task reached: the fair axis, since a factory's tiers above the leaves consume no inner
-  steps of their own), the prepared agent's 100-episode score, and the leaf's inner steps to its
-  first confirmed solver (best-so-far >= the solve threshold);
-* per condition and meta-learner: mean reward over the first and last 50 meta-steps.
 """
 
 from __future__ import annotations
 
-import argparse
-import csv
 import json
 import shutil
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import study as study_runner
-
-from rein2_tiers.errors import Rein2Error
+from rein2_tiers.study.format import leaf_curve
+from rein2_tiers.study.schema import StudyFile
+from rein2_tiers.study.trials import Trial, trial_status
 
 
 def task_name(entry: dict[str, Any]) -> str:
@@ -49,40 +40,22 @@ def task_name(entry: dict[str, Any]) -> str:
     )
 
 
-def _leaf_curve(path: Path, leaf: str, single: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(leaf inner steps, generated score, best) from a trial's downsampled CSV."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    pre = "" if single else f"{leaf}/"
-    steps_key = "inner_steps" if single else f"{leaf}/inner_steps"
-    steps = np.array([float(r[steps_key]) for r in rows])
-    score = np.array([float(r[f"{pre}score"]) for r in rows])
-    best = np.array([float(r[f"{pre}best"]) for r in rows])
-    return steps, score, best
-
-
-def _condition(trial: study_runner.Trial, group_variants: int) -> str:
+def _condition(trial: Trial, group_variants: int) -> str:
     return trial.label if group_variants == 1 else f"{trial.label}/{trial.variant}"
 
 
-def collect(study_path: str | Path, results: Path) -> list[dict[str, Any]]:
+def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[str, Any]]:
     """One record per finished trial and leaf: condition, task, seed and its numbers."""
-    study = study_runner.load_study(study_path)
-    trials = study_runner.build_trials(study, study_path)
-    out = results / study.name
     records = []
     for trial in trials:
-        path = out / f"{trial.id}.json"
-        if study_runner.trial_status(trial, out) != "finished":
+        if trial_status(trial, out) != "finished":
             continue
-        data = json.loads(path.read_text())
+        data = json.loads((out / f"{trial.id}.json").read_text())
         n_variants = len(study.trials[trial.group].variants)
         for leaf, entry in data["leaves"].items():
-            steps, score, best = _leaf_curve(out / f"{trial.id}.csv", leaf, len(data["leaves"]) == 1)
+            steps, score, best = leaf_curve(out / f"{trial.id}.csv", leaf, len(data["leaves"]) == 1)
             first = (entry.get("first_solved") or {}).get("best")
-            quarter = max(
-                1, len(score) // 4
-            )  # trials summarised before the study kept quarters: the CSV's bins
+            quarter = max(1, len(score) // 4)  # trials summarised before quarters were kept: the CSV's
             quarters = entry.get("quarters") or {
                 "first": float(np.mean(score[:quarter])),
                 "last": float(np.mean(score[-quarter:])),
@@ -130,7 +103,7 @@ def mean_within(steps: np.ndarray, score: np.ndarray, budget: float) -> float:
     return float(np.mean(score[mask])) if mask.any() else float("nan")
 
 
-def make_report(records: list[dict[str, Any]], title: str) -> str:
+def make_factory_report(records: list[dict[str, Any]], title: str) -> str:
     lines = [f"# Factory study {title}", ""]
     if not records:
         return "\n".join([*lines, "No finished trials yet.", ""])
@@ -186,16 +159,21 @@ def make_report(records: list[dict[str, Any]], title: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def keep_top_models(study_path: str | Path, results: Path) -> list[Path]:
-    """Copy each finished factory trial's root models to ``<study>/models/<trial>-<node>.zip`` (committed).
+def write_factory_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
+    text = make_factory_report(collect(study, trials, out), study.name)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "factory_report.md").write_text(text)
+    return text
+
+
+def keep_top_models(trials: Sequence[Trial], out: Path) -> list[Path]:
+    """Copy each finished factory trial's root models to ``<study>/models/<trial>-<node>.zip``.
 
     Run directories are not committed; a trained top is what a transfer study starts from.
     """
-    study = study_runner.load_study(study_path)
-    out = results / study.name
     kept = []
-    for trial in study_runner.build_trials(study, study_path):
-        if study_runner.trial_status(trial, out) != "finished":
+    for trial in trials:
+        if trial_status(trial, out) != "finished":
             continue
         if sum(n.env is None for n in trial.config.hierarchy.nodes) < 2:
             continue  # two tiers: nothing above the meta-learner to carry over
@@ -207,39 +185,3 @@ def keep_top_models(study_path: str | Path, results: Path) -> list[Path]:
                 shutil.copyfile(src, dst)
                 kept.append(dst)
     return kept
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    study_runner.add_run_arguments(parser)
-    parser.add_argument("--report", action="store_true", help="only rewrite and print factory_report.md")
-    args = parser.parse_args(argv)
-    try:
-        study = study_runner.load_study(args.study)
-        outcome: dict[str, str] = {}
-        if not args.report:
-            _, outcome = study_runner.run_study(
-                args.study,
-                workers=args.workers,
-                ray=args.ray,
-                address=args.address,
-                only=args.only,
-                results=args.results,
-                log=lambda line: print(line) if line.startswith(("  ", "study")) else None,
-            )
-            for path in keep_top_models(args.study, Path(args.results)):
-                print(f"kept {path}")
-        text = make_report(collect(args.study, Path(args.results)), study.name)
-    except Rein2Error as err:
-        print(f"factory_study: error: {err}", file=sys.stderr)
-        return 2
-    out = Path(args.results) / study.name / "factory_report.md"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
-    print(text)
-    failed = [k for k, v in outcome.items() if v not in ("ok", "skipped")]
-    return 1 if failed else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,101 @@
+"""``rein2 study run | status | report | plot | rehash``: the study group of the ``rein2`` command.
+
+Parsing and printing only; the work is in :mod:`rein2_tiers.study.api`. Registered from
+``rein2_tiers.cli`` by ``add_parser`` / ``main``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+HELP = "run a study (configs x variants x seeds), or show, report or plot its trials"
+
+
+def _study_args(p: argparse.ArgumentParser, many: bool = False) -> None:
+    if many:
+        p.add_argument("studies", nargs="+", metavar="study", help="study YAML file(s)")
+    else:
+        p.add_argument("study", help="study YAML file")
+    p.add_argument(
+        "--results",
+        default=None,
+        help="parent of the study's results folder (default: benchmarks/results of the study's checkout)",
+    )
+
+
+def add_parser(sub: Any) -> None:
+    """Add ``study`` and its subcommands to the ``rein2`` subparsers."""
+    p = sub.add_parser("study", help=HELP, description=HELP)
+    cmds = p.add_subparsers(dest="study_command", required=True)
+    run = cmds.add_parser("run", help="train the study's unfinished trials (resuming them), then report")
+    _study_args(run)
+    run.add_argument("--workers", type=int, default=2, help="trials at once (0: in this process)")
+    run.add_argument("--ray", action="store_true", help="run trials as Ray tasks on a local Ray")
+    run.add_argument(
+        "--address", default=None, help="run trials as Ray tasks on this Ray cluster (auto, HOST:PORT)"
+    )
+    run.add_argument("--only", action="append", help="trial-id glob (or substring); repeatable")
+    run.add_argument("--plot", action="store_true", help="also draw <study>/<label>.png per trials entry")
+    status = cmds.add_parser("status", help="list the trials: finished, running, partial, failed, new")
+    _study_args(status)
+    report = cmds.add_parser("report", help="rebuild report.md (and factory_report.md) from the trial files")
+    _study_args(report, many=True)
+    report.add_argument("--plot", action="store_true", help="also draw the PNGs")
+    plot = cmds.add_parser("plot", help="draw <study>/<label>.png per trials entry from the trial files")
+    _study_args(plot)
+    rehash = cmds.add_parser(
+        "rehash",
+        help="after a change that keeps behaviour: accept finished trials under the current config hash",
+    )
+    _study_args(rehash)
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run one ``rein2 study`` subcommand; Rein2Error propagates to ``rein2``'s one-line handler."""
+    from rein2_tiers.study import api
+
+    cmd = args.study_command
+    if cmd == "status":
+        for trial_id, state, digest in api.study_status(args.study, args.results):
+            print(f"{trial_id}\t{state}\t{digest}")
+        return 0
+    if cmd == "report":
+        for study in args.studies:
+            for path in api.report_study(study, args.results, plots=args.plot):
+                print(
+                    path.read_text() if len(args.studies) == 1 and path.suffix == ".md" else f"wrote {path}"
+                )
+        return 0
+    if cmd == "plot":
+        from rein2_tiers.study.report import write_plots
+
+        s = api.open_study(args.study, args.results)
+        for path in write_plots(s.study, s.trials, s.out):
+            print(f"wrote {path}")
+        return 0
+    if cmd == "rehash":
+        from rein2_tiers.study.report import rehash
+
+        s = api.open_study(args.study, args.results)
+        for line in rehash(s.trials, s.out):
+            print(line)
+        return 0
+    try:
+        _, outcome = api.run_study(
+            args.study,
+            workers=args.workers,
+            ray=args.ray,
+            address=args.address,
+            only=args.only,
+            results=args.results,
+            plots=args.plot,
+        )
+    except KeyboardInterrupt:
+        print("interrupted: rerun the same command to resume", file=sys.stderr)
+        return 130
+    failed = [k for k, v in outcome.items() if v not in ("ok", "skipped")]
+    if failed:
+        print(f"{len(failed)} trial(s) not finished: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
