@@ -1,4 +1,4 @@
-"""``rein2 study run --address``: a real two-node Ray cluster on this machine, its worker node killed mid-trial.
+"""``rein2 study run --address`` on a real two-node Ray cluster (this machine), a node killed mid-trial.
 
 The head and a second node are started the usual way (``ray start --head``, ``ray start --address``),
 each in its own session with its own free ports and temp folder, so the test clashes with no other
@@ -135,10 +135,10 @@ def test_a_killed_worker_node_costs_only_the_work_since_the_checkpoint(tmp_path:
         worker = _start_node([f"--address={address}", *_node_args(ports[7:])], env, tmp_path / "worker.log")
         procs.append(worker)
         driver_log = tmp_path / "driver.log"
+        command = [sys.executable, "-m", "rein2_tiers.cli", "study", "run", str(study)]
         with open(driver_log, "wb") as f:
             driver = subprocess.Popen(
-                [sys.executable, "-m", "rein2_tiers.cli", "study", "run", str(study), "--address", address]
-                + ["--results", str(results)],
+                [*command, "--address", address, "--results", str(results)],
                 stdout=f,
                 stderr=subprocess.STDOUT,
                 env=env,
