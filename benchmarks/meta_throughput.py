@@ -16,14 +16,11 @@ each. ``--extrapolate`` adds the wall/CPU time of that many meta-steps at the me
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
 
 for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # this checkout's rein2_tiers, installed or not
-sys.path.insert(1, str(ROOT / "benchmarks"))
 
 import argparse
 import json
@@ -33,7 +30,8 @@ import time
 from typing import Any
 
 import yaml
-from study import apply_override
+
+from rein2_tiers.study.overrides import apply_override
 
 
 def measure(

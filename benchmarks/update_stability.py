@@ -15,16 +15,17 @@ import csv
 import statistics
 from pathlib import Path
 
+from rein2_tiers.study.format import read_columns
+
 BLOCK = 250
 
 
 def block_means(trial_csv: Path) -> list[float]:
     """Mean score per block of ``BLOCK`` meta-steps, in order."""
     blocks: dict[int, list[float]] = {}
-    with trial_csv.open() as f:
-        for row in csv.DictReader(f):
-            step = int(row["meta_step"])
-            blocks.setdefault((step - 1) // BLOCK, []).append(float(row["score"]))
+    cols = read_columns(trial_csv)
+    for step, score in zip(cols.get("meta_step", []), cols.get("score", []), strict=True):
+        blocks.setdefault(int(step - 1) // BLOCK, []).append(float(score))
     return [statistics.fmean(blocks[b]) for b in sorted(blocks)]
 
 

@@ -112,3 +112,16 @@ def read_csv(path: Path) -> list[dict[str, str]]:
 def meta_rows(run_dir: Path) -> list[dict[str, str]]:
     """The rows of a run's ``meta_steps/progress.csv``."""
     return read_csv(run_dir / "meta_steps" / "progress.csv")
+
+
+def bench_script(name: str) -> Any:
+    """Import ``benchmarks/<name>.py`` as module ``name`` (they are scripts, not a package)."""
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # so its dataclasses and pickled functions find their module
+    spec.loader.exec_module(module)
+    return module

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import sys
 import tempfile
 from pathlib import Path
 
-from conftest import CONFIGS, ROOT
+from conftest import CONFIGS, bench_script
 
-sys.path.insert(0, str(ROOT / "benchmarks"))
-import meta_throughput as mt
+mt = bench_script("meta_throughput")
 
 
 def test_measure_reports_the_run_and_removes_it(tmp_path: Path) -> None:

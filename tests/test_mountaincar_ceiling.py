@@ -1,13 +1,9 @@
 """benchmarks/mountaincar_ceiling.py: its batched rollouts give gymnasium's returns, episode for episode."""
 
-import sys
-from pathlib import Path
-
 import numpy as np
+from conftest import bench_script
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-
-import mountaincar_ceiling as ceiling
+ceiling = bench_script("mountaincar_ceiling")
 
 
 def test_simulator_matches_gymnasium() -> None:

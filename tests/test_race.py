@@ -3,23 +3,18 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import bench_script
 
 pytest.importorskip("sb3_contrib")
 pytest.importorskip("cma")
 
 
 def _race():
-    spec = importlib.util.spec_from_file_location("race", ROOT / "benchmarks" / "race.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return bench_script("race")
 
 
 def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-from conftest import ROOT
+from conftest import bench_script
 
-sys.path.insert(0, str(ROOT / "benchmarks"))
-import update_stability
+update_stability = bench_script("update_stability")
 
 
 def test_a_mid_run_collapse_is_the_worst_block_and_the_largest_kl_is_read_from_sb3(tmp_path: Path) -> None:

@@ -1,6 +1,6 @@
 # The base of the A2C linear-formulation Optuna study (tune.py samples the meta-learner and outer knobs):
-# the PPO study's base (../cartpole_ppo_linear/base.yaml) with an A2C meta-learner. Tuning seeds 0-2.
-#   python benchmarks/tune.py benchmarks/results/tune/cartpole_a2c_linear/base.yaml --trials 15 --meta-steps 1000 \
+# the PPO study's base (cartpole_ppo_linear.yaml) with an A2C meta-learner. Tuning seeds 0-2.
+#   python benchmarks/tune.py benchmarks/tune_configs/cartpole_a2c_linear.yaml --trials 15 --meta-steps 1000 \
 #       --obs-bounds --out benchmarks/results/tune/cartpole_a2c_linear [--sampler-seed 1]
 name: cartpole_a2c_dqn_linear_tune
 seed: 0

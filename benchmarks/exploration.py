@@ -1,15 +1,19 @@
-"""One exploration trial: a config, dotted overrides and a seed -> one summary JSON in this folder.
+"""The exploration trials of docs/reproduction.md: one config, dotted overrides and a seed per JSON.
 
-Kept beside its results as their provenance (the tuning-seed ablations of docs/reproduction.md
-were run with it before benchmarks/study.py existed). Each JSON records the command that made it.
+The tuning-seed ablations were run with this before ``rein2 study`` existed; their JSONs, in
+``benchmarks/results/exploration/``, record the command that made each (under this script's old
+path, ``benchmarks/results/exploration/explore.py``: the arguments are the same). ``summarize``
+rebuilds that folder's ``summary.md`` from the JSONs.
 
-    python benchmarks/results/exploration/explore.py configs/cartpole_ppo_dqn.yaml --seed 0 \
+    python benchmarks/exploration.py run configs/cartpole_ppo_dqn.yaml --seed 0 \
         --steps 1000 --name cp-ppo-zeros --set hierarchy.nodes.0.outer.observation=zeros
+    python benchmarks/exploration.py summarize > benchmarks/results/exploration/summary.md
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
 import csv
 import json
 import sys
@@ -23,10 +27,9 @@ import yaml
 
 from rein2_tiers.config import parse_config
 from rein2_tiers.run import train
+from rein2_tiers.study.overrides import apply_override
 
-HERE = Path(__file__).parent
-sys.path.insert(0, str(HERE.parents[1]))  # benchmarks/: the study runner's dotted overrides
-from study import apply_override
+RESULTS = Path(__file__).resolve().parent / "results" / "exploration"
 
 WINDOW = 50
 
@@ -44,16 +47,17 @@ def snapshots(rows: list[dict[str, str]], leaf: str, points: list[int]) -> dict[
     return out
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def explore(argv: list[str]) -> None:
+    """One trial -> ``<out>/<name>-s<seed>.json``."""
+    parser = argparse.ArgumentParser(prog="exploration.py run", description="one exploration trial")
     parser.add_argument("config")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, required=True, help="meta-steps")
     parser.add_argument("--name", required=True, help="trial name; the file is NAME-sSEED.json")
     parser.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE", help="YAML-valued overrides")
     parser.add_argument("--snapshots", type=int, nargs="*", default=[75, 1000, 2500])
-    parser.add_argument("--out", default=str(HERE))
-    args = parser.parse_args()
+    parser.add_argument("--out", default=str(RESULTS))
+    args = parser.parse_args(argv)
     torch.set_num_threads(1)
     data = yaml.safe_load(Path(args.config).read_text())
     overrides = {}
@@ -79,7 +83,7 @@ def main() -> None:
             error = f"{type(err).__name__}: {err}"[:500]
     scores = [float(r[f"{leaf}/score"]) for r in rows]
     summary = {
-        "command": "python benchmarks/results/exploration/explore.py " + " ".join(sys.argv[1:]),
+        "command": "python benchmarks/exploration.py run " + " ".join(argv),
         "name": args.name,
         "config": args.config,
         "seed": args.seed,
@@ -95,6 +99,43 @@ def main() -> None:
     Path(args.out).mkdir(parents=True, exist_ok=True)
     (Path(args.out) / f"{args.name}-s{args.seed}.json").write_text(json.dumps(summary, indent=1))
     print(json.dumps(summary))
+
+
+def summarize(folder: Path = RESULTS) -> None:
+    """Print the markdown table of the exploration trials in ``folder`` (one JSON per trial and seed).
+
+    Per trial: the mean generated-agent score in a 50-meta-step window around each snapshot, the
+    prepared agent's 100-episode score, and the error if the run died.
+    """
+    groups: dict[str, list[dict]] = collections.defaultdict(list)
+    for path in sorted(folder.glob("*.json")):
+        trial = json.loads(path.read_text())
+        groups[trial["name"]].append(trial)
+    snaps = sorted({int(s) for trials in groups.values() for t in trials for s in t["snapshots"]})
+    head = " | ".join(f"score @ {s}" for s in snaps)
+    print(f"| trial | overrides | seeds | {head} | prepared (100 ep.) | errors |")
+    print("|---|---|---|" + "---|" * len(snaps) + "---|---|")
+    for name, trials in groups.items():
+        trials.sort(key=lambda t: t["seed"])
+        cells = []
+        for snap in map(str, snaps):
+            values = [t["snapshots"][snap]["mean"] for t in trials if snap in t["snapshots"]]
+            mean = f" (**{sum(values) / len(values):.0f}**)" if values else ""
+            cells.append(" / ".join(f"{v:.0f}" for v in values) + mean)
+        prepared = " / ".join(f"{t['prepared']['mean']:.0f}" if t["prepared"] else "died" for t in trials)
+        overrides = ", ".join(f"`{k.split('.')[-1]}={v}`" for k, v in trials[0]["overrides"].items()) or "—"
+        errors = "; ".join(sorted({t["error"].split(":")[0] for t in trials if t["error"]}))
+        seeds = ",".join(str(t["seed"]) for t in trials)
+        print(f"| {name} | {overrides} | {seeds} | " + " | ".join(cells) + f" | {prepared} | {errors} |")
+
+
+def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "run":
+        explore(sys.argv[2:])
+    elif sys.argv[1:] == ["summarize"]:
+        summarize()
+    else:
+        sys.exit("usage: exploration.py run CONFIG ... | exploration.py summarize")
 
 
 if __name__ == "__main__":
