@@ -16,7 +16,6 @@ Run the same command in a second shell to use a second core: both share the SQLi
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import tempfile
 import time
@@ -30,6 +29,7 @@ import yaml
 
 from rein2_tiers.config import parse_config
 from rein2_tiers.run import train
+from rein2_tiers.study.format import read_progress
 
 
 def sample(trial: optuna.Trial, algo: str, obs_bounds: bool = False) -> dict[str, Any]:
@@ -80,9 +80,7 @@ def run_seed(base: dict[str, Any], params: dict[str, Any], seed: int, meta_steps
     leaf = cfg.hierarchy.nodes[-1].id
     with tempfile.TemporaryDirectory() as out:
         result = train(cfg, out_dir=out)
-        with open(result.run_dir / "meta_steps" / "progress.csv") as f:
-            rows = list(csv.DictReader(f))
-    scores = np.array([float(r[f"{leaf}/score"]) for r in rows])
+        scores = read_progress(result.run_dir / "meta_steps" / "progress.csv")[f"{leaf}/score"]
     return {
         "seed": seed,
         "auc": float(scores.mean()),

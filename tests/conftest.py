@@ -125,3 +125,23 @@ def bench_script(name: str) -> Any:
     sys.modules[name] = module  # so its dataclasses and pickled functions find their module
     spec.loader.exec_module(module)
     return module
+
+
+def replayed_mean(prepared: Any) -> float:
+    """A prepared agent's zip scored by SB3 alone (``DQN.load`` + ``evaluate_policy``), one episode per
+    recorded seed: what the run reported as its mean, if the zip is the agent that was scored."""
+    import gymnasium as gym
+    import numpy as np
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    model = DQN.load(prepared.path, device="cpu")
+    returns = []
+    for seed in prepared.seeds:
+        venv = DummyVecEnv([lambda: gym.make(prepared.env_id)])
+        venv.seed(seed)
+        kwargs = {"n_eval_episodes": 1, "deterministic": True, "return_episode_rewards": True}
+        r, _ = evaluate_policy(model, venv, **kwargs)
+        returns.append(r[0])
+    return float(np.mean(returns))

@@ -16,7 +16,7 @@ from rein2_tiers.config import parse_config
 from rein2_tiers.envs.lockstep import _held_reward
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.wiring import build_system
-from tests.conftest import CONFIGS, meta_rows, tiny_dict
+from tests.conftest import CONFIGS, meta_rows, replayed_mean, tiny_dict
 
 TINY = yaml.safe_load((CONFIGS / "tiny_three_tier.yaml").read_text())
 
@@ -165,4 +165,4 @@ def test_rolled_out_leaves_are_recorded(tmp_path: Path, batched: bool) -> None:
         scores = [float(r[f"{leaf}/score"]) for r in rows]
         assert all(s >= 8 for s in scores)  # a CartPole episode lasts at least 8 steps
         assert float(rows[-1][f"{leaf}/best"]) == max(float(r[f"{leaf}/best"]) for r in rows)
-        assert result.leaves[leaf].mean > 0
+        assert result.leaves[leaf].mean == pytest.approx(replayed_mean(result.leaves[leaf]))

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import pytest
-from conftest import CountingBackend, tiny_dict
+from conftest import CountingBackend, replayed_mean, tiny_dict
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
@@ -159,7 +159,8 @@ def test_trainer_uses_it_for_n_envs(tmp_path, monkeypatch) -> None:  # type: ign
     assert [int(r["meta_step"]) for r in rows] == list(range(2, 17, 2))  # each SB3 step: 2 meta-steps
     inner = [int(r["inner_steps"]) for r in rows]
     assert all(b > a for a, b in itertools.pairwise(inner)) and result.inner_steps == inner[-1]
-    assert result.meta_steps == 16 and result.leaves["inner"].mean > 0
+    assert result.meta_steps == 16
+    assert result.leaves["inner"].mean == pytest.approx(replayed_mean(result.leaves["inner"]))
 
 
 def test_n_envs_needs_a_two_tier_hierarchy(tmp_path) -> None:  # type: ignore[no-untyped-def]

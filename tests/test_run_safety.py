@@ -75,8 +75,10 @@ def _poisoned(src: Path, dst: Path, marker: Path, member: str) -> None:
 def test_a_malicious_pickle_in_data_is_never_executed(dqn_zip: Path, tmp_path: Path) -> None:
     marker, agent = tmp_path / "pwned", tmp_path / "agent.zip"
     _poisoned(dqn_zip, agent, marker, "data")
-    mean, _ = evaluate_prepared(agent, "CartPole-v1", episodes=2)
-    assert not marker.exists() and mean > 0  # loaded from JSON + weights, nothing unpickled
+    mean, std = evaluate_prepared(agent, "CartPole-v1", episodes=5)
+    assert not marker.exists()  # loaded from JSON + weights, nothing unpickled
+    # and it is the same agent: SB3's own load of the clean zip scores the same episodes the same
+    assert (mean, std) == evaluate_prepared(dqn_zip, "CartPole-v1", episodes=5, trust=True)
     with pytest.raises(Rein2Error):  # --trust really unpickles (SB3's load): the payload is live
         evaluate_prepared(agent, "CartPole-v1", episodes=2, trust=True)
     assert marker.exists()
