@@ -28,7 +28,7 @@ def _study_args(p: argparse.ArgumentParser, many: bool = False) -> None:
 def add_parser(sub: Any) -> None:
     """Add ``study`` and its subcommands to the ``rein2`` subparsers."""
     p = sub.add_parser("study", help=HELP, description=HELP)
-    cmds = p.add_subparsers(dest="study_command", required=True)
+    cmds = p.add_subparsers(dest="study_command", required=True, metavar="{run,status,report,plot,rehash}")
     run = cmds.add_parser("run", help="train the study's unfinished trials (resuming them), then report")
     _study_args(run)
     run.add_argument("--workers", type=int, default=2, help="trials at once (0: in this process)")
