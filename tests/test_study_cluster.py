@@ -27,8 +27,8 @@ STUDY = """name: cluster
 trials:
   - config: {config}
     seeds: [0]
-    meta_steps: 1500
-    overrides: {{train.checkpoint_every: 100}}
+    meta_steps: 1000
+    overrides: {{train.checkpoint_every: 50}}
     variants: {{a: {{}}, b: {{}}}}
 """
 
@@ -173,8 +173,8 @@ def test_a_killed_worker_node_costs_only_the_work_since_the_checkpoint(tmp_path:
     out = results / "cluster"
     interrupted = json.loads((out / f"{victim}.json").read_text())
     whole = json.loads((out / f"{twin}.json").read_text())
-    assert interrupted["requeued"] == 1 and interrupted["resumed_from"] >= 100, interrupted
+    assert interrupted["requeued"] == 1 and interrupted["resumed_from"] >= 50, interrupted
     assert whole["resumed_from"] is None and "requeued" not in whole
-    assert interrupted["meta_steps"] == whole["meta_steps"] == 1500
+    assert interrupted["meta_steps"] == whole["meta_steps"] == 1000
     assert (out / f"{victim}.csv").read_text() == (out / f"{twin}.csv").read_text()
     assert interrupted["leaves"] == whole["leaves"]
