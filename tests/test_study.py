@@ -324,3 +324,18 @@ def test_bundled_variant_configs_are_the_held_out_study_variants(
     bundled = load_config(ROOT / "configs" / f"{config}.yaml")
     ignore = {"name": True, "seed": True, "train": {"out_dir", "progress_bar", "log_formats"}}  # the study's
     assert trial.config.model_dump(exclude=ignore) == bundled.model_dump(exclude=ignore)
+
+
+def test_a_trailing_study_is_not_finished_by_a_centred_result(tmp_path: Path) -> None:
+    """The window kind is part of what a finished trial must match (old JSONs have none: centred)."""
+    body = "name: w\ntrials: [{config: configs/tiny_two_tier.yaml, seeds: [0], window_kind: trailing}]"
+    path = _study(tmp_path, body)
+    (trial,) = st.build_trials(st.load_study(path), path)
+    assert trial.window_kind == "trailing"
+    summary = {"config_hash": trial.config_hash, "snapshots": list(trial.snapshots), "window": trial.window}
+    (tmp_path / f"{trial.id}.json").write_text(json.dumps(summary))
+    assert trials.trial_status(trial, tmp_path) == "changed"
+    (tmp_path / f"{trial.id}.json").write_text(json.dumps({**summary, "window_kind": "trailing"}))
+    assert trials.trial_status(trial, tmp_path) == "finished"
+    with pytest.raises(ConfigError, match="window_kind"):
+        st.load_study(_study(tmp_path, body.replace("trailing", "ahead")))

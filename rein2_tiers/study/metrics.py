@@ -26,6 +26,7 @@ _WINDOWS: dict[str, _Window] = {
     "trailing": lambda t, w, m: (t - w, t, (m > t - w) & (m <= t)),
 }
 WINDOW_KINDS: tuple[str, ...] = tuple(_WINDOWS)
+WINDOW_TEXT = {"centred": "[t - w/2, t + w/2)", "trailing": "(t - w, t]"}  # for the reports
 
 
 def window_mask(

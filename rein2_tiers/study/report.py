@@ -15,6 +15,7 @@ import numpy as np
 
 from rein2_tiers.paper_values import PAPER_TABLE1, paper_key
 from rein2_tiers.study.format import read_progress
+from rein2_tiers.study.metrics import WINDOW_TEXT
 from rein2_tiers.study.schema import StudyFile
 from rein2_tiers.study.trials import Trial, trial_status
 
@@ -57,7 +58,10 @@ def _group_table(
     snaps = first.snapshots
     key = paper_key(first.paper) if first.paper else None
     paper = PAPER_TABLE1.get(key) if key else None
-    kind = "" if first.window_kind == "centred" else f" ({first.window_kind})"
+    # The legend describes the centred window; another kind says its own bounds in the heading.
+    kind = (
+        "" if first.window_kind == "centred" else f", {first.window_kind}: {WINDOW_TEXT[first.window_kind]}"
+    )
     lines = [f"## {first.label} ({group_config}), window {first.window}{kind}", ""]
     head = ["variant", "seeds"]
     for t in snaps:
