@@ -18,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -75,21 +76,35 @@ def _kill_tree(pid: int, sig: int = signal.SIGKILL) -> None:
 
 
 def _start_node(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen[bytes]:
-    """``ray start ... --block``; returns once the node says it started."""
+    """``ray start ... --block`` in its own session, its output in ``log``."""
     with open(log, "wb") as f:
-        proc = subprocess.Popen(
+        return subprocess.Popen(
             ["ray", "start", "--block", "--disable-usage-stats", *args],
             stdout=f,
             stderr=subprocess.STDOUT,
             env=env,
             start_new_session=True,
         )
+
+
+def _wait_until(ready: Callable[[], bool], proc: subprocess.Popen[bytes], log: Path) -> None:
     deadline = time.time() + 90
-    while "Ray runtime started" not in log.read_text(errors="replace"):
+    while not ready():
         if proc.poll() is not None or time.time() > deadline:
             raise AssertionError(f"ray start failed:\n{log.read_text(errors='replace')[-2000:]}")
-        time.sleep(0.3)
-    return proc
+        time.sleep(0.2)
+
+
+def _started(log: Path) -> Callable[[], bool]:
+    return lambda: "Ray runtime started" in log.read_text(errors="replace")
+
+
+def _listening(port: int) -> Callable[[], bool]:
+    def ready() -> bool:
+        with socket.socket() as s:
+            return s.connect_ex(("127.0.0.1", port)) == 0
+
+    return ready
 
 
 def _node_args(ports: list[int]) -> list[str]:
@@ -130,10 +145,14 @@ def test_a_killed_worker_node_costs_only_the_work_since_the_checkpoint(tmp_path:
     try:
         head_args = ["--head", f"--port={gcs}", f"--ray-client-server-port={client}", f"--temp-dir={ray_tmp}"]
         head_args += ["--include-dashboard=false", *_node_args(ports[:7])]
-        procs.append(_start_node(head_args, env, tmp_path / "head.log"))
+        head = _start_node(head_args, env, tmp_path / "head.log")
+        procs.append(head)
+        _wait_until(_listening(gcs), head, tmp_path / "head.log")  # the head's GCS: the second node can join
         address = f"127.0.0.1:{gcs}"
         worker = _start_node([f"--address={address}", *_node_args(ports[7:])], env, tmp_path / "worker.log")
         procs.append(worker)
+        _wait_until(_started(tmp_path / "head.log"), head, tmp_path / "head.log")
+        _wait_until(_started(tmp_path / "worker.log"), worker, tmp_path / "worker.log")
         driver_log = tmp_path / "driver.log"
         command = [sys.executable, "-m", "rein2_tiers.cli", "study", "run", str(study)]
         with open(driver_log, "wb") as f:
