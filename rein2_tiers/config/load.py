@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -133,11 +135,41 @@ def _check_size(root: yaml.Node) -> None:
         raise ConfigError("", f"expands to {total:,} YAML nodes (aliases expanded); at most {MAX_NODES:,}")
 
 
-def _read_text(path: Path) -> str:
+MAX_CONFIG_BYTES = 1_000_000
+"""Largest config file read (real configs are a few kB)."""
+
+
+def read_limited(path: Path, limit: int, what: str = "config") -> bytes:
+    """A regular file's bytes, at most ``limit`` of them: a FIFO, a device or a huge file is refused.
+
+    Opened non-blocking (a FIFO without a writer would block ``open``), then checked with ``fstat``.
+    """
     try:
-        raw = path.read_bytes()
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
     except OSError as err:
-        raise ConfigError("", f"cannot read config {str(path)!r}: {err.strerror}") from None
+        raise ConfigError("", f"cannot read {what} {str(path)!r}: {err.strerror}") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            kind = "it is a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+            raise ConfigError("", f"cannot read {what} {str(path)!r}: {kind}")
+        os.set_blocking(fd, True)
+        chunks, size = [], 0
+        while size <= limit and (chunk := os.read(fd, min(1 << 20, limit + 1 - size))):
+            chunks.append(chunk)
+            size += len(chunk)
+        raw = b"".join(chunks)
+    except OSError as err:
+        raise ConfigError("", f"cannot read {what} {str(path)!r}: {err.strerror}") from None
+    finally:
+        os.close(fd)
+    if len(raw) > limit:
+        raise ConfigError("", f"{what} {str(path)!r} is larger than {limit:,} bytes")
+    return raw
+
+
+def _read_text(path: Path) -> str:
+    raw = read_limited(path, MAX_CONFIG_BYTES)
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:

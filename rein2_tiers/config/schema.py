@@ -7,9 +7,12 @@ string ``'1e-3'``) is an error that names its path instead of a silent string.
 
 from __future__ import annotations
 
+import itertools
+import math
+import re
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
 """An SB3 logger output format."""
@@ -23,6 +26,42 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
 
+MAX_ID_LENGTH = 64
+_NODE_ID = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]*")
+
+
+def check_node_id(value: str) -> str:
+    """A node id is a name, never a path: it becomes file names (``prepared/<id>.zip``) and CSV columns."""
+    if (
+        not isinstance(value, str)
+        or not _NODE_ID.fullmatch(value)
+        or ".." in value
+        or len(value) > MAX_ID_LENGTH
+    ):
+        raise ValueError(
+            f"{value!r} is not a node name: letters, digits, '_', '-' and '.' only, not starting with "
+            f"'.', no '..', at most {MAX_ID_LENGTH} characters"
+        )
+    return value
+
+
+NodeId = Annotated[str, AfterValidator(check_node_id)]
+"""A node id, checked by :func:`check_node_id`."""
+
+MAX_EPISODE_STEPS = 1_000_000
+"""Largest ``env.kwargs.max_episode_steps``: an episode must end, and a stop signal must not wait."""
+MAX_EPISODES = 100_000
+"""Largest episode count of one evaluation (the vector backend runs them all at once)."""
+MAX_LAYER = 16_384
+"""Largest hidden layer."""
+MAX_HIDDEN_WEIGHTS = 20_000_000
+"""Largest sum of hidden-to-hidden weights of one network (80 MB of float32 per copy)."""
+MAX_N_ENVS = 1024
+"""Largest ``train.n_envs``."""
+MAX_ACTION = 1e6
+"""Largest ``outer.action_scale`` / ``outer.action_bound`` (weights stay far inside float32)."""
+
+
 class EnvConfig(_Frozen):
     """The gymnasium env of a leaf. In YAML, a bare string is shorthand for ``{id: ...}``."""
 
@@ -34,19 +73,37 @@ class EnvConfig(_Frozen):
     def _from_string(cls, data: Any) -> Any:
         return {"id": data} if isinstance(data, str) else data
 
+    @field_validator("kwargs")
+    @classmethod
+    def _bounded(cls, kwargs: dict[str, Any]) -> dict[str, Any]:
+        steps = kwargs.get("max_episode_steps")
+        if steps is not None and (
+            not isinstance(steps, int) or isinstance(steps, bool) or not 1 <= steps <= MAX_EPISODE_STEPS
+        ):
+            raise ValueError(
+                f"max_episode_steps must be an integer in [1, {MAX_EPISODE_STEPS:,}] (every evaluation "
+                f"episode must end), got {steps!r}"
+            )
+        if kwargs.get("render_mode") is not None:
+            raise ValueError(
+                f"render_mode {kwargs['render_mode']!r}: rein2 evaluates agents without rendering; drop it"
+            )
+        return kwargs
+
 
 class LearnerConfig(_Frozen):
     """One node's SB3 algorithm."""
 
     algo: str = Field(description="registered algorithm: dqn, ppo, a2c, sac, td3, ddpg")
     policy: str = Field(default="MlpPolicy", description="SB3 policy name")
-    net_arch: list[Annotated[int, Field(ge=1)]] | None = Field(
+    net_arch: list[Annotated[int, Field(ge=1, le=MAX_LAYER)]] | None = Field(
         default=None, description="hidden layer sizes of the acting network; null = SB3's default"
     )
     kwargs: dict[str, Any] = Field(default_factory=dict, description="passed straight to the SB3 constructor")
     learning_rate_times_k: float | None = Field(
         default=None,
         gt=0,
+        allow_inf_nan=False,
         description="meta-learners: learning rate x k (k = the node's action dimensions); SB3 gets "
         "learning_rate = this / k, which keeps PPO's per-update change bounded for any k (instead of "
         "kwargs.learning_rate)",
@@ -62,14 +119,27 @@ class LearnerConfig(_Frozen):
     def _one_learning_rate(self) -> LearnerConfig:
         if self.learning_rate_times_k is not None and "learning_rate" in self.kwargs:
             raise ValueError("give either learning_rate_times_k or kwargs.learning_rate, not both")
+        sizes = self.net_arch or []
+        hidden = sum(a * b for a, b in itertools.pairwise(sizes))
+        if hidden > MAX_HIDDEN_WEIGHTS:
+            raise ValueError(
+                f"net_arch {sizes} has {hidden:,} weights between its hidden layers "
+                f"({hidden * 4 / 1e9:.1f} GB of float32 per copy); at most {MAX_HIDDEN_WEIGHTS:,}"
+            )
         return self
 
 
 class ReferenceScores(_Frozen):
     """Scores that map a leaf's return to [0, 1] for per-env normalisation."""
 
-    random: float = Field(description="score of a random policy")
-    solved: float = Field(description="score at which the env counts as solved")
+    random: float = Field(allow_inf_nan=False, description="score of a random policy")
+    solved: float = Field(allow_inf_nan=False, description="score at which the env counts as solved")
+
+    @model_validator(mode="after")
+    def _apart(self) -> ReferenceScores:
+        if self.solved == self.random:
+            raise ValueError(f"solved and random are both {self.random:g}: normalising would divide by zero")
+        return self
 
 
 class OuterConfig(_Frozen):
@@ -80,10 +150,17 @@ class OuterConfig(_Frozen):
         default="offset",
         description="absolute: weight = scale*a; offset: weight = initial weight + scale*a",
     )
-    action_scale: float = Field(default=1.0, gt=0, description="scale of the action (weight = scale*a)")
+    action_scale: float = Field(
+        default=1.0,
+        gt=0,
+        le=MAX_ACTION,
+        allow_inf_nan=False,
+        description="scale of the action (weight = scale*a)",
+    )
     action_bound: float = Field(
         default=1.0,
         gt=0,
+        le=MAX_ACTION,
         allow_inf_nan=False,
         description="half-width of the action Box (weight = scale*a, a within +-bound). SB3 clips "
         "samples to the Box, so a policy whose mean leaves it draws one agent over and over (zero "
@@ -93,8 +170,8 @@ class OuterConfig(_Frozen):
     aggregate: Literal["mean", "min", "weighted"] = Field(
         default="mean", description="how the children's scores become one reward"
     )
-    child_weights: dict[str, float] | None = Field(
-        default=None, description="per-child weights for aggregate: weighted"
+    child_weights: dict[str, Annotated[float, Field(ge=0, allow_inf_nan=False)]] | None = Field(
+        default=None, description="per-child weights for aggregate: weighted (finite, >= 0, not all 0)"
     )
     normalize: bool = Field(
         default=False, description="normalise each child's score: (score-random)/(solved-random)"
@@ -129,11 +206,19 @@ class OuterConfig(_Frozen):
         "score (normalised by its reference scores where known)",
     )
 
+    @model_validator(mode="after")
+    def _weights_sum(self) -> OuterConfig:
+        if self.child_weights and not math.fsum(self.child_weights.values()) > 0:
+            raise ValueError("child_weights are all 0: the weighted reward would divide by zero")
+        return self
+
 
 class NodeConfig(_Frozen):
     """One learner in the hierarchy."""
 
-    id: str = Field(min_length=1, description="unique node name")
+    id: NodeId = Field(
+        description="unique node name (letters, digits, '_', '-', '.'): it names the node's files"
+    )
     learner: LearnerConfig = Field(description="the SB3 algorithm of the node")
     env: EnvConfig | None = Field(default=None, description="leaves only: the inner env")
     trainable: bool = Field(
@@ -181,8 +266,8 @@ class StrategyConfig(_Frozen):
 class EdgeConfig(_Frozen):
     """parent -> child: the parent's action writes the child's weight subset."""
 
-    parent: str = Field(description="id of the writing node")
-    child: str = Field(description="id of the written node")
+    parent: NodeId = Field(description="id of the writing node")
+    child: NodeId = Field(description="id of the written node")
     strategy: StrategyConfig = Field(default_factory=StrategyConfig, description="which weights are written")
 
 
@@ -197,12 +282,14 @@ class EvaluationConfig(_Frozen):
     """How generated agents are scored."""
 
     backend: str = Field(default="vector", description="serial, vector or ray")
-    episodes: int = Field(default=10, ge=1, description="N: greedy episodes per generated agent")
+    episodes: int = Field(
+        default=10, ge=1, le=MAX_EPISODES, description="N: greedy episodes per generated agent"
+    )
     recheck_episodes: int = Field(
-        default=20, ge=1, description="fresh episodes that confirm a new best agent"
+        default=20, ge=1, le=MAX_EPISODES, description="fresh episodes that confirm a new best agent"
     )
     final_episodes: int = Field(
-        default=100, ge=1, description="fresh episodes that score the best agent at the end"
+        default=100, ge=1, le=MAX_EPISODES, description="fresh episodes that score the best agent at the end"
     )
     batch_rollouts: bool = Field(
         default=True,
@@ -226,6 +313,7 @@ class TrainConfig(_Frozen):
     n_envs: int = Field(
         default=1,
         ge=1,
+        le=MAX_N_ENVS,
         description="two tiers only: SB3 n_envs of the meta-learner; its n outer-env copies' agents are "
         "evaluated as one population batch per step, and each copy's step counts as a meta-step",
     )
@@ -266,4 +354,16 @@ class RunConfig(_Frozen):
     def _folder_name(cls, name: str) -> str:
         if name in (".", "..") or any(c in name for c in "/\\\0"):
             raise ValueError(f"{name!r} is not a folder name (no '/', '\\', not '.' or '..')")
+        if len(name.encode()) > 200:
+            raise ValueError(f"{len(name.encode())} bytes is too long for a folder name (at most 200)")
         return name
+
+    @model_validator(mode="after")
+    def _population(self) -> RunConfig:
+        batch = self.train.n_envs * self.evaluation.episodes
+        if batch > MAX_EPISODES:
+            raise ValueError(
+                f"train.n_envs x evaluation.episodes = {batch:,} episodes run at once; "
+                f"at most {MAX_EPISODES:,}"
+            )
+        return self
