@@ -27,7 +27,13 @@ from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, one_line
 from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
 from rein2_tiers.training.recorder import MetaStepLog, flush_tensorboard
-from rein2_tiers.training.state import TrainerState, global_rng_state, set_global_rng_state
+from rein2_tiers.training.state import (
+    TrainerState,
+    global_rng_state,
+    replay_buffer_state,
+    restore_replay_buffer,
+    set_global_rng_state,
+)
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import System
 
@@ -104,6 +110,7 @@ def save_run_checkpoint(
         "trackers": {leaf: t.state() for leaf, t in trackers.items()},
         "best": {leaf: t.best_weights for leaf, t in trackers.items() if t.best_weights is not None},
         "rng": global_rng_state(),
+        "replay": {a: replay_buffer_state(m) for a, m in models.items()},
     }
     tree, arrays = split_arrays(state)
     saves = {a: m.save for a, m in models.items()}
@@ -180,6 +187,12 @@ def _restore(
             system.learners[agent].restore(str(folder / "models" / f"{agent}.zip"), learner_state)
         except Exception as err:  # SB3 raises many kinds on a foreign zip
             raise CheckpointError(f"checkpoint model for {agent!r} cannot be loaded: {err}") from None
+    replay = state.get("replay", {})
+    for agent, model in models.items():
+        if agent in replay or getattr(model, "replay_buffer", None) is None:
+            restore_replay_buffer(model, replay.get(agent))
+        else:  # a checkpoint from before replay buffers were saved: not bit-identical, refused
+            raise CheckpointError(f"checkpoint in {folder} holds no replay buffer for {agent!r}")
     if factory is not None:
         factory.set_state({**state["factory"], "outer": state["envs"]})
     else:

@@ -18,6 +18,8 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import shutil
+import signal
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -30,14 +32,60 @@ CHECKPOINT = "checkpoint"
 MAX_SIBLINGS = 10_000
 
 
+SIGNAL_AT = "REIN2_SIGNAL_AT"
+"""Test hook (tests/test_signals.py): ``REIN2_SIGNAL_AT=<event>:<SIGNAL>`` makes the process send
+itself that signal at that file event of a run's life (:data:`EVENTS`). Unset, it does nothing."""
+EVENTS = ("run_dir_created", "config_written", "checkpoint_writing", "export")
+
+
+def file_event(name: str) -> None:
+    """Mark a moment of a run's life; the :data:`SIGNAL_AT` test hook may signal the process here."""
+    spec = os.environ.get(SIGNAL_AT)
+    if spec and spec.partition(":")[0] == name:
+        os.kill(os.getpid(), signal.Signals[spec.partition(":")[2]])
+
+
+def open_new(path: Path, mode: str = "w") -> Any:
+    """``open(path, mode)`` that never writes through a symbolic link planted at ``path``."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC
+    flags |= os.O_APPEND if mode.startswith("a") else os.O_TRUNC
+    try:
+        fd = os.open(path, flags, 0o644)
+    except OSError:
+        if os.path.islink(path):
+            raise RunDirError(f"{path} is a symbolic link; rein2 does not write through links") from None
+        raise
+    return os.fdopen(fd, mode, newline="" if "b" not in mode else None)
+
+
 def write_json_atomic(path: Path, data: Any) -> None:
     """Write ``path`` so that a reader (or a kill) sees the old file or the whole new one."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w") as f:
+    with open_new(tmp) as f:
         f.write(json.dumps(data, indent=2))
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
+
+
+def inside(run_dir: Path, path: Path) -> Path:
+    """``path``, after checking that it resolves to a place inside ``run_dir`` (else RunDirError)."""
+    root = run_dir.resolve()
+    target = path.resolve()
+    if target != root and root not in target.parents:
+        raise RunDirError(f"{path} resolves to {target}, outside the run directory {root}; refused")
+    return path
+
+
+def check_no_links(run_dir: Path) -> None:
+    """Refuse a run directory holding a symbolic link anywhere: rein2 writes only its own files."""
+    for folder, dirs, files in os.walk(run_dir):
+        for name in (*dirs, *files):
+            path = Path(folder) / name
+            if path.is_symlink():
+                raise RunDirError(
+                    f"{path} is a symbolic link; rein2 does not write through links (remove it)"
+                )
 
 
 def is_finished(run_dir: Path) -> bool:
@@ -68,6 +116,7 @@ def create_run_dir(base: Path, name: str, label: str = "train.out_dir") -> Path:
             raise ConfigError(
                 label, f"cannot create the run directory {str(path)!r}: {err.strerror}"
             ) from None
+        file_event("run_dir_created")
         return path
     raise ConfigError(label, f"{base} already holds {MAX_SIBLINGS} runs named {name!r}")
 
@@ -101,6 +150,23 @@ def _read_pid(fd: int) -> int:
     return int(text) if text.isdigit() else -1
 
 
+_HELD: dict[Path, RunLock] = {}
+"""The run directories this process holds, by resolved path (for :func:`check_intact`)."""
+
+
+def check_intact(run_dir: Path) -> None:
+    """Before writing into ``run_dir``: it is still the directory this process locked, with its lock.
+
+    A run directory deleted (or replaced) mid-run stops the run instead of being silently recreated
+    without its config, logs and lock. No-op for a directory this process holds no lock on.
+    """
+    lock = _HELD.get(run_dir.resolve()) or _HELD.get(run_dir.absolute())
+    if lock is None and not run_dir.is_dir():
+        raise RunDirError(f"run directory {run_dir} was deleted during the run; stopped")
+    if lock is not None:
+        lock.check_intact()
+
+
 class RunLock:
     """Exclusive ownership of a run directory, held from ``acquire`` to ``release``."""
 
@@ -112,9 +178,10 @@ class RunLock:
     def acquire(self) -> RunLock:
         while True:
             try:
-                fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
             except OSError as err:
-                raise RunDirError(f"cannot lock run directory {self.run_dir}: {err.strerror}") from None
+                why = "it is a symbolic link" if self.path.is_symlink() else err.strerror
+                raise RunDirError(f"cannot lock run directory {self.run_dir}: {self.path}: {why}") from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
@@ -135,12 +202,33 @@ class RunLock:
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
             self._fd = fd
+            _HELD[self.run_dir.resolve()] = self
             return self
+
+    def check_intact(self) -> None:
+        """Raise RunDirError if the run directory (or its lock) was deleted or replaced meanwhile."""
+        if self._fd is None:
+            return
+        held = os.fstat(self._fd)
+        try:
+            now = os.stat(self.path, follow_symlinks=False)
+        except OSError:
+            now = None
+        if now is None or (now.st_ino, now.st_dev) != (held.st_ino, held.st_dev):
+            raise RunDirError(
+                f"run directory {self.run_dir} was deleted or replaced during the run; "
+                "stopped (nothing is written outside it)"
+            )
 
     def release(self) -> None:
         if self._fd is None:
             return
-        self.path.unlink(missing_ok=True)
+        _HELD.pop(self.run_dir.resolve(), None)
+        try:
+            if os.stat(self.path, follow_symlinks=False).st_ino == os.fstat(self._fd).st_ino:
+                self.path.unlink()
+        except OSError:
+            pass  # deleted or replaced meanwhile: not ours to remove
         os.close(self._fd)
         self._fd = None
 
@@ -157,6 +245,47 @@ def check_resumable(run_dir: Path) -> None:
     """Refuse ``--resume`` on something that is not a run directory."""
     if not run_dir.is_dir():
         raise ConfigError("--resume", f"no run directory at {run_dir}")
+
+
+def has_checkpoint(run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds a complete checkpoint (``checkpoint``, or ``checkpoint.old`` after a
+    kill between the two renames of a checkpoint swap)."""
+    return any((run_dir / name / "manifest.json").is_file() for name in (CHECKPOINT, CHECKPOINT + ".old"))
+
+
+RUN_OUTPUTS = (
+    "meta_steps",
+    "sb3",
+    "prepared",
+    "models",
+    CHECKPOINT + ".tmp",
+    CHECKPOINT,
+    CHECKPOINT + ".old",
+)
+"""What a run writes besides ``config.json``, ``.lock`` and ``result.json``."""
+
+
+def clear_outputs(run_dir: Path) -> None:
+    """Remove what a run that never reached its first checkpoint wrote (it starts afresh in place)."""
+    for name in RUN_OUTPUTS:
+        path = run_dir / name
+        if path.is_symlink() or path.is_file():
+            path.unlink()
+        elif path.is_dir():
+            shutil.rmtree(path)
+
+
+def remove_unstarted_run_dir(run_dir: Path) -> None:
+    """Undo a new run that was refused before its first checkpoint: its own files, then the folder."""
+    try:
+        clear_outputs(run_dir)
+        for name in ("config.json", RESULT):
+            (run_dir / name).unlink(missing_ok=True)
+        for tmp in run_dir.glob(".*.tmp"):
+            tmp.unlink()
+    except OSError:
+        return
+    remove_empty_run_dir(run_dir)
 
 
 def finished_steps(run_dir: Path) -> int | None:

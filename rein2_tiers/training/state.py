@@ -54,6 +54,80 @@ def set_global_rng_state(state: dict[str, Any]) -> None:
     random.setstate((int(p["version"]), internal, p["gauss_next"]))
 
 
+# -- replay buffers (off-policy meta-learners) ----------------------------------------------
+
+REPLAY_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+"""The arrays of SB3's ``ReplayBuffer`` (``next_observations`` is None with ``optimize_memory_usage``)."""
+
+
+def replay_buffer_state(model: Any) -> dict[str, Any] | None:
+    """The filled part of an off-policy model's replay buffer as plain arrays (no pickle), or None.
+
+    SB3's ``save_replay_buffer`` pickles the buffer; a checkpoint holds only arrays, so it is
+    read back without unpickling and covered by the checkpoint's manifest like every other file.
+    """
+    buffer = getattr(model, "replay_buffer", None)
+    if buffer is None:
+        return None
+    size = buffer.buffer_size if buffer.full else buffer.pos
+    arrays = {
+        name: np.array(getattr(buffer, name)[:size])
+        for name in REPLAY_ARRAYS
+        if getattr(buffer, name, None) is not None
+    }
+    return {
+        "pos": int(buffer.pos),
+        "full": bool(buffer.full),
+        "arrays": arrays,
+        "variables": _variables(model),
+    }
+
+
+def _variables(model: Any) -> dict[str, np.ndarray]:
+    """SB3's "pytorch variables" (SAC's ``log_ent_coef``): in its zip, but ``set_parameters`` skips them."""
+    _, names = model._get_torch_save_params()
+    out: dict[str, np.ndarray] = {}
+    for name in names:
+        value = getattr(model, name, None)
+        if isinstance(value, torch.Tensor):
+            out[name] = value.detach().cpu().numpy().copy()
+    return out
+
+
+def restore_replay_buffer(model: Any, state: dict[str, Any] | None) -> None:
+    """Refill ``model.replay_buffer`` from :func:`replay_buffer_state`; ValueError if it does not fit."""
+    buffer = getattr(model, "replay_buffer", None)
+    if buffer is None or state is None:
+        if (buffer is None) != (state is None):
+            raise ValueError("replay buffer: the checkpoint and the model disagree on having one")
+        return
+    pos, full = int(state["pos"]), bool(state["full"])
+    size = buffer.buffer_size if full else pos
+    if not 0 <= pos <= buffer.buffer_size:
+        raise ValueError(f"replay buffer position {pos} is outside its {buffer.buffer_size} slots")
+    saved = state["arrays"]
+    names = [n for n in REPLAY_ARRAYS if getattr(buffer, n, None) is not None]
+    if sorted(saved) != sorted(names):
+        raise ValueError(f"replay buffer arrays {sorted(saved)}, not {sorted(names)}")
+    for name in names:
+        target = getattr(buffer, name)
+        value = np.asarray(saved[name])
+        if value.shape != (size, *target.shape[1:]):
+            raise ValueError(f"replay buffer {name} has shape {value.shape}, not {(size, *target.shape[1:])}")
+        target[:size] = value
+    buffer.pos, buffer.full = pos, full
+    variables = _variables(model)
+    saved_vars = state.get("variables", {})
+    if sorted(saved_vars) != sorted(variables):
+        raise ValueError(f"torch variables {sorted(saved_vars)}, not {sorted(variables)}")
+    with torch.no_grad():
+        for name, value in saved_vars.items():
+            current = getattr(model, name)
+            if tuple(np.shape(value)) != tuple(current.shape):
+                raise ValueError(f"{name} has shape {np.shape(value)}, not {tuple(current.shape)}")
+            current.copy_(torch.as_tensor(np.asarray(value), dtype=current.dtype))
+
+
 # -- stop signals ---------------------------------------------------------------------------
 
 
@@ -195,6 +269,15 @@ class GlobalRng(_Strict):
     python: PythonRng
 
 
+class ReplayState(_Strict):
+    """:func:`replay_buffer_state` of one off-policy agent."""
+
+    pos: int = Field(ge=0)
+    full: bool
+    arrays: dict[str, ArrayRef]
+    variables: dict[str, ArrayRef] = Field(default_factory=dict)
+
+
 class TrainerState(_Strict):
     """Every field of the trainer's ``state.json`` (arrays are :class:`ArrayRef` into ``arrays.npz``)."""
 
@@ -210,3 +293,4 @@ class TrainerState(_Strict):
     trackers: dict[str, TrackerState]
     best: dict[str, ArrayRef]
     rng: GlobalRng | None = None
+    replay: dict[str, ReplayState | None] = Field(default_factory=dict)
