@@ -160,9 +160,8 @@ def _train(args: argparse.Namespace) -> int:
         backend=args.backend,
         quiet=not args.verbose,
     )
-    from rein2_tiers.rundir import finished_steps
+    from rein2_tiers.run import FinishedRunResult
 
-    done = finished_steps(Path(args.resume)) if args.resume and Path(args.resume).is_dir() else None
     try:
         result = train(
             cfg,
@@ -172,13 +171,36 @@ def _train(args: argparse.Namespace) -> int:
             summary_every=SUMMARY_EVERY,
         )
     except TrainingInterrupted as stop:
-        print(f"rein2 train: {stop}", file=sys.stderr)
-        print(f"continue it with: {resume_command(args, stop.run_dir)}", file=sys.stderr)
+        if stop.restart:
+            how = f"run it again with: {shlex.join(['rein2', 'train', *sys_argv_tail(args)])}"
+        elif stop.meta_steps is None:
+            how = f"start it afresh with: {resume_command(args, stop.run_dir)}"
+        else:
+            how = f"continue it with: {resume_command(args, stop.run_dir)}"
+        print(f"rein2 train: {stop}; {how}", file=sys.stderr)  # one line
         return stop.exit_code
-    if done is not None and result.meta_steps == done:
-        print(f"run {args.resume} is finished ({done} meta-steps, result.json exists): nothing to resume")
+    if isinstance(result, FinishedRunResult):
+        print(
+            f"run {args.resume} is finished ({result.meta_steps} meta-steps, result.json exists): "
+            "nothing to resume"
+        )
     print(result.summary())
     return 0
+
+
+def sys_argv_tail(args: argparse.Namespace) -> list[str]:
+    """The ``train`` arguments as given (the command that restarts a run stopped before it began)."""
+    parts = [args.config]
+    for flag, value in (
+        ("--seed", args.seed),
+        ("--meta-steps", args.meta_steps),
+        ("--backend", args.backend),
+        ("--out", args.out),
+        ("--resume", args.resume),
+    ):
+        if value is not None:
+            parts += [flag, str(value)]
+    return parts + (["-v"] if args.verbose else [])
 
 
 def resume_command(args: argparse.Namespace, run_dir: str) -> str:
@@ -261,8 +283,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Rein2Error as err:
         print(f"rein2 {args.command}: error: {one_line(str(err))}", file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+    except KeyboardInterrupt:  # a second Ctrl-C (the first one stops at a safe point), or outside a run
+        print(f"rein2 {args.command}: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # `rein2 validate x.yaml | head -1`: the reader left, nothing went wrong
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit

@@ -48,22 +48,50 @@ class DivergenceError(Rein2Error):
     """A meta-learner whose own SB3 update produced NaN or inf weights."""
 
 
-class TrainingInterrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM stopped a run after it wrote a checkpoint at ``meta_steps``.
+class EvaluationStopped(KeyboardInterrupt):
+    """A stop signal that an evaluation could not wait on (``evaluation.stop``); the trainer turns it
+    into :class:`TrainingInterrupted`. ``phase``: where it came (``"export"``), None mid-training."""
 
-    A ``KeyboardInterrupt`` (``except Exception`` does not swallow it); ``rein2 train`` prints the
-    ``--resume`` command and exits with 128 + the signal's number (130 for SIGINT, 143 for SIGTERM).
+    def __init__(self, signum: int, phase: str | None = None) -> None:
+        self.signum, self.phase = signum, phase
+        super().__init__(f"evaluation stopped by signal {signum}")
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped a run; its checkpoint (if any) is at ``meta_steps``.
+
+    A ``KeyboardInterrupt`` (``except Exception`` does not swallow it); ``rein2 train`` prints, on
+    one line, what was kept and the command that continues the run, and exits with 128 + the
+    signal's number (130 for SIGINT, 143 for SIGTERM). ``meta_steps`` None: stopped before the
+    first checkpoint (``--resume`` starts the run afresh in its directory); ``restart``: stopped
+    before anything was written (the run directory is gone: run the same command again).
     """
 
-    def __init__(self, signum: int, run_dir: str, meta_steps: int) -> None:
+    def __init__(
+        self,
+        signum: int,
+        run_dir: str,
+        meta_steps: int | None,
+        *,
+        when: str = "",
+        cut: bool = False,
+        restart: bool = False,
+    ) -> None:
         import signal
 
         self.signum, self.run_dir, self.meta_steps = signum, run_dir, meta_steps
+        self.restart = restart
         self.signal_name = signal.Signals(signum).name
-        super().__init__(
-            f"stopped by {self.signal_name} at meta-step {meta_steps};"
-            f" checkpoint saved in {run_dir}/checkpoint"
-        )
+        stopped = f"stopped by {self.signal_name}{when}"
+        if restart:
+            text = f"stopped by {self.signal_name} before the run started; nothing was written"
+        elif meta_steps is None:
+            text = f"{stopped} before the first checkpoint; nothing to keep yet"
+        elif cut:
+            text = f"{stopped}; last checkpoint at meta-step {meta_steps} in {run_dir}/checkpoint"
+        else:
+            text = f"{stopped} at meta-step {meta_steps}; checkpoint saved in {run_dir}/checkpoint"
+        super().__init__(text)
 
     @property
     def exit_code(self) -> int:

@@ -32,10 +32,12 @@ from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.lockstep import Lockstep, LockstepAgentEnv, run_in_lockstep
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
+from rein2_tiers.evaluation import stop as evaluation_stop
 from rein2_tiers.hierarchy import build_graph, is_leaf, learning_nodes, leaves
 from rein2_tiers.inner.batch import lowest_return
 from rein2_tiers.learners.divergence import divergence_as_error
 from rein2_tiers.resume import log_files, restore_run, save_run_checkpoint
+from rein2_tiers.rundir import file_event
 from rein2_tiers.training.checkpoint import Checkpoints
 from rein2_tiers.training.export import NodeResult, RunResult, export_prepared
 from rein2_tiers.training.recorder import (
@@ -104,7 +106,7 @@ def run_training(
         )
         log.on_row = progress
         turn = int(restored["state"].get("turn", 0)) if restored else 0
-        stop = StopSignals()
+        stop = StopSignals.active()  # train() holds it from the start of the run
         checkpoints = Checkpoints(
             cfg.train.checkpoint_every,
             log,
@@ -294,6 +296,8 @@ def _finish(
     restored: dict[str, Any] | None,
 ) -> RunResult:
     """Export every leaf's best agent and the meta-learners; write ``result.json``."""
+    evaluation_stop.immediate("export")  # the checkpoint is final: a stop signal ends the export at once
+    file_event("export")
     leaf_results = export_prepared(
         system.learners, system.backend, trackers, run_dir, cfg.evaluation.final_episodes
     )

@@ -38,6 +38,27 @@ _MODULE_ALGOS = {
     "stable_baselines3.td3.policies": "td3",
 }
 TRUST_HINT = "if you trust the file, pass --trust (SB3's own load, which unpickles it)"
+MAX_INFLATED = 1 << 30
+"""Largest total inflated size of an agent zip's members (a prepared agent at the schema's largest
+``net_arch`` is well below it): a zip bomb is refused from its directory, before anything inflates."""
+MAX_DATA = 64 << 20
+"""Largest ``data`` member (a JSON text of a few kB in practice)."""
+
+
+def check_zip_sizes(archive: zipfile.ZipFile, path: Path, limit: int = MAX_INFLATED) -> None:
+    """Refuse a zip whose members declare more than ``limit`` bytes inflated.
+
+    ``zipfile`` never returns more than a member's declared size (a member that inflates past it
+    fails its CRC check), so bounding the declared sizes bounds what reading can allocate.
+    """
+    total = sum(info.file_size for info in archive.infolist())
+    if total > limit:
+        raise AgentFileError(
+            f"{path} inflates to {total:,} bytes; at most {limit:,} are read from an agent zip"
+        )
+    for info in archive.infolist():
+        if info.filename == "data" and info.file_size > MAX_DATA:
+            raise AgentFileError(f"{path}: its data is {info.file_size:,} bytes; at most {MAX_DATA:,}")
 
 
 def read_data(path: Path) -> dict[str, Any]:
@@ -46,6 +67,7 @@ def read_data(path: Path) -> dict[str, Any]:
         raise AgentFileError(f"no prepared agent at {path}")
     try:
         with zipfile.ZipFile(path) as archive:
+            check_zip_sizes(archive, path)
             names = archive.namelist()
             raw = archive.read("data") if "data" in names and "policy.pth" in names else None
         if raw is None:

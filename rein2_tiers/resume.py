@@ -25,7 +25,13 @@ from rein2_tiers.config import RunConfig
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, one_line
-from rein2_tiers.training.checkpoint import join_arrays, load_checkpoint, save_checkpoint, split_arrays
+from rein2_tiers.training.checkpoint import (
+    check_meta_log,
+    join_arrays,
+    load_checkpoint,
+    save_checkpoint,
+    split_arrays,
+)
 from rein2_tiers.training.recorder import MetaStepLog, flush_tensorboard
 from rein2_tiers.training.state import (
     TrainerState,
@@ -40,11 +46,22 @@ from rein2_tiers.wiring import System
 _FREE = {"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}, "evaluation": {"batch_rollouts"}}
 """Keys a resumed run may change: the run length, logging, and ``evaluation.batch_rollouts``
 (it changes no result)."""
+FREE_ON_RESUME = _FREE
 
 
 def config_fingerprint(cfg: RunConfig) -> str:
-    """What a checkpoint must match to be resumed: everything but the keys in ``_FREE``."""
-    return _fingerprint(cfg.model_dump(mode="json"))
+    """What a checkpoint must match to be resumed: everything but the keys in ``_FREE``.
+
+    Python objects in learner kwargs (API use: a schedule function, an activation class) count by
+    their qualified name, which is the same in the process that resumes the run.
+    """
+    return _fingerprint(cfg.model_dump(mode="json", fallback=python_name))
+
+
+def python_name(obj: Any) -> str:
+    """``python:module.QualName`` of a Python object that JSON cannot hold."""
+    name = getattr(obj, "__qualname__", None) or type(obj).__qualname__
+    return f"python:{getattr(obj, '__module__', None) or type(obj).__module__}.{name}"
 
 
 def _fingerprint(dump: dict[str, Any]) -> str:
@@ -217,4 +234,5 @@ def _restore(
         for name in log_files(run_dir, list(state["agents"]))
         if (folder / "logs" / name).exists()
     }
+    check_meta_log(folder, logs.get("meta_steps.csv"), state["meta_steps"], state["log"]["rewards"])
     return {"state": state, "logs": logs}

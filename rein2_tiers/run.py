@@ -3,24 +3,38 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rein2_tiers.config import RunConfig, load_config, parse_config
-from rein2_tiers.errors import CheckpointError, ConfigError, one_line
+from rein2_tiers.config import RunConfig, parse_config
+from rein2_tiers.errors import (
+    CheckpointError,
+    ConfigError,
+    EvaluationStopped,
+    Rein2Error,
+    TrainingInterrupted,
+    one_line,
+)
 from rein2_tiers.evaluation import Backend
+from rein2_tiers.resume import FREE_ON_RESUME
 from rein2_tiers.rundir import (
     RESULT,
     RunLock,
-    check_resumable,
+    clear_outputs,
     create_run_dir,
+    file_event,
     finished_steps,
+    has_checkpoint,
     remove_empty_run_dir,
+    remove_unstarted_run_dir,
     write_json_atomic,
 )
 from rein2_tiers.training.export import RunResult
+from rein2_tiers.training.guard import api_config, resume_dir, stopped, write_error
+from rein2_tiers.training.state import StopSignals
 
 if TYPE_CHECKING:
     from rein2_tiers.loop import Callbacks
@@ -84,10 +98,6 @@ def check_backend(cfg: RunConfig) -> None:
         raise ConfigError("evaluation.backend", INSTALL_HINT)
 
 
-_RESUME_FREE = {"meta_steps", "out_dir", "log_formats", "progress_bar"}
-"""``train`` keys a resumed run may change (the checkpoint fingerprint ignores them too)."""
-
-
 def _config_dump(cfg: RunConfig) -> dict[str, Any] | None:
     try:
         return cfg.model_dump(mode="json")
@@ -100,7 +110,8 @@ def _differences(old: Any, new: Any, path: str = "") -> list[str]:
         out: list[str] = []
         for key in sorted(set(old) | set(new), key=str):
             sub = f"{path}.{key}" if path else str(key)
-            if sub.startswith("train.") and sub[6:] in _RESUME_FREE:
+            section, _, key = sub.partition(".")
+            if key in FREE_ON_RESUME.get(section, ()):  # keys a resumed run may change
                 continue
             out += _differences(old.get(key), new.get(key), sub)
         return out
@@ -135,7 +146,7 @@ def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
 
 
 def train(
-    config: RunConfig | str | Path,
+    config: RunConfig | Mapping[str, Any] | str | Path,
     *,
     out_dir: str | Path | None = None,
     resume: str | Path | None = None,
@@ -151,10 +162,11 @@ def train(
     directory is locked for the duration (one writer per run directory).
 
     Args:
-        config: a RunConfig or the path of a YAML file.
+        config: a RunConfig, a mapping (validated like the YAML) or the path of a YAML file.
         out_dir: parent of the run directory (default: ``config.train.out_dir``).
-        resume: an existing run directory to continue from its last checkpoint. A finished run
-            (``result.json`` exists) is returned as it is when it already has
+        resume: an existing run directory to continue from its last checkpoint (one killed before
+            its first checkpoint starts afresh in it). A finished run
+            (``result.json`` exists) is returned as it is (a :class:`FinishedRunResult`) when it already has
             ``train.meta_steps``; with more, it is extended (unfinished until it ends again).
         backend: an evaluation backend instance (default: the one the config names). It stays
             open: whoever made it closes it (a backend built from the config is closed here).
@@ -175,19 +187,41 @@ def train(
         >>> result = train("configs/tiny_two_tier.yaml", out_dir="runs")  # doctest: +SKIP
         >>> print(result.summary())  # doctest: +SKIP
     """
-    cfg = config if isinstance(config, RunConfig) else load_config(config)
-    if resume is not None:
-        run_dir = Path(resume)
-        check_resumable(run_dir)
-    cfg = check_config(cfg)
-    if resume is None:
-        run_dir = new_run_dir(cfg, out_dir, out_label)
+    cfg = api_config(config)
+    run_dir = resume_dir(resume) if resume is not None else None
+    with StopSignals() as stop:
+        cfg = check_config(cfg)
+        if run_dir is None:
+            run_dir = new_run_dir(cfg, out_dir, out_label)
+        try:
+            return _train_in(run_dir, cfg, stop, resume is not None, backend, callbacks, summary_every)
+        except EvaluationStopped as cut:
+            raise stopped(cut, run_dir) from None
+
+
+class FinishedRunResult(RunResult):
+    """What ``train(resume=...)`` returns for a run that had already finished: nothing was trained."""
+
+
+def _train_in(
+    run_dir: Path,
+    cfg: RunConfig,
+    stop: StopSignals,
+    resume: bool,
+    backend: Backend | None,
+    callbacks: Callbacks | None,
+    summary_every: float,
+) -> RunResult:
+    """:func:`train` once the run directory exists: lock it, then start, continue or restart the run."""
     with RunLock(run_dir):
-        done = finished_steps(run_dir) if resume is not None else None
-        if resume is not None:
+        done = finished_steps(run_dir) if resume else None
+        if resume:
             _check_same_config(cfg, run_dir)
             if done is not None and cfg.train.meta_steps <= done:
-                return RunResult.read(run_dir)  # finished: nothing to resume, nothing changed
+                return FinishedRunResult.read(run_dir)  # finished: nothing to resume, nothing changed
+        fresh = done is None and not has_checkpoint(run_dir)  # killed before its first checkpoint too
+        if resume and fresh:
+            clear_outputs(run_dir)  # what the killed start wrote; it starts afresh, in place
         started = False
 
         def unfinish() -> None:  # extending a finished run: unfinished again until the new result
@@ -196,10 +230,13 @@ def train(
 
         def save_config() -> None:  # once every learner is built: the run has started
             nonlocal started
+            if stop.signum is not None:  # stopped while it was being built: nothing to keep
+                raise TrainingInterrupted(stop.signum, str(run_dir), None, restart=not resume)
             started = True
             dump = _config_dump(cfg)
-            if resume is None and dump is not None:
+            if dump is not None and not (resume and (run_dir / CONFIG_COPY).is_file()):
                 write_json_atomic(run_dir / CONFIG_COPY, dump)
+            file_event("config_written")
 
         from rein2_tiers.loop import run_training
 
@@ -207,15 +244,26 @@ def train(
             return run_training(
                 cfg,
                 run_dir,
-                resume=resume is not None,
+                resume=not fresh,
                 backend=backend,
                 callbacks=callbacks,
                 summary_every=summary_every,
                 on_built=save_config,
                 on_restored=unfinish,
             )
+        except OSError as err:
+            problem = write_error(err, run_dir)
+            if problem is None:
+                raise
+            if not resume and not has_checkpoint(run_dir):
+                remove_unstarted_run_dir(run_dir)
+            raise problem from None
+        except Rein2Error:
+            if not resume and not has_checkpoint(run_dir):  # refused in its first steps: no run left
+                remove_unstarted_run_dir(run_dir)
+            raise
         except BaseException:
-            if resume is None and not started:  # it could not even start: no run directory left
+            if not resume and not started:  # it could not even start: no run directory left
                 remove_empty_run_dir(run_dir)
             raise
 

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from rein2_tiers.evaluation import stop
 from rein2_tiers.evaluation.base import EvalJob, EvalResult, check_actions
 from rein2_tiers.inner.batch import EpisodeBatch
 from rein2_tiers.learners.engine import ActingNet, make_net
@@ -32,6 +33,8 @@ def run_population(
     lengths = np.zeros(n, dtype=np.int64)
     t = 0
     while batch.active.size:
+        if stop.requested_at is not None:  # a stop signal: honoured within seconds (evaluation.stop)
+            stop.check()
         idx = batch.active
         actions = net(obs)
         if actions.dtype.kind == "f":

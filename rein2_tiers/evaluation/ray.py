@@ -20,6 +20,7 @@ from types import ModuleType
 from typing import Any
 
 from rein2_tiers.errors import ConfigError, EvaluationError, Rein2Error
+from rein2_tiers.evaluation import stop
 from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult
 
 INSTALL_HINT = "the ray backend needs Ray: pip install 'rein2_tiers[ray]'"
@@ -152,7 +153,11 @@ class RayBackend:
         failures = [0] * len(refs)
         pending = {self._actors[i].evaluate.remote(ref): i for i, ref in enumerate(refs)}
         while pending:
-            (ready,), _ = ray.wait(list(pending), num_returns=1)
+            stop.check()
+            done, _ = ray.wait(list(pending), num_returns=1, timeout=0.5)
+            if not done:
+                continue
+            (ready,) = done
             i = pending.pop(ready)
             try:
                 out[i] = ray.get(ready)

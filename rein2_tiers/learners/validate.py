@@ -132,9 +132,9 @@ RANGES: dict[str, Check] = {
     "clip_range": _number(0.0, strict_low=True),
     "clip_range_vf": _optional(_number(0.0, strict_low=True)),
     "target_kl": _optional(_number(0.0, strict_low=True)),
-    "ent_coef": _auto_or(_number(0.0)),
+    "ent_coef": _auto_or(_number(0.0, 1e3)),
     "target_entropy": _auto_or(_number()),
-    "vf_coef": _number(0.0),
+    "vf_coef": _number(0.0, 1e3),
     "max_grad_norm": _number(0.0, strict_low=True),
     "target_policy_noise": _number(0.0),
     "target_noise_clip": _number(0.0),
@@ -162,7 +162,7 @@ POLICY_RANGES: dict[str, Check] = {
     "squash_output": _boolean,
     "share_features_extractor": _boolean,
     "normalize_images": _boolean,
-    "log_std_init": _number(),
+    "log_std_init": _number(-20.0, 20.0),  # a std of exp(+-20) already over/underflows float32 steps
     "n_critics": _integer(1),
     "n_quantiles": _integer(1),
 }

@@ -8,7 +8,9 @@ sha256 of every file; loading refuses any file that does not match.
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
 import json
 import re
 import shutil
@@ -21,7 +23,9 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError, field_validator
 from stable_baselines3.common.callbacks import BaseCallback
 
-from rein2_tiers.errors import CheckpointError, TrainingInterrupted
+from rein2_tiers.errors import AgentFileError, CheckpointError, TrainingInterrupted
+from rein2_tiers.prepared import check_zip_sizes
+from rein2_tiers.rundir import check_intact, file_event, open_new
 from rein2_tiers.training.recorder import MetaStepLog
 from rein2_tiers.training.state import StopSignals
 
@@ -30,8 +34,73 @@ REQUIRED = ("state.json", "arrays.npz")
 _SHA256 = re.compile(r"[0-9a-f]{64}")
 
 
+CHUNK = 1 << 20
+MAX_JSON = 512 << 20
+"""Largest ``state.json`` / ``manifest.json`` read (a long run's state is a few MB)."""
+
+
 def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    """The file's sha256, read in chunks: a large checkpoint file never sits in memory whole."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        while chunk := f.read(CHUNK):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def _read_json_bytes(folder: Path, rel: str) -> bytes:
+    path = folder / rel
+    size = path.stat().st_size
+    if size > MAX_JSON:
+        raise CheckpointError(f"checkpoint {folder}: {rel} is {size:,} bytes; at most {MAX_JSON:,}")
+    return path.read_bytes()
+
+
+def _check_npz(folder: Path) -> None:
+    """Refuse an ``arrays.npz`` whose members could allocate more than the file holds.
+
+    ``np.savez`` stores members uncompressed, so each member's array (its ``.npy`` header's shape
+    times the item size) fits in the member, and the members in the file; anything else is refused
+    before numpy allocates the array its header claims.
+    """
+    path = folder / "arrays.npz"
+    on_disk = path.stat().st_size
+    try:
+        with zipfile.ZipFile(path) as archive:
+            infos = archive.infolist()
+            if sum(i.file_size for i in infos) > on_disk:
+                raise CheckpointError(f"checkpoint {folder}: arrays.npz declares more bytes than it holds")
+            for info in infos:
+                if info.compress_type != zipfile.ZIP_STORED:
+                    raise CheckpointError(
+                        f"checkpoint {folder}: arrays.npz member {info.filename} is compressed "
+                        "(checkpoints store arrays uncompressed)"
+                    )
+                with archive.open(info) as member:
+                    version = np.lib.format.read_magic(member)
+                    read = (
+                        np.lib.format.read_array_header_1_0
+                        if version == (1, 0)
+                        else np.lib.format.read_array_header_2_0
+                    )
+                    shape, _, dtype = read(member)
+                    if dtype.hasobject:
+                        raise ValueError("object arrays need pickle")
+                    nbytes = int(np.prod(shape, dtype=object)) * dtype.itemsize
+                if nbytes > info.file_size:
+                    raise CheckpointError(
+                        f"checkpoint {folder}: arrays.npz member {info.filename} claims {nbytes:,} bytes "
+                        f"in {info.file_size:,}"
+                    )
+    except CheckpointError:
+        raise
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as err:
+        why = (
+            "not plain arrays: reading it would unpickle objects, which is refused"
+            if "pickle" in str(err)
+            else str(err)
+        )
+        raise CheckpointError(f"checkpoint {folder} cannot be read (arrays.npz: {why})") from None
 
 
 def save_checkpoint(
@@ -41,12 +110,21 @@ def save_checkpoint(
     save_models: dict[str, Any],
     logs: dict[str, Path],
 ) -> None:
-    """Write a checkpoint; ``save_models`` maps a name to a callable ``save(path)``."""
+    """Write a checkpoint; ``save_models`` maps a name to a callable ``save(path)``.
+
+    Only inside the run directory this process locked: a deleted run directory is not recreated,
+    and a symbolic link planted at ``checkpoint.tmp`` is removed, never written through.
+    """
+    check_intact(folder.parent)
     tmp = folder.with_name(folder.name + ".tmp")
+    if tmp.is_symlink():
+        tmp.unlink()
     shutil.rmtree(tmp, ignore_errors=True)
-    (tmp / "models").mkdir(parents=True)
+    tmp.mkdir()
+    (tmp / "models").mkdir()
     (tmp / "logs").mkdir()
-    (tmp / "state.json").write_text(json.dumps(state))
+    with open_new(tmp / "state.json") as f:
+        f.write(json.dumps(state))
     # numpy would take an array of that name for its flag and silently not save it.
     if "allow_pickle" in arrays:
         raise ValueError("checkpoint array name 'allow_pickle' is reserved by np.savez")
@@ -59,6 +137,8 @@ def save_checkpoint(
     files = sorted(p for p in tmp.rglob("*") if p.is_file())
     manifest = {str(p.relative_to(tmp)): _sha256(p) for p in files}
     (tmp / MANIFEST).write_text(json.dumps(manifest, indent=1))
+    file_event("checkpoint_writing")
+    check_intact(folder.parent)
     old = folder.with_name(folder.name + ".old")
     if folder.exists():
         shutil.rmtree(old, ignore_errors=True)
@@ -118,7 +198,7 @@ def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.nd
         else:
             raise CheckpointError(f"no checkpoint at {folder}")
     try:
-        manifest = Manifest.model_validate_json((folder / MANIFEST).read_bytes()).root
+        manifest = Manifest.model_validate_json(_read_json_bytes(folder, MANIFEST)).root
     except OSError as err:
         raise CheckpointError(f"checkpoint {folder} has no readable manifest ({err.strerror})") from None
     except ValidationError as err:
@@ -134,9 +214,10 @@ def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.nd
     if unlisted:
         raise CheckpointError(f"checkpoint {folder} is corrupt: {unlisted[0]} is not in its manifest")
     try:
-        state = CheckpointState.model_validate_json((folder / "state.json").read_bytes()).model_dump()
+        state = CheckpointState.model_validate_json(_read_json_bytes(folder, "state.json")).model_dump()
     except ValidationError as err:
         raise CheckpointError(f"checkpoint {folder} has an invalid state.json: {_why(err)}") from None
+    _check_npz(folder)
     try:
         with np.load(folder / "arrays.npz") as data:
             arrays = {k: data[k] for k in data.files}
@@ -150,7 +231,43 @@ def load_checkpoint(folder: Path) -> tuple[Path, dict[str, Any], dict[str, np.nd
     for rel in manifest:
         if rel.endswith(".zip") and not zipfile.is_zipfile(folder / rel):
             raise CheckpointError(f"checkpoint {folder} is corrupt: {rel} is not a zip file")
+        if rel.endswith(".zip"):
+            with zipfile.ZipFile(folder / rel) as archive:
+                try:
+                    check_zip_sizes(archive, folder / rel)
+                except AgentFileError as err:
+                    raise CheckpointError(f"checkpoint {folder} is refused: {err}") from None
     return folder, state, arrays
+
+
+def check_meta_log(folder: Path, text: str | None, meta_steps: int, rewards: dict[str, list[float]]) -> None:
+    """Refuse a checkpoint whose meta-step log does not hold exactly its ``meta_steps``.
+
+    Rows count meta-steps in equal increments (``n_envs`` copies per SB3 step), the last row is the
+    checkpoint's meta-step, and every node's reward list has one entry per row: a truncated (or
+    padded) ``logs/meta_steps.csv`` or ``state.json`` ``log`` would make the resumed run's log lie.
+    """
+    if text is None:
+        if meta_steps > 0:
+            raise CheckpointError(f"checkpoint {folder} lacks logs/meta_steps.csv")
+        return
+    rows = list(csv.reader(io.StringIO(text)))[1:]
+    try:
+        steps = [int(row[0]) for row in rows]
+    except (ValueError, IndexError):
+        raise CheckpointError(f"checkpoint {folder} has a malformed logs/meta_steps.csv") from None
+    step = steps[0] if steps else 0
+    if steps != [step * (i + 1) for i in range(len(steps))] or (steps[-1] if steps else 0) != meta_steps:
+        raise CheckpointError(
+            f"checkpoint {folder}: logs/meta_steps.csv holds {len(steps)} rows up to meta-step "
+            f"{steps[-1] if steps else 0}, not the checkpoint's {meta_steps} meta-steps (truncated?)"
+        )
+    for node, values in rewards.items():
+        if len(values) != len(steps):
+            raise CheckpointError(
+                f"checkpoint {folder}: its log holds {len(values)} rewards of {node!r} for {len(steps)} "
+                "logged meta-steps (truncated?)"
+            )
 
 
 def split_arrays(tree: Any, prefix: str = "") -> tuple[Any, dict[str, np.ndarray]]:

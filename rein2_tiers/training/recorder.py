@@ -23,6 +23,7 @@ from torch.utils.tensorboard import SummaryWriter
 from rein2_tiers.evaluation.base import Backend
 from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import is_leaf, leaves, roots
+from rein2_tiers.rundir import open_new
 from rein2_tiers.training.tracker import BestTracker
 
 NodeSteps = dict[str, dict[str, Any]]
@@ -42,14 +43,14 @@ class MetaStepCSV:
     """``meta_steps/progress.csv`` with a fixed column order, continuing a restored file."""
 
     def __init__(self, path: Path, columns: list[str], restored: str | None = None) -> None:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        path.parent.mkdir(exist_ok=True)
         self.columns = columns
-        self._file = path.open("w", newline="")
+        self._file = open_new(path)  # never through a symbolic link planted in the run directory
+        self._writer = csv.DictWriter(self._file, columns)
         if restored:
             self._file.write(restored)
         else:
-            self._file.write(",".join(columns) + "\n")
-        self._writer = csv.DictWriter(self._file, columns)
+            self._writer.writeheader()  # quoted like the rows: a column name is never split
 
     def write(self, row: dict[str, Any]) -> None:
         self._writer.writerow(row)

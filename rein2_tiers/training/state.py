@@ -19,6 +19,8 @@ import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
+from rein2_tiers.evaluation import stop as evaluation_stop
+
 # -- global RNGs ----------------------------------------------------------------------------
 
 
@@ -135,13 +137,23 @@ class StopSignals:
     """While active, the first SIGINT or SIGTERM is only noted (``signum``); a second one stops at once.
 
     Installed only from the main thread (Python delivers signals there); elsewhere it does nothing.
+    Re-entrant: ``train()`` holds it for the whole run (from before the run directory exists to
+    after the export), and the loop's own ``with`` reuses it (:meth:`active`). A noted request is
+    also passed to ``evaluation.stop``, so a long evaluation ends within seconds.
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
+    _current: StopSignals | None = None
 
     def __init__(self) -> None:
         self.signum: int | None = None
         self._previous: dict[int, Any] = {}
+        self._depth = 0
+
+    @classmethod
+    def active(cls) -> StopSignals:
+        """The instance installed now, or a new one."""
+        return cls._current if cls._current is not None else cls()
 
     @property
     def requested(self) -> bool:
@@ -152,22 +164,32 @@ class StopSignals:
             self._restore()
             raise KeyboardInterrupt
         self.signum = signum
+        evaluation_stop.request(signum)
 
     def __enter__(self) -> StopSignals:
-        if threading.current_thread() is threading.main_thread():
-            for sig in self.SIGNALS:
-                self._previous[sig] = signal.signal(sig, self._handle)
+        self._depth += 1
+        if self._depth == 1:
+            evaluation_stop.clear()
+            if threading.current_thread() is threading.main_thread():
+                for sig in self.SIGNALS:
+                    self._previous[sig] = signal.signal(sig, self._handle)
+                StopSignals._current = self
         return self
 
     def _restore(self) -> None:
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
+        if self._previous:
+            StopSignals._current = None
         self._previous = {}
 
     def __exit__(
         self, kind: type[BaseException] | None, err: BaseException | None, tb: TracebackType | None
     ) -> None:
-        self._restore()
+        self._depth -= 1
+        if self._depth == 0:
+            self._restore()
+            evaluation_stop.clear()
 
 
 # -- state.json -----------------------------------------------------------------------------
