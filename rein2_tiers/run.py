@@ -28,6 +28,7 @@ from rein2_tiers.rundir import (
     file_event,
     finished_steps,
     has_checkpoint,
+    never_checkpointed,
     remove_empty_run_dir,
     remove_unstarted_run_dir,
     write_json_atomic,
@@ -110,8 +111,8 @@ def _differences(old: Any, new: Any, path: str = "") -> list[str]:
         out: list[str] = []
         for key in sorted(set(old) | set(new), key=str):
             sub = f"{path}.{key}" if path else str(key)
-            section, _, key = sub.partition(".")
-            if key in FREE_ON_RESUME.get(section, ()):  # keys a resumed run may change
+            section, _, name = sub.partition(".")
+            if name in FREE_ON_RESUME.get(section, ()):  # keys a resumed run may change
                 continue
             out += _differences(old.get(key), new.get(key), sub)
         return out
@@ -219,7 +220,7 @@ def _train_in(
             _check_same_config(cfg, run_dir)
             if done is not None and cfg.train.meta_steps <= done:
                 return FinishedRunResult.read(run_dir)  # finished: nothing to resume, nothing changed
-        fresh = done is None and not has_checkpoint(run_dir)  # killed before its first checkpoint too
+        fresh = done is None and never_checkpointed(run_dir)  # also: killed before its first checkpoint
         if resume and fresh:
             clear_outputs(run_dir)  # what the killed start wrote; it starts afresh, in place
         started = False

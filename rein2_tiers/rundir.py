@@ -253,6 +253,17 @@ def has_checkpoint(run_dir: Path) -> bool:
     return any((run_dir / name / "manifest.json").is_file() for name in (CHECKPOINT, CHECKPOINT + ".old"))
 
 
+def never_checkpointed(run_dir: Path) -> bool:
+    """Whether a run stopped before its first checkpoint: none (complete) and no export either.
+
+    Such a run is started afresh by ``--resume``. A run that exported (``prepared/``, ``models/``)
+    but lost its checkpoint is not: its checkpoint was removed, and ``--resume`` says so.
+    """
+    return not has_checkpoint(run_dir) and not any(
+        (run_dir / name).exists() for name in ("prepared", "models", RESULT)
+    )
+
+
 RUN_OUTPUTS = (
     "meta_steps",
     "sb3",

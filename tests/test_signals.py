@@ -1,0 +1,119 @@
+"""A run can be stopped at any moment of its life and continued to the uninterrupted result.
+
+``rein2 train`` runs in a real subprocess on a tiny config; the test hook ``REIN2_SIGNAL_AT``
+(``rundir.file_event``: unset, it does nothing) makes it signal itself at one file event —
+the run directory created, ``config.json`` written, the first checkpoint being written, the
+export — with SIGTERM, SIGINT or SIGKILL. A SIGTERM / SIGINT gives one stderr line with the
+command to continue (``--resume``) or, when nothing was written, to run again, and exit code
+128 + n; the command it names (or ``--resume`` after a SIGKILL) then gives the same log rows and
+result as a run that was never stopped. All kills run at once, in parallel.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from conftest import ROOT, meta_rows, tiny_dict
+
+from rein2_tiers import cli
+from rein2_tiers.config import parse_config
+from rein2_tiers.run import train
+from rein2_tiers.rundir import EVENTS, SIGNAL_AT
+
+KILLS = [
+    ("run_dir_created", "SIGTERM"),
+    ("run_dir_created", "SIGKILL"),
+    ("config_written", "SIGINT"),  # once a tqdm_rich AttributeError traceback
+    ("config_written", "SIGTERM"),
+    ("config_written", "SIGKILL"),
+    ("checkpoint_writing", "SIGTERM"),
+    ("checkpoint_writing", "SIGKILL"),
+    ("export", "SIGTERM"),
+    ("export", "SIGINT"),
+    ("export", "SIGKILL"),
+]
+
+
+def _config() -> dict[str, Any]:
+    data = tiny_dict()
+    data["train"].update(meta_steps=16, checkpoint_every=8, progress_bar=True)
+    return data
+
+
+def _result(run: Path) -> dict[str, Any]:
+    text = (run / "result.json").read_text().replace(str(run), "RUN")
+    return {k: v for k, v in json.loads(text).items() if k != "wall_time"}
+
+
+@pytest.fixture(scope="module")
+def killed(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], tuple[Path, Path, Any]]:
+    """Every kill, started at once: (event, signal) -> (config, out folder, finished process)."""
+    root = tmp_path_factory.mktemp("signals")
+    procs = {}
+    for event, sig in KILLS:
+        folder = root / f"{event}-{sig}"
+        folder.mkdir()
+        (folder / "c.yaml").write_text(yaml.safe_dump(_config()))
+        argv = [
+            sys.executable,
+            "-m",
+            "rein2_tiers.cli",
+            "train",
+            str(folder / "c.yaml"),
+            "--out",
+            str(folder / "out"),
+        ]
+        env = {**os.environ, "PYTHONPATH": str(ROOT), SIGNAL_AT: f"{event}:{sig}"}
+        procs[event, sig] = (
+            folder,
+            subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True),
+        )
+    out = {}
+    for key, (folder, proc) in procs.items():
+        _, err = proc.communicate(timeout=600)
+        out[key] = (folder / "c.yaml", folder / "out", (proc.returncode, err))
+    return out
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return train(parse_config(_config()), out_dir=tmp_path_factory.mktemp("whole")).run_dir
+
+
+def test_every_event_is_a_real_moment_of_a_run() -> None:
+    assert {event for event, _ in KILLS} == set(EVENTS)
+
+
+@pytest.mark.parametrize(("event", "sig"), KILLS, ids=[f"{e}-{s}" for e, s in KILLS])
+def test_a_signal_at_any_file_event_continues_to_the_uninterrupted_result(
+    event: str, sig: str, killed: dict[tuple[str, str], tuple[Path, Path, Any]], uninterrupted: Path
+) -> None:
+    config, out, (code, err) = killed[event, sig]
+    run = out / "tiny"
+    number = signal.Signals[sig].value
+    if sig == "SIGKILL":
+        assert code == -number, err
+        command = ["train", str(config), "--resume", str(run)]
+    else:
+        lines = err.strip().splitlines()
+        assert code == 128 + number, err
+        assert len(lines) == 1 and "Traceback" not in err, err
+        assert lines[0].startswith(f"rein2 train: stopped by {sig}"), err
+        how = "run it again with: " if event == "run_dir_created" else "with: "
+        assert how in lines[0], err
+        command = lines[0].split(" with: rein2 ", 1)[1].split()
+    if event == "run_dir_created" and sig != "SIGKILL":
+        assert not run.exists()  # nothing was written: the same command starts it again
+    else:
+        assert not (run / "result.json").exists()
+    assert cli.main(command) == 0
+    assert meta_rows(run) == meta_rows(uninterrupted)
+    assert _result(run) == _result(uninterrupted)
