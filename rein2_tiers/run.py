@@ -23,6 +23,7 @@ from rein2_tiers.resume import FREE_ON_RESUME
 from rein2_tiers.rundir import (
     RESULT,
     RunLock,
+    check_run_paths,
     clear_outputs,
     create_run_dir,
     file_event,
@@ -192,6 +193,8 @@ def train(
     run_dir = resume_dir(resume) if resume is not None else None
     with StopSignals() as stop:
         cfg = check_config(cfg)
+        where = run_dir or Path(out_dir if out_dir is not None else cfg.train.out_dir) / cfg.name
+        check_run_paths(where, [node.id for node in cfg.hierarchy.nodes])  # before anything is made
         if run_dir is None:
             run_dir = new_run_dir(cfg, out_dir, out_label)
         try:

@@ -77,6 +77,15 @@ def inside(run_dir: Path, path: Path) -> Path:
     return path
 
 
+def check_run_paths(run_dir: Path, nodes: list[str]) -> None:
+    """Every per-node file a run writes (``prepared/<id>.zip``, ``models/<id>.zip``, ``sb3/<id>/``)
+    resolves inside ``run_dir``: node ids are names (``config.schema.check_node_id``), and this is
+    the second line of defence for ids built through the API."""
+    for node in nodes:
+        for rel in (f"prepared/{node}.zip", f"models/{node}.zip", f"sb3/{node}/progress.csv"):
+            inside(run_dir, run_dir / rel)
+
+
 def check_no_links(run_dir: Path) -> None:
     """Refuse a run directory holding a symbolic link anywhere: rein2 writes only its own files."""
     for folder, dirs, files in os.walk(run_dir):

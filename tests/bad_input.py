@@ -165,6 +165,8 @@ def tree(folder: Path) -> dict[str, str]:
                 out[rel] = "link -> " + os.readlink(path)
             elif path.is_dir():
                 out[rel] = "folder"
+            elif not path.is_file():  # a FIFO or a device: opening it could block
+                out[rel] = f"special {path.stat().st_mode:o}"
             else:
                 digest = hashlib.sha256()
                 with open(path, "rb") as f:

@@ -195,7 +195,7 @@ CASES: dict[str, Case] = {
     ),
     "env max_episode_steps negative": Case(
         ["validate", "{cfg}"],
-        "hierarchy.nodes[1].env.kwargs: gymnasium cannot make 'CartPole-v1': Expect the `max_episode_steps`",
+        "hierarchy.nodes[1].env.kwargs: max_episode_steps must be an integer in [1, 1,000,000]",
         config(
             lambda d: d["hierarchy"]["nodes"][1].update(
                 env={"id": "CartPole-v1", "kwargs": {"max_episode_steps": -5}}

@@ -88,7 +88,7 @@ def test_hostile_sizes_are_refused_under_an_address_space_limit(finished: Path, 
     _bomb(tmp_path / "bomb.zip", 1_200 << 20)
     with open(tmp_path / "sparse.yaml", "wb") as f:
         f.truncate(3 << 30)  # 3 GiB of zeros that take no disk
-    good = _config(tmp_path, "good")
+    good = _config(tmp_path, "good", train={"meta_steps": 8, "checkpoint_every": 4})
     cases = {
         "validate /dev/zero": (["validate", "/dev/zero"], "not a regular file"),
         "validate a 3 GiB config": (

@@ -16,6 +16,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -117,3 +118,35 @@ def test_a_signal_at_any_file_event_continues_to_the_uninterrupted_result(
     assert cli.main(command) == 0
     assert meta_rows(run) == meta_rows(uninterrupted)
     assert _result(run) == _result(uninterrupted)
+
+
+def test_a_stop_signal_cuts_a_long_evaluation_within_seconds(tmp_path: Path) -> None:
+    """An evaluation far longer than a meta-step should be (serial backend, 2000 MountainCar episodes of
+    200 steps: tens of seconds) does not hold a SIGTERM back past ``evaluation.stop.GRACE``."""
+    from rein2_tiers.evaluation.stop import GRACE
+
+    data = tiny_dict(env="MountainCar-v0", backend="serial")
+    data["evaluation"]["episodes"] = 2000
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path / "out")],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    run = tmp_path / "out" / "tiny"
+    deadline = time.monotonic() + 300
+    while not (run / "config.json").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)  # inside the first meta-step's evaluation
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    waited = time.monotonic() - sent
+    assert proc.returncode == 143, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "stopped by SIGTERM during a meta-step (an evaluation was cut short)" in err
+    assert "before the first checkpoint; nothing to keep yet; start it afresh with:" in err
+    assert waited < GRACE + 10, waited  # the grace, plus a loaded machine's slack
