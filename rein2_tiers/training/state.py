@@ -19,6 +19,8 @@ import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
+from rein2_tiers.evaluation import stop as evaluation_stop
+
 # -- global RNGs ----------------------------------------------------------------------------
 
 
@@ -54,6 +56,80 @@ def set_global_rng_state(state: dict[str, Any]) -> None:
     random.setstate((int(p["version"]), internal, p["gauss_next"]))
 
 
+# -- replay buffers (off-policy meta-learners) ----------------------------------------------
+
+REPLAY_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+"""The arrays of SB3's ``ReplayBuffer`` (``next_observations`` is None with ``optimize_memory_usage``)."""
+
+
+def replay_buffer_state(model: Any) -> dict[str, Any] | None:
+    """The filled part of an off-policy model's replay buffer as plain arrays (no pickle), or None.
+
+    SB3's ``save_replay_buffer`` pickles the buffer; a checkpoint holds only arrays, so it is
+    read back without unpickling and covered by the checkpoint's manifest like every other file.
+    """
+    buffer = getattr(model, "replay_buffer", None)
+    if buffer is None:
+        return None
+    size = buffer.buffer_size if buffer.full else buffer.pos
+    arrays = {
+        name: np.array(getattr(buffer, name)[:size])
+        for name in REPLAY_ARRAYS
+        if getattr(buffer, name, None) is not None
+    }
+    return {
+        "pos": int(buffer.pos),
+        "full": bool(buffer.full),
+        "arrays": arrays,
+        "variables": _variables(model),
+    }
+
+
+def _variables(model: Any) -> dict[str, np.ndarray]:
+    """SB3's "pytorch variables" (SAC's ``log_ent_coef``): in its zip, but ``set_parameters`` skips them."""
+    _, names = model._get_torch_save_params()
+    out: dict[str, np.ndarray] = {}
+    for name in names:
+        value = getattr(model, name, None)
+        if isinstance(value, torch.Tensor):
+            out[name] = value.detach().cpu().numpy().copy()
+    return out
+
+
+def restore_replay_buffer(model: Any, state: dict[str, Any] | None) -> None:
+    """Refill ``model.replay_buffer`` from :func:`replay_buffer_state`; ValueError if it does not fit."""
+    buffer = getattr(model, "replay_buffer", None)
+    if buffer is None or state is None:
+        if (buffer is None) != (state is None):
+            raise ValueError("replay buffer: the checkpoint and the model disagree on having one")
+        return
+    pos, full = int(state["pos"]), bool(state["full"])
+    size = buffer.buffer_size if full else pos
+    if not 0 <= pos <= buffer.buffer_size:
+        raise ValueError(f"replay buffer position {pos} is outside its {buffer.buffer_size} slots")
+    saved = state["arrays"]
+    names = [n for n in REPLAY_ARRAYS if getattr(buffer, n, None) is not None]
+    if sorted(saved) != sorted(names):
+        raise ValueError(f"replay buffer arrays {sorted(saved)}, not {sorted(names)}")
+    for name in names:
+        target = getattr(buffer, name)
+        value = np.asarray(saved[name])
+        if value.shape != (size, *target.shape[1:]):
+            raise ValueError(f"replay buffer {name} has shape {value.shape}, not {(size, *target.shape[1:])}")
+        target[:size] = value
+    buffer.pos, buffer.full = pos, full
+    variables = _variables(model)
+    saved_vars = state.get("variables", {})
+    if sorted(saved_vars) != sorted(variables):
+        raise ValueError(f"torch variables {sorted(saved_vars)}, not {sorted(variables)}")
+    with torch.no_grad():
+        for name, value in saved_vars.items():
+            current = getattr(model, name)
+            if tuple(np.shape(value)) != tuple(current.shape):
+                raise ValueError(f"{name} has shape {np.shape(value)}, not {tuple(current.shape)}")
+            current.copy_(torch.as_tensor(np.asarray(value), dtype=current.dtype))
+
+
 # -- stop signals ---------------------------------------------------------------------------
 
 
@@ -61,13 +137,23 @@ class StopSignals:
     """While active, the first SIGINT or SIGTERM is only noted (``signum``); a second one stops at once.
 
     Installed only from the main thread (Python delivers signals there); elsewhere it does nothing.
+    Re-entrant: ``train()`` holds it for the whole run (from before the run directory exists to
+    after the export), and the loop's own ``with`` reuses it (:meth:`active`). A noted request is
+    also passed to ``evaluation.stop``, so a long evaluation ends within seconds.
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
+    _current: StopSignals | None = None
 
     def __init__(self) -> None:
         self.signum: int | None = None
         self._previous: dict[int, Any] = {}
+        self._depth = 0
+
+    @classmethod
+    def active(cls) -> StopSignals:
+        """The instance installed now, or a new one."""
+        return cls._current if cls._current is not None else cls()
 
     @property
     def requested(self) -> bool:
@@ -78,22 +164,32 @@ class StopSignals:
             self._restore()
             raise KeyboardInterrupt
         self.signum = signum
+        evaluation_stop.request(signum)
 
     def __enter__(self) -> StopSignals:
-        if threading.current_thread() is threading.main_thread():
-            for sig in self.SIGNALS:
-                self._previous[sig] = signal.signal(sig, self._handle)
+        self._depth += 1
+        if self._depth == 1:
+            evaluation_stop.clear()
+            if threading.current_thread() is threading.main_thread():
+                for sig in self.SIGNALS:
+                    self._previous[sig] = signal.signal(sig, self._handle)
+                StopSignals._current = self
         return self
 
     def _restore(self) -> None:
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
+        if self._previous:
+            StopSignals._current = None
         self._previous = {}
 
     def __exit__(
         self, kind: type[BaseException] | None, err: BaseException | None, tb: TracebackType | None
     ) -> None:
-        self._restore()
+        self._depth -= 1
+        if self._depth == 0:
+            self._restore()
+            evaluation_stop.clear()
 
 
 # -- state.json -----------------------------------------------------------------------------
@@ -195,6 +291,15 @@ class GlobalRng(_Strict):
     python: PythonRng
 
 
+class ReplayState(_Strict):
+    """:func:`replay_buffer_state` of one off-policy agent."""
+
+    pos: int = Field(ge=0)
+    full: bool
+    arrays: dict[str, ArrayRef]
+    variables: dict[str, ArrayRef] = Field(default_factory=dict)
+
+
 class TrainerState(_Strict):
     """Every field of the trainer's ``state.json`` (arrays are :class:`ArrayRef` into ``arrays.npz``)."""
 
@@ -210,3 +315,4 @@ class TrainerState(_Strict):
     trackers: dict[str, TrackerState]
     best: dict[str, ArrayRef]
     rng: GlobalRng | None = None
+    replay: dict[str, ReplayState | None] = Field(default_factory=dict)
