@@ -1,4 +1,4 @@
-"""``rein2 study run | status | report | plot | rehash``: the study group of the ``rein2`` command.
+"""``rein2 study run | status | report | plot | rehash | tune``: the study group of the ``rein2`` command.
 
 Parsing and printing only; the work is in :mod:`rein2_tiers.study.api`. Registered from
 ``rein2_tiers.cli`` by ``add_parser`` / ``main``.
@@ -28,7 +28,9 @@ def _study_args(p: argparse.ArgumentParser, many: bool = False) -> None:
 def add_parser(sub: Any) -> None:
     """Add ``study`` and its subcommands to the ``rein2`` subparsers."""
     p = sub.add_parser("study", help=HELP, description=HELP)
-    cmds = p.add_subparsers(dest="study_command", required=True, metavar="{run,status,report,plot,rehash}")
+    cmds = p.add_subparsers(
+        dest="study_command", required=True, metavar="{run,status,report,plot,rehash,tune}"
+    )
     run = cmds.add_parser("run", help="train the study's unfinished trials (resuming them), then report")
     _study_args(run)
     run.add_argument("--workers", type=int, default=2, help="trials at once (0: in this process)")
@@ -50,6 +52,20 @@ def add_parser(sub: Any) -> None:
         help="after a change that keeps behaviour: accept finished trials under the current config hash",
     )
     _study_args(rehash)
+    tune = cmds.add_parser(
+        "tune",
+        help="Optuna search over a study's overrides (its search: section); rerun to continue",
+        description="Sample the search: section's space (TPE, seeded), train each point on the tuning "
+        "seeds, prune the weak ones (median), write points/*.json and report.md. Resumable.",
+    )
+    _study_args(tune)
+    tune.add_argument("--workers", type=int, default=2, help="points at once (0: in this process)")
+    tune.add_argument("--trials", type=int, default=None, help="total points (default: search.n_trials)")
+    tune.add_argument("--ray", action="store_true", help="run points as Ray tasks on a local Ray")
+    tune.add_argument(
+        "--address", default=None, help="run points as Ray tasks on this Ray cluster (auto, HOST:PORT)"
+    )
+    tune.add_argument("--report", action="store_true", help="only rewrite and print report.md")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -75,6 +91,8 @@ def main(args: argparse.Namespace) -> int:
         for path in write_plots(s.study, s.trials, s.out):
             print(f"wrote {path}")
         return 0
+    if cmd == "tune":
+        return _tune(args)
     if cmd == "rehash":
         from rein2_tiers.study.report import rehash
 
@@ -99,3 +117,26 @@ def main(args: argparse.Namespace) -> int:
     if failed:
         print(f"{len(failed)} trial(s) not finished: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from rein2_tiers.study import tune
+
+    if args.report:
+        search, out, _ = tune.open_search(args.study, args.results)
+        print(tune.write_tune_report(search, out).read_text())
+        return 0
+    try:
+        out, _ = tune.tune(
+            args.study,
+            workers=args.workers,
+            ray=args.ray,
+            address=args.address,
+            results=args.results,
+            n_trials=args.trials,
+        )
+    except KeyboardInterrupt:
+        print("interrupted: rerun the same command to continue the search", file=sys.stderr)
+        return 130
+    print((out / "report.md").read_text())
+    return 0

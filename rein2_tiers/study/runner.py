@@ -39,7 +39,7 @@ def _limit_threads() -> None:
     torch.set_num_threads(1)
 
 
-def _train_or_resume(cfg: Any, run_dir: Path) -> tuple[Any, int | None, str | None]:
+def _train_or_resume(cfg: Any, run_dir: Path, callbacks: Any = None) -> tuple[Any, int | None, str | None]:
     """Train ``cfg`` in ``run_dir``, resuming it when it holds a matching checkpoint."""
     from rein2_tiers.errors import CheckpointError
     from rein2_tiers.run import train
@@ -55,7 +55,7 @@ def _train_or_resume(cfg: Any, run_dir: Path) -> tuple[Any, int | None, str | No
         try:
             if longest > target:  # a checkpoint cannot be rewound
                 raise CheckpointError(f"the run went to {longest} meta-steps, the trial wants {target}")
-            result = train(cfg, resume=run_dir)
+            result = train(cfg, resume=run_dir, callbacks=callbacks)
             resumed_from = logged
         except CheckpointError as err:  # no checkpoint yet, corrupt, made with another config, too long
             restarted = str(err)
@@ -63,22 +63,25 @@ def _train_or_resume(cfg: Any, run_dir: Path) -> tuple[Any, int | None, str | No
             shutil.rmtree(stale, ignore_errors=True)
             run_dir.rename(stale)
     if result is None:
-        result = train(cfg, out_dir=run_dir.parent)
+        result = train(cfg, out_dir=run_dir.parent, callbacks=callbacks)
     if Path(result.run_dir).resolve() != run_dir.resolve():
         raise RuntimeError(f"trial {run_dir.name} trained in {result.run_dir}, not {run_dir}")
     (run_dir / SIDECAR).write_text(json.dumps({"meta_steps": target}) + "\n")
     return result, resumed_from, restarted
 
 
-def run_trial(job: Job) -> dict[str, Any]:
-    """Train (or resume) one trial in ``job['run_dir']``; return its summary and downsampled CSV."""
+def run_trial(job: Job, callbacks: Any = None) -> dict[str, Any]:
+    """Train (or resume) one trial in ``job['run_dir']``; return its summary and downsampled CSV.
+
+    ``callbacks`` (per node id, as for ``train``) watch the training: ``rein2 study tune``'s pruner.
+    """
     _limit_threads()
     cfg = parse_config(job["config"])
     run_dir = Path(job["run_dir"])
     start = time.time()
     run_dir.parent.mkdir(parents=True, exist_ok=True)
     with trial_lock(run_dir):
-        result, resumed_from, restarted = _train_or_resume(cfg, run_dir)
+        result, resumed_from, restarted = _train_or_resume(cfg, run_dir, callbacks)
     cols = read_progress(run_dir / "meta_steps" / "progress.csv")
     kind = job.get("window_kind", "centred")
     leaves: dict[str, dict[str, Any]] = {}
