@@ -166,3 +166,40 @@ def test_points_as_ray_tasks_match_the_local_search(tmp_path: Path, uninterrupte
         _search(tmp_path), ray=True, workers=2, results=tmp_path / "r", n_trials=2, log=lambda _: None
     )
     _same(_points(out), _points(uninterrupted)[:2])
+
+
+def test_documented_and_bundled_search_files_are_valid(tmp_path: Path) -> None:
+    """docs/tuning.md's search file, search.py's docstring and benchmarks/searches/*.yaml load and build."""
+    import rein2_tiers.study.search as search_module
+
+    doc = (ROOT / "docs" / "tuning.md").read_text().split("```yml\n")[1].split("```")[0]
+    body = (
+        (search_module.__doc__ or "").split("every key is checked, like a study's:\n\n")[1].split("\n\n")[0]
+    )
+    texts = [doc, "\n".join(x[4:] for x in body.splitlines())]
+    paths = [tmp_path / f"doc{i}.yaml" for i in range(len(texts))]
+    for path, text in zip(paths, texts, strict=True):
+        path.write_text(text.replace("configs/", f"{ROOT}/configs/"))
+    bundled = sorted((ROOT / "benchmarks" / "searches").glob("*.yaml"))
+    assert len(bundled) >= 3
+    for path in [*paths, *bundled]:
+        assert load_search(path).search.space, path
+
+
+def test_also_gives_more_paths_the_same_value(tmp_path: Path) -> None:
+    from rein2_tiers.study.search import point_trials
+
+    path = _search(tmp_path)
+    also = "{{categorical: [8, 16], also: [nodes.meta.learner.kwargs.batch_size]}}"
+    path.write_text(
+        SEARCH.replace(
+            "{{int: [1, 3]}}", "{{int: [1, 3]}}\n    nodes.meta.learner.kwargs.n_steps: " + also
+        ).format(root=ROOT)
+    )
+    search = load_search(path)
+    params = {"nodes.meta.learner.kwargs.n_steps": 16, "nodes.meta.outer.action_scale": 1.5}
+    trials = point_trials(search, path, "t0000", params)
+    assert [t.id for t in trials] == ["tiny_two_tier-t0000-s0", "tiny_two_tier-t0000-s1"]
+    kwargs = trials[0].config.hierarchy.nodes[0].learner.kwargs
+    assert kwargs["n_steps"] == kwargs["batch_size"] == 16
+    assert trials[0].config.hierarchy.nodes[0].outer.action_scale == 1.5

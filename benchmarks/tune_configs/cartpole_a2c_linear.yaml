@@ -1,7 +1,6 @@
-# The base of the A2C linear-formulation Optuna study (tune.py samples the meta-learner and outer knobs):
+# The base of the A2C linear-formulation Optuna study (its search file samples the meta-learner and outer knobs):
 # the PPO study's base (cartpole_ppo_linear.yaml) with an A2C meta-learner. Tuning seeds 0-2.
-#   python benchmarks/tune.py benchmarks/tune_configs/cartpole_a2c_linear.yaml --trials 15 --meta-steps 1000 \
-#       --obs-bounds --out benchmarks/results/tune/cartpole_a2c_linear [--sampler-seed 1]
+#   rein2 study tune benchmarks/searches/cartpole_a2c_linear.yaml --workers 2   (the search: docs/tuning.md)
 name: cartpole_a2c_dqn_linear_tune
 seed: 0
 hierarchy:

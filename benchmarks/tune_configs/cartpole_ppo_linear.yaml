@@ -1,8 +1,7 @@
-# The base of the linear-formulation Optuna study (tune.py samples the meta-learner and outer knobs):
+# The base of the linear-formulation Optuna study (its search file samples the meta-learner and outer knobs):
 # the paper-faithful cartpole_ppo_dqn.yaml with a linear DQN Q-net whose 10 weights are all written,
 # and rewards normalised (measured helpful on the RBV formulation).
-#   python benchmarks/tune.py benchmarks/tune_configs/cartpole_ppo_linear.yaml --trials 20 --meta-steps 1000 \
-#       --obs-bounds --out benchmarks/results/tune/cartpole_ppo_linear [--sampler-seed 1]
+#   rein2 study tune benchmarks/searches/cartpole_ppo_linear.yaml --workers 2   (the search: docs/tuning.md)
 name: cartpole_ppo_dqn_linear_tune
 seed: 0
 hierarchy:

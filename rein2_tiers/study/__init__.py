@@ -8,7 +8,8 @@
 Modules, by seam: ``schema`` (the study file), ``overrides`` (dotted paths into a config),
 ``trials`` (expansion, hash, lock, status), ``format`` (the trial files on disk), ``metrics``
 (snapshot windows, downsampled CSV), ``runner`` (one trial; local processes), ``cluster`` (Ray
-tasks, re-queued when a node is lost), ``report`` / ``factory`` (the markdown reports), ``api``.
+tasks, re-queued when a node is lost), ``report`` / ``factory`` (the markdown reports), ``api``;
+``search`` / ``tune`` (``rein2 study tune``: an Optuna search over a study's overrides, docs/tuning.md).
 Names load lazily (PEP 562), so ``rein2_tiers.study.format`` stays as light as ``rein2 plot``.
 """
 
@@ -37,6 +38,8 @@ _LAZY = {
     "run_study": "rein2_tiers.study.api",
     "report_study": "rein2_tiers.study.api",
     "study_status": "rein2_tiers.study.api",
+    "load_search": "rein2_tiers.study.search",
+    "tune": "rein2_tiers.study.tune",
 }
 __all__ = sorted(_LAZY)
 

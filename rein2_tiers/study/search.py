@@ -16,7 +16,8 @@ snapshots and window) and a ``search`` section; every key is checked, like a stu
       space:                          # dotted overrides (as in variants) -> a distribution
         nodes.meta.learner.kwargs.learning_rate: {float: [1.0e-4, 3.0e-2], log: true}
         nodes.meta.outer.action_scale: {float: [0.5, 2.0]}
-        nodes.meta.learner.kwargs.n_steps: {int: [4, 16], step: 4}
+        nodes.meta.learner.kwargs.n_steps:  # also: more paths that take the same value
+          {categorical: [4, 8, 16], also: [nodes.meta.learner.kwargs.batch_size]}
         nodes.meta.outer.observation: {categorical: [difference, zeros]}
       objective: {metric: score, snapshot: 40, direction: maximize}
       sampler: {name: tpe, seed: 0, n_startup_trials: 5}
@@ -51,6 +52,7 @@ class Dimension(_Strict):
     categorical: list[Any] | None = Field(default=None, min_length=1)
     log: bool = False
     step: float | None = Field(default=None, gt=0)
+    also: list[str] = Field(default_factory=list, description="more dotted paths given the same value")
 
     @model_validator(mode="after")
     def _one_kind(self) -> Dimension:
@@ -150,7 +152,10 @@ def load_search(path: str | Path) -> SearchFile:
 
 def point_trials(search: SearchFile, path: str | Path, name: str, params: dict[str, Any]) -> list[Trial]:
     """The study trials (one per tuning seed) of one sampled point, as variant ``name``."""
-    group = search.group.model_copy(update={"variants": {name: params}})
+    overrides = dict(params)
+    for key, dim in search.search.space.items():
+        overrides.update({also: params[key] for also in dim.also if key in params})
+    group = search.group.model_copy(update={"variants": {name: overrides}})
     study = StudyFile.model_construct(
         name=search.name, description=search.description, factory_report=False, trials=[group]
     )

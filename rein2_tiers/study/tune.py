@@ -140,11 +140,12 @@ def _finish(
         per_seed.append(objective_value(r["summary"], search.search.objective))
     state, value = result["state"], None
     if state == "complete":
-        if any(v is None or math.isnan(v) for v in per_seed):
+        numbers = [v for v in per_seed if v is not None and not math.isnan(v)]
+        if len(numbers) < len(per_seed):
             state = "failed"
             result["why"] = "the objective's window holds no meta-step"
         else:
-            value = sum(per_seed) / len(per_seed)
+            value = sum(numbers) / len(numbers)
     frozen = study._storage.get_trial(job["trial_id"])
     record = {
         "number": job["number"],

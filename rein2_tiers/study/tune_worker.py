@@ -62,6 +62,7 @@ class PruneCallback(BaseCallback):
         self.trial, self.csv_path, self.offset, self.done = trial, csv_path, offset, done
         self.every, self.window, self.leaves = job["pruner"]["every"], job["window"], job["leaves"]
         self.next = self.every
+        self.total = job["T"] * len(job["seeds"])
 
     def _on_step(self) -> bool:
         if self.n_calls % self.every:
@@ -74,7 +75,7 @@ class PruneCallback(BaseCallback):
         with warnings.catch_warnings():  # a resumed trial reports some steps again: Optuna keeps the first
             warnings.simplefilter("ignore")
             self.trial.report(float(np.mean([*self.done, score])), self.offset + m)
-        if self.trial.should_prune():
+        if self.offset + m < self.total and self.trial.should_prune():  # the last report only records
             import optuna
 
             raise optuna.TrialPruned(f"pruned at meta-step {m} of seed {len(self.done)}")
