@@ -18,7 +18,7 @@ import numpy.typing as npt
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
-from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID
+from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, TRANSFORM_NAMES, check_signs
 from rein2_tiers.inner.physics import (
     CARTPOLE_PARAM_NAMES,
     BoolArray,
@@ -199,9 +199,11 @@ class CartPoleEpisodeBatch(NativeEpisodeBatch):
 
 
 class CartPoleFamilyEpisodeBatch(NativeEpisodeBatch):
-    """Batched ``CartPoleFamily-v0`` episodes: CartPole-v1 with its physics as keywords."""
+    """Batched ``CartPoleFamily-v0`` episodes: CartPole-v1 with its physics and signs as keywords."""
 
-    supported_kwargs = frozenset({"max_episode_steps", "sutton_barto_reward", *CARTPOLE_PARAM_NAMES})
+    supported_kwargs = frozenset(
+        {"max_episode_steps", "sutton_barto_reward", *CARTPOLE_PARAM_NAMES, *TRANSFORM_NAMES}
+    )
 
     def __init__(
         self,
@@ -209,12 +211,20 @@ class CartPoleFamilyEpisodeBatch(NativeEpisodeBatch):
         *,
         max_episode_steps: int | None = None,
         sutton_barto_reward: bool = False,
+        force_sign: int = 1,
+        obs_signs: Sequence[int] = (1, 1, 1, 1),
         **physics: float,
     ) -> None:
         # CartPoleParams rejects unknown names (TypeError) and bad values as the env does.
         params = CartPoleParams(**physics)
+        self.force_sign, self.obs_signs = check_signs(force_sign, obs_signs)
         super().__init__(
-            cartpole_dynamics(sutton_barto_reward=sutton_barto_reward, params=params),
+            cartpole_dynamics(
+                sutton_barto_reward=sutton_barto_reward,
+                params=params,
+                force_sign=self.force_sign,
+                obs_signs=self.obs_signs,
+            ),
             CARTPOLE_FAMILY_ID,
             num_envs,
             max_episode_steps,

@@ -61,6 +61,17 @@ def _transposed_float32(state: StateArray) -> Float32Array:
     return state.T.astype(np.float32)
 
 
+def _signed_float32(signs: Float32Array, state: StateArray) -> Float32Array:
+    """The state as float32 observations, each dimension times its sign (+-1: exact).
+
+    A multiply, not ``np.negative(obs[:, i], out=obs[:, i])``: numpy 2.4.6 computes that in-place
+    strided negation wrongly (measured: a (5, 4) float32 column came back shuffled).
+    """
+    obs = state.T.astype(np.float32)
+    obs *= signs
+    return obs
+
+
 # --- CartPole-v1 (gymnasium/envs/classic_control/cartpole.py, euler integrator) ---
 
 _CP_TAU = 0.02
@@ -129,11 +140,14 @@ def cartpole_step(
     *,
     sutton_barto_reward: bool = False,
     params: CartPoleParams = CARTPOLE_V1,
+    force_sign: int = 1,
 ) -> StepResult:
-    """One euler step of ``CartPoleEnv.step`` with ``params``' constants, keeping its operation order."""
+    """One euler step of ``CartPoleEnv.step`` with ``params``' constants, keeping its operation order;
+    ``force_sign=-1`` reverses the push (action 1 pushes left), as swapping the actions would."""
     x, x_dot, theta, theta_dot = state
     total_mass, polemass_length, masspole = params.total_mass, params.polemass_length, params.masspole
-    force = np.where(actions == 1, params.force_mag, -params.force_mag)
+    push = params.force_mag if force_sign > 0 else -params.force_mag
+    force = np.where(actions == 1, push, -push)
     costheta = np.cos(theta)
     sintheta = np.sin(theta)
     temp = (force + polemass_length * np.square(theta_dot) * sintheta) / total_mass
@@ -159,9 +173,16 @@ def cartpole_step(
     return new, reward, terminated
 
 
-def cartpole_dynamics(*, sutton_barto_reward: bool = False, params: CartPoleParams = CARTPOLE_V1) -> Dynamics:
+def cartpole_dynamics(
+    *,
+    sutton_barto_reward: bool = False,
+    params: CartPoleParams = CARTPOLE_V1,
+    force_sign: int = 1,
+    obs_signs: tuple[int, ...] = (1, 1, 1, 1),
+) -> Dynamics:
     """Fresh CartPole dynamics (new space objects, so their RNGs are not shared); the
-    observation space does not depend on ``params`` (the failure thresholds are fixed)."""
+    observation space does not depend on ``params`` (the failure thresholds are fixed) nor on
+    ``obs_signs`` (per-dimension signs of the observation: the space is symmetric)."""
     high = np.array(
         [_CP_X_THRESHOLD * 2, np.inf, _CP_THETA_THRESHOLD * 2, np.inf],
         dtype=np.float32,
@@ -171,8 +192,12 @@ def cartpole_dynamics(*, sutton_barto_reward: bool = False, params: CartPolePara
         action_space=spaces.Discrete(2),
         reset_bounds=(-0.05, 0.05),
         sample_state=cartpole_sample_state,
-        step=partial(cartpole_step, sutton_barto_reward=sutton_barto_reward, params=params),
-        observe=_transposed_float32,
+        step=partial(
+            cartpole_step, sutton_barto_reward=sutton_barto_reward, params=params, force_sign=force_sign
+        ),
+        observe=_transposed_float32
+        if all(s > 0 for s in obs_signs)
+        else partial(_signed_float32, np.array(obs_signs, dtype=np.float32)),
     )
 
 
