@@ -1,0 +1,276 @@
+"""The baseline side of the race on new tasks: inner-env steps ON A NEW MEMBER to a first confirmed solver.
+
+    python benchmarks/transfer_baselines.py --member reversed-angle-long --seeds 17 \\
+        --algos drppo_zero drppo_ft ars ppo a2c dqn --budget 50000 --every 500
+    python benchmarks/transfer_baselines.py --kwargs '{"force_sign": -1, "length": 0.9}' --seeds 17
+
+The referee and the RL Zoo hyperparameters are ``benchmarks/race.py``'s (imported, not copied): every
+``--every`` env steps the current greedy policy plays 10 fresh episodes; at a 10-episode mean >= 475
+it plays 100 more, and the run stops at the first policy whose 100-episode mean passes too. The
+episodes are the member's (``CartPoleFamily-v0`` with its kwargs, through the bit-identical numpy
+batch). Algorithms:
+
+* ``ars``, ``ppo``, ``a2c``, ``dqn``: from scratch on the member (race.py's ``ZOO`` settings of
+  CartPole-v1, whose physics and thresholds the family shares).
+* ``drppo_zero``: the domain-randomised PPO policy of ``benchmarks/one_agent.py`` (trained on the
+  hard family's training members), not trained further: its 100-episode score on the member; a
+  solver at 0 steps if that reaches 475.
+* ``drppo_ft``: the same policy fine-tuned on the member with PPO (same zoo settings), refereed
+  from step 0 (the zero-shot check first).
+
+Accounting, two columns: ``confirmed_env_steps`` is the algorithm's own env steps (race.py's
+convention); ``confirmed_charged_steps`` adds every referee checkpoint episode before the
+confirmation (the 10-episode screens: what the factory pays as its own screening); the 100
+confirmation episodes are counted separately (``confirm_steps``). The DR policy's pre-training
+(``--dr-model``'s ``env_steps_used``) is reported beside it, not charged to the new task.
+
+Output: ``--out/<member>/<algo>_seed<seed>.json`` (+ ``.csv`` curve); ``--out/report.md``.
+A finished (member, algo, seed) is skipped on rerun. Importable: :func:`race_member`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import one_agent
+import race
+
+from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, hard_heldout_members, hard_training_members
+
+ALGOS = ["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"]
+DR_MODELS = one_agent.ROOT / "benchmarks" / "results" / "one_agent" / "hard"
+
+
+class MemberReferee(race.Referee):
+    """race.Referee on a family member, counting the steps of its checkpoint and confirmation episodes."""
+
+    def __init__(self, kwargs: dict[str, Any], seed: int, every: int, log: str = "") -> None:
+        super().__init__("CartPole-v1", seed, every, log)  # CartPole's 475 threshold, the family's too
+        self.episodes = one_agent.MemberEpisodes(kwargs)
+        self.episode_steps = 0  # every referee episode step so far
+        self.confirm_steps = 0
+        self.charged: int | None = None
+        runner = self.episodes.run
+
+        def counted(act: Any, seeds: Sequence[int]) -> tuple[np.ndarray, int]:
+            returns, steps = runner(act, seeds)
+            self.episode_steps += steps
+            return returns, steps
+
+        self.episodes.run = counted  # type: ignore[method-assign]
+
+    def confirm(self, steps: int, act: Any, score: float) -> None:
+        checks_so_far = self.episode_steps - self.confirm_steps
+        before = self.episode_steps
+        try:
+            super().confirm(steps, act, score)
+        except race.Solved:
+            self.charged = steps + checks_so_far
+            raise
+        finally:
+            self.confirm_steps += self.episode_steps - before
+
+
+def dr_model_path(seed: int, dr_model: str | None) -> Path:
+    """``--dr-model``, else one_agent's DR-PPO of training seed ``seed % 3`` (seeds 0-2 trained)."""
+    path = Path(dr_model) if dr_model else DR_MODELS / f"drppo_seed{seed % 3}.zip"
+    if not path.is_file():
+        raise SystemExit(f"transfer_baselines: no DR-PPO model at {path}; run benchmarks/one_agent.py first")
+    return path
+
+
+def sb3_member_run(
+    algo: str,
+    kwargs: dict[str, Any],
+    seed: int,
+    budget: int,
+    referee: MemberReferee,
+    init: Path | None = None,
+) -> tuple[int, dict[str, Any]]:
+    """race.sb3_run on a member (``make_vec_env`` with env kwargs), optionally from a saved PPO."""
+    from stable_baselines3 import A2C, DQN, PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    hp = race.ZOO[algo]["CartPole-v1"]
+    venv = make_vec_env(CARTPOLE_FAMILY_ID, n_envs=hp.get("n_envs", 1), seed=seed, env_kwargs=kwargs)
+    assert not hp.get("normalize"), "CartPole's zoo settings normalise nothing"
+    if init is not None:
+        model: Any = PPO.load(init, env=venv, device="cpu")  # saved with these same zoo settings
+        model.set_random_seed(seed)
+    elif algo == "ars":
+        from sb3_contrib import ARS
+
+        model = ARS(hp.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", **hp["kwargs"])
+    else:
+        cls: Any = {"ppo": PPO, "a2c": A2C, "dqn": DQN}[algo]
+        model = cls("MlpPolicy", venv, seed=seed, device="cpu", **hp["kwargs"])
+    act = one_agent.sb3_act(model)
+    try:
+        if init is not None:
+            referee.check(0, act)  # the zero-shot policy first
+        model.learn(budget, callback=race.RefereeCallback(referee, act))
+    except race.Solved:
+        pass
+    return int(model.num_timesteps), hp
+
+
+def race_member(
+    algo: str,
+    member: str,
+    kwargs: dict[str, Any],
+    seed: int,
+    budget: int,
+    every: int,
+    out: Path | None = None,
+    dr_model: str | None = None,
+) -> dict[str, Any]:
+    """One (member, algo, seed) race; writes its JSON/CSV under ``out/<member>/`` when ``out`` is given."""
+    torch.set_num_threads(1)
+    referee = MemberReferee(kwargs, seed, every)
+    start = time.perf_counter()
+    extra: dict[str, Any] = {}
+    if algo in ("drppo_zero", "drppo_ft"):
+        path = dr_model_path(seed, dr_model)
+        trained = (
+            json.loads(path.with_suffix(".json").read_text()) if path.with_suffix(".json").is_file() else {}
+        )
+        extra = {
+            "dr_model": str(path.relative_to(one_agent.ROOT)),
+            "dr_pretrain_steps": trained.get("env_steps_used"),
+        }
+    if algo == "drppo_zero":
+        from stable_baselines3 import PPO
+
+        act = one_agent.sb3_act(PPO.load(path, device="cpu"))
+        seeds = referee.confirm_rng.integers(*race.CONFIRM_SEEDS, size=race.CONFIRM_EPISODES)
+        score = float(referee.episodes.run(act, seeds)[0].mean())
+        referee.confirm_steps = referee.episode_steps
+        referee.confirmations.append({"env_steps": 0, "score_100": score})
+        if score >= referee.threshold:
+            referee.confirmed = referee.charged = 0
+        used, hp = 0, {}
+    else:
+        init = path if algo == "drppo_ft" else None
+        used, hp = sb3_member_run("ppo" if init else algo, kwargs, seed, budget, referee, init)
+    result = {
+        "member": member,
+        "kwargs": kwargs,
+        "algo": algo,
+        "seed": seed,
+        "threshold": referee.threshold,
+        "budget": budget,
+        "every": every,
+        "confirmed_env_steps": referee.confirmed,
+        "confirmed_charged_steps": referee.charged,
+        "first_hit_env_steps": referee.first_hit,
+        "env_steps_used": used,
+        "check_steps": referee.episode_steps - referee.confirm_steps,
+        "confirm_steps": referee.confirm_steps,
+        "confirmations": referee.confirmations,
+        "final_score_10": referee.curve[-1][1] if referee.curve else None,
+        "wall_seconds": round(time.perf_counter() - start, 1),
+        "hyperparameters": hp,
+        **extra,
+    }
+    if out is not None:
+        stem = out / member / f"{algo}_seed{seed}"
+        stem.parent.mkdir(parents=True, exist_ok=True)
+        with open(stem.with_suffix(".csv"), "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["env_steps", "score"])
+            writer.writerows((s, round(m, 3)) for s, m in referee.curve)
+        tmp = stem.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(result, indent=1) + "\n")
+        tmp.replace(stem.with_suffix(".json"))
+    return result
+
+
+def _steps(v: float | None) -> str:
+    return "—" if v is None or math.isinf(v) else f"{v / 1000:.1f}k"
+
+
+def write_report(out: Path) -> Path:
+    results = [json.loads(p.read_text()) for p in sorted(out.glob("*/*.json"))]
+    lines = [
+        "# The race on new tasks: the baselines",
+        "",
+        "Written by `benchmarks/transfer_baselines.py`. Steps on the new member to a first solver confirmed",
+        "on 100 fresh episodes: own = the algorithm's env steps; charged = own + the referee's 10-episode",
+        "checkpoint episodes before the confirmation (confirmation episodes not counted). — = not solved",
+        "within the budget.",
+        "",
+        "| member | algo | solved | median own | median charged | per seed own / charged | budget |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    keys = sorted({(r["member"], r["algo"]) for r in results}, key=lambda k: (k[0], ALGOS.index(k[1])))
+    for member, algo in keys:
+        mine = sorted(
+            (r for r in results if (r["member"], r["algo"]) == (member, algo)), key=lambda r: r["seed"]
+        )
+        own = race._median([r["confirmed_env_steps"] for r in mine])
+        charged = race._median([r["confirmed_charged_steps"] for r in mine])
+        per = ", ".join(
+            f"{r['seed']}: {_steps(r['confirmed_env_steps'])} / {_steps(r['confirmed_charged_steps'])}"
+            for r in mine
+        )
+        solved = sum(r["confirmed_env_steps"] is not None for r in mine)
+        budgets = ", ".join(sorted({str(r["budget"]) for r in mine}))
+        cells = [member, algo, f"{solved}/{len(mine)}", _steps(own), _steps(charged), per, budgets]
+        lines.append("| " + " | ".join(cells) + " |")
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    members = {**hard_training_members(), **hard_heldout_members()}
+    parser.add_argument("--member", nargs="+", default=[], choices=sorted(members), help="named members")
+    parser.add_argument("--kwargs", default=None, help="a member given as JSON env kwargs instead")
+    parser.add_argument("--algos", nargs="+", default=ALGOS, choices=ALGOS)
+    parser.add_argument("--seeds", "--seed", nargs="+", type=int, default=[17])
+    parser.add_argument("--budget", type=int, default=50_000, help="env steps per run on the new member")
+    parser.add_argument("--every", type=int, default=500, help="env steps between checkpoints")
+    parser.add_argument("--dr-model", default=None, help="DR-PPO zip (default: one_agent's, seed % 3)")
+    parser.add_argument("--out", default="benchmarks/results/transfer_baselines/")
+    args = parser.parse_args(argv)
+    tasks = [(name, members[name]) for name in args.member]
+    if args.kwargs:
+        kwargs = json.loads(args.kwargs)
+        digest = hashlib.sha1(json.dumps(kwargs, sort_keys=True).encode()).hexdigest()[:8]
+        tasks.append((f"kwargs-{digest}", kwargs))  # the kwargs themselves are in every result JSON
+    if not tasks:
+        parser.error("give --member and/or --kwargs")
+    out = Path(args.out)
+    for name, kwargs in tasks:
+        for algo in args.algos:
+            for seed in args.seeds:
+                stem = out / name / f"{algo}_seed{seed}.json"
+                if stem.exists() and json.loads(stem.read_text())["budget"] >= args.budget:
+                    print(f"{name} {algo} seed {seed}: finished, skipped", flush=True)
+                    continue
+                r = race_member(algo, name, kwargs, seed, args.budget, args.every, out, args.dr_model)
+                print(
+                    f"{name} {algo} seed {seed}: confirmed own {r['confirmed_env_steps']}, charged "
+                    f"{r['confirmed_charged_steps']}, {r['env_steps_used']} steps, {r['wall_seconds']} s",
+                    flush=True,
+                )
+                write_report(out)
+    print(f"report: {write_report(out)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,99 @@
+"""Single-agent peers of a factory: the domain-randomised env and benchmarks/one_agent.py, tiny budgets."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from rein2_tiers.inner.domain_random import FamilyMixtureEnv
+from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, hard_heldout_members, hard_training_members
+
+pytest.importorskip("cma")
+
+
+def _one_agent():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    spec = importlib.util.spec_from_file_location("one_agent", ROOT / "benchmarks" / "one_agent.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_mixture_draws_members_per_episode_reproducibly() -> None:
+    members = [{}, {"force_sign": -1}, {"obs_signs": [1, 1, -1, 1], "length": 0.3}]
+    env, twin = FamilyMixtureEnv(members), FamilyMixtureEnv(members)
+    drawn, rng = [], np.random.default_rng(0)
+    for episode in range(30):
+        seed = 5 if episode == 0 else None
+        (obs, info), (obs2, info2) = env.reset(seed=seed), twin.reset(seed=seed)
+        assert info == info2 and obs.tobytes() == obs2.tobytes()
+        drawn.append(info["member"])
+        done = False
+        while not done:
+            action = int(rng.integers(2))
+            obs, _, terminated, truncated, info = env.step(action)
+            obs2, *_ = twin.step(action)
+            assert obs.tobytes() == obs2.tobytes() and info["member"] == drawn[-1]
+            done = terminated or truncated
+    assert set(drawn) == {0, 1, 2}
+    with pytest.raises(ValueError, match="at least one member"):
+        FamilyMixtureEnv([])
+
+
+def test_member_episodes_match_gymnasium() -> None:
+    one_agent = _one_agent()
+    kwargs = hard_heldout_members()["reversed-angle-long"]
+    w = np.array([[0.1, -0.3, 2.0, -0.5], [-0.2, 0.4, -1.5, 0.6]])
+    act = lambda obs: np.argmax(obs.astype(np.float64) @ w.T, axis=1)  # noqa: E731
+    returns, steps = one_agent.MemberEpisodes(kwargs).run(act, [3, 4, 5])
+    want = []
+    for seed in (3, 4, 5):
+        env = gym.make(CARTPOLE_FAMILY_ID, **kwargs)
+        obs, _ = env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            obs, r, terminated, truncated, _ = env.step(int(act(obs[None])[0]))
+            total, done = total + float(r), terminated or truncated
+        want.append(total)
+    assert returns.tolist() == want and steps == sum(want) and len(set(want)) > 1
+
+
+def test_one_agent_writes_scores_that_its_weights_reproduce(tmp_path: Path) -> None:
+    one_agent = _one_agent()
+    argv = [
+        "--family",
+        "hard",
+        "--seeds",
+        "0",
+        "--ppo-steps",
+        "512",
+        "--generations",
+        "2",
+        "--out",
+        str(tmp_path),
+    ]
+    one_agent.main(argv)
+    for method in ("drppo", "cmaes_linear"):
+        r = json.loads((tmp_path / "hard" / f"{method}_seed0.json").read_text())
+        assert set(r["scores"]["train"]) == set(hard_training_members())
+        assert set(r["scores"]["heldout"]) == set(hard_heldout_members())
+        assert all(8 <= s <= 500 for split in r["scores"].values() for s in split.values())
+        assert r["solved"]["heldout"] == sorted(n for n, s in r["scores"]["heldout"].items() if s >= 475)
+    assert (tmp_path / "hard" / "drppo_seed0.zip").is_file()
+    r = json.loads((tmp_path / "hard" / "cmaes_linear_seed0.json").read_text())
+    assert r["env_steps_used"] > 0 and len(r["weights"]) == 10
+    # The committed weights reproduce the committed scores (same fresh-seed stream).
+    act = one_agent.linear_act(np.array(r["weights"]))
+    rescored = one_agent.score_members(act, hard_training_members(), np.random.default_rng([0, 3]), 3)
+    np.testing.assert_allclose(list(rescored.values()), list(r["scores"]["train"].values()), atol=0.5)
+    assert "| drppo | 0 |" in (tmp_path / "report.md").read_text()
+    one_agent.main(argv)  # finished runs are skipped: the JSON stays as it was
+    assert json.loads((tmp_path / "hard" / "cmaes_linear_seed0.json").read_text()) == r
