@@ -92,6 +92,12 @@ def dr_model_path(seed: int, dr_model: str | None) -> Path:
     return path
 
 
+def _shown(path: Path) -> str:
+    """A path relative to the checkout when inside it (results stay portable), else absolute."""
+    path = path.resolve()
+    return str(path.relative_to(one_agent.ROOT)) if path.is_relative_to(one_agent.ROOT) else str(path)
+
+
 def sb3_member_run(
     algo: str,
     kwargs: dict[str, Any],
@@ -148,7 +154,7 @@ def race_member(
             json.loads(path.with_suffix(".json").read_text()) if path.with_suffix(".json").is_file() else {}
         )
         extra = {
-            "dr_model": str(path.relative_to(one_agent.ROOT)),
+            "dr_model": _shown(path),
             "dr_pretrain_steps": trained.get("env_steps_used"),
         }
     if algo == "drppo_zero":

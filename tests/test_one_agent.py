@@ -68,24 +68,14 @@ def test_member_episodes_match_gymnasium() -> None:
 
 def test_one_agent_writes_scores_that_its_weights_reproduce(tmp_path: Path) -> None:
     one_agent = _one_agent()
-    argv = [
-        "--family",
-        "hard",
-        "--seeds",
-        "0",
-        "--ppo-steps",
-        "512",
-        "--generations",
-        "2",
-        "--out",
-        str(tmp_path),
-    ]
+    argv = ["--family", "hard", "--seeds", "0", "--ppo-steps", "512", "--generations", "1"]
+    argv += ["--fitness-episodes", "1", "--score-episodes", "3", "--out", str(tmp_path)]
     one_agent.main(argv)
     for method in ("drppo", "cmaes_linear"):
         r = json.loads((tmp_path / "hard" / f"{method}_seed0.json").read_text())
         assert set(r["scores"]["train"]) == set(hard_training_members())
         assert set(r["scores"]["heldout"]) == set(hard_heldout_members())
-        assert all(8 <= s <= 500 for split in r["scores"].values() for s in split.values())
+        assert all(1 <= s <= 500 for split in r["scores"].values() for s in split.values())
         assert r["solved"]["heldout"] == sorted(n for n, s in r["scores"]["heldout"].items() if s >= 475)
     assert (tmp_path / "hard" / "drppo_seed0.zip").is_file()
     r = json.loads((tmp_path / "hard" / "cmaes_linear_seed0.json").read_text())

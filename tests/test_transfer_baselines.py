@@ -1,0 +1,68 @@
+"""benchmarks/transfer_baselines.py: the referee's accounting on a member, and a tiny end-to-end race."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from rein2_tiers.inner.family import effective_signs, hard_heldout_members, hard_training_members
+
+pytest.importorskip("sb3_contrib")
+
+
+def _module(name: str):
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_referee_charges_screens_and_counts_confirmations_apart() -> None:
+    tb = _module("transfer_baselines")
+    kwargs = hard_heldout_members()["reversed-angle-long"]
+    w = np.array(effective_signs(kwargs)) * np.array([0.0, 0.5, 10.0, 2.0])
+    solver, loser = (lambda obs: (obs @ w > 0).astype(np.int64)), (lambda obs: (obs @ w < 0).astype(np.int64))
+    referee = tb.MemberReferee(kwargs, seed=3, every=100)
+    referee.check(100, loser)  # a failing screen: charged later, no confirmation
+    lost = referee.episode_steps
+    assert 0 < lost < 10 * 50 and referee.confirm_steps == 0 and referee.confirmed is None
+    with pytest.raises(tb.race.Solved):
+        referee.check(200, solver)
+    assert referee.confirmed == 200 and referee.confirm_steps == 100 * 500
+    assert referee.charged == 200 + lost + 10 * 500  # own steps + every screen, the confirmation apart
+    assert referee.confirmations[-1]["score_100"] == 500.0
+
+
+def test_race_member_end_to_end_and_rerun_skips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    one_agent, tb = _module("one_agent"), _module("transfer_baselines")
+    model, _, _ = one_agent.train_drppo(list(hard_training_members().values())[:3], seed=0, steps=256)
+    model.save(tmp_path / "dr.zip")
+    argv = ["--member", "mirror", "--kwargs", '{"force_sign": -1, "length": 0.9}', "--seeds", "5"]
+    argv += ["--algos", "drppo_zero", "drppo_ft", "a2c", "--budget", "600", "--every", "300"]
+    argv += ["--dr-model", str(tmp_path / "dr.zip"), "--out", str(tmp_path / "out")]
+    tb.main(argv)
+    files = sorted(p.relative_to(tmp_path / "out").as_posix() for p in (tmp_path / "out").glob("*/*.json"))
+    custom = next(f.split("/")[0] for f in files if f.startswith("kwargs-"))
+    assert len(files) == 6 and {f.split("/")[0] for f in files} == {"mirror", custom}
+    for path in (tmp_path / "out").glob("*/*.json"):
+        r = json.loads(path.read_text())
+        assert r["seed"] == 5 and r["threshold"] == 475.0 and r["budget"] == 600
+        assert r["kwargs"] in ({"force_sign": -1, "length": 0.9}, hard_heldout_members()["mirror"])
+        if r["algo"] == "drppo_zero":
+            assert r["env_steps_used"] == 0 and r["confirm_steps"] >= 100 * 8
+        else:
+            assert r["env_steps_used"] >= 600 or r["confirmed_env_steps"] is not None
+            assert r["check_steps"] >= 10 * 8  # at least the first screen
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "| mirror | drppo_zero |" in report and f"| {custom} | a2c |" in report
+    capsys.readouterr()
+    tb.main(argv)
+    assert capsys.readouterr().out.count("finished, skipped") == 6
