@@ -56,8 +56,10 @@ CARTPOLE_FAMILY_ID = "CartPoleFamily-v0"
 
 
 class CartPoleFamilyEnv(CartPoleEnv):
-    """``CartPoleEnv`` whose physical constants are keyword arguments (defaults = CartPole-v1's).
+    """``CartPoleEnv`` whose physical constants and signs are keyword arguments (defaults: CartPole-v1).
 
+    ``force_sign=-1`` swaps the actions' pushes; ``obs_signs`` multiplies the observation
+    (reset's and step's) per dimension; the state (``unwrapped.state``) is the physics' own.
     The constants are fixed at construction: ``total_mass`` and ``polemass_length`` are
     derived from them here, exactly as ``CartPoleEnv.__init__`` derives its own, so
     assigning one constant afterwards would desynchronise them (build a new env instead).
