@@ -55,8 +55,8 @@ SCORE_EPISODES = 100
 SCORE_SEEDS = (2**31 - 2**28, 2**31 - 1)  # inside race.CONFIRM_SEEDS; drawn with rng [seed, 3]
 METHODS = ["drppo", "cmaes_linear"]
 EASY_HELDOUT = {  # the two unseen variants of issue 22's opening measurement
-    "short-light-cart": {"length": 0.6, "masscart": 1.5},
-    "heavy-gravity-weak": {"gravity": 11.5, "force_mag": 8.0},
+    "long-heavy-cart": {"length": 0.6, "masscart": 1.5},
+    "high-gravity-weak": {"gravity": 11.5, "force_mag": 8.0},
 }
 Act = Callable[[np.ndarray], np.ndarray]
 
