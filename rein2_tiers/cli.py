@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
+import signal
 import sys
 import traceback
 from collections.abc import Callable, Sequence
@@ -149,7 +150,25 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _before_the_run(signum: int, frame: object) -> None:
+    """SIGINT / SIGTERM before ``train()`` takes over the signals (imports, config): nothing written yet."""
+    raise TrainingInterrupted(signum, "", None, restart=True)
+
+
 def _train(args: argparse.Namespace) -> int:
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
+        return _train_run(args)
+    previous = {sig: signal.signal(sig, _before_the_run) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return _train_run(args)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _train_run(args: argparse.Namespace) -> int:
     from rein2_tiers.config import load_config
     from rein2_tiers.run import train, with_overrides
 

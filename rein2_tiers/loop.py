@@ -50,7 +50,7 @@ from rein2_tiers.training.recorder import (
     csv_columns,
     sb3_logger,
 )
-from rein2_tiers.training.state import StopSignals, set_global_rng_state
+from rein2_tiers.training.state import StopSignals, restore_pending_log, set_global_rng_state
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import System, build_system, derived_seed
 
@@ -282,6 +282,8 @@ def _open_log(
                 files[f"sb3_{agent}.csv"].parent, formats, texts.get(f"sb3_{agent}.csv"), model.num_timesteps
             )
         )
+        if restored:  # what it had recorded but not yet dumped at the checkpoint
+            restore_pending_log(model.logger, restored["state"].get("pending_logs", {}).get(agent))
     return log
 
 

@@ -36,6 +36,7 @@ from rein2_tiers.training.recorder import MetaStepLog, flush_tensorboard
 from rein2_tiers.training.state import (
     TrainerState,
     global_rng_state,
+    pending_log_state,
     replay_buffer_state,
     restore_replay_buffer,
     set_global_rng_state,
@@ -128,6 +129,7 @@ def save_run_checkpoint(
         "best": {leaf: t.best_weights for leaf, t in trackers.items() if t.best_weights is not None},
         "rng": global_rng_state(),
         "replay": {a: replay_buffer_state(m) for a, m in models.items()},
+        "pending_logs": {a: pending_log_state(m.logger) for a, m in models.items()},
     }
     tree, arrays = split_arrays(state)
     saves = {a: m.save for a, m in models.items()}

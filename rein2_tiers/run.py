@@ -35,7 +35,7 @@ from rein2_tiers.rundir import (
     write_json_atomic,
 )
 from rein2_tiers.training.export import RunResult
-from rein2_tiers.training.guard import api_config, resume_dir, stopped, write_error
+from rein2_tiers.training.guard import api_config, checkpoint_steps, resume_dir, stopped, write_error
 from rein2_tiers.training.state import StopSignals
 
 if TYPE_CHECKING:
@@ -234,8 +234,11 @@ def _train_in(
 
         def save_config() -> None:  # once every learner is built: the run has started
             nonlocal started
-            if stop.signum is not None:  # stopped while it was being built: nothing to keep
-                raise TrainingInterrupted(stop.signum, str(run_dir), None, restart=not resume)
+            if stop.signum is not None:  # stopped while it was being built: nothing new to keep
+                if fresh:
+                    raise TrainingInterrupted(stop.signum, str(run_dir), None, restart=not resume)
+                steps = checkpoint_steps(run_dir)
+                raise TrainingInterrupted(stop.signum, str(run_dir), steps, when=" as it resumed", cut=True)
             started = True
             dump = _config_dump(cfg)
             if dump is not None and not (resume and (run_dir / CONFIG_COPY).is_file()):

@@ -130,6 +130,37 @@ def restore_replay_buffer(model: Any, state: dict[str, Any] | None) -> None:
             current.copy_(torch.as_tensor(np.asarray(value), dtype=current.dtype))
 
 
+def pending_log_state(logger: Any) -> dict[str, Any]:
+    """What an SB3 logger recorded but has not dumped yet (plain numbers and strings only).
+
+    An off-policy model dumps at episode ends, so a checkpoint at a rollout start can fall between
+    a ``train/*`` record and its dump; the resumed run must write that row as the whole run did.
+    """
+    values: dict[str, Any] = {}
+    for key, value in getattr(logger, "name_to_value", {}).items():
+        if isinstance(value, bool | int | float | str | np.number):
+            values[key] = value.item() if isinstance(value, np.number) else value
+    return {
+        "values": values,
+        "counts": {k: int(v) for k, v in getattr(logger, "name_to_count", {}).items() if k in values},
+        "excluded": {
+            k: list(v) if isinstance(v, tuple | list) else v
+            for k, v in getattr(logger, "name_to_excluded", {}).items()
+            if k in values
+        },
+    }
+
+
+def restore_pending_log(logger: Any, state: dict[str, Any] | None) -> None:
+    """Put :func:`pending_log_state` back into a fresh SB3 logger."""
+    if not state:
+        return
+    logger.name_to_value.update(state["values"])
+    logger.name_to_count.update(state["counts"])
+    for key, excluded in state["excluded"].items():
+        logger.name_to_excluded[key] = tuple(excluded) if isinstance(excluded, list) else excluded
+
+
 # -- stop signals ---------------------------------------------------------------------------
 
 
@@ -316,3 +347,4 @@ class TrainerState(_Strict):
     best: dict[str, ArrayRef]
     rng: GlobalRng | None = None
     replay: dict[str, ReplayState | None] = Field(default_factory=dict)
+    pending_logs: dict[str, dict[str, Any]] = Field(default_factory=dict)
