@@ -18,13 +18,22 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import optuna
+
+try:
+    import optuna
+except ModuleNotFoundError:
+    print(
+        "benchmarks/tune.py needs Optuna: install the [bench] extra: pip install -e '.[bench]'",
+        file=sys.stderr,
+    )
+    sys.exit(2)
 import torch
 import yaml
 

@@ -9,14 +9,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import shlex
 import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
-from rein2_tiers.errors import Rein2Error, TrainingInterrupted, one_line
+from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
 
 EXIT_USAGE = 2
 SUMMARY_EVERY = 10.0
@@ -70,14 +69,23 @@ def _output(suffixes: tuple[str, ...]) -> Callable[[str], str]:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from rein2_tiers import __version__
+
     parser = _Parser(prog="rein2", description="REIN-2: RL agents that generate prepared RL agents.")
+    parser.add_argument("--version", action="version", version=f"rein2 {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("validate", help="check a config and show the hierarchy and its cost; runs nothing")
     p.add_argument("config")
 
-    p = sub.add_parser("train", help="train a hierarchy and export its prepared agents")
-    p.add_argument("config")
+    p = sub.add_parser(
+        "train",
+        help="train a hierarchy and export its prepared agents",
+        description="Train CONFIG in a new run directory, or continue one: --resume RUN_DIR alone "
+        "continues the run exactly as it was started (its config.json); a CONFIG or flags given with "
+        "it are changes, checked against the run and said one line each.",
+    )
+    p.add_argument("config", nargs="?", default=None, help="a YAML config (optional with --resume)")
     p.add_argument("--seed", type=_integer(0), default=None, help="override the config's seed")
     p.add_argument("--meta-steps", type=_integer(1), default=None, help="override train.meta_steps")
     p.add_argument("--backend", default=None, help="override evaluation.backend")
@@ -92,7 +100,7 @@ def _parser() -> argparse.ArgumentParser:
         "-v",
         "--verbose",
         action="store_true",
-        help="also print SB3's tables (CSV/TensorBoard keep them anyway)",
+        help="also print SB3's tables on stdout, at every rollout (CSV/TensorBoard keep them anyway)",
     )
 
     p = sub.add_parser("evaluate", help="score a prepared agent (an SB3 zip) with SB3's evaluate_policy")
@@ -143,6 +151,11 @@ def _validate(args: argparse.Namespace) -> int:
     from rein2_tiers.run import check_backend
 
     cfg = load_config(args.config)
+    print(  # the few seconds it takes are torch's imports and the SB3 constructors, not a run
+        f"checking {args.config}: building every learner with SB3 (nothing is trained or evaluated) ...",
+        file=sys.stderr,
+        flush=True,
+    )
     text = describe(cfg)
     check_backend(cfg)
     print(text)
@@ -150,16 +163,35 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from rein2_tiers.config import load_config
-    from rein2_tiers.run import train, with_overrides
+    from rein2_tiers.run import train
 
-    cfg = with_overrides(
-        load_config(args.config),
-        seed=args.seed,
-        meta_steps=args.meta_steps,
-        backend=args.backend,
-        quiet=not args.verbose,
-    )
+    if args.resume is not None:
+        from rein2_tiers.resume_config import resume_config
+
+        cfg, changes = resume_config(
+            args.resume,
+            args.config,
+            seed=args.seed,
+            meta_steps=args.meta_steps,
+            backend=args.backend,
+            verbose=args.verbose,
+        )
+        for line in changes:
+            print(f"resume: {line}")
+    elif args.config is None:
+        raise ConfigError("config", "give a YAML config to train, or --resume RUN_DIR to continue a run")
+    else:
+        from rein2_tiers.config import load_config
+        from rein2_tiers.run import with_overrides
+
+        cfg = with_overrides(
+            load_config(args.config),
+            seed=args.seed,
+            meta_steps=args.meta_steps,
+            backend=args.backend,
+            quiet=not args.verbose,
+            verbose=args.verbose,
+        )
     from rein2_tiers.rundir import finished_steps
 
     done = finished_steps(Path(args.resume)) if args.resume and Path(args.resume).is_dir() else None
@@ -182,18 +214,11 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def resume_command(args: argparse.Namespace, run_dir: str) -> str:
-    """The exact command that continues the run: the same config and overrides, ``--resume RUN_DIR``."""
-    parts = ["rein2", "train", args.config, "--resume", run_dir]
-    for flag, value in (
-        ("--seed", args.seed),
-        ("--meta-steps", args.meta_steps),
-        ("--backend", args.backend),
-    ):
-        if value is not None:
-            parts += [flag, str(value)]
-    if args.verbose:
-        parts.append("-v")
-    return shlex.join(parts)
+    """The command that continues the run as printed: ``rein2 train --resume RUN_DIR`` (its
+    ``config.json`` holds the config and overrides it runs with, changes on resume included)."""
+    from rein2_tiers.resume_config import continue_command
+
+    return continue_command(run_dir, verbose=args.verbose)
 
 
 def _evaluate(args: argparse.Namespace) -> int:
@@ -210,7 +235,6 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 def _graph(args: argparse.Namespace) -> int:
     from rein2_tiers.config import load_config
-    from rein2_tiers.errors import ConfigError
     from rein2_tiers.overview import draw
 
     cfg = load_config(args.config)
@@ -223,7 +247,6 @@ def _graph(args: argparse.Namespace) -> int:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from rein2_tiers.errors import ConfigError
     from rein2_tiers.plot import plot
 
     opts = {"paper": args.paper, "baselines": args.baseline, "band": args.band, "smooth": args.smooth}

@@ -36,10 +36,12 @@ def with_overrides(
     meta_steps: int | None = None,
     backend: str | None = None,
     quiet: bool = False,
+    verbose: bool = False,
 ) -> RunConfig:
     """A copy of ``cfg`` with the CLI's overrides applied, validated like the YAML.
 
-    ``quiet``: no SB3 tables on stdout (``rein2 train`` without ``-v``).
+    ``quiet``: no SB3 tables on stdout (``rein2 train`` without ``-v``); ``verbose``: SB3's tables
+    on stdout even where the config's ``train.log_formats`` leaves them out (``-v``).
     """
     data = cfg.model_dump()
     if seed is not None:
@@ -50,6 +52,8 @@ def with_overrides(
         data["evaluation"]["backend"] = backend
     if quiet:
         data["train"]["log_formats"] = [f for f in data["train"]["log_formats"] if f != "stdout"]
+    if verbose and "stdout" not in data["train"]["log_formats"]:
+        data["train"]["log_formats"].append("stdout")
     return parse_config(data)
 
 
@@ -84,10 +88,6 @@ def check_backend(cfg: RunConfig) -> None:
         raise ConfigError("evaluation.backend", INSTALL_HINT)
 
 
-_RESUME_FREE = {"meta_steps", "out_dir", "log_formats", "progress_bar"}
-"""``train`` keys a resumed run may change (the checkpoint fingerprint ignores them too)."""
-
-
 def _config_dump(cfg: RunConfig) -> dict[str, Any] | None:
     try:
         return cfg.model_dump(mode="json")
@@ -95,12 +95,19 @@ def _config_dump(cfg: RunConfig) -> dict[str, Any] | None:
         return None
 
 
+def _free(key: str) -> bool:
+    from rein2_tiers.resume import _FREE
+
+    section, _, rest = key.partition(".")
+    return rest in _FREE.get(section, ())
+
+
 def _differences(old: Any, new: Any, path: str = "") -> list[str]:
     if isinstance(old, dict) and isinstance(new, dict):
         out: list[str] = []
         for key in sorted(set(old) | set(new), key=str):
             sub = f"{path}.{key}" if path else str(key)
-            if sub.startswith("train.") and sub[6:] in _RESUME_FREE:
+            if _free(sub):  # a key a resumed run may change (the checkpoint's fingerprint ignores it)
                 continue
             out += _differences(old.get(key), new.get(key), sub)
         return out
@@ -132,6 +139,24 @@ def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
         raise CheckpointError(
             f"checkpoint in {run_dir / 'checkpoint'} was made with a different config: {shown}"
         )
+
+
+def _save_free_keys(cfg: RunConfig, run_dir: Path) -> None:
+    """On resume, ``config.json`` takes the keys the run may change (a longer ``meta_steps``), so it
+    stays the run; every other key is kept as written (its fingerprint still matches the checkpoint)."""
+    from rein2_tiers.resume import _FREE
+
+    path, now = run_dir / CONFIG_COPY, _config_dump(cfg)
+    try:
+        saved = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return
+    if now is None or not isinstance(saved, dict):
+        return
+    for section, keys in _FREE.items():
+        if isinstance(saved.get(section), dict):
+            saved[section].update({k: now[section][k] for k in keys if k in now.get(section, {})})
+    write_json_atomic(path, saved)
 
 
 def train(
@@ -193,6 +218,7 @@ def train(
         def unfinish() -> None:  # extending a finished run: unfinished again until the new result
             if done is not None:
                 (run_dir / RESULT).unlink()
+            _save_free_keys(cfg, run_dir)
 
         def save_config() -> None:  # once every learner is built: the run has started
             nonlocal started

@@ -18,6 +18,7 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import shlex
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -216,6 +217,7 @@ def describe_status(run_dir: Path) -> str:
             steps = "?"
         return (
             f"{run_dir}: unfinished (no {RESULT}); last checkpoint at meta-step {steps}; "
-            f"continue it with: rein2 train CONFIG --resume {run_dir}"
+            f"continue it with: rein2 train {'' if (run_dir / 'config.json').is_file() else 'CONFIG '}"
+            f"--resume {shlex.quote(str(run_dir))}"
         )
     return f"{run_dir}: unfinished (no {RESULT}) and no checkpoint yet: nothing to resume"

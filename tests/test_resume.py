@@ -148,7 +148,7 @@ def test_stop_signal_writes_a_checkpoint_and_says_how_to_resume(sig: int, tmp_pa
     saved = json.loads((run / "checkpoint" / "state.json").read_text())["meta_steps"]
     name = signal.Signals(sig).name
     assert f"rein2 train: stopped by {name} at meta-step {saved}; checkpoint saved in {run}/checkpoint" in err
-    assert f"continue it with: rein2 train {config} --resume {run}" in err
+    assert f"continue it with: rein2 train --resume {run}" in err
     # Nothing since the last checkpoint is lost: it is where the run stopped, a rollout start.
     assert saved >= 16 and saved % 8 == 0 and len(meta_rows(run)) == saved
     assert not (run / "result.json").exists()

@@ -167,7 +167,7 @@ def test_a_finished_run_has_result_json_and_says_so(tmp_path: Path, capsys) -> N
     assert cli.main(["status", str(run)]) == 0
     out = capsys.readouterr().out
     assert "unfinished (no result.json); last checkpoint at meta-step 8; continue it with:" in out
-    assert f"rein2 train CONFIG --resume {run}" in out
+    assert f"rein2 train --resume {run}" in out  # its config.json is the run
     assert (
         cli.main(["evaluate", str(run / "prepared" / "inner.zip"), "--env", "CartPole-v1", "--episodes", "1"])
         == 0
