@@ -68,11 +68,19 @@ def _output(suffixes: tuple[str, ...]) -> Callable[[str], str]:
     return parse
 
 
-def _parser() -> argparse.ArgumentParser:
-    from rein2_tiers import __version__
+def _version() -> str:
+    """The installed distribution's version (the package's own ``__init__`` is above every layer)."""
+    from importlib.metadata import PackageNotFoundError, version
 
+    try:
+        return version("rein2_tiers")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "(not installed)"
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="rein2", description="REIN-2: RL agents that generate prepared RL agents.")
-    parser.add_argument("--version", action="version", version=f"rein2 {__version__}")
+    parser.add_argument("--version", action="version", version=f"rein2 {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("validate", help="check a config and show the hierarchy and its cost; runs nothing")
