@@ -295,7 +295,12 @@ def _finish(
 ) -> RunResult:
     """Export every leaf's best agent and the meta-learners; write ``result.json``."""
     leaf_results = export_prepared(
-        system.learners, system.backend, trackers, run_dir, cfg.evaluation.final_episodes
+        system.learners,
+        system.backend,
+        trackers,
+        run_dir,
+        cfg.evaluation.final_episodes,
+        {leaf: system.graph.nodes[leaf]["config"].learner.kwargs for leaf in trackers},
     )
     for agent, model in models.items():
         model.save(run_dir / "models" / f"{agent}.zip")

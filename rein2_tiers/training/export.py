@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from stable_baselines3.common.base_class import BaseAlgorithm
 
 from rein2_tiers.errors import RunDirError
 from rein2_tiers.evaluation.base import Backend
@@ -101,14 +102,54 @@ class RunResult:
         write_json_atomic(self.run_dir / RESULT, data)
 
 
+ACT_ONLY = ("buffer_size", "learning_starts")
+"""Settings a leaf is built with only to act (``learners.sb3.build_model``: no replay buffer)."""
+
+
+def training_settings(model: BaseAlgorithm, configured: Mapping[str, Any]) -> dict[str, Any]:
+    """What the prepared zip carries so ``DQN.load(zip, env=env).learn(...)`` fine-tunes sensibly.
+
+    The leaf's configured value of each act-only setting, else SB3's default (a 1-entry replay
+    buffer would make a fine-tune nonsense). Unless configured, exploration starts at its final
+    epsilon: the agent is prepared, and a random warm-up would throw away what it was given.
+    """
+    import inspect
+
+    params = inspect.signature(type(model).__init__).parameters
+    settings = {
+        key: configured.get(key, params[key].default)
+        for key in ACT_ONLY
+        if key in params and params[key].default is not inspect.Parameter.empty
+    }
+    if "exploration_initial_eps" in params and "exploration_initial_eps" not in configured:
+        settings["exploration_initial_eps"] = model.exploration_final_eps  # type: ignore[attr-defined]
+    return settings
+
+
+def _save_for_training(model: BaseAlgorithm, path: Path, settings: Mapping[str, Any]) -> None:
+    """``model.save(path)`` with ``settings`` in the zip; the live model keeps its own values."""
+    before = {key: getattr(model, key) for key in settings}
+    try:
+        for key, value in settings.items():
+            setattr(model, key, value)
+        model.save(path)
+    finally:
+        for key, value in before.items():
+            setattr(model, key, value)
+
+
 def export_prepared(
     learners: Mapping[str, SB3Learner],
     backend: Backend,
     trackers: dict[str, BestTracker],
     out: Path,
     episodes: int,
+    configured: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> dict[str, LeafResult]:
-    """Score each leaf's best agent on ``episodes`` fresh episodes; save it as ``out/prepared/<leaf>.zip``."""
+    """Score each leaf's best agent on ``episodes`` fresh episodes; save it as ``out/prepared/<leaf>.zip``.
+
+    ``configured``: per leaf, its learner's ``kwargs`` from the config (see ``training_settings``).
+    """
     (out / "prepared").mkdir(exist_ok=True)
     (out / "models").mkdir(exist_ok=True)
     results: dict[str, LeafResult] = {}
@@ -118,7 +159,9 @@ def export_prepared(
         final, seeds = tracker.score(backend, weights, episodes)
         learner.set_flat(weights)
         path = out / "prepared" / f"{leaf}.zip"
-        learner.model.save(path)
+        _save_for_training(
+            learner.model, path, training_settings(learner.model, (configured or {}).get(leaf, {}))
+        )
         std = float(np.std(final.returns))
         results[leaf] = LeafResult(
             leaf, tracker.env.id, final.mean, std, len(final.returns), str(path), list(seeds)
