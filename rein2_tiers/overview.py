@@ -166,8 +166,8 @@ def draw(cfg: RunConfig, output: str | Path) -> None:
     costs = node_costs(system)
     per_step = [costs[r][0] for r in roots(graph)]
     total = None if None in per_step else sum(per_step)  # type: ignore[arg-type]
-    title = (
-        f"{cfg.name}: {graph.number_of_nodes()} nodes, N = {cfg.evaluation.episodes}, "
+    title = (  # two short lines: one long line is wider than a small hierarchy's figure
+        f"{cfg.name}: {graph.number_of_nodes()} nodes, N = {cfg.evaluation.episodes}\n"
         f"at most {_count(total)} inner-env steps per meta-step"
     )
     system.close()
@@ -216,7 +216,7 @@ def _draw_matplotlib(
     ax.set_ylim(-0.6, height - 0.4)
     ax.set_axis_off()
     fig.tight_layout()
-    fig.savefig(output, dpi=120)
+    fig.savefig(output, dpi=120, bbox_inches="tight", pad_inches=0.2)  # nothing drawn is cut off
     plt.close(fig)
 
 

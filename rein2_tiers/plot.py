@@ -21,7 +21,6 @@ from __future__ import annotations
 import csv
 import json
 import re
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -199,24 +198,52 @@ def _on_grid(
     return grid, out
 
 
+def _common(grid: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """The grid columns where every curve has data, and whether some curve goes on past them.
+
+    A mean over the curves that happen to remain would jump where a seed ends (a short seed
+    leaving drops or lifts it): so a group's mean and band stop at its shortest curve.
+    """
+    every = np.isfinite(ys).all(axis=0)
+    beyond = bool(np.isfinite(ys).any(axis=0)[~every].any()) and bool(every.any())
+    return grid[every], ys[:, every], beyond
+
+
 def _band(
     ax: Any, grid: np.ndarray, ys: np.ndarray, color: Any, band: str, style: str, label: str | None
-) -> None:
-    keep = np.isfinite(ys).any(axis=0)
-    grid, ys = grid[keep], ys[:, keep]
+) -> bool:
+    """The mean (and, of several curves, the band) where every curve has data; True if one ends
+    before another (a tick marks where the shortest ends)."""
+    grid, ys, beyond = _common(grid, ys)
     if grid.size == 0:
-        return
-    with warnings.catch_warnings():  # columns where no run has data: 'mean of empty slice'
-        warnings.simplefilter("ignore", RuntimeWarning)
-        mean = np.nanmean(ys, axis=0)
-        if band == "std":
-            sd = np.nanstd(ys, axis=0)
-            lo, hi = mean - sd, mean + sd
-        else:
-            lo, hi = np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
+        return False
+    mean = ys.mean(axis=0)
+    if band == "std":
+        sd = ys.std(axis=0)
+        lo, hi = mean - sd, mean + sd
+    else:
+        lo, hi = ys.min(axis=0), ys.max(axis=0)
     ax.plot(grid, mean, style, color=color, label=label, linewidth=1.4)
     if len(ys) > 1 and style == "-":
         ax.fill_between(grid, lo, hi, color=color, alpha=0.18, linewidth=0)
+    if beyond:
+        ax.plot(grid[-1:], mean[-1:], "|", color=color, markersize=14, markeredgewidth=2)
+    return beyond
+
+
+def _thresholds(ax: Any, envs: set[str]) -> bool:
+    """A dotted line per solve threshold, labelled with its value and env(s); True if any."""
+    by_value: dict[float, list[str]] = {}
+    for env_id in sorted(envs):
+        if env_id in SOLVE_THRESHOLD:
+            by_value.setdefault(SOLVE_THRESHOLD[env_id], []).append(env_id)
+    for value, names in by_value.items():
+        ax.axhline(value, color="grey", linestyle=":", linewidth=1)
+        ax.annotate(
+            f"solved: {value:g} ({', '.join(names)})", xy=(0.99, value), xycoords=("axes fraction", "data"),
+            ha="right", va="bottom", fontsize=7, color="dimgrey",
+        )  # fmt: skip
+    return bool(by_value)
 
 
 def load_baseline(path: str | Path) -> dict[str, tuple[list[np.ndarray], list[np.ndarray]]]:
@@ -245,9 +272,23 @@ def load_baseline(path: str | Path) -> dict[str, tuple[list[np.ndarray], list[np
     return out
 
 
-def plot(
+def plot(inputs: Sequence[str | Path], output: str | Path, **options: Any) -> Path:
+    """Draw the curves of ``inputs`` (grouped over seeds) into ``output`` (.png, .svg or .pdf);
+    ``options``: those of :func:`figure`."""
+    output = Path(output)
+    if output.suffix.lower() not in FORMATS:
+        raise ConfigError("-o", f"unknown output format {output.suffix!r}: use one of {', '.join(FORMATS)}")
+    fig = figure(inputs, **options)
+    import matplotlib.pyplot as plt
+
+    output.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(output, dpi=110)
+    plt.close(fig)
+    return output
+
+
+def figure(
     inputs: Sequence[str | Path],
-    output: str | Path,
     *,
     paper: Sequence[str] = (),
     baselines: Sequence[str | Path] = (),
@@ -255,14 +296,11 @@ def plot(
     smooth: int | None = None,
     title: str | None = None,
     leaves: Sequence[str] = (),
-) -> Path:
-    """Draw the curves of ``inputs`` (grouped over seeds) into ``output`` (.png, .svg or .pdf).
+) -> Any:
+    """The plot of ``inputs`` as a matplotlib Figure (Agg), e.g. to show in a notebook or restyle.
 
     ``leaves``: of a log with several leaves (a factory), draw only these; a one-leaf log always.
     """
-    output = Path(output)
-    if output.suffix.lower() not in FORMATS:
-        raise ConfigError("-o", f"unknown output format {output.suffix!r}: use one of {', '.join(FORMATS)}")
     if band not in ("minmax", "std"):
         raise ConfigError("--band", f"unknown band {band!r}: minmax or std")
     if not inputs:
@@ -283,15 +321,27 @@ def plot(
     if not groups:
         raise ConfigError("--leaf", f"no input has a leaf named {' or '.join(leaves)}")
     base = {str(p): load_baseline(p) for p in baselines}
-
     import matplotlib
 
     matplotlib.use("Agg")
+    return _figure(groups, cells, base, band, smooth, title)
+
+
+def _figure(
+    groups: dict[str, list[Curve]],
+    cells: list[tuple[str, str]],
+    base: dict[str, dict[str, tuple[list[np.ndarray], list[np.ndarray]]]],
+    band: str,
+    smooth: int | None,
+    title: str | None,
+) -> Any:
+    """The two panels (a matplotlib Figure); ``plot`` saves it."""
     import matplotlib.pyplot as plt
 
     fig, (ax_meta, ax_inner) = plt.subplots(1, 2, figsize=(12, 4.5), constrained_layout=True)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     envs: set[str] = set()
+    cut = False
     for i, (name, curves) in enumerate(groups.items()):
         color = colors[i % len(colors)]
         k = smooth if smooth is not None else max(1, max(len(c.score) for c in curves) // 50)
@@ -299,15 +349,19 @@ def plot(
         for ax, xkey, log in ((ax_meta, "meta_steps", False), (ax_inner, "inner_steps", True)):
             xs = [getattr(c, xkey) for c in curves]
             grid, ys = _on_grid(xs, [_smooth(c.score, k) for c in curves], log)
-            _band(ax, grid, ys, color, band, "-", f"{name}{n}")
+            cut |= _band(ax, grid, ys, color, band, "-", f"{name}{n}")
             grid, ys = _on_grid(xs, [c.best for c in curves], log, step=True)
-            _band(ax, grid, ys, color, band, "--", None)
+            cut |= _band(ax, grid, ys, color, band, "--", None)
         envs.update(c.env_id for c in curves if c.env_id)
+    x_max = max(float(np.nanmax(c.meta_steps)) for curves in groups.values() for c in curves)
     for env_id, algo in cells:
         values = PAPER_TABLE1[(env_id, algo)]
+        inside = [t for t in values if t <= x_max]  # a 2 500-step cell must not stretch a short run's axis
+        beyond = [t for t in values if t > x_max]
+        later = f" (beyond this run: @ {', '.join(map(str, beyond))})" if beyond else ""
         ax_meta.plot(
-            list(values), list(values.values()), "D", markersize=7, markeredgecolor="black",
-            label=f"paper REIN-2 ({algo} + DQN), {env_id}",
+            inside, [values[t] for t in inside], "D", markersize=7, markeredgecolor="black",
+            label=f"paper REIN-2 ({algo} + DQN), {env_id}{later}",
         )  # fmt: skip
         envs.add(env_id)
     for j, (src, algos) in enumerate(base.items()):
@@ -315,11 +369,8 @@ def plot(
             color = colors[(len(groups) + j + m) % len(colors)]
             grid, arr = _on_grid(bx, by, log=True)
             n = f" (n={len(bx)})" if len(bx) > 1 else ""
-            _band(ax_inner, grid, arr, color, band, "-", f"{algo}{n} [{Path(src).name}]")
-    for env_id in sorted(envs):
-        if env_id in SOLVE_THRESHOLD:
-            for ax in (ax_meta, ax_inner):
-                ax.axhline(SOLVE_THRESHOLD[env_id], color="grey", linestyle=":", linewidth=1)
+            cut |= _band(ax_inner, grid, arr, color, band, "-", f"{algo}{n} [{Path(src).name}]")
+    solved = _thresholds(ax_meta, envs) | _thresholds(ax_inner, envs)
     ax_meta.set_xlabel("meta-steps")
     ax_inner.set_xlabel("inner-environment steps consumed")
     ax_inner.set_xscale("log")
@@ -329,9 +380,20 @@ def plot(
     ax_meta.legend(fontsize=8, loc="best")
     if base:
         ax_inner.legend(fontsize=8, loc="best")
-    threshold = ", dotted: solve threshold" if any(e in SOLVE_THRESHOLD for e in envs) else ""
-    fig.suptitle(title or f"band: {'min-max' if band == 'minmax' else '± std'} over seeds{threshold}")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(output, dpi=110)
-    plt.close(fig)
-    return output
+    fig.suptitle(title or _caption(groups, base, band, solved, cut), fontsize=10)
+    return fig
+
+
+def _caption(groups: dict[str, list[Curve]], base: dict[str, Any], band: str, solved: bool, cut: bool) -> str:
+    """What the marks mean, only those this figure has: the band of several seeds, the ticks
+    where the shortest of them ends, the solve thresholds."""
+    several = any(len(c) > 1 for c in groups.values()) or any(
+        len(bx) > 1 for algos in base.values() for bx, _ in algos.values()
+    )
+    parts = []
+    if several:
+        parts.append(f"band: {'min-max' if band == 'minmax' else '± std'} over seeds")
+        parts.append("mean and band where every seed has data" + (" (|: the shortest ends)" if cut else ""))
+    if solved:
+        parts.append("dotted: solve threshold")
+    return ", ".join(parts)

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import ast
+import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 from conftest import ROOT
@@ -11,7 +13,7 @@ from conftest import ROOT
 from rein2_tiers.cli import main
 from rein2_tiers.config import RunConfig
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.plot import load_curves, plot
+from rein2_tiers.plot import figure, load_curves, plot
 from rein2_tiers.run import train
 
 TRIAL_CSV = "meta_step,inner_steps,score,best,reward\n1,20,9,9.5,9\n2,45,12,12,12\n4,90,30,25,30\n"
@@ -94,3 +96,65 @@ def test_factory_leaves_use_their_own_inner_steps_and_can_be_chosen(tmp_path: Pa
     assert plot([csv], tmp_path / "a.png", leaves=["a"]).is_file()
     with pytest.raises(ConfigError, match="no input has a leaf named c"):
         plot([csv], tmp_path / "c.png", leaves=["c"])
+
+
+def _trial(path: Path, steps: int, score: float, env: str = "CartPole-v1") -> Path:
+    rows = "".join(f"{t},{20 * t},{score},{score},{score}\n" for t in range(1, steps + 1))
+    path.write_text("meta_step,inner_steps,score,best,reward\n" + rows)
+    path.with_suffix(".json").write_text(
+        json.dumps({"label": "tiny", "variant": "base", "leaves": {"inner": {"env_id": env}}})
+    )
+    return path
+
+
+def _solid(ax: Any) -> Any:
+    return next(line for line in ax.get_lines() if line.get_linestyle() == "-")
+
+
+def test_the_mean_over_seeds_stops_where_the_shortest_seed_ends(tmp_path: Path) -> None:
+    """Seeds of 100 and 60 meta-steps scoring 100 and 0: the mean is 50 where both have data and
+    is not drawn past 60 (a mean of the remaining seed would jump to 100); a tick marks the end."""
+    trials = [
+        _trial(tmp_path / "tiny-base-s0.csv", 100, 100.0),
+        _trial(tmp_path / "tiny-base-s1.csv", 60, 0.0),
+    ]
+    fig = figure(trials, smooth=1)
+    for ax in fig.axes:
+        mean = _solid(ax)
+        assert max(mean.get_ydata()) == pytest.approx(50.0) == min(mean.get_ydata())
+        assert max(mean.get_xdata()) <= (60 if ax is fig.axes[0] else 1200)
+        assert any(line.get_marker() == "|" for line in ax.get_lines())
+    assert fig._suptitle.get_text().startswith("band: min-max over seeds, mean and band where every seed")
+
+
+def test_paper_cells_past_a_short_run_are_named_not_drawn(tmp_path: Path) -> None:
+    trial = _trial(tmp_path / "tiny-base-s0.csv", 100, 20.0)
+    fig = figure([trial], paper=["CartPole-v1/PPO"])
+    ax = fig.axes[0]
+    assert ax.get_xlim()[1] < 200  # not stretched to the paper's 2 500
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "paper REIN-2 (PPO + DQN), CartPole-v1 (beyond this run: @ 1000, 2500)" in labels
+    assert "band" not in fig._suptitle.get_text()  # one seed: no band to speak of
+
+
+def test_solve_thresholds_are_labelled_on_a_factory_log(tmp_path: Path) -> None:
+    log = tmp_path / "f.csv"
+    log.write_text("meta_step,inner_steps,a/score,a/inner_steps,b/score,b/inner_steps\n1,30,9,10,-500,20\n")
+    log.with_suffix(".json").write_text(
+        json.dumps({"leaves": {"a": {"env_id": "CartPole-v1"}, "b": {"env_id": "Acrobot-v1"}}})
+    )
+    fig = figure([log])
+    for ax in fig.axes:
+        texts = {t.get_text() for t in ax.texts}
+        assert {"solved: 475 (CartPole-v1)", "solved: -100 (Acrobot-v1)"} <= texts
+    assert fig._suptitle.get_text() == "dotted: solve threshold"
+
+
+def test_graph_title_is_not_clipped(tmp_path: Path) -> None:
+    import matplotlib.image
+
+    out = tmp_path / "h.png"
+    assert main(["graph", str(ROOT / "configs" / "tiny_two_tier.yaml"), "-o", str(out)]) == 0
+    image = matplotlib.image.imread(out)[..., :3]
+    assert image[:, 0].min() > 0.99 and image[:, -1].min() > 0.99  # white at both edges: nothing cut
+    assert image[: image.shape[0] // 8].min() < 0.5  # the title is there, near the top
