@@ -159,11 +159,12 @@ def _validate(args: argparse.Namespace) -> int:
     from rein2_tiers.run import check_backend
 
     cfg = load_config(args.config)
-    print(  # the few seconds it takes are torch's imports and the SB3 constructors, not a run
-        f"checking {args.config}: building every learner with SB3 (nothing is trained or evaluated) ...",
-        file=sys.stderr,
-        flush=True,
-    )
+    if sys.stderr.isatty():  # its seconds are torch's imports and SB3's constructors: say so, to a person
+        print(
+            f"checking {args.config}: building every learner with SB3 (nothing is trained or evaluated) ...",
+            file=sys.stderr,
+            flush=True,
+        )
     text = describe(cfg)
     check_backend(cfg)
     print(text)

@@ -98,12 +98,13 @@ def resume_config(
     changed = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
     refused = [k for k in changed if not any(k == f or k.startswith(f + ".") for f in free)]
     if refused:
-        shown = "; ".join(f"{_shown(k)} {old.get(k)!r} -> {new.get(k)!r}" for k in refused[:5])
+        shown = "; ".join(f"{k} ({old.get(k)!r} -> {new.get(k)!r})" for k in refused[:5])
         more = f"; and {len(refused) - 5} more" if len(refused) > 5 else ""
         allowed = ", ".join(sorted(_shown(f) for f in free - _SILENT))
         raise ConfigError(
             "--resume",
-            f"the run in {run_dir} cannot change {shown}{more} (a resumed run may change only {allowed}); "
+            f"checkpoint in {run_dir / 'checkpoint'} was made with a different config: {shown}{more} "
+            f"(a resumed run may change only {allowed}); "
             f"to continue it as it was started: {continue_command(run_dir)}",
         )
     lines = [

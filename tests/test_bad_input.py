@@ -402,7 +402,7 @@ CASES: dict[str, Case] = {
     # -- run directories -----------------------------------------------------------------
     "resume a run in use": Case(RESUME, "is in use by pid", _lock),
     "resume with another config": Case(
-        RESUME, "cannot change seed 0 -> 5", _config(lambda d: d.update(seed=5))
+        RESUME, "was made with a different config: seed (0 -> 5)", _config(lambda d: d.update(seed=5))
     ),
     "status of a missing run": Case(["status", "{dir}/nope"], "no run directory at", None),
     "status of a folder that is no run": Case(["status", "{dir}"], "is not a rein2 run directory", None),

@@ -58,7 +58,7 @@ def test_a_change_the_checkpoint_forbids_is_one_line_naming_it(tmp_path: Path, c
     assert cli.main(["train", str(config), "--resume", str(run), "--backend", "serial"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1
-    assert "cannot change evaluation.backend 'vector' -> 'serial'; seed 1 -> 0" in err
+    assert "was made with a different config: evaluation.backend ('vector' -> 'serial'); seed (1 -> 0)" in err
     assert f"to continue it as it was started: rein2 train --resume {run}" in err
     assert (run / "config.json").read_text() == before
 
@@ -92,11 +92,14 @@ def test_verbose_prints_sb3_tables_even_when_the_config_logs_only_csv(tmp_path: 
     assert "rein2/" in out and "total_timesteps" in out
 
 
-def test_validate_says_what_it_builds(capsys) -> None:
-    assert cli.main(["validate", str(ROOT / "configs" / "tiny_two_tier.yaml")]) == 0
+def test_validate_says_what_it_builds_on_a_terminal(monkeypatch, capsys) -> None:
+    config = str(ROOT / "configs" / "tiny_two_tier.yaml")
+    assert cli.main(["validate", config]) == 0
     captured = capsys.readouterr()
-    assert "building every learner with SB3" in captured.err
-    assert captured.out.startswith("config OK: tiny_two_tier")
+    assert captured.err == "" and captured.out.startswith("config OK: tiny_two_tier")  # piped: no chatter
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert cli.main(["validate", config]) == 0
+    assert "building every learner with SB3 (nothing is trained or evaluated)" in capsys.readouterr().err
 
 
 def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:

@@ -124,9 +124,10 @@ def _yaml_blocks(text: str) -> list[str]:
 
 
 def test_documented_study_files_are_valid(tmp_path: Path) -> None:
-    """The README's study, the docstring's and the bundled ones build their trials."""
+    """The documented study (docs/studies.md), the docstring's and the bundled ones build their trials."""
     doc = (st.__doc__ or "").split("A study file")[1].split("\n\n", 1)[1].split("\n\nAn override")[0]
-    texts = [*_yaml_blocks((ROOT / "README.md").read_text()), "\n".join(x[4:] for x in doc.splitlines())]
+    studies = (ROOT / "docs" / "studies.md").read_text()  # the README's study, moved with its section
+    texts = [*_yaml_blocks(studies), "\n".join(x[4:] for x in doc.splitlines())]
     texts = [t for t in texts if "trials:" in t]
     assert len(texts) == 2
     (tmp_path / "readme.yaml").write_text(texts[0])
