@@ -1,0 +1,187 @@
+"""``factory_report.md``: does each tier add to the one below, at equal inner-env steps per leaf?
+
+Written beside ``report.md`` for a study with ``factory_report: true``. The trials are read per
+*task*: a leaf's env id and kwargs, so a factory's leaf and the two-tier run on the same task line
+up. Each trials entry is one condition (its ``label``; a variant name is appended when there are
+several). Per condition and task: the generated-agent mean over the first and the last quarter of
+the run, the mean over the first ``S`` inner steps of that leaf (S = the smallest budget any trial
+of the task reached: the fair axis, since a factory's tiers above the leaves consume no inner
+steps of their own), the prepared agent's 100-episode score, and the leaf's inner steps to its
+first confirmed solver (best-so-far >= the solve threshold); per condition and meta-learner: mean
+reward over the first and last 50 meta-steps.
+
+After a run, each finished factory trial's root models (e.g. the trained top) are copied to
+``<study>/models/<trial>-<node>.zip`` for a transfer study to start from (``learner.init_from``).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rein2_tiers.study.format import leaf_curve
+from rein2_tiers.study.schema import StudyFile
+from rein2_tiers.study.trials import Trial, trial_status
+
+
+def task_name(entry: dict[str, Any]) -> str:
+    """A leaf's task: env id plus its kwargs, e.g. ``CartPoleFamily-v0 length=0.75``."""
+    kwargs = entry.get("env_kwargs") or {}
+    return " ".join(
+        [
+            entry["env_id"],
+            *(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(kwargs.items())),
+        ]
+    )
+
+
+def _condition(trial: Trial, group_variants: int) -> str:
+    return trial.label if group_variants == 1 else f"{trial.label}/{trial.variant}"
+
+
+def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[str, Any]]:
+    """One record per finished trial and leaf: condition, task, seed and its numbers."""
+    records = []
+    for trial in trials:
+        if trial_status(trial, out) != "finished":
+            continue
+        data = json.loads((out / f"{trial.id}.json").read_text())
+        n_variants = len(study.trials[trial.group].variants)
+        for leaf, entry in data["leaves"].items():
+            steps, score, best = leaf_curve(out / f"{trial.id}.csv", leaf, len(data["leaves"]) == 1)
+            first = (entry.get("first_solved") or {}).get("best")
+            quarter = max(1, len(score) // 4)  # trials summarised before quarters were kept: the CSV's
+            quarters = entry.get("quarters") or {
+                "first": float(np.mean(score[:quarter])),
+                "last": float(np.mean(score[-quarter:])),
+            }
+            records.append(
+                {
+                    "condition": _condition(trial, n_variants),
+                    "task": task_name(entry),
+                    "seed": trial.seed,
+                    "leaf": leaf,
+                    "first_quarter": quarters["first"],
+                    "last_quarter": quarters["last"],
+                    "prepared": entry["prepared"]["mean"],
+                    "solved": entry["prepared"]["solved"],
+                    "first_solver_steps": first["inner_steps"] if first else None,
+                    "steps": steps,
+                    "score": score,
+                    "best": best,
+                    "nodes": data.get("nodes", {}),
+                }
+            )
+    return records
+
+
+def _fmt(values: Sequence[float | None], fmt: str = "{:.1f}") -> str:
+    vals = [v for v in values if v is not None]
+    if not vals:
+        return "-"
+    text = fmt.format(float(np.mean(vals)))
+    if len(vals) > 1:
+        text += " ± " + fmt.format(float(np.std(vals)))
+    return text
+
+
+def _seeds(rows: list[dict[str, Any]]) -> str:
+    """The seeds, and how many leaves when several leaves of one run share the task."""
+    seeds = sorted({r["seed"] for r in rows})
+    text = ", ".join(map(str, seeds))
+    return text if len(rows) == len(seeds) else f"{text} ({len(rows)} leaves)"
+
+
+def mean_within(steps: np.ndarray, score: np.ndarray, budget: float) -> float:
+    """Mean generated score over the rows logged before the leaf had used ``budget`` inner steps."""
+    mask = steps <= budget
+    return float(np.mean(score[mask])) if mask.any() else float("nan")
+
+
+def make_factory_report(records: list[dict[str, Any]], title: str) -> str:
+    lines = [f"# Factory study {title}", ""]
+    if not records:
+        return "\n".join([*lines, "No finished trials yet.", ""])
+    tasks = sorted({r["task"] for r in records})
+    conditions = list(dict.fromkeys(r["condition"] for r in records))
+    budgets = {t: min(float(r["steps"][-1]) for r in records if r["task"] == t) for t in tasks}
+    lines += [
+        "Per leaf task (mean ± std over seeds). Quarters: mean generated-agent score over the first / last "
+        "quarter of the run's meta-steps. @ S: mean score over the leaf's first S inner steps, S the "
+        "smallest budget any trial of the task reached. Prepared: the best agent on 100 fresh episodes. "
+        "First solver: the leaf's inner steps until the first agent confirmed >= 475 (per seed; - = none).",
+        "",
+        "| condition | task | seeds | first quarter | last quarter | @ S | S | prepared | solved "
+        "| first solver (leaf inner steps) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for cond in conditions:
+        for task in tasks:
+            rows = sorted(
+                (r for r in records if r["condition"] == cond and r["task"] == task), key=lambda r: r["seed"]
+            )
+            if not rows:
+                continue
+            within = [mean_within(r["steps"], r["score"], budgets[task]) for r in rows]
+            solved = [r["solved"] for r in rows]
+            firsts = ", ".join(
+                f"{r['first_solver_steps']:,}" if r["first_solver_steps"] else "-" for r in rows
+            )
+            lines.append(
+                f"| {cond} | {task} | {_seeds(rows)} | "
+                f"{_fmt([r['first_quarter'] for r in rows])} | {_fmt([r['last_quarter'] for r in rows])} | "
+                f"{_fmt(within)} | {budgets[task]:,.0f} | {_fmt([r['prepared'] for r in rows])} | "
+                f"{sum(bool(s) for s in solved)}/{len(solved)} | {firsts} |"
+            )
+    lines += ["", "Per condition, over all its tasks and seeds:", ""]
+    lines += ["| condition | last quarter | @ S | prepared | solved |", "|---|---|---|---|---|"]
+    for cond in conditions:
+        rows = [r for r in records if r["condition"] == cond]
+        within = [mean_within(r["steps"], r["score"], budgets[r["task"]]) for r in rows]
+        lines.append(
+            f"| {cond} | {_fmt([r['last_quarter'] for r in rows])} | {_fmt(within)} | "
+            f"{_fmt([r['prepared'] for r in rows])} | {sum(bool(r['solved']) for r in rows)}/{len(rows)} |"
+        )
+    lines += ["", "Meta-learners: mean reward over the first / last 50 meta-steps (mean over seeds).", ""]
+    lines += ["| condition | node | reward start | reward end |", "|---|---|---|---|"]
+    for cond in conditions:
+        by_seed = {r["seed"]: r["nodes"] for r in records if r["condition"] == cond}
+        names = list(dict.fromkeys(n for nodes in by_seed.values() for n in nodes))
+        for name in names:
+            starts = [nodes[name]["reward_start"] for nodes in by_seed.values() if name in nodes]
+            ends = [nodes[name]["reward_end"] for nodes in by_seed.values() if name in nodes]
+            lines.append(f"| {cond} | {name} | {_fmt(starts, '{:.3f}')} | {_fmt(ends, '{:.3f}')} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_factory_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
+    text = make_factory_report(collect(study, trials, out), study.name)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "factory_report.md").write_text(text)
+    return text
+
+
+def keep_top_models(trials: Sequence[Trial], out: Path) -> list[Path]:
+    """Copy each finished factory trial's root models to ``<study>/models/<trial>-<node>.zip``.
+
+    Run directories are not committed; a trained top is what a transfer study starts from.
+    """
+    kept = []
+    for trial in trials:
+        if trial_status(trial, out) != "finished":
+            continue
+        if sum(n.env is None for n in trial.config.hierarchy.nodes) < 2:
+            continue  # two tiers: nothing above the meta-learner to carry over
+        for root in trial.roots:
+            src = out / "runs" / trial.id / "models" / f"{root}.zip"
+            dst = out / "models" / f"{trial.id}-{root}.zip"
+            if src.is_file() and not dst.is_file():
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(src, dst)
+                kept.append(dst)
+    return kept
