@@ -301,7 +301,12 @@ def _finish(
     evaluation_stop.immediate("export")  # the checkpoint is final: a stop signal ends the export at once
     file_event("export")
     leaf_results = export_prepared(
-        system.learners, system.backend, trackers, run_dir, cfg.evaluation.final_episodes
+        system.learners,
+        system.backend,
+        trackers,
+        run_dir,
+        cfg.evaluation.final_episodes,
+        {leaf: system.graph.nodes[leaf]["config"].learner.kwargs for leaf in trackers},
     )
     for agent, model in models.items():
         model.save(run_dir / "models" / f"{agent}.zip")

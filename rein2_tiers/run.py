@@ -52,10 +52,12 @@ def with_overrides(
     meta_steps: int | None = None,
     backend: str | None = None,
     quiet: bool = False,
+    verbose: bool = False,
 ) -> RunConfig:
     """A copy of ``cfg`` with the CLI's overrides applied, validated like the YAML.
 
-    ``quiet``: no SB3 tables on stdout (``rein2 train`` without ``-v``).
+    ``quiet``: no SB3 tables on stdout (``rein2 train`` without ``-v``); ``verbose``: SB3's tables
+    on stdout even where the config's ``train.log_formats`` leaves them out (``-v``).
     """
     data = cfg.model_dump()
     if seed is not None:
@@ -66,6 +68,8 @@ def with_overrides(
         data["evaluation"]["backend"] = backend
     if quiet:
         data["train"]["log_formats"] = [f for f in data["train"]["log_formats"] if f != "stdout"]
+    if verbose and "stdout" not in data["train"]["log_formats"]:
+        data["train"]["log_formats"].append("stdout")
     return parse_config(data)
 
 
@@ -145,6 +149,24 @@ def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
         raise CheckpointError(
             f"checkpoint in {run_dir / 'checkpoint'} was made with a different config: {shown}"
         )
+
+
+def _save_free_keys(cfg: RunConfig, run_dir: Path) -> None:
+    """On resume, ``config.json`` takes the keys the run may change (a longer ``meta_steps``), so it
+    stays the run; every other key is kept as written (its fingerprint still matches the checkpoint)."""
+    from rein2_tiers.resume import _FREE
+
+    path, now = run_dir / CONFIG_COPY, _config_dump(cfg)
+    try:
+        saved = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return
+    if now is None or not isinstance(saved, dict):
+        return
+    for section, keys in _FREE.items():
+        if isinstance(saved.get(section), dict):
+            saved[section].update({k: now[section][k] for k in keys if k in now.get(section, {})})
+    write_json_atomic(path, saved)
 
 
 def train(
@@ -231,6 +253,7 @@ def _train_in(
         def unfinish() -> None:  # extending a finished run: unfinished again until the new result
             if done is not None:
                 (run_dir / RESULT).unlink()
+            _save_free_keys(cfg, run_dir)
 
         def save_config() -> None:  # once every learner is built: the run has started
             nonlocal started

@@ -29,7 +29,7 @@ LAYERS: list[set[str]] = [
     {"envs"},
     {"training"},
     {"wiring"},
-    {"run", "loop", "resume", "overview"},
+    {"run", "loop", "resume", "resume_config", "overview"},
     {"study", "plot"},
     {"cli"},
 ]
