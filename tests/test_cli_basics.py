@@ -103,13 +103,20 @@ def test_validate_says_what_it_builds_on_a_terminal(monkeypatch, capsys) -> None
 
 
 def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:
-    """Optuna made unimportable (``sys.modules['optuna'] = None``), as in a venv without [bench]."""
-    script = (
-        "import runpy, sys; sys.modules['optuna'] = None; sys.argv = ['tune.py', '--help'];"
-        f"runpy.run_path({str(ROOT / 'benchmarks' / 'tune.py')!r}, run_name='__main__')"
-    )
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    """Optuna made unimportable (``sys.modules['optuna'] = None``), as in a venv without [bench]:
+    ``--help`` still works, and a search says in one line which extra to install."""
+
+    def tune(*argv: str) -> subprocess.CompletedProcess[str]:
+        script = (
+            f"import runpy, sys; sys.modules['optuna'] = None; sys.argv = ['tune.py', *{list(argv)!r}];"
+            f"runpy.run_path({str(ROOT / 'benchmarks' / 'tune.py')!r}, run_name='__main__')"
+        )
+        return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+
+    helped = tune("--help")
+    assert helped.returncode == 0 and "rein2 study tune" in helped.stdout
+    out = tune(str(ROOT / "benchmarks" / "searches" / "tiny.yaml"), "--results", str(tmp_path))
     assert out.returncode == 2
-    assert out.stderr.strip().splitlines() == [
-        "benchmarks/tune.py needs Optuna: install the [bench] extra: pip install -e '.[bench]'"
-    ]
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Optuna is not installed" in lines[0] and "[bench]" in lines[0]
+    assert not any(tmp_path.iterdir())
