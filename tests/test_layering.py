@@ -28,7 +28,7 @@ LAYERS: list[set[str]] = [
     {"envs"},
     {"training"},
     {"wiring"},
-    {"run", "loop", "resume", "overview", "plot"},
+    {"run", "loop", "resume", "overview", "plot", "transfer"},
     {"cli"},
 ]
 LAYER_OF = {part: i for i, parts in enumerate(LAYERS) for part in parts}

@@ -1,0 +1,177 @@
+"""A conditioned top's config and its live parts: per-task outer envs, the top, generated agents.
+
+The YAML (``configs/factory_conditioned_*.yaml``) is a two-tier REIN-2 config (``run``: a
+meta-learner writing every weight of a linear Q-net, ``action_mode: absolute``) plus what makes it a
+conditioned top over a family: ``context`` (``descriptor`` or ``probe``) and the training
+``members``. Task i's outer env is the template with the leaf's env kwargs replaced by member i's.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from rein2_tiers.config import RunConfig
+from rein2_tiers.envs.children import LeafChild
+from rein2_tiers.envs.outer import OuterEnv
+from rein2_tiers.envs.outer_vec import OuterVecEnv
+from rein2_tiers.errors import ConfigError, one_line
+from rein2_tiers.evaluation import Backend
+from rein2_tiers.evaluation.base import EvalJob
+from rein2_tiers.hierarchy import roots
+from rein2_tiers.inner.family import cartpole_variants
+from rein2_tiers.learners.sb3 import build_model
+from rein2_tiers.transfer.vec import ContextVecEnv
+from rein2_tiers.wiring import build_system, derived_seed
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+
+Member = str | dict[str, Any]
+
+
+class TransferConfig(BaseModel):
+    """A conditioned top: the two-tier template, its context and the family members it trains on."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    run: RunConfig = Field(description="two-tier template: one meta-learner (the top) over one leaf")
+    context: Literal["descriptor", "probe", "zeros"] = Field(
+        description="the top's observation of a child: descriptor (privileged), probe (no descriptor), "
+        "zeros (an unconditioned top: the plain two-tier meta-learner, shared by all tasks)"
+    )
+    probe_steps: int = Field(default=5, ge=1, description="probe: pushes per direction (2k inner steps)")
+    members: list[Member] = Field(min_length=1, description="training tasks: names or env kwargs")
+
+
+def load_transfer(path: str | Path) -> TransferConfig:
+    """A transfer config from YAML, every problem as one ``ConfigError`` line."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+        return TransferConfig.model_validate(data)
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError(str(path), one_line(str(err))) from None
+    except ValidationError as err:
+        first = err.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise ConfigError(where, first["msg"]) from None
+
+
+def known_members() -> dict[str, dict[str, Any]]:
+    """Every named member: the physics variants and, when present, the hard family's members."""
+    named: dict[str, dict[str, Any]] = dict(cartpole_variants())
+    try:
+        from rein2_tiers.inner import hard_family  # type: ignore[attr-defined]
+    except ImportError:  # the hard family is not on this branch
+        return named
+    for group in ("training_members", "held_out_members"):
+        named.update(getattr(hard_family, group, dict)())
+    return named
+
+
+def resolve(member: Member) -> dict[str, Any]:
+    """The env kwargs of a member given by name or as kwargs."""
+    if isinstance(member, Mapping):
+        return dict(member)
+    named = known_members()
+    if member not in named:
+        raise ConfigError("members", f"unknown member {member!r}; known: {', '.join(named)}")
+    return dict(named[member])
+
+
+def task_config(run: RunConfig, kwargs: Mapping[str, Any], seed: int) -> RunConfig:
+    """The template with its leaf on task ``kwargs`` and run seed ``seed``."""
+    data = run.model_dump()
+    leaves = [n for n in data["hierarchy"]["nodes"] if n["env"] is not None]
+    if len(leaves) != 1 or len(data["hierarchy"]["nodes"]) != 2:
+        raise ConfigError("run.hierarchy", "a conditioned top's template has one meta-learner and one leaf")
+    leaves[0]["env"]["kwargs"] = dict(kwargs)
+    data["seed"] = seed
+    return RunConfig.model_validate(data)
+
+
+def task_envs(
+    cfg: TransferConfig, tasks: Sequence[Mapping[str, Any]], seed: int, backend: Backend
+) -> OuterVecEnv:
+    """One outer env per task (leaves built with ``seed``), all scored in one backend call."""
+    envs: list[OuterEnv] = []
+    for kwargs in tasks:
+        with warnings.catch_warnings():  # its own meta-learner (unused) may warn about batch sizes
+            warnings.simplefilter("ignore", UserWarning)
+            system = build_system(task_config(cfg.run, kwargs, seed), backend)
+        envs.append(system.outer_envs[roots(system.graph)[0]])
+    return OuterVecEnv(envs)
+
+
+def conditioned_env(
+    cfg: TransferConfig, tasks: Sequence[Mapping[str, Any]], seed: int, backend: Backend
+) -> ContextVecEnv | OuterVecEnv:
+    """The env the top trains or acts on: per-task outer envs seen through their contexts."""
+    venv = task_envs(cfg, tasks, seed, backend)
+    if cfg.context == "zeros":
+        return venv
+    return ContextVecEnv(venv, tasks, cfg.context, probe_steps=cfg.probe_steps)
+
+
+def build_top(cfg: TransferConfig, env: ContextVecEnv | OuterVecEnv, seed: int) -> BaseAlgorithm:
+    """The top's SB3 model (the template's meta-learner settings) on ``env``.
+
+    The PPO minibatch is the whole rollout (``n_steps`` x the number of tasks): with one task that is
+    the two-tier best config's ``batch_size`` = ``n_steps``, and every task's step is in each update.
+    """
+    meta = next(n for n in cfg.run.hierarchy.nodes if n.env is None)
+    learner = meta.learner
+    if learner.algo == "ppo":
+        n_steps = int(learner.kwargs.get("n_steps", 2048))
+        kwargs = {**learner.kwargs, "batch_size": n_steps * env.num_envs}
+        learner = learner.model_copy(update={"kwargs": kwargs})
+    return build_model(learner, env, derived_seed(seed, "model", "top"), path="run.hierarchy.nodes.meta")
+
+
+def leaf_of(venv: ContextVecEnv | OuterVecEnv, i: int = 0) -> LeafChild:
+    """The leaf of task i."""
+    outer = venv.venv if isinstance(venv, ContextVecEnv) else venv
+    assert isinstance(outer, OuterVecEnv)
+    child = outer.envs[i].children[0]
+    assert isinstance(child, LeafChild)
+    return child
+
+
+def weights_for(venv: ContextVecEnv | OuterVecEnv, action: np.ndarray, i: int = 0) -> np.ndarray:
+    """Task i's full leaf weight vector generated by ``action`` (absolute mode: nothing else counts)."""
+    outer = venv.venv if isinstance(venv, ContextVecEnv) else venv
+    assert isinstance(outer, OuterVecEnv)
+    leaf = leaf_of(venv, i)
+    weights = leaf.weights.copy()
+    leaf.subset.write(weights, outer.envs[i].weights_for(action))
+    return weights
+
+
+def score(
+    backend: Backend, leaf: LeafChild, weights: np.ndarray, seeds: Sequence[int] | np.ndarray
+) -> tuple[float, int]:
+    """Mean return and steps of the agent ``weights`` on ``leaf``'s task over episodes ``seeds``."""
+    job = EvalJob(leaf.env, leaf.spec, weights, tuple(int(s) for s in seeds), leaf.node)
+    result = backend.evaluate([job])[0]
+    return result.mean, result.steps
+
+
+__all__ = [
+    "TransferConfig",
+    "build_top",
+    "conditioned_env",
+    "known_members",
+    "leaf_of",
+    "load_transfer",
+    "resolve",
+    "score",
+    "task_config",
+    "task_envs",
+    "weights_for",
+]

@@ -1,0 +1,86 @@
+"""What a conditioned top observes of one child's task: its descriptor, or a probe of its env.
+
+Two settings (docs/factory.md, "Tasks never seen"):
+
+- ``descriptor`` (privileged, as hypernetwork zero-shot work): the task's env kwargs as a
+  fixed-length vector: each CartPole physics constant as ``log2(value / CartPole-v1's)``, then
+  ``force_sign`` and the four ``obs_signs`` (+-1; 1 when the kwarg is absent).
+- ``probe`` (no descriptor: only what the hierarchy itself sees, as context-based meta-RL): one
+  fixed open-loop episode on the child's env, action 1 for ``k`` steps then action 0 for ``k``;
+  the features are the two observation changes, each dimension divided by its change on
+  CartPole-v1, so they read about +-1. With flipped signs they flip: the feature of dimension
+  ``i`` is ``force_sign * obs_sign_i`` times a physics-dependent magnitude, the very product
+  that the ideal linear weights carry. Its steps are inner steps, charged to whoever asks.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any, Literal
+
+import numpy as np
+
+from rein2_tiers.errors import ConfigError
+from rein2_tiers.inner.batch import make_episode_batch
+from rein2_tiers.inner.physics import CARTPOLE_PARAM_NAMES, CARTPOLE_V1
+
+ContextMode = Literal["descriptor", "probe"]
+CONTEXT_MODES: tuple[str, ...] = ("descriptor", "probe")
+SIGN_KWARGS = ("force_sign", "obs_signs")
+DESCRIPTOR_SIZE = len(CARTPOLE_PARAM_NAMES) + 1 + 4
+PROBE_STEPS = 5
+PROBE_SIZE = 8
+CONTEXT_BOUND = 5.0
+"""Both contexts are clipped to +-this (the observation Box of the conditioned top)."""
+
+# Each dimension's observation change over the two probe phases on CartPole-v1 (seed-averaged
+# magnitudes, k = 5): dividing by them puts the default task's features near +-1.
+_PROBE_SCALE = np.array([0.045, 0.98, 0.06, 1.5, 0.07, 0.97, 0.1, 1.3], np.float64)
+
+
+def context_size(mode: str) -> int:
+    """The length of one child's context vector."""
+    if mode == "descriptor":
+        return DESCRIPTOR_SIZE
+    if mode == "probe":
+        return PROBE_SIZE
+    raise ConfigError("context", f"unknown context {mode!r}; known: {', '.join(CONTEXT_MODES)}")
+
+
+def descriptor(kwargs: Mapping[str, Any]) -> np.ndarray:
+    """The privileged descriptor of a CartPole-family task (its env kwargs), float32, clipped."""
+    unknown = set(kwargs) - {*CARTPOLE_PARAM_NAMES, *SIGN_KWARGS, "max_episode_steps"}
+    if unknown:
+        raise ConfigError("kwargs", f"no descriptor for kwargs {sorted(unknown)}")
+    physics = [
+        math.log2(float(kwargs.get(n, getattr(CARTPOLE_V1, n))) / getattr(CARTPOLE_V1, n))
+        for n in CARTPOLE_PARAM_NAMES
+    ]
+    signs = [float(kwargs.get("force_sign", 1)), *map(float, kwargs.get("obs_signs", (1, 1, 1, 1)))]
+    out = np.asarray([*physics, *signs], np.float32)
+    return np.clip(out, -CONTEXT_BOUND, CONTEXT_BOUND)
+
+
+def probe(env_id: str, kwargs: Mapping[str, Any], seed: int, k: int = PROBE_STEPS) -> tuple[np.ndarray, int]:
+    """The probe features of one task and the inner steps the probe episode took.
+
+    The episode starts from ``reset(seed=seed)``; if it ends early, the last observation stands
+    for the rest (a task whose pole falls in ``2k`` pushes reads as saturated features).
+    """
+    batch = make_episode_batch(env_id, dict(kwargs), 1)
+    try:
+        obs = [batch.reset([seed])[0].astype(np.float64)]
+        steps = 0
+        for t in range(2 * k):
+            if batch.active.size == 0:
+                obs.append(obs[-1])
+                continue
+            o, _, _ = batch.step(np.array([1 if t < k else 0]))
+            steps += 1
+            obs.append(o[0].astype(np.float64) if o.shape[0] else obs[-1])
+    finally:
+        batch.close()
+    first, second = obs[k] - obs[0], obs[2 * k] - obs[k]
+    features = np.concatenate([first, second]) / _PROBE_SCALE
+    return np.clip(features, -CONTEXT_BOUND, CONTEXT_BOUND).astype(np.float32), steps

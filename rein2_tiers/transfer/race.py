@@ -1,0 +1,123 @@
+"""The factory side of the race on a new task: inner steps to a first agent confirmed >= 475.
+
+``race_top`` gives one top (trained, untrained, or the plain two-tier meta-learner: context
+``zeros``) one new task and a budget of inner steps on it:
+
+1. zero-shot: the task's context (a probe: charged) -> the top's deterministic action -> one agent,
+   confirmed straight away on 100 fresh episodes (not charged; counted in ``confirmations``);
+2. if that fails, the top keeps learning on the task alone, as a two-tier REIN-2 run that starts
+   from it: every generated agent's 10 screening episodes are charged; an agent that scores >= the
+   threshold on them is confirmed on 100 fresh episodes (not charged); the first one that passes
+   ends the race.
+
+Confirmation episodes come from their own seed range, fresh at every confirmation, never used by
+an evaluation the top learns from.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from rein2_tiers.evaluation import Backend
+from rein2_tiers.transfer.build import TransferConfig, build_top, conditioned_env, leaf_of, score, weights_for
+from rein2_tiers.transfer.vec import ContextVecEnv
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+
+THRESHOLD = 475.0
+CONFIRM_EPISODES = 100
+CONFIRM_SEEDS = (2**30 + 2**29, 2**31 - 1)
+
+
+@dataclass
+class RaceResult:
+    """Inner steps to the first confirmed solver (``None``: not within the budget), and how."""
+
+    steps: int | None
+    zero_shot_score: float
+    zero_shot_steps: int
+    charged: int
+    confirmations: list[float] = field(default_factory=list)
+    how: str = "none"
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+class _Confirmer:
+    """Confirms agents on fresh episodes from a seed range no training evaluation draws from."""
+
+    def __init__(self, backend: Backend, env: Any, seed: int) -> None:
+        self.backend, self.leaf = backend, leaf_of(env)
+        self.rng = np.random.default_rng([seed, 0xC0F1])
+        self.scores: list[float] = []
+
+    def __call__(self, weights: np.ndarray) -> bool:
+        seeds = self.rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
+        mean, _ = score(self.backend, self.leaf, weights, seeds)
+        self.scores.append(mean)
+        return mean >= THRESHOLD
+
+
+class _Continue(BaseCallback):
+    """Charges every step's inner steps; confirms screened hits; stops at a solver or the budget."""
+
+    def __init__(self, confirm: _Confirmer, charged: int, budget: int) -> None:
+        super().__init__()
+        self.confirm, self.charged, self.budget = confirm, charged, budget
+        self.solved_at: int | None = None
+
+    def _on_step(self) -> bool:
+        info = self.locals["infos"][0]
+        self.charged += int(info["inner_steps"])
+        ((leaf, screened),) = info["scores"].items()
+        if screened >= THRESHOLD and self.confirm(info["generated"][leaf]):
+            self.solved_at = self.charged
+            return False
+        return self.charged < self.budget
+
+
+def race_top(
+    cfg: TransferConfig,
+    model: BaseAlgorithm | None,
+    kwargs: Mapping[str, Any],
+    seed: int,
+    budget: int,
+    backend: Backend,
+    *,
+    continue_learning: bool = True,
+) -> RaceResult:
+    """One top on one new task (leaf and episodes seeded by ``seed``): see the module docstring.
+
+    ``model``: the trained top (its parameters are copied into a fresh top on the new task), or
+    ``None`` for an untrained top built from ``cfg`` with ``seed``.
+    """
+    env = conditioned_env(cfg, [dict(kwargs)], seed, backend)
+    env.seed(seed)
+    top = build_top(cfg, env, seed)
+    if model is not None:
+        # SB3 types the dict as tensors; it is (and set_parameters takes) one state dict per module.
+        top.set_parameters(model.get_parameters(), exact_match=True)  # type: ignore[arg-type]
+    confirm = _Confirmer(backend, env, seed)
+    obs = env.reset()
+    charged = 0
+    if isinstance(env, ContextVecEnv):
+        charged, env.pending[:] = int(env.pending.sum()), 0
+    action, _ = top.predict(obs, deterministic=True)
+    solved = confirm(weights_for(env, action[0]))
+    result = RaceResult(charged if solved else None, confirm.scores[0], charged, charged, how="zero-shot")
+    if solved or not continue_learning:
+        result.confirmations, result.how = list(confirm.scores), "zero-shot" if solved else "none"
+        return result
+    callback = _Continue(confirm, charged, budget)
+    top.learn(total_timesteps=10**9, callback=callback, reset_num_timesteps=False)
+    result.steps, result.charged = callback.solved_at, callback.charged
+    result.confirmations = list(confirm.scores)
+    result.how = "continued" if callback.solved_at is not None else "none"
+    return result
