@@ -8,7 +8,10 @@
 # rollout (n_steps x tasks; batch_size 4 = n_steps is what it is with one task: the two-tier setting).
 context: probe
 probe_steps: 5
-members: [default, long, short, heavy, strong, weak, high-gravity]
+# The hard family's training members (rein2_tiers.inner.family.hard_training_members): one sign change
+# at a time, physics in range. Held-out members (hard_heldout_members) are never trained on.
+members: [default, long, weak, reversed, reversed-short, flip-angle, flip-angle-strong, flip-spin,
+          flip-spin-heavy, flip-cart, flip-speed-high-gravity]
 run:
   name: factory_conditioned_probe
   seed: 0

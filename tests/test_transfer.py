@@ -39,11 +39,11 @@ def _cfg(context: str = "probe", path: Path = PROBE_YAML) -> TransferConfig:
     return load_transfer(path).model_copy(update={"context": context})
 
 
-def test_descriptor_is_log_physics_then_signs() -> None:
-    d = descriptor({"length": 1.0, "force_mag": 5.0})
+def test_descriptor_is_signs_then_log_physics() -> None:
+    d = descriptor({"force_sign": -1, "obs_signs": [1, 1, -1, 1], "length": 0.5 * np.e, "force_mag": 5.0})
     assert d.shape == (DESCRIPTOR_SIZE,)
-    np.testing.assert_allclose(d[:5], [0, 0, 0, 1, -1])
-    np.testing.assert_array_equal(d[5:], 1)
+    np.testing.assert_array_equal(d[:5], [-1, 1, 1, -1, 1])
+    np.testing.assert_allclose(d[5:], [0, 0, 0, 1, np.log(0.5)], atol=1e-6)
     with pytest.raises(ConfigError, match="no descriptor"):
         descriptor({"wind": 1.0})
 
@@ -55,6 +55,12 @@ def test_probe_reads_the_push_and_costs_its_steps() -> None:
     np.testing.assert_array_equal(np.sign(base[[1, 3, 5, 7]]), [1, -1, -1, 1])
     strong, _ = probe("CartPoleFamily-v0", {"force_mag": 15.0}, seed=3)
     assert abs(strong[1]) > abs(base[1]) * 1.3  # magnitudes carry the physics
+    # Signs: dimension i reads force_sign * obs_sign_i times the default's response (the mirror
+    # task, every sign flipped, reads as CartPole-v1 itself: it is the same task).
+    flipped, _ = probe("CartPoleFamily-v0", {"force_sign": -1, "obs_signs": [1, 1, -1, 1]}, seed=3)
+    np.testing.assert_array_equal(np.sign(flipped), np.sign(base) * np.tile([-1, -1, 1, -1], 2))
+    mirror, _ = probe("CartPoleFamily-v0", {"force_sign": -1, "obs_signs": [-1, -1, -1, -1]}, seed=3)
+    np.testing.assert_array_equal(np.sign(mirror), np.sign(base))
 
 
 def test_the_same_action_names_the_same_agent_on_every_seed(backend) -> None:

@@ -25,7 +25,7 @@ from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.evaluation.base import EvalJob
 from rein2_tiers.hierarchy import roots
-from rein2_tiers.inner.family import cartpole_variants
+from rein2_tiers.inner.family import cartpole_variants, hard_heldout_members, hard_training_members
 from rein2_tiers.learners.sb3 import build_model
 from rein2_tiers.transfer.vec import ContextVecEnv
 from rein2_tiers.wiring import build_system, derived_seed
@@ -64,15 +64,8 @@ def load_transfer(path: str | Path) -> TransferConfig:
 
 
 def known_members() -> dict[str, dict[str, Any]]:
-    """Every named member: the physics variants and, when present, the hard family's members."""
-    named: dict[str, dict[str, Any]] = dict(cartpole_variants())
-    try:
-        from rein2_tiers.inner import hard_family  # type: ignore[attr-defined]
-    except ImportError:  # the hard family is not on this branch
-        return named
-    for group in ("training_members", "held_out_members"):
-        named.update(getattr(hard_family, group, dict)())
-    return named
+    """Every named member: the physics variants (the easy case) and the hard family's members."""
+    return {**cartpole_variants(), **hard_training_members(), **hard_heldout_members()}
 
 
 def resolve(member: Member) -> dict[str, Any]:

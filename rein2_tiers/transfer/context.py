@@ -3,8 +3,8 @@
 Two settings (docs/factory.md, "Tasks never seen"):
 
 - ``descriptor`` (privileged, as hypernetwork zero-shot work): the task's env kwargs as a
-  fixed-length vector: each CartPole physics constant as ``log2(value / CartPole-v1's)``, then
-  ``force_sign`` and the four ``obs_signs`` (+-1; 1 when the kwarg is absent).
+  fixed-length vector: ``force_sign`` and the four ``obs_signs`` (+-1), then each CartPole physics
+  constant as ``log(value / CartPole-v1's)`` (``inner.family.task_descriptor``).
 - ``probe`` (no descriptor: only what the hierarchy itself sees, as context-based meta-RL): one
   fixed open-loop episode on the child's env, action 1 for ``k`` steps then action 0 for ``k``;
   the features are the two observation changes, each dimension divided by its change on
@@ -15,7 +15,6 @@ Two settings (docs/factory.md, "Tasks never seen"):
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any, Literal
 
@@ -23,12 +22,12 @@ import numpy as np
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.inner.batch import make_episode_batch
-from rein2_tiers.inner.physics import CARTPOLE_PARAM_NAMES, CARTPOLE_V1
+from rein2_tiers.inner.family import TRANSFORM_NAMES, task_descriptor
+from rein2_tiers.inner.physics import CARTPOLE_PARAM_NAMES
 
 ContextMode = Literal["descriptor", "probe"]
 CONTEXT_MODES: tuple[str, ...] = ("descriptor", "probe")
-SIGN_KWARGS = ("force_sign", "obs_signs")
-DESCRIPTOR_SIZE = len(CARTPOLE_PARAM_NAMES) + 1 + 4
+DESCRIPTOR_SIZE = 1 + 4 + len(CARTPOLE_PARAM_NAMES)
 PROBE_STEPS = 5
 PROBE_SIZE = 8
 CONTEXT_BOUND = 5.0
@@ -49,17 +48,11 @@ def context_size(mode: str) -> int:
 
 
 def descriptor(kwargs: Mapping[str, Any]) -> np.ndarray:
-    """The privileged descriptor of a CartPole-family task (its env kwargs), float32, clipped."""
-    unknown = set(kwargs) - {*CARTPOLE_PARAM_NAMES, *SIGN_KWARGS, "max_episode_steps"}
+    """The privileged descriptor of a CartPole-family task (``inner.family.task_descriptor``), clipped."""
+    unknown = set(kwargs) - {*CARTPOLE_PARAM_NAMES, *TRANSFORM_NAMES, "max_episode_steps"}
     if unknown:
         raise ConfigError("kwargs", f"no descriptor for kwargs {sorted(unknown)}")
-    physics = [
-        math.log2(float(kwargs.get(n, getattr(CARTPOLE_V1, n))) / getattr(CARTPOLE_V1, n))
-        for n in CARTPOLE_PARAM_NAMES
-    ]
-    signs = [float(kwargs.get("force_sign", 1)), *map(float, kwargs.get("obs_signs", (1, 1, 1, 1)))]
-    out = np.asarray([*physics, *signs], np.float32)
-    return np.clip(out, -CONTEXT_BOUND, CONTEXT_BOUND)
+    return np.clip(task_descriptor(dict(kwargs)), -CONTEXT_BOUND, CONTEXT_BOUND)
 
 
 def probe(env_id: str, kwargs: Mapping[str, Any], seed: int, k: int = PROBE_STEPS) -> tuple[np.ndarray, int]:

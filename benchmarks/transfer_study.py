@@ -1,0 +1,117 @@
+"""Train a conditioned top on the hard family's training members; score it zero-shot on every member.
+
+Per seed S: the top (``configs/factory_conditioned_<context>.yaml``, optionally varied with
+``--top-arch`` / ``--log-std`` / ``--lr-k``) trains ``--meta-steps`` meta-steps (summed over the
+training members) with seed S; then, for each member (held-out and training), its deterministic
+action on that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
+cross-seed), scored on 100 fresh episodes. Results, per trial, under ``--out/<variant>/``:
+``seed<S>.json`` (scores, pre-training inner steps, seconds), ``seed<S>.csv`` (the training curve:
+meta-steps, inner steps, each task's generated-agent score) and ``models/seed<S>.zip`` (the top,
+for ``benchmarks/transfer_race.py``). A finished trial is skipped.
+
+    python benchmarks/transfer_study.py configs/factory_conditioned_probe.yaml --seeds 0 1 2 \\
+        --meta-steps 2200 --out benchmarks/results/transfer_tune
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse
+import json
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from rein2_tiers.evaluation import make_backend
+from rein2_tiers.inner.family import effective_signs, hard_heldout_members, hard_training_members
+from rein2_tiers.transfer.build import TransferConfig, leaf_of, load_transfer, score
+from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS, THRESHOLD
+from rein2_tiers.transfer.train import generate, train_top, write_rows
+
+CROSS_SEED = 1000
+
+
+def varied(
+    cfg: TransferConfig, arch: str | None, log_std: float | None, lr_k: float | None
+) -> TransferConfig:
+    """The config with the top's net, initial exploration or learning rate changed."""
+    data = cfg.model_dump()
+    meta = next(n for n in data["run"]["hierarchy"]["nodes"] if n["env"] is None)
+    if arch is not None:
+        meta["learner"]["net_arch"] = [int(x) for x in arch.split(",") if x]
+    if log_std is not None:
+        meta["learner"]["kwargs"].setdefault("policy_kwargs", {})["log_std_init"] = log_std
+    if lr_k is not None:
+        meta["learner"]["learning_rate_times_k"] = lr_k
+    return TransferConfig.model_validate(data)
+
+
+def zero_shot(cfg: TransferConfig, model: Any, seed: int, backend: Any) -> dict[str, dict[str, Any]]:
+    """Every member's zero-shot agent (leaf seed ``seed + CROSS_SEED``) on 100 fresh episodes."""
+    out: dict[str, dict[str, Any]] = {}
+    groups = {"held_out": hard_heldout_members(), "training": hard_training_members()}
+    for group, members in groups.items():
+        for name, kwargs in members.items():
+            weights, cost, env = generate(cfg, model, kwargs, seed + CROSS_SEED, backend)
+            rng = np.random.default_rng([seed, 0x25, len(out)])
+            mean, _ = score(backend, leaf_of(env), weights, rng.integers(*CONFIRM_SEEDS, CONFIRM_EPISODES))
+            out[name] = {"group": group, "score": mean, "probe_steps": cost, "signs": effective_signs(kwargs)}
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("config")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--meta-steps", type=int, default=2200)
+    parser.add_argument("--top-arch", help="the top's hidden layers, e.g. '64,64' or '' (linear)")
+    parser.add_argument("--log-std", type=float)
+    parser.add_argument("--lr-k", type=float)
+    parser.add_argument("--variant", help="name of this variant (default: the config's run name)")
+    parser.add_argument("--out", default="benchmarks/results/transfer_tune")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    cfg = varied(load_transfer(args.config), args.top_arch, args.log_std, args.lr_k)
+    variant = args.variant or cfg.run.name
+    out = Path(args.out) / variant
+    (out / "models").mkdir(parents=True, exist_ok=True)
+    backend = make_backend("vector")
+    for seed in args.seeds:
+        path = out / f"seed{seed}.json"
+        if path.exists():
+            continue
+        start = time.time()
+        model, record = train_top(cfg, seed, args.meta_steps, backend)
+        write_rows(out / f"seed{seed}.csv", record.rows)
+        model.save(out / "models" / f"seed{seed}.zip")
+        members = zero_shot(cfg, model, seed, backend)
+        held = [m["score"] for m in members.values() if m["group"] == "held_out"]
+        result = {
+            "config": args.config,
+            "variant": variant,
+            "seed": seed,
+            "overrides": {"top_arch": args.top_arch, "log_std": args.log_std, "lr_k": args.lr_k},
+            "meta_steps": args.meta_steps,
+            "pretrain_inner_steps": record.inner_steps,
+            "train_last_mean": record.rows[-1]["mean"],
+            "held_out_mean": float(np.mean(held)),
+            "held_out_solved": int(sum(s >= THRESHOLD for s in held)),
+            "held_out_n": len(held),
+            "members": members,
+            "seconds": time.time() - start,
+        }
+        path.write_text(json.dumps(result, indent=1))
+        print(variant, seed, result["held_out_mean"], f"{result['held_out_solved']}/{len(held)}", flush=True)
+    backend.close()
+
+
+if __name__ == "__main__":
+    main()
