@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -134,3 +136,40 @@ def test_bad_members_and_configs_are_one_line(tmp_path) -> None:
     bad.write_text(PROBE_YAML.read_text().replace("context: probe", "context: telepathy"))
     with pytest.raises(ConfigError, match="context"):
         load_transfer(bad)
+
+
+def _script(name: str):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_race_command_prints_every_contestant(tmp_path, capsys) -> None:
+    """The one command: a member as JSON, a seed, a budget; tops that are missing are left out."""
+    race = _script("transfer_race")
+    missing = tmp_path / "none.zip"
+    out = tmp_path / "race.json"
+    race.main(
+        [
+            "--seed",
+            "5",
+            "--member",
+            '{"force_sign": -1, "length": 0.9}',
+            "--budget",
+            "600",
+            "--probe-top",
+            str(missing),
+            "--descriptor-top",
+            str(missing),
+            "--json",
+            str(out),
+        ]
+    )
+    printed = capsys.readouterr().out
+    assert "untrained_top" in printed and "two_tier" in printed and "probe_top" not in printed
+    results = json.loads(out.read_text())["results"]
+    assert results["untrained_top"]["zero_shot_steps"] == 10 and results["two_tier"]["zero_shot_steps"] == 0
+    with pytest.raises(SystemExit, match="unknown member"):
+        race.main(["--seed", "5", "--member", "nope"])
