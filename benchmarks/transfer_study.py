@@ -75,11 +75,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--top-arch", help="the top's hidden layers, e.g. '64,64' or '' (linear)")
     parser.add_argument("--log-std", type=float)
     parser.add_argument("--lr-k", type=float)
+    parser.add_argument("--context", help="override the config's context (descriptor, probe, probe_sign)")
     parser.add_argument("--variant", help="name of this variant (default: the config's run name)")
     parser.add_argument("--out", default="benchmarks/results/transfer_tune")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     cfg = varied(load_transfer(args.config), args.top_arch, args.log_std, args.lr_k)
+    if args.context:
+        cfg = cfg.model_copy(update={"context": args.context})
     variant = args.variant or cfg.run.name
     out = Path(args.out) / variant
     (out / "models").mkdir(parents=True, exist_ok=True)
@@ -98,7 +101,12 @@ def main(argv: Sequence[str] | None = None) -> None:
             "config": args.config,
             "variant": variant,
             "seed": seed,
-            "overrides": {"top_arch": args.top_arch, "log_std": args.log_std, "lr_k": args.lr_k},
+            "overrides": {
+                "top_arch": args.top_arch,
+                "log_std": args.log_std,
+                "lr_k": args.lr_k,
+                "context": args.context,
+            },
             "meta_steps": args.meta_steps,
             "pretrain_inner_steps": record.inner_steps,
             "train_last_mean": record.rows[-1]["mean"],

@@ -105,6 +105,9 @@ def test_each_task_is_observed_through_its_context_and_the_probe_is_charged(back
         assert info["inner_steps"] == info["probe_steps"] + info["child_steps"]["inner"]
     _, _, _, infos = env.step(np.zeros((2, 10), np.float32))
     assert all(info["probe_steps"] == 0 for info in infos)  # charged once per outer episode
+    signs = conditioned_env(_cfg("probe_sign"), tasks, 0, backend)
+    signs.seed(0)
+    np.testing.assert_array_equal(signs.reset(), np.sign(obs))  # the same probes, their signs
     desc = conditioned_env(_cfg("descriptor"), tasks, 0, backend)
     np.testing.assert_array_equal(desc.reset()[1], descriptor(tasks[1]))
 

@@ -42,8 +42,9 @@ class TransferConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     run: RunConfig = Field(description="two-tier template: one meta-learner (the top) over one leaf")
-    context: Literal["descriptor", "probe", "zeros"] = Field(
-        description="the top's observation of a child: descriptor (privileged), probe (no descriptor), "
+    context: Literal["descriptor", "probe", "probe_sign", "zeros"] = Field(
+        description="the top's observation of a child: descriptor (privileged), probe (no descriptor; "
+        "probe_sign: only the signs of its features), "
         "zeros (an unconditioned top: the plain two-tier meta-learner, shared by all tasks)"
     )
     probe_steps: int = Field(default=5, ge=1, description="probe: pushes per direction (2k inner steps)")

@@ -11,6 +11,8 @@ Two settings (docs/factory.md, "Tasks never seen"):
   CartPole-v1, so they read about +-1. With flipped signs they flip: the feature of dimension
   ``i`` is ``force_sign * obs_sign_i`` times a physics-dependent magnitude, the very product
   that the ideal linear weights carry. Its steps are inner steps, charged to whoever asks.
+- ``probe_sign``: the same probe episode, only the signs of its features (+-1): the task's
+  sign pattern up to the mirror symmetry, with the physics magnitudes dropped.
 """
 
 from __future__ import annotations
@@ -25,8 +27,8 @@ from rein2_tiers.inner.batch import make_episode_batch
 from rein2_tiers.inner.family import TRANSFORM_NAMES, task_descriptor
 from rein2_tiers.inner.physics import CARTPOLE_PARAM_NAMES
 
-ContextMode = Literal["descriptor", "probe"]
-CONTEXT_MODES: tuple[str, ...] = ("descriptor", "probe")
+ContextMode = Literal["descriptor", "probe", "probe_sign"]
+CONTEXT_MODES: tuple[str, ...] = ("descriptor", "probe", "probe_sign")
 DESCRIPTOR_SIZE = 1 + 4 + len(CARTPOLE_PARAM_NAMES)
 PROBE_STEPS = 5
 PROBE_SIZE = 8
@@ -42,7 +44,7 @@ def context_size(mode: str) -> int:
     """The length of one child's context vector."""
     if mode == "descriptor":
         return DESCRIPTOR_SIZE
-    if mode == "probe":
+    if mode in ("probe", "probe_sign"):
         return PROBE_SIZE
     raise ConfigError("context", f"unknown context {mode!r}; known: {', '.join(CONTEXT_MODES)}")
 

@@ -61,7 +61,7 @@ class ContextVecEnv(VecEnvWrapper):
             self.env_id, self.tasks[i], int(self.rng.integers(SEED_HIGH)), self.probe_steps
         )
         self.pending[i] += steps
-        return features
+        return np.sign(features) if self.mode == "probe_sign" else features
 
     def reset(self) -> np.ndarray:
         self.venv.reset()
