@@ -2,6 +2,7 @@
 
     python benchmarks/transfer_race.py --seed 17 --member '{"force_sign": -1, "length": 0.9}'
     python benchmarks/transfer_race.py --seed 17 --member mirror --budget 50000 --json out.json
+    python benchmarks/transfer_race.py --study 10 11 12 13 14 15 --budget 20000   # the held-out study
 
 ``--member``: a hard-family member's name or CartPoleFamily-v0 kwargs as JSON. ``--seed`` seeds the
 leaf, the evaluation and confirmation episodes and the tops' fresh parts. Contestants (factory side;
@@ -42,6 +43,7 @@ sys.path.insert(0, str(ROOT))
 
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
+from rein2_tiers.inner.family import hard_heldout_members
 from rein2_tiers.transfer.build import load_transfer, resolve
 from rein2_tiers.transfer.race import race_top
 
@@ -81,16 +83,46 @@ def race(member: Any, seed: int, budget: int, probe_top: Path, descriptor_top: P
     return out
 
 
+def study(seeds: Sequence[int], budget: int, out: Path) -> None:
+    """Every held-out member x seed; the tops trained with that seed (``transfer_study.py``)."""
+    out.mkdir(parents=True, exist_ok=True)
+    for seed in seeds:
+        for name in hard_heldout_members():
+            path = out / f"{name}_seed{seed}.json"
+            if path.exists():
+                continue
+            tops = [STUDY / v / "models" / f"seed{seed}.zip" for v in ("probe", "descriptor")]
+            result = race(name, seed, budget, *tops)
+            result["name"] = name
+            path.write_text(json.dumps(result, indent=1))
+            steps = {k: r["steps"] for k, r in result["results"].items()}
+            print(name, seed, steps, flush=True)
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seed", type=int, required=True)
-    parser.add_argument("--member", required=True, help="a member name or JSON kwargs")
+    parser.add_argument("--seed", type=int, help="the new task's seed (one race)")
+    parser.add_argument("--member", help="a member name or JSON kwargs (one race)")
+    parser.add_argument(
+        "--study",
+        type=int,
+        nargs="+",
+        metavar="SEED",
+        help="instead: every held-out member x these seeds, each with the tops trained with its seed, "
+        "into --out (finished races are skipped)",
+    )
+    parser.add_argument("--out", type=Path, default=STUDY / "race")
     parser.add_argument("--budget", type=int, default=50_000, help="inner steps per contestant")
     parser.add_argument("--probe-top", type=Path, default=STUDY / "probe" / "models" / "seed10.zip")
     parser.add_argument("--descriptor-top", type=Path, default=STUDY / "descriptor" / "models" / "seed10.zip")
     parser.add_argument("--json", type=Path, help="also write the results here")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
+    if args.study:
+        study(args.study, args.budget, args.out)
+        return
+    if args.seed is None or args.member is None:
+        parser.error("give --seed and --member (or --study SEED ...)")
     member = json.loads(args.member) if args.member.lstrip().startswith("{") else args.member
     try:
         out = race(member, args.seed, args.budget, args.probe_top, args.descriptor_top)

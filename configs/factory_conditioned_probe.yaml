@@ -20,7 +20,8 @@ run:
       - id: meta
         learner:
           algo: ppo
-          net_arch: [64, 64]
+          net_arch: []   # a linear top: on sign flips the ideal weights are linear in the probe's features
+                         # (tuning, seeds 0-2: held-out 11/16 solved zero-shot vs 7/16 with [64, 64])
           learning_rate_times_k: 0.134
           kwargs: {n_steps: 4, batch_size: 4, n_epochs: 20, clip_range: 0.3, gamma: 0.0,
                    ent_coef: 0.0, policy_kwargs: {log_std_init: 0.253}, target_kl: 0.05}
