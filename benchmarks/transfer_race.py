@@ -48,7 +48,7 @@ from rein2_tiers.transfer.build import load_transfer, resolve
 from rein2_tiers.transfer.race import race_top
 
 STUDY = ROOT / "benchmarks" / "results" / "transfer_heldout"
-CONFIGS = ROOT / "configs"
+CONFIGS = ROOT / "configs" / "transfer"
 
 
 def _top(path: Path) -> tuple[Any, int | None]:

@@ -1,6 +1,6 @@
 """Train a conditioned top on the hard family's training members; score it zero-shot on every member.
 
-Per seed S: the top (``configs/factory_conditioned_<context>.yaml``, optionally varied with
+Per seed S: the top (``configs/transfer/factory_conditioned_<context>.yaml``, optionally varied with
 ``--top-arch`` / ``--log-std`` / ``--lr-k``) trains ``--meta-steps`` meta-steps (summed over the
 training members) with seed S; then, for each member (held-out and training), its deterministic
 action on that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
@@ -9,7 +9,7 @@ cross-seed), scored on 100 fresh episodes. Results, per trial, under ``--out/<va
 meta-steps, inner steps, each task's generated-agent score) and ``models/seed<S>.zip`` (the top,
 for ``benchmarks/transfer_race.py``). A finished trial is skipped.
 
-    python benchmarks/transfer_study.py configs/factory_conditioned_probe.yaml --seeds 0 1 2 \\
+    python benchmarks/transfer_study.py configs/transfer/factory_conditioned_probe.yaml --seeds 0 1 2 \\
         --meta-steps 2200 --out benchmarks/results/transfer_tune
 """
 

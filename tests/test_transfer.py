@@ -27,7 +27,7 @@ from rein2_tiers.transfer.context import DESCRIPTOR_SIZE, PROBE_SIZE, descriptor
 from rein2_tiers.transfer.race import race_top
 from rein2_tiers.transfer.vec import ContextVecEnv
 
-PROBE_YAML = ROOT / "configs" / "factory_conditioned_probe.yaml"
+PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 
 
 @pytest.fixture(scope="module")
@@ -176,3 +176,9 @@ def test_the_race_command_prints_every_contestant(tmp_path, capsys) -> None:
     assert results["untrained_top"]["zero_shot_steps"] == 10 and results["two_tier"]["zero_shot_steps"] == 0
     with pytest.raises(SystemExit, match="unknown member"):
         race.main(["--seed", "5", "--member", "nope"])
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "configs" / "transfer").glob("*.yaml")), ids=lambda p: p.name)
+def test_bundled_transfer_configs_load(path: Path) -> None:
+    cfg = load_transfer(path)
+    assert [resolve(m) for m in cfg.members] and cfg.run.hierarchy.edges[0].strategy.name == "full"

@@ -1,6 +1,6 @@
 """A conditioned top's config and its live parts: per-task outer envs, the top, generated agents.
 
-The YAML (``configs/factory_conditioned_*.yaml``) is a two-tier REIN-2 config (``run``: a
+The YAML (``configs/transfer/factory_conditioned_*.yaml``) is a two-tier REIN-2 config (``run``: a
 meta-learner writing every weight of a linear Q-net, ``action_mode: absolute``) plus what makes it a
 conditioned top over a family: ``context`` (``descriptor`` or ``probe``) and the training
 ``members``. Task i's outer env is the template with the leaf's env kwargs replaced by member i's.
