@@ -86,6 +86,66 @@ def race_table(race: Path) -> list[str]:
     return lines
 
 
+def paired_table(race: Path, top: str = "probe_top", frozen: str = "untrained_top") -> list[str]:
+    """Learning (trained) top vs a frozen (untrained) top, paired by seed: zero-shot score and steps."""
+    by_seed: dict[int, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
+    for path in sorted(race.glob("*.json")):
+        data = json.loads(path.read_text())
+        for name in (top, frozen):
+            r = data["results"].get(name)
+            if r is not None:
+                by_seed[data["seed"]][f"{name}:score"].append(r["zero_shot_score"])
+                steps = data["budget"] if r["steps"] is None else r["steps"]
+                by_seed[data["seed"]][f"{name}:steps"].append(steps)
+    lines = [
+        f"| seed | {top} zero-shot | {frozen} zero-shot | difference | {top} steps (mean)"
+        f" | {frozen} steps (mean) |",
+        "|---|---|---|---|---|---|",
+    ]
+    diffs = []
+    for seed, cols in sorted(by_seed.items()):
+        a, b = np.mean(cols[f"{top}:score"]), np.mean(cols[f"{frozen}:score"])
+        diffs.append(a - b)
+        lines.append(
+            f"| {seed} | {a:.1f} | {b:.1f} | {a - b:+.1f} | {np.mean(cols[f'{top}:steps']):,.0f} | "
+            f"{np.mean(cols[f'{frozen}:steps']):,.0f} |"
+        )
+    if len(diffs) > 1:
+        se = float(np.std(diffs, ddof=1) / np.sqrt(len(diffs)))
+        wins = sum(d > 0 for d in diffs)
+        lines.append(
+            f"| mean | | | {np.mean(diffs):+.1f} (s.e. {se:.1f}; ahead on {wins} of {len(diffs)}) | | |"
+        )
+    return lines
+
+
+def break_even(root: Path, race: Path, top: str, variant: str, baseline: str) -> str:
+    """Pre-training cost / (baseline's mean steps - the top's), unsolved races counted at the budget."""
+    trials = [json.loads(p.read_text()) for p in (root / variant).glob("seed*.json")]
+    data = [json.loads(p.read_text()) for p in race.glob("*.json")]
+    if not trials or not data:
+        return ""
+    cost = float(np.mean([t["pretrain_inner_steps"] for t in trials]))
+
+    def mean_steps(name: str) -> float:
+        return float(
+            np.mean(
+                [
+                    d["budget"] if d["results"][name]["steps"] is None else d["results"][name]["steps"]
+                    for d in data
+                ]
+            )
+        )
+
+    saved = mean_steps(baseline) - mean_steps(top)
+    tasks = cost / saved if saved > 0 else float("inf")
+    return (
+        f"{top}: pre-training {cost:,.0f} inner steps; saves {saved:,.0f} steps per new task against"
+        f" {baseline} "
+        f"(unsolved = budget, so a lower bound) -> breaks even after {tasks:,.0f} new tasks"
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("root", type=Path)
@@ -99,6 +159,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     if args.race:
         print()
         print("\n".join(race_table(args.race)))
+        print()
+        print("\n".join(paired_table(args.race)))
+        for top, variant in (("probe_top", "probe"), ("descriptor_top", "descriptor")):
+            for baseline in ("two_tier", "untrained_top"):
+                print(break_even(args.root, args.race, top, variant, baseline))
 
 
 if __name__ == "__main__":
