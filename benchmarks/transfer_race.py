@@ -15,9 +15,12 @@ leaf, the evaluation and confirmation episodes and the tops' fresh parts. Contes
 * ``two_tier``: REIN-2 from scratch: the same template with no context (``zeros``).
 
 Charged: the probe, every screening episode of a continuing top. Not charged (counted): the
-100-episode confirmations. Baselines that learn from scratch or fine-tune a domain-randomised PPO
-(ARS/PPO/A2C/DQN, DR-PPO) are raced by ``benchmarks/race.py`` / ``benchmarks/one_agent.py`` on the same
-referee; their results are under ``benchmarks/results/``, see docs/factory.md.
+100-episode confirmations. Baselines (``--baselines``, default all): engineer C1's
+``benchmarks/transfer_baselines.py`` on the same member and seed: ARS, PPO, A2C, DQN from scratch
+(RL Zoo settings of ``benchmarks/race.py``) and the domain-randomised PPO of
+``benchmarks/one_agent.py`` zero-shot (``drppo_zero``) and fine-tuned (``drppo_ft``); their column
+is ``confirmed_charged_steps`` (own env steps plus every 10-episode checkpoint before the
+confirmation), the DR policy's pre-training beside it.
 """
 
 from __future__ import annotations
@@ -83,6 +86,21 @@ def race(member: Any, seed: int, budget: int, probe_top: Path, descriptor_top: P
     return out
 
 
+def baseline(algo: str, member: Any, seed: int, budget: int, every: int) -> dict[str, Any]:
+    """One of C1's baselines on the member (``benchmarks/transfer_baselines.py``), in this table's terms."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import transfer_baselines
+
+    name = member if isinstance(member, str) else "kwargs"
+    r = transfer_baselines.race_member(algo, name, resolve(member), seed, budget, every)
+    return {
+        "steps": r["confirmed_charged_steps"],
+        "own_env_steps": r["confirmed_env_steps"],
+        "pretrain_inner_steps": r.get("dr_pretrain_steps"),
+        "raw": r,
+    }
+
+
 def study(seeds: Sequence[int], budget: int, out: Path) -> None:
     """Every held-out member x seed; the tops trained with that seed (``transfer_study.py``)."""
     out.mkdir(parents=True, exist_ok=True)
@@ -116,6 +134,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--probe-top", type=Path, default=STUDY / "probe" / "models" / "seed10.zip")
     parser.add_argument("--descriptor-top", type=Path, default=STUDY / "descriptor" / "models" / "seed10.zip")
     parser.add_argument("--json", type=Path, help="also write the results here")
+    parser.add_argument(
+        "--baselines",
+        nargs="*",
+        default=["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"],
+        help="C1's transfer_baselines algorithms to race too (none: factory side only)",
+    )
+    parser.add_argument("--every", type=int, default=500, help="baselines: env steps between checkpoints")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     if args.study:
@@ -134,6 +159,12 @@ def main(argv: Sequence[str] | None = None) -> None:
         steps = "-" if r["steps"] is None else f"{r['steps']:,}"
         pre = "-" if r["pretrain_inner_steps"] is None else f"{r['pretrain_inner_steps']:,}"
         print(f"{name:<16} {steps:>16} {r['how']:>10} {r['zero_shot_score']:>10.1f} {pre:>13}")
+    for algo in args.baselines:
+        r = baseline(algo, member, args.seed, args.budget, args.every)
+        out["results"][algo] = r
+        steps = "-" if r["steps"] is None or r["steps"] > args.budget else f"{r['steps']:,}"
+        pre = "-" if r["pretrain_inner_steps"] is None else f"{r['pretrain_inner_steps']:,}"
+        print(f"{algo:<16} {steps:>16} {'baseline':>10} {'':>10} {pre:>13}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(out, indent=1))

@@ -66,7 +66,8 @@ def race_table(race: Path) -> list[str]:
         data = json.loads(path.read_text())
         budgets.add(data["budget"])
         for name, r in data["results"].items():
-            steps[name].append(r["steps"])
+            over = r["steps"] is not None and r["steps"] > data["budget"]  # read nothing past the budget
+            steps[name].append(None if over else r["steps"])
             zero[name].append(r["zero_shot_score"])
     budget = max(budgets) if budgets else 0
     lines = [
@@ -95,7 +96,7 @@ def paired_table(race: Path, top: str = "probe_top", frozen: str = "untrained_to
             r = data["results"].get(name)
             if r is not None:
                 by_seed[data["seed"]][f"{name}:score"].append(r["zero_shot_score"])
-                steps = data["budget"] if r["steps"] is None else r["steps"]
+                steps = data["budget"] if r["steps"] is None else min(r["steps"], data["budget"])
                 by_seed[data["seed"]][f"{name}:steps"].append(steps)
     lines = [
         f"| seed | {top} zero-shot | {frozen} zero-shot | difference | {top} steps (mean)"
@@ -128,14 +129,8 @@ def break_even(root: Path, race: Path, top: str, variant: str, baseline: str) ->
     cost = float(np.mean([t["pretrain_inner_steps"] for t in trials]))
 
     def mean_steps(name: str) -> float:
-        return float(
-            np.mean(
-                [
-                    d["budget"] if d["results"][name]["steps"] is None else d["results"][name]["steps"]
-                    for d in data
-                ]
-            )
-        )
+        values = [(d["results"][name]["steps"], d["budget"]) for d in data]
+        return float(np.mean([b if v is None else min(v, b) for v, b in values]))
 
     saved = mean_steps(baseline) - mean_steps(top)
     tasks = cost / saved if saved > 0 else float("inf")

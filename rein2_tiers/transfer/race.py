@@ -77,6 +77,8 @@ class _Continue(BaseCallback):
         info = self.locals["infos"][0]
         self.charged += int(info["inner_steps"])
         ((leaf, screened),) = info["scores"].items()
+        if self.charged > self.budget:  # the step that crossed the budget cannot count
+            return False
         if screened >= THRESHOLD and self.confirm(info["generated"][leaf]):
             self.solved_at = self.charged
             return False
