@@ -137,7 +137,7 @@ def break_even(root: Path, race: Path, top: str, variant: str, baseline: str) ->
     return (
         f"{top}: pre-training {cost:,.0f} inner steps; saves {saved:,.0f} steps per new task against"
         f" {baseline} "
-        f"(unsolved = budget, so a lower bound) -> breaks even after {tasks:,.0f} new tasks"
+        f"(unsolved races counted at the budget, on both sides) -> breaks even after {tasks:,.0f} new tasks"
     )
 
 
