@@ -4,8 +4,9 @@
         --out docs/img/transfer
 
 Writes ``<out>_curves.png`` (each seed's mean generated-agent score over the training members,
-against the inner steps of pre-training; one colour per variant) and ``<out>_members.png`` (each
-member's zero-shot 100-episode score, one dot per seed; held-out members left of the line).
+smoothed over 10 steps, against the inner steps of pre-training; one colour per variant) and
+``<out>_members.png`` (each member's zero-shot 100-episode score, one dot per seed; held-out
+members left of the line).
 """
 
 from __future__ import annotations
@@ -34,8 +35,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     for colour, variant in zip(colours, args.variants, strict=False):
         for i, path in enumerate(sorted((args.root / variant).glob("seed*.csv"))):
             rows = list(csv.DictReader(path.open()))
-            x = np.array([float(r["inner_steps"]) for r in rows]) / 1e6
-            y = np.convolve([float(r["mean"]) for r in rows], np.ones(10) / 10, mode="same")
+            x = np.array([float(r["inner_steps"]) for r in rows])[9:] / 1e6
+            y = np.convolve([float(r["mean"]) for r in rows], np.ones(10) / 10, mode="valid")  # trailing 10
             ax.plot(x, y, color=colour, alpha=0.7, label=variant if i == 0 else None)
     ax.axhline(475, color="grey", ls=":", lw=1)
     ax.set_xlabel("pre-training inner steps (millions, probes included)")
