@@ -10,7 +10,7 @@ meta-steps, inner steps, each task's generated-agent score) and ``models/seed<S>
 for ``benchmarks/transfer_race.py``). A finished trial is skipped.
 
     python benchmarks/transfer_study.py configs/transfer/factory_conditioned_probe.yaml --seeds 0 1 2 \\
-        --meta-steps 2200 --out benchmarks/results/transfer_tune
+        --meta-steps 1650 --out benchmarks/results/transfer_tune
 """
 
 from __future__ import annotations
