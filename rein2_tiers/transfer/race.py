@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.transfer.build import TransferConfig, build_top, conditioned_env, leaf_of, score, weights_for
 from rein2_tiers.transfer.vec import ContextVecEnv
@@ -45,6 +46,8 @@ class RaceResult:
     charged: int
     confirmations: list[float] = field(default_factory=list)
     how: str = "none"
+    screened: list[int] = field(default_factory=list)
+    """Adaptation only (``transfer.adapt``): each charged screening episode's inner steps, in order."""
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -85,17 +88,11 @@ class _Continue(BaseCallback):
         return self.charged < self.budget
 
 
-def race_top(
-    cfg: TransferConfig,
-    model: BaseAlgorithm | None,
-    kwargs: Mapping[str, Any],
-    seed: int,
-    budget: int,
-    backend: Backend,
-    *,
-    continue_learning: bool = True,
-) -> RaceResult:
-    """One top on one new task (leaf and episodes seeded by ``seed``): see the module docstring.
+def start_race(
+    cfg: TransferConfig, model: BaseAlgorithm | None, kwargs: Mapping[str, Any], seed: int, backend: Backend
+) -> tuple[ContextVecEnv | OuterVecEnv, BaseAlgorithm, _Confirmer, np.ndarray, int, RaceResult]:
+    """The top on the new task and its zero-shot agent, confirmed: env, top, confirmer, context,
+    the context's cost (charged) and the result so far (``steps`` set if the agent is a solver).
 
     ``model``: the trained top (its parameters are copied into a fresh top on the new task), or
     ``None`` for an untrained top built from ``cfg`` with ``seed``.
@@ -114,12 +111,37 @@ def race_top(
     action, _ = top.predict(obs, deterministic=True)
     solved = confirm(weights_for(env, action[0]))
     result = RaceResult(charged if solved else None, confirm.scores[0], charged, charged, how="zero-shot")
-    if solved or not continue_learning:
-        result.confirmations, result.how = list(confirm.scores), "zero-shot" if solved else "none"
-        return result
+    if not solved:
+        result.how = "none"
+    return env, top, confirm, obs, charged, result
+
+
+def continue_race(
+    top: BaseAlgorithm, confirm: _Confirmer, charged: int, budget: int
+) -> tuple[int | None, int]:
+    """The top keeps learning on the task (two-tier REIN-2): the solve's inner steps (or ``None``)
+    and the steps charged, starting from ``charged``."""
     callback = _Continue(confirm, charged, budget)
     top.learn(total_timesteps=10**9, callback=callback, reset_num_timesteps=False)
-    result.steps, result.charged = callback.solved_at, callback.charged
+    return callback.solved_at, callback.charged
+
+
+def race_top(
+    cfg: TransferConfig,
+    model: BaseAlgorithm | None,
+    kwargs: Mapping[str, Any],
+    seed: int,
+    budget: int,
+    backend: Backend,
+    *,
+    continue_learning: bool = True,
+) -> RaceResult:
+    """One top on one new task (leaf and episodes seeded by ``seed``): see the module docstring."""
+    _, top, confirm, _, charged, result = start_race(cfg, model, kwargs, seed, backend)
+    if result.steps is not None or not continue_learning:
+        result.confirmations = list(confirm.scores)
+        return result
+    result.steps, result.charged = continue_race(top, confirm, charged, budget)
     result.confirmations = list(confirm.scores)
-    result.how = "continued" if callback.solved_at is not None else "none"
+    result.how = "continued" if result.steps is not None else "none"
     return result

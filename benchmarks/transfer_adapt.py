@@ -1,0 +1,96 @@
+"""The probe top's race with the cheap adaptation phase (``rein2_tiers.transfer.adapt``).
+
+For every held-out member x seed: the top trained with that seed (``--tops DIR/models/seed<S>.zip``)
+races on the member (leaf and episodes seeded by S): zero-shot, then K candidates from its own
+policy screened one episode at a time, then (``--fallback``) the old repair. One JSON per race
+under ``--out/<tag>/`` (finished races are skipped), and a summary line per setting.
+
+    # tuning (seeds 0-2 only; tops retrained with transfer_study.py and saved)
+    python benchmarks/transfer_adapt.py --tops benchmarks/results/transfer_tune_c3/probe_linear \\
+        --seeds 0 1 2 --sigma-mult 1 --screen 3 --budget 2000 --out benchmarks/results/transfer_adapt_tune
+    # held-out seeds 10-15 (the committed tops)
+    python benchmarks/transfer_adapt.py --tops benchmarks/results/transfer_heldout/probe \\
+        --seeds 10 11 12 13 14 15 --budget 20000 --fallback \\
+        --out benchmarks/results/transfer_heldout/race_adapt
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import torch
+from stable_baselines3 import PPO
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from rein2_tiers.evaluation import make_backend
+from rein2_tiers.inner.family import hard_heldout_members
+from rein2_tiers.transfer.adapt import Adapt, race_adaptive
+from rein2_tiers.transfer.build import load_transfer
+
+CONFIG = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
+
+
+def tag(adapt: Adapt, budget: int) -> str:
+    """A directory name for one setting."""
+    noise = f"abs{adapt.sigma_abs:g}" if adapt.sigma_abs is not None else f"sm{adapt.sigma_mult:g}"
+    return f"k{adapt.candidates}_{noise}_scr{adapt.screen_episodes}_b{budget}" + (
+        "_fb" if adapt.fallback else ""
+    )
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--tops", type=Path, required=True, help="a transfer_study variant dir (models/seed<S>.zip)"
+    )
+    parser.add_argument("--seeds", type=int, nargs="+", required=True)
+    parser.add_argument("--members", nargs="+", help="held-out member names (default: all)")
+    parser.add_argument("--candidates", type=int, default=200, help="K")
+    parser.add_argument("--sigma-mult", type=float, default=1.0, help="candidates' std = this x the policy's")
+    parser.add_argument("--sigma-abs", type=float, help="instead: a constant std (perturbations of the mean)")
+    parser.add_argument("--screen", type=int, default=3, help="screening episodes a candidate must pass")
+    parser.add_argument("--fallback", action="store_true", help="after the candidates, the old repair")
+    parser.add_argument("--budget", type=int, default=2000)
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    adapt = Adapt(args.candidates, args.sigma_mult, args.sigma_abs, args.screen, args.fallback)
+    out = args.out / tag(adapt, args.budget)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = load_transfer(CONFIG)
+    backend = make_backend("vector")
+    members = hard_heldout_members()
+    names = args.members or list(members)
+    solved = total = 0
+    for seed in args.seeds:
+        model = PPO.load(args.tops / "models" / f"seed{seed}.zip", device="cpu")
+        for name in names:
+            path = out / f"{name}_seed{seed}.json"
+            if not path.exists():
+                start = time.time()
+                r = race_adaptive(cfg, model, members[name], seed, args.budget, backend, adapt).as_dict()
+                r.update(name=name, seed=seed, budget=args.budget, adapt=adapt.as_dict())
+                r["seconds"] = round(time.time() - start, 1)
+                path.write_text(json.dumps(r, indent=1))
+            r = json.loads(path.read_text())
+            total += 1
+            solved += r["steps"] is not None
+            print(name, seed, r["steps"], r["how"], f"zero-shot {r['zero_shot_score']:.1f}", flush=True)
+    backend.close()
+    print(f"{tag(adapt, args.budget)}: solved {solved}/{total} within {args.budget}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
