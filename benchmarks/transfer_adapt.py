@@ -52,9 +52,8 @@ def tag(adapt: Adapt, budget: int) -> str:
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--tops", type=Path, required=True, help="a transfer_study variant dir (models/seed<S>.zip)"
-    )
+    parser.add_argument("--tops", type=Path, help="a transfer_study variant dir (models/seed<S>.zip)")
+    parser.add_argument("--untrained", action="store_true", help="a fresh top per race instead (the control)")
     parser.add_argument("--seeds", type=int, nargs="+", required=True)
     parser.add_argument("--members", nargs="+", help="held-out member names (default: all)")
     parser.add_argument("--candidates", type=int, default=200, help="K")
@@ -67,7 +66,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     adapt = Adapt(args.candidates, args.sigma_mult, args.sigma_abs, args.screen, args.fallback)
-    out = args.out / tag(adapt, args.budget)
+    if args.tops is None and not args.untrained:
+        parser.error("give --tops DIR or --untrained")
+    out = args.out / (("untrained_" if args.untrained else "") + tag(adapt, args.budget))
     out.mkdir(parents=True, exist_ok=True)
     cfg = load_transfer(CONFIG)
     backend = make_backend("vector")
@@ -75,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     names = args.members or list(members)
     solved = total = 0
     for seed in args.seeds:
-        model = PPO.load(args.tops / "models" / f"seed{seed}.zip", device="cpu")
+        model = None if args.untrained else PPO.load(args.tops / "models" / f"seed{seed}.zip", device="cpu")
         for name in names:
             path = out / f"{name}_seed{seed}.json"
             if not path.exists():
