@@ -27,7 +27,9 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import torch
 from stable_baselines3 import PPO
 
@@ -74,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     backend = make_backend("vector")
     members = hard_heldout_members()
     names = args.members or list(members)
-    solved = total = 0
+    rows: list[dict[str, Any]] = []
     for seed in args.seeds:
         model = None if args.untrained else PPO.load(args.tops / "models" / f"seed{seed}.zip", device="cpu")
         for name in names:
@@ -86,11 +88,26 @@ def main(argv: Sequence[str] | None = None) -> None:
                 r["seconds"] = round(time.time() - start, 1)
                 path.write_text(json.dumps(r, indent=1))
             r = json.loads(path.read_text())
-            total += 1
-            solved += r["steps"] is not None
+            rows.append(r)
             print(name, seed, r["steps"], r["how"], f"zero-shot {r['zero_shot_score']:.1f}", flush=True)
     backend.close()
-    print(f"{tag(adapt, args.budget)}: solved {solved}/{total} within {args.budget}", flush=True)
+    summary(tag(adapt, args.budget), rows, args.budget)
+
+
+def summary(name: str, rows: Sequence[dict[str, Any]], budget: int) -> None:
+    """Solved within 2 000 and within the budget, how, median steps (unsolved = budget), confirmations."""
+    steps = [r["steps"] for r in rows]
+    within = sum(s is not None and s <= 2000 for s in steps)
+    solved = sum(s is not None for s in steps)
+    how = {h: sum(r["how"] == h for r in rows) for h in ("zero-shot", "candidate", "continued")}
+    median = float(np.median([budget if s is None else s for s in steps]))
+    confirms = sum(len(r["confirmations"]) for r in rows)
+    print(
+        f"{name}: {len(rows)} races; solved <= 2000: {within}/{len(rows)}; "
+        f"<= {budget}: {solved}/{len(rows)}; "
+        f"how {how}; median steps {median:,.0f}; confirmations {confirms}",
+        flush=True,
+    )
 
 
 if __name__ == "__main__":
