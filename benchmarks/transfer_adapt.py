@@ -65,6 +65,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--fallback", action="store_true", help="after the candidates, the old repair")
     parser.add_argument("--budget", type=int, default=2000)
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument(
+        "--against", type=Path, help="a transfer_race.py --study dir: break-even vs its contestants"
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     adapt = Adapt(args.candidates, args.sigma_mult, args.sigma_abs, args.screen, args.fallback)
@@ -92,6 +95,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             print(name, seed, r["steps"], r["how"], f"zero-shot {r['zero_shot_score']:.1f}", flush=True)
     backend.close()
     summary(tag(adapt, args.budget), rows, args.budget)
+    if args.against and args.tops is not None:
+        print(break_even(rows, args.against, args.tops, args.budget))
 
 
 def summary(name: str, rows: Sequence[dict[str, Any]], budget: int) -> None:
@@ -108,6 +113,31 @@ def summary(name: str, rows: Sequence[dict[str, Any]], budget: int) -> None:
         f"how {how}; median steps {median:,.0f}; confirmations {confirms}",
         flush=True,
     )
+    for seed in sorted({r["seed"] for r in rows}):
+        mine = [budget if r["steps"] is None else r["steps"] for r in rows if r["seed"] == seed]
+        print(f"  seed {seed}: mean steps {np.mean(mine):,.0f} (unsolved = budget) over {len(mine)} races")
+
+
+def break_even(rows: Sequence[dict[str, Any]], race: Path, tops: Path, budget: int) -> str:
+    """Pre-training cost / steps saved per new task against the race's two_tier and untrained_top."""
+    seeds = sorted({r["seed"] for r in rows})
+    cost = float(
+        np.mean([json.loads((tops / f"seed{s}.json").read_text())["pretrain_inner_steps"] for s in seeds])
+    )
+    mine = float(np.mean([budget if r["steps"] is None else min(r["steps"], budget) for r in rows]))
+    lines = [f"pre-training {cost:,.0f} inner steps (mean over seeds {seeds}); mean steps here {mine:,.0f}"]
+    for name in ("two_tier", "untrained_top"):
+        theirs = []
+        for r in rows:
+            d = json.loads((race / f"{r['name']}_seed{r['seed']}.json").read_text())
+            steps = d["results"][name]["steps"]
+            theirs.append(d["budget"] if steps is None else min(steps, d["budget"]))
+        saved = float(np.mean(theirs)) - mine
+        tasks = cost / saved if saved > 0 else float("inf")
+        lines.append(
+            f"  vs {name}: saves {saved:,.0f} steps per new task -> breaks even after {tasks:,.0f} tasks"
+        )
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
