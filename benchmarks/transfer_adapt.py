@@ -61,7 +61,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--candidates", type=int, default=200, help="K")
     parser.add_argument("--sigma-mult", type=float, default=1.0, help="candidates' std = this x the policy's")
     parser.add_argument("--sigma-abs", type=float, help="instead: a constant std (perturbations of the mean)")
-    parser.add_argument("--screen", type=int, default=3, help="screening episodes a candidate must pass")
+    parser.add_argument("--screen", type=int, default=2, help="screening episodes a candidate must pass")
     parser.add_argument("--fallback", action="store_true", help="after the candidates, the old repair")
     parser.add_argument("--budget", type=int, default=2000)
     parser.add_argument("--out", type=Path, required=True)

@@ -34,12 +34,12 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Adapt:
-    """The adaptation's settings (tuned on seeds 0-2: docs/factory.md, section 8)."""
+    """The adaptation's settings; the defaults are the choice of the tuning (seeds 0-2, docs/factory.md 5b)."""
 
     candidates: int = 200
     sigma_mult: float = 1.0
     sigma_abs: float | None = None
-    screen_episodes: int = 3
+    screen_episodes: int = 2
     fallback: bool = True
 
     def __post_init__(self) -> None:
