@@ -11,6 +11,8 @@ leaf, the evaluation and confirmation episodes and the tops' fresh parts. Contes
 * ``probe_top`` / ``descriptor_top``: the trained conditioned tops (``--probe-top`` /
   ``--descriptor-top``: zips of ``benchmarks/transfer_study.py``; default the held-out study's
   top trained with seed 10). Their pre-training cost (inner steps) is printed beside them.
+* ``probe_top_adapt``: the probe top with the cheap adaptation (``rein2_tiers.transfer.adapt``:
+  screened candidates from its own policy after a failed zero-shot agent, then the repair).
 * ``untrained_top``: the probe top's config, its top fresh (seeded by ``--seed``).
 * ``two_tier``: REIN-2 from scratch: the same template with no context (``zeros``).
 
@@ -47,6 +49,7 @@ sys.path.insert(0, str(ROOT))
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.inner.family import hard_heldout_members
+from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import load_transfer, resolve
 from rein2_tiers.transfer.race import race_top
 
@@ -82,6 +85,11 @@ def race(member: Any, seed: int, budget: int, probe_top: Path, descriptor_top: P
         result = race_top(cfg, model, kwargs, seed, budget, backend).as_dict()
         result.update(pretrain_inner_steps=cost, seconds=round(time.time() - start, 1))
         out["results"][name] = result
+        if name == "probe_top":  # the same top with the cheap adaptation (docs/factory.md 5b)
+            start = time.time()
+            result = race_adaptive(cfg, model, kwargs, seed, budget, backend, Adapt(fallback=True)).as_dict()
+            result.update(pretrain_inner_steps=cost, seconds=round(time.time() - start, 1))
+            out["results"]["probe_top_adapt"] = result
     backend.close()
     return out
 
