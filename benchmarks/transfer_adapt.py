@@ -55,6 +55,7 @@ def tag(adapt: Adapt, budget: int) -> str:
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tops", type=Path, help="a transfer_study variant dir (models/seed<S>.zip)")
+    parser.add_argument("--config", type=Path, default=CONFIG, help="the tops' transfer config")
     parser.add_argument("--untrained", action="store_true", help="a fresh top per race instead (the control)")
     parser.add_argument("--seeds", type=int, nargs="+", required=True)
     parser.add_argument("--members", nargs="+", help="held-out member names (default: all)")
@@ -75,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         parser.error("give --tops DIR or --untrained")
     out = args.out / (("untrained_" if args.untrained else "") + tag(adapt, args.budget))
     out.mkdir(parents=True, exist_ok=True)
-    cfg = load_transfer(CONFIG)
+    cfg = load_transfer(args.config)
     backend = make_backend("vector")
     members = hard_heldout_members()
     names = args.members or list(members)

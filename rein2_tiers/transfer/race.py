@@ -10,6 +10,9 @@
    threshold on them is confirmed on 100 fresh episodes (not charged); the first one that passes
    ends the race.
 
+``transfer.adapt`` puts a cheaper step between 1 and 2: candidates from the top's own policy,
+screened one episode at a time (``how``: ``candidate``).
+
 Confirmation episodes come from their own seed range, fresh at every confirmation, never used by
 an evaluation the top learns from.
 """
