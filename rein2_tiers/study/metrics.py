@@ -4,6 +4,12 @@ A snapshot t of width w reads the generated agents' scores in a window of meta-s
 kind is a parameter: ``centred`` (the default, the paper's reading of its Table 1) is
 ``[t - w/2, t + w/2)``; ``trailing`` is ``(t - w, t]``, which ends at t and so never looks past it.
 A new kind is one entry in ``_WINDOWS``.
+
+A committed trial CSV holds the log in bins (``downsample``), so a window of another kind than the
+trial JSON's is read from the bins whose last meta-step is inside it (``binned_window``): exact when the
+bins' edges fall on the window's (t and t - w multiples of the bin width), otherwise never past t
+for a trailing window. Each cell's spread over seeds is a seeded percentile bootstrap of the mean
+(``bootstrap_interval``), and ``verdict`` places the paper's figure against that interval.
 """
 
 from __future__ import annotations
@@ -34,6 +40,60 @@ def window_mask(
 ) -> tuple[float, float, np.ndarray]:
     """(lo, hi, mask): the bounds of snapshot ``t``'s window of ``kind`` and the rows inside it."""
     return _WINDOWS[kind](t, width, meta)
+
+
+def binned_window(
+    last_meta: np.ndarray, values: np.ndarray, t: float, width: float, kind: str = "trailing"
+) -> tuple[float | None, int]:
+    """(mean, meta-steps covered) of a window read from a binned log (a trial CSV).
+
+    ``last_meta`` is each bin's last meta-step (a bin starts after the previous one's). A bin counts
+    when its last meta-step is inside the window: for ``trailing``, the bins that end at or before t
+    and after t - w, so nothing after t is read (the first bin may start a few steps before t - w).
+    Bins are weighted by the meta-steps they hold.
+    """
+    last = np.asarray(last_meta, dtype=float)
+    size = np.diff(np.concatenate([[0.0], last]))  # meta-steps count from 1
+    vals = np.asarray(values, dtype=float)
+    inside = _WINDOWS[kind](t, width, last)[2] & np.isfinite(vals)
+    if not inside.any():
+        return None, 0
+    return float(np.average(vals[inside], weights=size[inside])), int(size[inside].sum())
+
+
+BOOTSTRAP_RESAMPLES = 10_000
+BOOTSTRAP_SEED = 0
+
+
+def bootstrap_interval(
+    values: Sequence[float],
+    level: float = 0.95,
+    resamples: int = BOOTSTRAP_RESAMPLES,
+    seed: int = BOOTSTRAP_SEED,
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean: ``resamples`` resamples with replacement, seeded."""
+    x = np.asarray(values, dtype=float)
+    if x.size == 0:
+        raise ValueError("a bootstrap interval needs at least one value")
+    rng = np.random.default_rng(seed)
+    means = x[rng.integers(0, x.size, size=(resamples, x.size))].mean(axis=1)
+    tail = (1 - level) / 2 * 100
+    lo, hi = np.percentile(means, [tail, 100 - tail])
+    return float(lo), float(hi)
+
+
+def verdict(interval: tuple[float, float], paper: float) -> str:
+    """Our cell against the paper's: "above" (the whole interval beats it), "below", or inside.
+
+    Higher is better for every Table 1 env (CartPole, Acrobot and MountainCar returns alike); a paper
+    figure on an edge of the interval is inside it.
+    """
+    lo, hi = interval
+    if paper < lo:
+        return "above"
+    if paper > hi:
+        return "below"
+    return "inside the interval"
 
 
 def _first_at(

@@ -14,12 +14,15 @@ from typing import Any
 import numpy as np
 
 from rein2_tiers.paper_values import PAPER_TABLE1, paper_key
+from rein2_tiers.study.cells import LEGEND as CELLS_LEGEND
+from rein2_tiers.study.cells import cells_table
 from rein2_tiers.study.format import read_progress
 from rein2_tiers.study.metrics import WINDOW_TEXT
 from rein2_tiers.study.schema import StudyFile
 from rein2_tiers.study.trials import Trial, trial_status
 
 LEGEND = (
+    "The table below the cells, per trials entry: "
     "Score @ t: mean score of the generated agents in the meta-step window [t - w/2, t + w/2), "
     "mean ± std over seeds (the paper's Table 1 cell beside it when t is one of its snapshots). "
     "Best @ t: best-so-far (re-checked) agent's score. Inner steps @ t: inner-env steps consumed by "
@@ -52,7 +55,11 @@ def _first(entries: Sequence[dict[str, int] | None]) -> str:
 
 
 def _group_table(
-    group_config: str, variants: Sequence[str], members: list[Trial], finished: dict[str, dict[str, Any]]
+    group_config: str,
+    variants: Sequence[str],
+    members: list[Trial],
+    finished: dict[str, dict[str, Any]],
+    out: Path,
 ) -> list[str]:
     first = members[0]
     snaps = first.snapshots
@@ -63,6 +70,7 @@ def _group_table(
         "" if first.window_kind == "centred" else f", {first.window_kind}: {WINDOW_TEXT[first.window_kind]}"
     )
     lines = [f"## {first.label} ({group_config}), window {first.window}{kind}", ""]
+    lines += cells_table(members, variants, finished, out, paper)
     head = ["variant", "seeds"]
     for t in snaps:
         head.append(f"score @ {t}")
@@ -102,7 +110,7 @@ def make_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
     lines = [f"# Study {study.name}", ""]
     if study.description:
         lines += [study.description, ""]
-    lines += [LEGEND, ""]
+    lines += [CELLS_LEGEND, "", LEGEND, ""]
     finished: dict[str, dict[str, Any]] = {}
     status = {t.id: trial_status(t, out) for t in trials}
     for t in trials:
@@ -111,7 +119,7 @@ def make_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
     for g, group in enumerate(study.trials):
         members = [t for t in trials if t.group == g]
         if members:
-            lines += _group_table(group.config, list(group.variants), members, finished)
+            lines += _group_table(group.config, list(group.variants), members, finished, out)
     unfinished = [t for t in trials if status[t.id] != "finished"]
     lines += [f"## Unfinished trials ({len(unfinished)} of {len(trials)})", ""]
     for t in unfinished:

@@ -1,0 +1,120 @@
+"""The Table 1 cells of a study's report: no look-ahead first, a 95 % bootstrap interval, a verdict.
+
+Each cell is the mean over seeds of the generated agents' score in the trailing window
+``(t - w, t]`` (it ends at t, as the paper's snapshot does), with its seeded percentile bootstrap
+interval, the paper's figure and where that figure falls against the interval. The centred window
+``[t - w/2, t + w/2)`` (it reads w/2 meta-steps past t) stays as a second column. Whichever of the
+two the trial JSON does not hold is read from the trial CSV's bins (``metrics.binned_window``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rein2_tiers.study.format import read_columns
+from rein2_tiers.study.metrics import (
+    BOOTSTRAP_RESAMPLES,
+    BOOTSTRAP_SEED,
+    WINDOW_TEXT,
+    binned_window,
+    bootstrap_interval,
+    verdict,
+)
+from rein2_tiers.study.trials import Trial
+
+LEGEND = (
+    f"Table 1 cells. Score (t - w, t]: mean over seeds of the generated agents' score in the window "
+    f"that ends at snapshot t (no look-ahead), with a 95 % percentile bootstrap interval of the mean "
+    f"({BOOTSTRAP_RESAMPLES:,} resamples, numpy seed {BOOTSTRAP_SEED}); verdict: the cell is above the "
+    f"paper's figure (the whole interval is), below it, or the figure is inside the interval (no "
+    f"verdict on one seed). Centred [t - w/2, t + w/2): the same mean over a window that reads w/2 "
+    f"meta-steps past t, for comparison only. A window the trial JSON does not hold is read from its "
+    f"CSV: the bins whose last meta-step is inside the window (marked *)."
+)
+
+
+def seed_value(summary: dict[str, Any], csv_path: Path, leaf: str, index: int, kind: str) -> float | None:
+    """One seed's snapshot ``index`` in a window of ``kind``: from the JSON if it holds that kind."""
+    entry = summary["leaves"][leaf]["snapshots"][index]
+    if summary.get("window_kind", "centred") == kind:
+        return entry["score"]
+    cols = read_columns(csv_path)
+    column = "score" if len(summary["leaves"]) == 1 else f"{leaf}/score"
+    if not cols or column not in cols:
+        return None
+    value, _ = binned_window(cols["meta_step"], cols[column], entry["meta_step"], summary["window"], kind)
+    return value
+
+
+def cell(values: Sequence[float | None], paper: float | None) -> tuple[str, str, str]:
+    """(mean [lo, hi], paper, verdict) of one cell's per-seed values."""
+    vals = [v for v in values if v is not None]
+    if not vals:
+        return "-", "-" if paper is None else f"{paper:g}", "-"
+    lo, hi = bootstrap_interval(vals)
+    text = f"{np.mean(vals):.1f} [{lo:.1f}, {hi:.1f}]"
+    if len(vals) < len(values):
+        text += f" (n={len(vals)})"
+    if paper is None:
+        return text, "-", "-"
+    return text, f"{paper:g}", verdict((lo, hi), paper) if len(vals) > 1 else "-"
+
+
+def cells_table(
+    members: Sequence[Trial],
+    variants: Sequence[str],
+    finished: dict[str, dict[str, Any]],
+    out: Path,
+    paper: dict[int, float] | None,
+) -> list[str]:
+    """The markdown rows of one trials entry: one row per (variant[, leaf], snapshot)."""
+    first = members[0]
+    head = [
+        "variant",
+        "t",
+        "seeds",
+        f"score {WINDOW_TEXT['trailing']} [95 % CI]",
+        "paper",
+        "verdict",
+        f"centred {WINDOW_TEXT['centred']}",
+        "per seed (t - w, t]",
+    ]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for variant in variants:
+        rows = [t for t in members if t.variant == variant and t.id in finished]
+        if not rows:
+            continue
+        kind_of = finished[rows[0].id].get("window_kind", "centred")
+        mark = {k: "" if k == kind_of else "*" for k in ("trailing", "centred")}
+        for leaf in first.leaves:
+            label = variant if len(first.leaves) == 1 else f"{variant} / {leaf}"
+            for i, t in enumerate(first.snapshots):
+                per = {
+                    kind: [seed_value(finished[r.id], out / f"{r.id}.csv", leaf, i, kind) for r in rows]
+                    for kind in ("trailing", "centred")
+                }
+                score, paper_text, word = cell(per["trailing"], paper.get(t) if paper else None)
+                centred = [v for v in per["centred"] if v is not None]
+                seeds = ", ".join(f"{v:.1f}" if v is not None else "-" for v in per["trailing"])
+                lines.append(
+                    "| "
+                    + " | ".join(
+                        [
+                            label,
+                            str(t),
+                            str(len(rows)),
+                            score + mark["trailing"],
+                            paper_text,
+                            word,
+                            (f"{np.mean(centred):.1f}" if centred else "-") + mark["centred"],
+                            seeds,
+                        ]
+                    )
+                    + " |"
+                )
+    lines.append("")
+    return lines
