@@ -64,8 +64,8 @@ def test_a_trailing_window_read_from_aligned_bins_is_exact() -> None:
     full = {"meta_step": meta, "inner_steps": meta, "inner/score": score, "inner/best": score}
     for t in (75, 1000, 2500):
         exact = metrics.snapshot(full, "inner", t, 50, "trailing")["score"]
-        value, covered = metrics.binned_window(b["meta_step"], b["score"], t, 50, "trailing")
-        assert covered == 50 and value == pytest.approx(exact, rel=1e-5)
+        value, covered, inside = metrics.binned_window(b["meta_step"], b["score"], t, 50, "trailing")
+        assert covered == 50 and inside and value == pytest.approx(exact, rel=1e-5)
 
 
 def test_a_trailing_window_from_uneven_bins_never_reads_past_t() -> None:
@@ -73,11 +73,19 @@ def test_a_trailing_window_from_uneven_bins_never_reads_past_t() -> None:
     meta = np.arange(1, 2513, dtype=float)
     score = np.where(meta > 75, 1e6, meta)  # a look-ahead would see the jump
     b = _binned(meta, score)
-    value, covered = metrics.binned_window(b["meta_step"], b["score"], 75, 50, "trailing")
-    assert value is not None and value < 76 and 44 <= covered <= 56
-    centred, _ = metrics.binned_window(b["meta_step"], b["score"], 75, 50, "centred")
+    value, covered, inside = metrics.binned_window(b["meta_step"], b["score"], 75, 50, "trailing")
+    assert value is not None and value < 76 and 44 <= covered <= 56 and inside
+    centred = metrics.binned_window(b["meta_step"], b["score"], 75, 50, "centred")[0]
     assert centred is not None and centred > 1e5  # the centred window does read past t
-    assert metrics.binned_window(b["meta_step"], b["score"], 3, 2, "trailing") == (None, 0)
+
+
+def test_bins_wider_than_the_window_give_the_last_bin_before_it() -> None:
+    """150 000 meta-steps in bins of 300 (MountainCar): at 70 000, (69 950, 70 000] holds no bin's end."""
+    last = np.arange(300, 150_001, 300, dtype=float)
+    score = last.copy()  # each bin's value: its last meta-step
+    assert metrics.binned_window(last, score, 70_000, 50, "trailing") == (69_900.0, 300, False)
+    assert metrics.binned_window(last, score, 150_000, 50, "trailing") == (150_000.0, 300, True)
+    assert metrics.binned_window(last, score, 250, 50, "trailing") == (None, 0, False)  # no bin before
 
 
 def test_the_report_leads_with_trailing_cells_and_their_verdicts(tmp_path: Path) -> None:
@@ -123,6 +131,6 @@ def test_a_trailing_trial_json_is_read_as_is_and_the_centred_figure_from_its_csv
     (tmp_path / "t.csv").write_text(metrics.downsample(cols, ["inner"], []))
     snap = {"meta_step": 100, "score": 123.0}  # not the log's: shows which one is read
     summary = {"window": 50, "window_kind": "trailing", "leaves": {"inner": {"snapshots": [snap]}}}
-    assert cells.seed_value(summary, tmp_path / "t.csv", "inner", 0, "trailing") == 123.0
-    centred = cells.seed_value(summary, tmp_path / "t.csv", "inner", 0, "centred")
-    assert centred == pytest.approx(np.mean(np.arange(75, 125)))
+    assert cells.seed_value(summary, tmp_path / "t.csv", "inner", 0, "trailing") == (123.0, "")
+    centred, mark = cells.seed_value(summary, tmp_path / "t.csv", "inner", 0, "centred")
+    assert centred == pytest.approx(np.mean(np.arange(75, 125))) and mark == "*"

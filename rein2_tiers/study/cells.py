@@ -33,21 +33,35 @@ LEGEND = (
     f"paper's figure (the whole interval is), below it, or the figure is inside the interval (no "
     f"verdict on one seed). Centred [t - w/2, t + w/2): the same mean over a window that reads w/2 "
     f"meta-steps past t, for comparison only. A window the trial JSON does not hold is read from its "
-    f"CSV: the bins whose last meta-step is inside the window (marked *)."
+    f"CSV: the bins whose last meta-step is inside the window (marked *), or where the bins are wider "
+    f"than the window, the last bin that ends before it (marked †: MountainCar's 150 000-step CSVs hold "
+    f"bins of 300 meta-steps); - where no bin ends before the window."
 )
 
 
-def seed_value(summary: dict[str, Any], csv_path: Path, leaf: str, index: int, kind: str) -> float | None:
-    """One seed's snapshot ``index`` in a window of ``kind``: from the JSON if it holds that kind."""
+def seed_value(
+    summary: dict[str, Any], csv_path: Path, leaf: str, index: int, kind: str
+) -> tuple[float | None, str]:
+    """(value, mark) of one seed's snapshot ``index`` in a window of ``kind``.
+
+    From the JSON (mark "") if it holds that kind, else from the CSV's bins: "*" when bins end inside
+    the window, "†" when the bins are wider than it (the last bin before the window).
+    """
     entry = summary["leaves"][leaf]["snapshots"][index]
     if summary.get("window_kind", "centred") == kind:
-        return entry["score"]
+        return entry["score"], ""
     cols = read_columns(csv_path)
     column = "score" if len(summary["leaves"]) == 1 else f"{leaf}/score"
     if not cols or column not in cols:
-        return None
-    value, _ = binned_window(cols["meta_step"], cols[column], entry["meta_step"], summary["window"], kind)
-    return value
+        return None, "*"
+    value, _, inside = binned_window(
+        cols["meta_step"], cols[column], entry["meta_step"], summary["window"], kind
+    )
+    return value, "*" if inside else "†"
+
+
+def _mark(marks: Sequence[str]) -> str:
+    return "†" if "†" in marks else ("*" if "*" in marks else "")
 
 
 def cell(values: Sequence[float | None], paper: float | None) -> tuple[str, str, str]:
@@ -88,15 +102,15 @@ def cells_table(
         rows = [t for t in members if t.variant == variant and t.id in finished]
         if not rows:
             continue
-        kind_of = finished[rows[0].id].get("window_kind", "centred")
-        mark = {k: "" if k == kind_of else "*" for k in ("trailing", "centred")}
         for leaf in first.leaves:
             label = variant if len(first.leaves) == 1 else f"{variant} / {leaf}"
             for i, t in enumerate(first.snapshots):
-                per = {
+                read = {
                     kind: [seed_value(finished[r.id], out / f"{r.id}.csv", leaf, i, kind) for r in rows]
                     for kind in ("trailing", "centred")
                 }
+                per = {kind: [v for v, _ in pairs] for kind, pairs in read.items()}
+                mark = {kind: _mark([m for _, m in pairs]) for kind, pairs in read.items()}
                 score, paper_text, word = cell(per["trailing"], paper.get(t) if paper else None)
                 centred = [v for v in per["centred"] if v is not None]
                 seeds = ", ".join(f"{v:.1f}" if v is not None else "-" for v in per["trailing"])

@@ -6,10 +6,11 @@ kind is a parameter: ``centred`` (the default, the paper's reading of its Table 
 A new kind is one entry in ``_WINDOWS``.
 
 A committed trial CSV holds the log in bins (``downsample``), so a window of another kind than the
-trial JSON's is read from the bins whose last meta-step is inside it (``binned_window``): exact when the
-bins' edges fall on the window's (t and t - w multiples of the bin width), otherwise never past t
-for a trailing window. Each cell's spread over seeds is a seeded percentile bootstrap of the mean
-(``bootstrap_interval``), and ``verdict`` places the paper's figure against that interval.
+trial JSON's is read from the bins whose last meta-step is inside it (``binned_window``; bins wider
+than the window: the last bin before it): exact when the bins' edges fall on the window's (t and
+t - w multiples of the bin width), and never past t for a trailing window. Each cell's spread over
+seeds is a seeded percentile bootstrap of the mean (``bootstrap_interval``), and ``verdict`` places
+the paper's figure against that interval.
 """
 
 from __future__ import annotations
@@ -44,21 +45,26 @@ def window_mask(
 
 def binned_window(
     last_meta: np.ndarray, values: np.ndarray, t: float, width: float, kind: str = "trailing"
-) -> tuple[float | None, int]:
-    """(mean, meta-steps covered) of a window read from a binned log (a trial CSV).
+) -> tuple[float | None, int, bool]:
+    """(mean, meta-steps covered, inside) of a window read from a binned log (a trial CSV).
 
     ``last_meta`` is each bin's last meta-step (a bin starts after the previous one's). A bin counts
     when its last meta-step is inside the window: for ``trailing``, the bins that end at or before t
     and after t - w, so nothing after t is read (the first bin may start a few steps before t - w).
-    Bins are weighted by the meta-steps they hold.
+    When no bin ends inside (bins wider than the window), the last bin that ends before the window
+    is read instead and ``inside`` is False. Bins are weighted by the meta-steps they hold.
     """
     last = np.asarray(last_meta, dtype=float)
     size = np.diff(np.concatenate([[0.0], last]))  # meta-steps count from 1
     vals = np.asarray(values, dtype=float)
-    inside = _WINDOWS[kind](t, width, last)[2] & np.isfinite(vals)
-    if not inside.any():
-        return None, 0
-    return float(np.average(vals[inside], weights=size[inside])), int(size[inside].sum())
+    lo, _, in_window = _WINDOWS[kind](t, width, last)
+    inside = in_window & np.isfinite(vals)
+    if inside.any():
+        return float(np.average(vals[inside], weights=size[inside])), int(size[inside].sum()), True
+    before = np.flatnonzero((last <= lo) & np.isfinite(vals))
+    if before.size == 0:
+        return None, 0, False
+    return float(vals[before[-1]]), int(size[before[-1]]), False
 
 
 BOOTSTRAP_RESAMPLES = 10_000
