@@ -49,8 +49,10 @@ def _small() -> dict[str, Any]:
     ],
     ids=["train(None)", "train(5)", "resume=5", "train(bad dict)"],
 )
-def test_api_arguments_of_the_wrong_type_are_config_errors(call: Any, expect: str, tmp_path: Path) -> None:
-    os.chdir(tmp_path)  # a mistaken default out_dir would land here
+def test_api_arguments_of_the_wrong_type_are_config_errors(
+    call: Any, expect: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)  # a mistaken default out_dir would land here (restored afterwards)
     with pytest.raises(ConfigError) as err:
         call()
     assert expect in str(err.value)
