@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +39,7 @@ from rein2_tiers.hierarchy import build_graph, is_leaf, learning_nodes, leaves
 from rein2_tiers.inner.batch import lowest_return
 from rein2_tiers.learners.divergence import divergence_as_error
 from rein2_tiers.resume import log_files, restore_run, save_run_checkpoint
+from rein2_tiers.run_context import RunContext
 from rein2_tiers.rundir import file_event
 from rein2_tiers.training.checkpoint import Checkpoints
 from rein2_tiers.training.export import NodeResult, RunResult, export_prepared
@@ -96,21 +99,24 @@ def run_training(
         factory = system.factory() if len(agents) > 1 else None
         envs = {a: _training_env(system, factory, a, models) for a in agents}
         trackers = {leaf: _tracker(system, leaf) for leaf in leaves(system.graph)}
-        restored = restore_run(run_dir, system, factory, trackers, models) if resume else None
+        ctx = RunContext(run_dir, system, factory, trackers, models)
+        restored = restore_run(ctx) if resume else None
         if restored is not None and on_restored is not None:
             on_restored()
-        log = _open_log(cfg, run_dir, system, trackers, models, restored)
+        log = ctx.log = _open_log(ctx, restored)
         log.stop_at = cfg.train.meta_steps
         progress = ConsoleProgress(
             cfg.train.meta_steps, log.meta_steps, bar=cfg.train.progress_bar, every=summary_every
         )
         log.on_row = progress
-        turn = int(restored["state"].get("turn", 0)) if restored else 0
+        ctx.turn = int(restored["state"].get("turn", 0)) if restored else 0
         stop = StopSignals.active()  # train() holds it from the start of the run
         checkpoints = Checkpoints(
             cfg.train.checkpoint_every,
             log,
-            lambda: save_run_checkpoint(run_dir, system, factory, trackers, log, models, turn),
+            # Not a closure over a loop variable: save_run_checkpoint reads ctx.turn when it is
+            # called, and RoundRobin advances ctx.turn before every block-end checkpoint.
+            partial(save_run_checkpoint, ctx),
             stop=stop,
             in_rollouts=factory is None,  # the factory's safe points are its block ends
             run_dir=str(run_dir),
@@ -120,89 +126,113 @@ def run_training(
         if restored is not None and restored["state"].get("rng") is not None:
             set_global_rng_state(restored["state"]["rng"])  # last: nothing may draw after it
         trainers = [a for a in agents if a not in cfg.train.frozen]
+        schedule: Simultaneous | RoundRobin
         if factory is not None and cfg.train.schedule == "simultaneous":
-            try:
-                _train_simultaneous(factory, models, trainers, log, callbacks or {}, cfg.seed)
-            finally:
-                progress.close()
-            return _finish(run_dir, cfg, system, trackers, log, models, restored)
+            schedule = Simultaneous(ctx, factory, trainers, callbacks or {})
+        else:
+            schedule = RoundRobin(ctx, trainers, envs, per_node, users, checkpoints, stop)
         try:
-            with stop:
-                while not log.done:
-                    agent = trainers[turn % len(trainers)]
-                    size = cfg.train.meta_steps - log.meta_steps  # one agent: one learn() for the whole run
-                    if len(agents) > 1:  # round-robin blocks, each ending on a checkpoint boundary
-                        size = min(size, cfg.train.block_steps, checkpoints.next - log.meta_steps)
-                    model = models[agent]
-                    if factory is not None:  # join the running factory episode (AgentEnv.reset)
-                        model.set_env(envs[agent], force_reset=True)
-                    with divergence_as_error(agent, model):
-                        model.learn(
-                            _whole_rollouts(model, size),
-                            callback=per_node[agent],
-                            log_interval=1,
-                            reset_num_timesteps=False,
-                        )
-                    model.logger.dump(
-                        model.num_timesteps
-                    )  # this block's last train/* keys, not the next block's
-                    turn += 1  # before the checkpoint: a resumed run starts with the next block
-                    if users[agent].stopped:  # the user's callback ended the run: finish it here
-                        break
-                    checkpoints.maybe()
-                    checkpoints.stop_if_requested()
-                checkpoints.final()
-                checkpoints.stop_if_requested()
+            schedule.run()
         finally:
             progress.close()
-        return _finish(run_dir, cfg, system, trackers, log, models, restored)
+        return _finish(ctx)
     finally:
         system.close()
 
 
-def _train_simultaneous(
-    factory: FactoryEnv,
-    models: dict[str, BaseAlgorithm],
-    trainers: list[str],
-    log: MetaStepLog,
-    callbacks: Callbacks,
-    seed: int,
-) -> None:
+@dataclass
+class RoundRobin:
+    """The learning nodes take turns, one ``learn()`` block each (one agent: one block, the whole run).
+
+    Blocks end on checkpoint boundaries; ``ctx.turn`` counts the blocks run, so a resumed run
+    continues with the next one.
+    """
+
+    ctx: RunContext
+    trainers: list[str]
+    envs: dict[str, VecEnv]
+    per_node: dict[str, CallbackList]
+    users: dict[str, UserCallbacks]
+    checkpoints: Checkpoints
+    stop: StopSignals
+
+    def run(self) -> None:
+        ctx, log, checkpoints = self.ctx, self.ctx.meta_log, self.checkpoints
+        meta_steps = ctx.cfg.train.meta_steps
+        with self.stop:
+            while not log.done:
+                agent = self.trainers[ctx.turn % len(self.trainers)]
+                size = meta_steps - log.meta_steps  # one agent: one learn() for the whole run
+                if len(ctx.models) > 1:  # round-robin blocks, each ending on a checkpoint boundary
+                    size = min(size, ctx.cfg.train.block_steps, checkpoints.next - log.meta_steps)
+                model = ctx.models[agent]
+                if ctx.factory is not None:  # join the running factory episode (AgentEnv.reset)
+                    model.set_env(self.envs[agent], force_reset=True)
+                with divergence_as_error(agent, model):
+                    model.learn(
+                        _whole_rollouts(model, size),
+                        callback=self.per_node[agent],
+                        log_interval=1,
+                        reset_num_timesteps=False,
+                    )
+                model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
+                ctx.turn += 1  # before the checkpoint: a resumed run starts with the next block
+                if self.users[agent].stopped:  # the user's callback ended the run: finish it here
+                    break
+                checkpoints.maybe()
+                checkpoints.stop_if_requested()
+            checkpoints.final()
+            checkpoints.stop_if_requested()
+
+
+@dataclass
+class Simultaneous:
     """Every trainer learns at every factory step, each in its own ``learn()`` (see ``envs/lockstep``).
 
     The first trainer's :class:`Recorder` writes each factory step's row; the others only stop
-    with it. Frozen agents act with their deterministic policy.
+    with it. Frozen agents act with their deterministic policy. No mid-run checkpoints.
     """
-    lockstep = Lockstep(
-        factory, trainers, {a: _deterministic(m) for a, m in models.items()}, lambda: log.done
-    )
-    every = {a: factory.outer_envs[a].cfg.act_every for a in trainers}
-    recorder = next((a for a in trainers if every[a] == 1), None)
-    if recorder is None:
-        raise ConfigError(
-            "train.schedule", "simultaneous: at least one learning agent needs outer.act_every 1"
+
+    ctx: RunContext
+    factory: FactoryEnv
+    trainers: list[str]
+    callbacks: Callbacks
+
+    def run(self) -> None:
+        log, models, trainers, factory = self.ctx.meta_log, self.ctx.models, self.trainers, self.factory
+        lockstep = Lockstep(
+            factory, trainers, {a: _deterministic(m) for a, m in models.items()}, lambda: log.done
         )
-    size = log.stop_at - log.meta_steps if log.stop_at is not None else 0
-    learners: dict[str, Callable[[], None]] = {}
-    for agent in trainers:
-        model = models[agent]
-        venv = DummyVecEnv([_lockstep_env(lockstep, agent)])
-        model.set_env(venv, force_reset=True)
-        venv.seed(seed)
-        first: BaseCallback = Recorder(agent, log) if agent == recorder else StopWith(agent, log)
-        callback = CallbackList([first, *_as_list(callbacks.get(agent))])
+        every = {a: factory.outer_envs[a].cfg.act_every for a in trainers}
+        recorder = next((a for a in trainers if every[a] == 1), None)
+        if recorder is None:
+            raise ConfigError(
+                "train.schedule", "simultaneous: at least one learning agent needs outer.act_every 1"
+            )
+        size = log.stop_at - log.meta_steps if log.stop_at is not None else 0
+        learners: dict[str, Callable[[], None]] = {}
+        for agent in trainers:
+            model = models[agent]
+            venv = DummyVecEnv([_lockstep_env(lockstep, agent)])
+            model.set_env(venv, force_reset=True)
+            venv.seed(self.ctx.cfg.seed)
+            first: BaseCallback = Recorder(agent, log) if agent == recorder else StopWith(agent, log)
+            callback = CallbackList([first, *_as_list(self.callbacks.get(agent))])
 
-        def learn(
-            model: BaseAlgorithm = model, agent: str = agent, callback: BaseCallback = callback
-        ) -> None:
-            with divergence_as_error(agent, model):
-                model.learn(
-                    _whole_rollouts(model, size), callback=callback, log_interval=1, reset_num_timesteps=False
-                )
-            model.logger.dump(model.num_timesteps)
+            def learn(
+                model: BaseAlgorithm = model, agent: str = agent, callback: BaseCallback = callback
+            ) -> None:
+                with divergence_as_error(agent, model):
+                    model.learn(
+                        _whole_rollouts(model, size),
+                        callback=callback,
+                        log_interval=1,
+                        reset_num_timesteps=False,
+                    )
+                model.logger.dump(model.num_timesteps)
 
-        learners[agent] = learn
-    run_in_lockstep(lockstep, learners)
+            learners[agent] = learn
+        run_in_lockstep(lockstep, learners)
 
 
 def _lockstep_env(lockstep: Lockstep, agent: str) -> Callable[[], LockstepAgentEnv]:
@@ -257,15 +287,9 @@ def _whole_rollouts(model: BaseAlgorithm, size: int) -> int:
     return size
 
 
-def _open_log(
-    cfg: RunConfig,
-    run_dir: Path,
-    system: System,
-    trackers: dict[str, BestTracker],
-    models: dict[str, BaseAlgorithm],
-    restored: dict[str, Any] | None,
-) -> MetaStepLog:
+def _open_log(ctx: RunContext, restored: dict[str, Any] | None) -> MetaStepLog:
     """The meta-step log (fixed-column CSV + other formats) and every node's SB3 logger."""
+    cfg, run_dir, system, trackers, models = ctx.cfg, ctx.run_dir, ctx.system, ctx.trackers, ctx.models
     texts = restored["logs"] if restored else {}
     step = restored["state"]["log"]["meta_steps"] if restored else 0
     files = log_files(run_dir, list(models))
@@ -288,16 +312,10 @@ def _open_log(
 
 
 # -- export -----------------------------------------------------------------------------
-def _finish(
-    run_dir: Path,
-    cfg: RunConfig,
-    system: System,
-    trackers: dict[str, BestTracker],
-    log: MetaStepLog,
-    models: dict[str, BaseAlgorithm],
-    restored: dict[str, Any] | None,
-) -> RunResult:
+def _finish(ctx: RunContext) -> RunResult:
     """Export every leaf's best agent and the meta-learners; write ``result.json``."""
+    cfg, run_dir, system, trackers, models = ctx.cfg, ctx.run_dir, ctx.system, ctx.trackers, ctx.models
+    log = ctx.meta_log
     evaluation_stop.immediate("export")  # the checkpoint is final: a stop signal ends the export at once
     file_event("export")
     leaf_results = export_prepared(

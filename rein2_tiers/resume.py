@@ -22,9 +22,9 @@ from pydantic import ValidationError
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from rein2_tiers.config import RunConfig
-from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, one_line
+from rein2_tiers.run_context import RunContext
 from rein2_tiers.training.checkpoint import (
     check_meta_log,
     join_arrays,
@@ -32,7 +32,7 @@ from rein2_tiers.training.checkpoint import (
     save_checkpoint,
     split_arrays,
 )
-from rein2_tiers.training.recorder import MetaStepLog, flush_tensorboard
+from rein2_tiers.training.recorder import flush_tensorboard
 from rein2_tiers.training.state import (
     TrainerState,
     global_rng_state,
@@ -41,8 +41,6 @@ from rein2_tiers.training.state import (
     restore_replay_buffer,
     set_global_rng_state,
 )
-from rein2_tiers.training.tracker import BestTracker
-from rein2_tiers.wiring import System
 
 _FREE = {"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}, "evaluation": {"batch_rollouts"}}
 """Keys a resumed run may change: the run length, logging, and ``evaluation.batch_rollouts``
@@ -104,21 +102,25 @@ def _vec_copies(models: dict[str, BaseAlgorithm]) -> dict[str, OuterVecEnv]:
     return {a: env for a, m in models.items() if isinstance(env := m.get_env(), OuterVecEnv)}
 
 
-def save_run_checkpoint(
-    run_dir: Path,
-    system: System,
-    factory: FactoryEnv | None,
-    trackers: dict[str, BestTracker],
-    log: MetaStepLog,
-    models: dict[str, BaseAlgorithm],
-    turn: int,
-) -> None:
-    """Write ``run_dir/checkpoint`` (atomically); call it only at a rollout start or a block end."""
+def save_run_checkpoint(ctx: RunContext) -> None:
+    """Write ``run_dir/checkpoint`` (atomically); call it only at a rollout start or a block end.
+
+    ``ctx.turn`` is read now, when the checkpoint is taken: the round robin advances it before
+    the block-end checkpoint, so a resumed run starts with the next block.
+    """
+    run_dir, system, factory, trackers, models = (
+        ctx.run_dir,
+        ctx.system,
+        ctx.factory,
+        ctx.trackers,
+        ctx.models,
+    )
+    log = ctx.meta_log
     flush_tensorboard([log.logger, *(m.logger for m in models.values())])
     state = {
         "fingerprint": config_fingerprint(system.cfg),
         "meta_steps": log.meta_steps,
-        "turn": turn,
+        "turn": ctx.turn,
         "log": log.state(),
         "agents": {a: system.learners[a].training_state() for a in models},
         "envs": {n: env.get_state() for n, env in system.outer_envs.items()},
@@ -141,16 +143,10 @@ def _without_outer(factory_state: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in factory_state.items() if k != "outer"}
 
 
-def restore_run(
-    run_dir: Path,
-    system: System,
-    factory: FactoryEnv | None,
-    trackers: dict[str, BestTracker],
-    models: dict[str, BaseAlgorithm],
-) -> dict[str, Any]:
+def restore_run(ctx: RunContext) -> dict[str, Any]:
     """:func:`_restore`; a state that does not fit this run is a CheckpointError, not a traceback."""
     try:
-        return _restore(run_dir, system, factory, trackers, models)
+        return _restore(ctx)
     except CheckpointError:
         raise
     except (KeyError, IndexError, TypeError, ValueError, AttributeError) as err:
@@ -158,7 +154,7 @@ def restore_run(
             f"lacks {err}" if isinstance(err, KeyError) else f"has a bad value ({type(err).__name__}: {err})"
         )
         raise CheckpointError(
-            one_line(f"checkpoint in {run_dir / 'checkpoint'} does not fit this run: its state {what}")
+            one_line(f"checkpoint in {ctx.run_dir / 'checkpoint'} does not fit this run: its state {what}")
         ) from None
 
 
@@ -170,18 +166,19 @@ def _invalid(folder: Path, err: ValidationError) -> CheckpointError:
     )
 
 
-def _restore(
-    run_dir: Path,
-    system: System,
-    factory: FactoryEnv | None,
-    trackers: dict[str, BestTracker],
-    models: dict[str, BaseAlgorithm],
-) -> dict[str, Any]:
+def _restore(ctx: RunContext) -> dict[str, Any]:
     """Continue from ``run_dir/checkpoint``; raises CheckpointError and changes nothing on mismatch.
 
     Returns ``{"state", "logs"}``; the caller restores ``state["rng"]`` (the global RNGs) last,
     just before training resumes.
     """
+    run_dir, system, factory, trackers, models = (
+        ctx.run_dir,
+        ctx.system,
+        ctx.factory,
+        ctx.trackers,
+        ctx.models,
+    )
     folder, tree, arrays = load_checkpoint(run_dir / "checkpoint")
     fingerprint = tree.get("fingerprint")
     if fingerprint != config_fingerprint(system.cfg) and not made_by_an_earlier_schema(
