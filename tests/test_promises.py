@@ -115,7 +115,7 @@ def _events(folder: Path) -> list[tuple[str, int, float] | tuple[str, int]]:
     from tensorboard.util.tensor_util import make_ndarray
 
     out: list[Any] = []
-    for path in sorted(folder.glob("events.out.tfevents.*"), key=lambda p: int(p.name.split(".")[3])):
+    for path in sorted(folder.glob("events.out.tfevents.*")):  # name order, as TensorBoard reads them
         for event in EventFileLoader(str(path)).Load():
             if event.HasField("session_log") and event.session_log.status == event.session_log.START:
                 out.append(("START", event.step))
@@ -155,7 +155,12 @@ def test_a_resumed_run_purges_the_tensorboard_events_after_its_checkpoint(tmp_pa
     events = _events(run / "meta_steps")
     assert ("START", saved + 1) in events  # the resumed writer's purge marker
     shown = _as_read(events)
-    assert len(shown) == len(set((tag, step) for tag, step, _ in shown))  # no step twice
+    files = sorted(p.name for p in (run / "meta_steps").glob("events.out.tfevents.*"))
+    assert len(shown) == len(set((tag, step) for tag, step, _ in shown)), (
+        files,
+        saved,
+        [e for e in events if e[0] == "START"],
+    )  # no step twice
     assert shown == _as_read(_events(whole / "meta_steps"))  # as if it had never stopped
     assert {tag for tag, _, value in shown if value > 0} >= {"inner/score", "inner_steps"}  # real values
 

@@ -281,6 +281,19 @@ def flush_tensorboard(loggers: list[Logger | None]) -> None:
                 flush.force()
 
 
+def _after_existing_event_files(folder: Path) -> None:
+    """Wait (at most a second) until a new event file's name sorts after every file in ``folder``.
+
+    TensorBoard reads a folder's event files in name order, and a name starts with the whole second
+    the writer was made in: a run killed within the same second as its resume would otherwise be read
+    after the resumed file's purge marker, and its purged events would show again.
+    """
+    names = (p.name.split(".") for p in folder.glob("events.out.tfevents.*"))
+    latest = max((int(parts[3]) for parts in names if len(parts) > 4 and parts[3].isdigit()), default=0)
+    while int(time.time()) <= latest:
+        time.sleep(0.02)
+
+
 def sb3_logger(folder: Path, formats: list[str], restored_csv: str | None, step: int) -> Logger:
     """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged.
 
@@ -296,6 +309,7 @@ def sb3_logger(folder: Path, formats: list[str], restored_csv: str | None, step:
             if step > 0:
                 # Events logged after the checkpoint by the killed run would show twice otherwise.
                 fmt.writer.close()
+                _after_existing_event_files(folder)
                 fmt.writer = SummaryWriter(log_dir=str(folder), purge_step=step + 1)
             fmt.writer.flush = ThrottledFlush(fmt.writer.flush)  # type: ignore[method-assign]
     return logger
