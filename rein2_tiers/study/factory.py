@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from rein2_tiers.study.format import leaf_curve
+from rein2_tiers.study.report import mean_std
 from rein2_tiers.study.schema import StudyFile
 from rein2_tiers.study.trials import Trial, trial_status
 
@@ -81,13 +82,7 @@ def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[s
 
 
 def _fmt(values: Sequence[float | None], fmt: str = "{:.1f}") -> str:
-    vals = [v for v in values if v is not None]
-    if not vals:
-        return "-"
-    text = fmt.format(float(np.mean(vals)))
-    if len(vals) > 1:
-        text += " ± " + fmt.format(float(np.std(vals)))
-    return text
+    return mean_std(values, fmt, count_missing=False)
 
 
 def _seeds(rows: list[dict[str, Any]]) -> str:

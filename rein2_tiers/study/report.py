@@ -32,14 +32,15 @@ LEGEND = (
 )
 
 
-def _mean_std(values: Sequence[float | None], fmt: str = "{:.1f}") -> str:
+def mean_std(values: Sequence[float | None], fmt: str = "{:.1f}", *, count_missing: bool = True) -> str:
+    """``mean ± std`` over the values that exist (``-`` if none); ``(n=k)`` when some are missing."""
     vals = [v for v in values if v is not None]
     if not vals:
         return "-"
     text = fmt.format(float(np.mean(vals)))
     if len(vals) > 1:
         text += " ± " + fmt.format(float(np.std(vals)))
-    if len(vals) < len(values):
+    if count_missing and len(vals) < len(values):
         text += f" (n={len(vals)})"
     return text
 
@@ -88,10 +89,10 @@ def _group_table(
             entries = [r["leaves"][leaf] for r in rows]
             cells = [label, ", ".join(str(r["seed"]) for r in rows)]
             for i, t in enumerate(snaps):
-                cells.append(_mean_std([e["snapshots"][i]["score"] for e in entries]))
+                cells.append(mean_std([e["snapshots"][i]["score"] for e in entries]))
                 if paper and t in paper:
                     cells.append(f"{paper[t]:g}")
-                cells.append(_mean_std([e["snapshots"][i]["best"] for e in entries]))
+                cells.append(mean_std([e["snapshots"][i]["best"] for e in entries]))
                 cells.append(_steps([e["snapshots"][i]["inner_steps"] for e in entries]))
             prepared = [e["prepared"] for e in entries]
             cells.append(", ".join(f"{p['mean']:.1f}" for p in prepared))
