@@ -34,7 +34,6 @@ import argparse
 import csv
 import hashlib
 import json
-import math
 import sys
 import time
 from collections.abc import Sequence
@@ -204,11 +203,8 @@ def race_member(
     return result
 
 
-def _steps(v: float | None) -> str:
-    return "—" if v is None or math.isinf(v) else f"{v / 1000:.1f}k"
-
-
 def write_report(out: Path) -> Path:
+    steps = race._steps  # the race report's step format
     results = [json.loads(p.read_text()) for p in sorted(out.glob("*/*.json"))]
     lines = [
         "# The race on new tasks: the baselines",
@@ -229,12 +225,12 @@ def write_report(out: Path) -> Path:
         own = race._median([r["confirmed_env_steps"] for r in mine])
         charged = race._median([r["confirmed_charged_steps"] for r in mine])
         per = ", ".join(
-            f"{r['seed']}: {_steps(r['confirmed_env_steps'])} / {_steps(r['confirmed_charged_steps'])}"
+            f"{r['seed']}: {steps(r['confirmed_env_steps'])} / {steps(r['confirmed_charged_steps'])}"
             for r in mine
         )
         solved = sum(r["confirmed_env_steps"] is not None for r in mine)
         budgets = ", ".join(sorted({str(r["budget"]) for r in mine}))
-        cells = [member, algo, f"{solved}/{len(mine)}", _steps(own), _steps(charged), per, budgets]
+        cells = [member, algo, f"{solved}/{len(mine)}", steps(own), steps(charged), per, budgets]
         lines.append("| " + " | ".join(cells) + " |")
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
