@@ -33,7 +33,6 @@ for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
 
 import argparse
 import json
-import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -43,8 +42,6 @@ import numpy as np
 import torch
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # this checkout's rein2_tiers, installed or not
-sys.path.insert(1, str(ROOT / "benchmarks"))
 import race
 
 from rein2_tiers.inner.batch import CartPoleFamilyEpisodeBatch

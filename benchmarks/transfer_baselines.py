@@ -34,18 +34,15 @@ import argparse
 import csv
 import hashlib
 import json
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 import one_agent
 import race
+import torch
 
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, hard_heldout_members, hard_training_members
 
@@ -246,7 +243,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--seeds", "--seed", nargs="+", type=int, default=[17])
     parser.add_argument("--budget", type=int, default=50_000, help="env steps per run on the new member")
     parser.add_argument("--every", type=int, default=500, help="env steps between checkpoints")
-    parser.add_argument("--dr-model", default=None, help="DR-PPO zip (default: one_agent's, seed % 3)")
+    parser.add_argument("--dr-model", default=None, help="DR-PPO zip (default: one_agent's, seed %% 3)")
     parser.add_argument("--out", default="benchmarks/results/transfer_baselines/")
     args = parser.parse_args(argv)
     tasks = [(name, members[name]) for name in args.member]

@@ -34,7 +34,6 @@ for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
 
 import argparse
 import json
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -44,7 +43,6 @@ import torch
 from stable_baselines3 import PPO
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
@@ -96,7 +94,6 @@ def race(member: Any, seed: int, budget: int, probe_top: Path, descriptor_top: P
 
 def baseline(algo: str, member: Any, seed: int, budget: int, every: int) -> dict[str, Any]:
     """One of C1's baselines on the member (``benchmarks/transfer_baselines.py``), in this table's terms."""
-    sys.path.insert(0, str(ROOT / "benchmarks"))
     import transfer_baselines
 
     name = member if isinstance(member, str) else "kwargs"

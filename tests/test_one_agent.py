@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import bench_script
 
 from rein2_tiers.inner.domain_random import FamilyMixtureEnv
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, hard_heldout_members, hard_training_members
@@ -19,12 +17,8 @@ pytest.importorskip("cma")
 
 
 def _one_agent():
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    spec = importlib.util.spec_from_file_location("one_agent", ROOT / "benchmarks" / "one_agent.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    bench_script("race")  # the sibling it imports
+    return bench_script("one_agent")
 
 
 def test_mixture_draws_members_per_episode_reproducibly() -> None:

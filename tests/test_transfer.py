@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, bench_script
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import make_backend
@@ -142,11 +141,9 @@ def test_bad_members_and_configs_are_one_line(tmp_path) -> None:
 
 
 def _script(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    for sibling in ("race", "one_agent", "transfer_baselines"):  # imported lazily by the race
+        bench_script(sibling)
+    return bench_script(name)
 
 
 def test_the_race_command_prints_every_contestant(tmp_path, capsys) -> None:

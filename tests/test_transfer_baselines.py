@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import bench_script
 
 from rein2_tiers.inner.family import effective_signs, hard_heldout_members, hard_training_members
 
@@ -17,12 +15,9 @@ pytest.importorskip("sb3_contrib")
 
 
 def _module(name: str):
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    for sibling in ("race", "one_agent"):  # what the baselines script imports
+        bench_script(sibling)
+    return bench_script(name)
 
 
 def test_referee_charges_screens_and_counts_confirmations_apart() -> None:
