@@ -5,7 +5,9 @@ their module on first use. It registers ``Rein2Outer-v0`` with gymnasium, so
 ``gymnasium.make("rein2_tiers:Rein2Outer-v0", config="configs/cartpole_ppo_dqn.yaml")``
 builds the outer environment of a config's top meta-learner, and ``CartPoleFamily-v0``:
 CartPole-v1 with its physics as kwargs, ``gymnasium.make("rein2_tiers:CartPoleFamily-v0",
-length=0.8, masspole=0.2, gravity=12.0, force_mag=8.0)`` (:mod:`rein2_tiers.inner.family`).
+length=0.8, masspole=0.2, gravity=12.0, force_mag=8.0)`` (:mod:`rein2_tiers.inner.family`), and
+``AcrobotFamily-v0``, Acrobot-v1 with its physics and signs as kwargs
+(:mod:`rein2_tiers.inner.acrobot_family`).
 
 PettingZoo surface, as a PettingZoo env module has it: ``rein2_tiers.parallel_env(config)``
 (a ``ParallelEnv``) and ``rein2_tiers.env(config)`` (its AEC form), ``config`` being a YAML
@@ -55,6 +57,14 @@ if "CartPoleFamily-v0" not in _env_registry:  # = inner.family.CARTPOLE_FAMILY_I
         entry_point="rein2_tiers.inner.family:CartPoleFamilyEnv",
         max_episode_steps=500,
         reward_threshold=475.0,
+    )
+
+if "AcrobotFamily-v0" not in _env_registry:  # = inner.acrobot_family.ACROBOT_FAMILY_ID; Acrobot-v1's limits
+    _register_env(
+        id="AcrobotFamily-v0",
+        entry_point="rein2_tiers.inner.acrobot_family:AcrobotFamilyEnv",
+        max_episode_steps=500,
+        reward_threshold=-100.0,
     )
 
 # Public name -> the module that defines it, imported on first access (PEP 562).

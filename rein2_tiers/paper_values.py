@@ -31,6 +31,7 @@ SOLVE_THRESHOLD: dict[str, float] = {
     "CartPole-v1": 475.0,
     "CartPoleFamily-v0": 475.0,  # CartPole-v1's reward threshold, registered with the family
     "Acrobot-v1": -100.0,
+    "AcrobotFamily-v0": -100.0,  # Acrobot-v1's reward threshold, registered with the family
     "MountainCar-v0": -110.0,
 }
 """A prepared agent solves the env when its mean over 100 fresh episodes reaches this."""

@@ -10,6 +10,8 @@ REFERENCE_SCORES: dict[str, ReferenceScores] = {
     # uniform-random policy's mean return by a few steps at most (tests/test_cartpole_family.py).
     "CartPoleFamily-v0": ReferenceScores(random=22.0, solved=475.0),
     "Acrobot-v1": ReferenceScores(random=-500.0, solved=-100.0),
+    # Acrobot's family (inner.acrobot_family) shares Acrobot-v1's: a random policy stays near -500.
+    "AcrobotFamily-v0": ReferenceScores(random=-500.0, solved=-100.0),
     "MountainCar-v0": ReferenceScores(random=-200.0, solved=-110.0),
 }
 """Built-in (random policy, solved) scores; a leaf's ``reference:`` overrides them."""

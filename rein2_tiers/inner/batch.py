@@ -2,9 +2,10 @@
 
 :class:`EpisodeBatch` implementations run n episodes side by side; finished ones drop out
 (no autoreset); episode ``i`` starts exactly like ``gymnasium.make(env_id).reset(seed=seeds[i])``.
-CartPole (also its physics family, ``CartPoleFamily-v0``), Acrobot and MountainCar have numpy
-implementations over :mod:`rein2_tiers.inner.physics`; any other env id falls back to a list
-of gymnasium envs (:class:`GymEpisodeBatch`).
+CartPole and Acrobot (also their families, ``CartPoleFamily-v0`` and ``AcrobotFamily-v0``) and
+MountainCar have numpy implementations over :mod:`rein2_tiers.inner.physics` (and
+:mod:`~rein2_tiers.inner.acrobot_physics`); any other env id falls back to a list of gymnasium
+envs (:class:`GymEpisodeBatch`).
 """
 
 import math
@@ -18,6 +19,8 @@ import numpy.typing as npt
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
+from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID, ACROBOT_TRANSFORM_NAMES, check_acrobot_signs
+from rein2_tiers.inner.acrobot_physics import ACROBOT_PARAM_NAMES, AcrobotParams, acrobot_dynamics
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, TRANSFORM_NAMES, check_signs
 from rein2_tiers.inner.physics import (
     CARTPOLE_PARAM_NAMES,
@@ -29,7 +32,6 @@ from rein2_tiers.inner.physics import (
     IntArray,
     MountainCarInPlace,
     StateArray,
-    acrobot_dynamics,
     cartpole_dynamics,
     mountain_car_dynamics,
 )
@@ -239,6 +241,27 @@ class AcrobotEpisodeBatch(NativeEpisodeBatch):
         super().__init__(acrobot_dynamics(), "Acrobot-v1", num_envs, max_episode_steps)
 
 
+class AcrobotFamilyEpisodeBatch(NativeEpisodeBatch):
+    """Batched ``AcrobotFamily-v0`` episodes: Acrobot-v1 with its physics and signs as keywords."""
+
+    supported_kwargs = frozenset({"max_episode_steps", *ACROBOT_PARAM_NAMES, *ACROBOT_TRANSFORM_NAMES})
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        max_episode_steps: int | None = None,
+        torque_sign: int = 1,
+        obs_signs: Sequence[int] = (1, 1, 1, 1, 1, 1),
+        **physics: float,
+    ) -> None:
+        params = AcrobotParams(**physics)  # rejects unknown names (TypeError) and bad values as the env does
+        self.torque_sign, self.obs_signs = check_acrobot_signs(torque_sign, obs_signs)
+        dynamics = acrobot_dynamics(params=params, torque_sign=self.torque_sign, obs_signs=self.obs_signs)
+        super().__init__(dynamics, ACROBOT_FAMILY_ID, num_envs, max_episode_steps)
+        self.params = params
+
+
 class MountainCarEpisodeBatch(NativeEpisodeBatch):
     """Batched ``MountainCar-v0`` episodes."""
 
@@ -324,11 +347,12 @@ NATIVE_BATCHES: dict[str, NativeBatchClass] = {
     "CartPole-v1": CartPoleEpisodeBatch,
     CARTPOLE_FAMILY_ID: CartPoleFamilyEpisodeBatch,
     "Acrobot-v1": AcrobotEpisodeBatch,
+    ACROBOT_FAMILY_ID: AcrobotFamilyEpisodeBatch,
     "MountainCar-v0": MountainCarEpisodeBatch,
 }
 
 
-LOWEST_REWARD: dict[str, float] = {"MountainCar-v0": -1.0, "Acrobot-v1": -1.0}
+LOWEST_REWARD: dict[str, float] = {"MountainCar-v0": -1.0, "Acrobot-v1": -1.0, ACROBOT_FAMILY_ID: -1.0}
 """Envs whose every step's reward is at least this (so a return is at least this x the step limit)."""
 
 

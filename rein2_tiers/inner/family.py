@@ -30,25 +30,32 @@ TRANSFORM_NAMES: tuple[str, ...] = ("force_sign", "obs_signs")
 """The task-transform keyword arguments of the family (beside the physics of ``CARTPOLE_PARAM_NAMES``)."""
 
 
-def _sign(value: object, what: str) -> int:
-    """+1 or -1 from an int/float equal to one of them (YAML gives ints); a clear error otherwise."""
+def check_sign(value: object, what: str) -> int:
+    """+1 or -1 from an int/float equal to one of them (YAML gives ints); a clear error naming
+    ``what`` (e.g. ``"CartPole force_sign"``) otherwise."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"CartPole {what} must be +1 or -1, got {value!r}")
+        raise TypeError(f"{what} must be +1 or -1, got {value!r}")
     if value not in (1, -1):
-        raise ValueError(f"CartPole {what} must be +1 or -1, got {value!r}")
+        raise ValueError(f"{what} must be +1 or -1, got {value!r}")
     return 1 if value == 1 else -1
+
+
+def check_sign_vector(values: object, what: str, dims: Sequence[str]) -> tuple[int, ...]:
+    """One +-1 per name of ``dims`` (a sequence, not a string or a scalar); errors name ``what``."""
+    count = {4: "four", 6: "six"}.get(len(dims), str(len(dims)))
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence | np.ndarray):
+        raise TypeError(f"{what} must be a sequence of {count} +-1, got {values!r}")
+    if len(values) != len(dims):
+        raise ValueError(f"{what} must have {len(dims)} entries ({', '.join(dims)}), got {values!r}")
+    return tuple(check_sign(s, f"{what} entry") for s in values)
 
 
 def check_signs(force_sign: object = 1, obs_signs: object = (1, 1, 1, 1)) -> tuple[int, tuple[int, ...]]:
     """Validated ``(force_sign, obs_signs)``: one sign, and a sequence of four, each +-1."""
-    sign = _sign(force_sign, "force_sign")
-    if isinstance(obs_signs, str | bytes) or not isinstance(obs_signs, Sequence | np.ndarray):
-        raise TypeError(f"CartPole obs_signs must be a sequence of four +-1, got {obs_signs!r}")
-    if len(obs_signs) != 4:
-        raise ValueError(
-            f"CartPole obs_signs must have 4 entries (x, x_dot, theta, theta_dot), got {obs_signs!r}"
-        )
-    return sign, tuple(_sign(s, "obs_signs entry") for s in obs_signs)
+    dims = ("x", "x_dot", "theta", "theta_dot")
+    return check_sign(force_sign, "CartPole force_sign"), check_sign_vector(
+        obs_signs, "CartPole obs_signs", dims
+    )
 
 
 CARTPOLE_FAMILY_ID = "CartPoleFamily-v0"
@@ -185,7 +192,7 @@ def hard_training_members() -> dict[str, dict[str, Any]]:
     differ: a policy that solves "default" scores ~9-37 on "reversed", "flip-angle" and
     "flip-spin" (``tests/test_cartpole_family.py``).
     """
-    return _copy(_HARD_TRAINING)
+    return copy_members(_HARD_TRAINING)
 
 
 def hard_heldout_members() -> dict[str, dict[str, Any]]:
@@ -195,7 +202,7 @@ def hard_heldout_members() -> dict[str, dict[str, Any]]:
     physics outside :data:`HARD_TRAINING_RANGE`; every one is solved at 500 by the linear
     controller ``effective_signs(kwargs) * (0, 0.5, 10, 2)``, so each is solvable by one agent.
     """
-    return _copy(_HARD_HELDOUT)
+    return copy_members(_HARD_HELDOUT)
 
 
 def hard_member_env(name: str) -> dict[str, Any]:
@@ -203,7 +210,7 @@ def hard_member_env(name: str) -> dict[str, Any]:
     members = {**_HARD_TRAINING, **_HARD_HELDOUT}
     if name not in members:
         raise KeyError(f"unknown hard CartPole member {name!r}; known: {', '.join(members)}")
-    return {"id": CARTPOLE_FAMILY_ID, "kwargs": _copy(members)[name]}
+    return {"id": CARTPOLE_FAMILY_ID, "kwargs": copy_members(members)[name]}
 
 
 def effective_signs(kwargs: dict[str, Any]) -> tuple[int, ...]:
@@ -230,8 +237,8 @@ def task_descriptor(kwargs: dict[str, Any]) -> np.ndarray:
     return np.array([sign, *obs, *logs], dtype=np.float32)
 
 
-def _copy(members: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
-    """A deep-enough copy (lists of signs included), so callers may edit theirs."""
+def copy_members(members: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """A deep-enough copy of name -> kwargs (lists of signs included), so callers may edit theirs."""
     return {
         name: {k: list(v) if isinstance(v, list) else v for k, v in kw.items()}
         for name, kw in members.items()

@@ -1,10 +1,10 @@
 """Numpy classic-control physics that reproduces gymnasium 1.4's single envs.
 
 The physics of CartPole-v1 (with any :class:`CartPoleParams`: the ``CartPoleFamily-v0``
-variants), Acrobot-v1 and MountainCar-v0 is written once as pure array functions (a
-:class:`Dynamics`) and shared by two front ends: the episode batches of
-:mod:`rein2_tiers.inner.batch` (what evaluation steps) and the gymnasium ``VectorEnv`` s of
-:mod:`rein2_tiers.inner.vector_env`.
+variants), MountainCar-v0 and, in :mod:`rein2_tiers.inner.acrobot_physics`, Acrobot-v1 (with
+any ``AcrobotParams``) is written once as pure array functions (a :class:`Dynamics`) and shared
+by two front ends: the episode batches of :mod:`rein2_tiers.inner.batch` (what evaluation steps)
+and the gymnasium ``VectorEnv`` s of :mod:`rein2_tiers.inner.vector_env`.
 
 The arithmetic copies gymnasium's operation order so trajectories are bit-identical to the
 single envs (checked in ``tests/test_batched_envs.py``). States are kept as ``(state_dim, n)``
@@ -72,6 +72,17 @@ def _signed_float32(signs: Float32Array, state: StateArray) -> Float32Array:
     return obs
 
 
+def positive_constant(value: object, what: str) -> float:
+    """A physical constant as a float: a positive finite number (ints, e.g. from YAML, behave as
+    floats, like in gymnasium's arithmetic); one clear error naming ``what`` otherwise."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{what} must be a number, got {value!r}")
+    value = float(value)
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{what} must be positive and finite, got {value!r}")
+    return value
+
+
 # --- CartPole-v1 (gymnasium/envs/classic_control/cartpole.py, euler integrator) ---
 
 _CP_TAU = 0.02
@@ -103,13 +114,7 @@ class CartPoleParams:
 
     def __post_init__(self) -> None:
         for name in CARTPOLE_PARAM_NAMES:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise TypeError(f"CartPole {name} must be a number, got {value!r}")
-            value = float(value)  # ints (e.g. from YAML) behave as floats, like in gymnasium's arithmetic
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"CartPole {name} must be positive and finite, got {value!r}")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, positive_constant(getattr(self, name), f"CartPole {name}"))
 
     @property
     def total_mass(self) -> float:
@@ -198,116 +203,6 @@ def cartpole_dynamics(
         observe=_transposed_float32
         if all(s > 0 for s in obs_signs)
         else partial(_signed_float32, np.array(obs_signs, dtype=np.float32)),
-    )
-
-
-# --- Acrobot-v1 (gymnasium/envs/classic_control/acrobot.py: "book" dynamics,
-# rk4 over [0, dt], torque noise 0) ---
-
-_AC_DT = 0.2
-_AC_L1 = 1.0
-_AC_M1 = 1.0
-_AC_M2 = 1.0
-_AC_LC1 = 0.5
-_AC_LC2 = 0.5
-_AC_I1 = 1.0
-_AC_I2 = 1.0
-_AC_G = 9.8
-_AC_MAX_VEL_1 = 4 * math.pi
-_AC_MAX_VEL_2 = 9 * math.pi
-
-
-def _libm_square(x: Float64Array) -> Float64Array:
-    """``x**2`` as numpy computes it for a float64 *scalar* (libm ``pow``).
-
-    Acrobot's ``_dsdt`` squares numpy scalars; libm ``pow(x, 2)`` differs from
-    ``x * x`` (what ``array ** 2`` / ``np.square`` compute) in the last ulp for
-    ~0.1% of inputs, which the chaotic dynamics amplifies. ``float_power`` with
-    a scalar exponent goes through libm ``pow`` and matches (measured).
-    """
-    return np.float_power(x, 2)
-
-
-def acrobot_sample_state(
-    rng: np.random.Generator, n: int, low: float, high: float
-) -> npt.NDArray[np.float32]:
-    """Draw like ``AcrobotEnv.reset``, float32 included (it affects the first obs)."""
-    return rng.uniform(low=low, high=high, size=(4, n)).astype(np.float32)
-
-
-def _acrobot_dsdt(y: Float64Array, a: Float64Array) -> Float64Array:
-    """``AcrobotEnv._dsdt`` over columns; each expression copies gymnasium's."""
-    m1, m2, l1, lc1, lc2 = _AC_M1, _AC_M2, _AC_L1, _AC_LC1, _AC_LC2
-    I1, I2, g, pi = _AC_I1, _AC_I2, _AC_G, math.pi  # gymnasium's names
-    theta1, theta2, dtheta1, dtheta2 = y
-    cos_theta2 = np.cos(theta2)
-    sin_theta2 = np.sin(theta2)
-    d1 = m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * cos_theta2) + I1 + I2
-    d2 = m2 * (lc2**2 + l1 * lc2 * cos_theta2) + I2
-    phi2 = m2 * lc2 * g * np.cos(theta1 + theta2 - pi / 2.0)
-    phi1 = (
-        -m2 * l1 * lc2 * _libm_square(dtheta2) * sin_theta2
-        - 2 * m2 * l1 * lc2 * dtheta2 * dtheta1 * sin_theta2
-        + (m1 * lc1 + m2 * l1) * g * np.cos(theta1 - pi / 2)
-        + phi2
-    )
-    ddtheta2 = (a + d2 / d1 * phi1 - m2 * l1 * lc2 * _libm_square(dtheta1) * sin_theta2 - phi2) / (
-        m2 * lc2**2 + I2 - _libm_square(d2) / d1
-    )
-    ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
-    return np.stack((dtheta1, dtheta2, ddtheta1, ddtheta2))
-
-
-def _wrap_inplace(x: Float64Array, low: float, high: float) -> None:
-    """Acrobot's ``wrap``: repeated +/- (high - low), not ``%``, to keep its rounding."""
-    diff = high - low
-    while (over := x > high).any():
-        np.subtract(x, diff, out=x, where=over)
-    while (under := x < low).any():
-        np.add(x, diff, out=x, where=under)
-
-
-def acrobot_step(state: StateArray, actions: IntArray) -> StepResult:
-    """``AcrobotEnv.step`` (its ``rk4`` with one interval) over columns."""
-    y0 = state.astype(np.float64, copy=False)  # gymnasium's np.append upcasts too
-    torque = actions.astype(np.float64) - 1.0  # AVAIL_TORQUE = [-1.0, 0.0, +1]
-    dt = _AC_DT
-    dt2 = dt / 2.0
-    k1 = _acrobot_dsdt(y0, torque)
-    k2 = _acrobot_dsdt(y0 + dt2 * k1, torque)
-    k3 = _acrobot_dsdt(y0 + dt2 * k2, torque)
-    k4 = _acrobot_dsdt(y0 + dt * k3, torque)
-    new = y0 + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    _wrap_inplace(new[:2], -math.pi, math.pi)
-    # gymnasium's bound() is min(max(x, m), M): the same as clip for non-NaN x.
-    np.clip(new[2], -_AC_MAX_VEL_1, _AC_MAX_VEL_1, out=new[2])
-    np.clip(new[3], -_AC_MAX_VEL_2, _AC_MAX_VEL_2, out=new[3])
-    terminated = -np.cos(new[0]) - np.cos(new[1] + new[0]) > 1.0
-    return new, np.where(terminated, 0.0, -1.0), terminated
-
-
-def acrobot_observe(state: StateArray) -> Float32Array:
-    """``AcrobotEnv._get_ob``; trig runs in the state's dtype, as gymnasium's does."""
-    obs = np.empty((state.shape[1], 6), dtype=np.float32)
-    np.cos(state[0], out=obs[:, 0])
-    np.sin(state[0], out=obs[:, 1])
-    np.cos(state[1], out=obs[:, 2])
-    np.sin(state[1], out=obs[:, 3])
-    obs[:, 4] = state[2]
-    obs[:, 5] = state[3]
-    return obs
-
-
-def acrobot_dynamics() -> Dynamics:
-    """Fresh Acrobot-v1 dynamics (new space objects, so their RNGs are not shared)."""
-    high = np.array([1.0, 1.0, 1.0, 1.0, _AC_MAX_VEL_1, _AC_MAX_VEL_2], dtype=np.float32)
-    return Dynamics(
-        observation_space=spaces.Box(low=-high, high=high, dtype=np.float32),
-        action_space=spaces.Discrete(3),
-        reset_bounds=(-0.1, 0.1),
-        sample_state=acrobot_sample_state,
-        step=acrobot_step,
-        observe=acrobot_observe,
     )
 
 

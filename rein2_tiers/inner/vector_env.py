@@ -12,6 +12,7 @@ from gymnasium.envs.classic_control.utils import maybe_parse_reset_bounds
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from rein2_tiers.inner.acrobot_physics import acrobot_dynamics
 from rein2_tiers.inner.batch import check_num_envs
 from rein2_tiers.inner.physics import (
     BoolArray,
@@ -20,7 +21,6 @@ from rein2_tiers.inner.physics import (
     Float64Array,
     IntArray,
     StateArray,
-    acrobot_dynamics,
     mountain_car_dynamics,
 )
 
