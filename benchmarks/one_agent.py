@@ -1,26 +1,30 @@
-"""Is one agent enough for a CartPole family? The best single policies, scored on every member.
+"""Is one agent enough for a task family? The best single policies, scored on every member.
 
     python benchmarks/one_agent.py --family hard --methods drppo cmaes_linear --seeds 0 1 2 \\
         --ppo-steps 300000 --generations 100 --out benchmarks/results/one_agent/
 
 Two single-agent peers of a factory, both trained on the family's TRAINING members only:
 
-* ``drppo``: domain-randomised SB3 PPO (``MlpPolicy``, RL Zoo CartPole-v1 hyperparameters of
-  ``benchmarks/race.py``) on :class:`~rein2_tiers.inner.domain_random.FamilyMixtureEnv`: a training
+* ``drppo``: domain-randomised SB3 PPO (``MlpPolicy``, RL Zoo hyperparameters of
+  ``benchmarks/race.py`` for the family's base env: CartPole-v1's, or Acrobot-v1's with its
+  ``VecNormalize``) on :class:`~rein2_tiers.inner.domain_random.FamilyMixtureEnv`: a training
   member drawn per episode; ``--ppo-steps`` env steps.
-* ``cmaes_linear``: CMA-ES (``cma``) over one linear Q-net (``net_arch: []``, argmax, 10 weights,
-  from SB3's initialisation, sigma0 0.5 as race.py's ``cmaes_linear``), fitness = the mean over the
-  training members of the mean return of ``--fitness-episodes`` fresh episodes each; ``--generations``
-  generations; the final policy is the distribution's mean.
+* ``cmaes_linear``: CMA-ES (``cma``) over one linear Q-net (``net_arch: []``, argmax; 10 weights on
+  CartPole, 21 on Acrobot; from SB3's initialisation, sigma0 0.5 as race.py's ``cmaes_linear``),
+  fitness = the mean over the training members of the mean return of ``--fitness-episodes`` fresh
+  episodes each; ``--generations`` generations; the final policy is the distribution's mean.
 
 Then the policy plays 100 fresh episodes (seeds disjoint from every training and fitness seed) on
-EVERY member, training and held-out; a member is solved at a 100-episode mean >= 475. Families:
-``hard`` (``hard_training_members`` / ``hard_heldout_members``, sign transforms) and ``easy`` (the
-physics-only ``cartpole_variants``, with the issue's two unseen variants as held-out).
+EVERY member, training and held-out; a member is solved at a 100-episode mean >= the base env's
+threshold (475; Acrobot -100). Families: ``hard`` (``hard_training_members`` /
+``hard_heldout_members``, sign transforms), ``easy`` (the physics-only ``cartpole_variants``, with
+the issue's two unseen variants as held-out) and ``acrobot`` (``acrobot_training_members`` /
+``acrobot_heldout_members`` of ``AcrobotFamily-v0``).
 
 Output under ``--out/<family>/``: ``<method>_seed<seed>.json`` (per-member scores, steps used, wall
 seconds, hyperparameters, the training curve) and, for ``drppo``, ``drppo_seed<seed>.zip`` (the
-trained policy, ~150 kB: the race on new tasks fine-tunes it). ``--out/report.md`` is rebuilt
+trained policy, ~150 kB: the race on new tasks fine-tunes it; on Acrobot also
+``drppo_seed<seed>.vecnormalize.pkl``, its frozen observation statistics). ``--out/report.md`` is rebuilt
 from all JSON files. A finished (family, method, seed) is skipped on rerun.
 """
 
@@ -44,10 +48,25 @@ import torch
 ROOT = Path(__file__).resolve().parents[1]
 import race
 
-from rein2_tiers.inner.batch import CartPoleFamilyEpisodeBatch
-from rein2_tiers.inner.family import cartpole_variants, hard_heldout_members, hard_training_members
+from rein2_tiers.inner.acrobot_family import (
+    ACROBOT_FAMILY_ID,
+    acrobot_heldout_members,
+    acrobot_training_members,
+)
+from rein2_tiers.inner.batch import make_episode_batch
+from rein2_tiers.inner.family import (
+    CARTPOLE_FAMILY_ID,
+    cartpole_variants,
+    hard_heldout_members,
+    hard_training_members,
+)
 
-THRESHOLD = 475.0
+THRESHOLD = 475.0  # CartPole's; a family's own is FAMILIES[family]["threshold"]
+FAMILIES: dict[str, dict[str, Any]] = {  # env id, base env (for race.ZOO), solve threshold, net shape
+    "hard": {"env_id": CARTPOLE_FAMILY_ID, "base": "CartPole-v1", "threshold": 475.0, "shape": (2, 4)},
+    "easy": {"env_id": CARTPOLE_FAMILY_ID, "base": "CartPole-v1", "threshold": 475.0, "shape": (2, 4)},
+    "acrobot": {"env_id": ACROBOT_FAMILY_ID, "base": "Acrobot-v1", "threshold": -100.0, "shape": (3, 6)},
+}
 SCORE_EPISODES = 100
 SCORE_SEEDS = (2**31 - 2**28, 2**31 - 1)  # inside race.CONFIRM_SEEDS; drawn with rng [seed, 3]
 METHODS = ["drppo", "cmaes_linear"]
@@ -59,24 +78,27 @@ Act = Callable[[np.ndarray], np.ndarray]
 
 
 def family_members(family: str) -> dict[str, dict[str, dict[str, Any]]]:
-    """``{"train": {name: kwargs}, "heldout": {...}}`` of ``family`` (``hard`` or ``easy``)."""
+    """``{"train": {name: kwargs}, "heldout": {...}}`` of ``family`` (``hard``, ``easy``, ``acrobot``)."""
     if family == "hard":
         return {"train": hard_training_members(), "heldout": hard_heldout_members()}
     if family == "easy":
         return {"train": cartpole_variants(), "heldout": {k: dict(v) for k, v in EASY_HELDOUT.items()}}
-    raise SystemExit(f"one_agent: unknown family {family!r}; known: hard, easy")
+    if family == "acrobot":
+        return {"train": acrobot_training_members(), "heldout": acrobot_heldout_members()}
+    raise SystemExit(f"one_agent: unknown family {family!r}; known: {', '.join(FAMILIES)}")
 
 
 class MemberEpisodes:
     """``race.Episodes.run``'s contract on one member, through the numpy batch (bit-identical to
-    ``gymnasium.make("CartPoleFamily-v0", **kwargs)``, ``tests/test_hard_family.py``), so a
-    race.Referee can score policies on family members: ``referee.episodes = MemberEpisodes(kw)``."""
+    ``gymnasium.make(env_id, **kwargs)``, ``tests/test_hard_family.py``, ``tests/test_acrobot_family.py``),
+    so a race.Referee can score policies on family members: ``referee.episodes = MemberEpisodes(kw)``."""
 
-    def __init__(self, kwargs: dict[str, Any]) -> None:
+    def __init__(self, kwargs: dict[str, Any], env_id: str = CARTPOLE_FAMILY_ID) -> None:
         self.kwargs = dict(kwargs)
+        self.env_id = env_id
 
     def run(self, act: Act, seeds: Sequence[int]) -> tuple[np.ndarray, int]:
-        batch = CartPoleFamilyEpisodeBatch(len(seeds), **self.kwargs)
+        batch = make_episode_batch(self.env_id, self.kwargs, len(seeds))
         obs = batch.reset([int(s) for s in seeds])
         returns = np.zeros(len(seeds))
         steps = 0
@@ -89,32 +111,46 @@ class MemberEpisodes:
 
 
 def score_members(
-    act: Act, members: dict[str, dict[str, Any]], rng: np.random.Generator, episodes: int = SCORE_EPISODES
+    act: Act,
+    members: dict[str, dict[str, Any]],
+    rng: np.random.Generator,
+    episodes: int = SCORE_EPISODES,
+    env_id: str = CARTPOLE_FAMILY_ID,
 ) -> dict[str, float]:
     """``episodes`` fresh episodes per member: name -> mean return."""
     out = {}
     for name, kwargs in members.items():
         seeds = rng.integers(*SCORE_SEEDS, size=episodes)
-        out[name] = round(float(MemberEpisodes(kwargs).run(act, seeds)[0].mean()), 2)
+        out[name] = round(float(MemberEpisodes(kwargs, env_id).run(act, seeds)[0].mean()), 2)
     return out
 
 
-def sb3_act(model: Any) -> Act:
-    return lambda obs: model.predict(obs, deterministic=True)[0]
+def sb3_act(model: Any, normalizer: Any = None) -> Act:
+    """The greedy policy of an SB3 model, reading observations through ``normalizer``'s frozen
+    statistics (a ``VecNormalize``) when the model was trained behind one."""
+    if normalizer is None:
+        return lambda obs: model.predict(obs, deterministic=True)[0]
+    return lambda obs: model.predict(normalizer.normalize_obs(obs), deterministic=True)[0]
 
 
 def train_drppo(
-    members: list[dict[str, Any]], seed: int, steps: int, curve_every: int = 10_000
+    members: list[dict[str, Any]], seed: int, steps: int, curve_every: int = 10_000, family: str = "hard"
 ) -> tuple[Any, dict[str, Any], list[tuple[int, float]]]:
-    """Domain-randomised PPO (zoo CartPole-v1 settings) on the mixture of ``members``."""
+    """Domain-randomised PPO (zoo settings of the family's base env) on the mixture of ``members``;
+    the model's env is its ``VecNormalize`` (frozen after training) where the zoo normalises."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
 
     from rein2_tiers.inner.domain_random import FamilyMixtureEnv
 
-    hp = race.ZOO["ppo"]["CartPole-v1"]
-    venv = make_vec_env(lambda: FamilyMixtureEnv(members), n_envs=hp["n_envs"], seed=seed)
+    spec = FAMILIES[family]
+    hp = race.ZOO["ppo"][spec["base"]]
+    venv = make_vec_env(lambda: FamilyMixtureEnv(members, spec["env_id"]), n_envs=hp["n_envs"], seed=seed)
+    norm = hp.get("normalize")
+    if norm:
+        venv = VecNormalize(venv, gamma=hp["kwargs"].get("gamma", 0.99), **norm)
     model = PPO("MlpPolicy", venv, seed=seed, device="cpu", **hp["kwargs"])
     curve: list[tuple[int, float]] = []
 
@@ -127,16 +163,50 @@ def train_drppo(
             return True
 
     model.learn(steps, callback=Curve())
-    return model, {"n_envs": hp["n_envs"], **hp["kwargs"], "ppo_steps": steps}, curve
+    if isinstance(venv, VecNormalize):
+        venv.training = False  # scoring reads observations through the final statistics, frozen
+    hp_out = {"n_envs": hp["n_envs"], **hp["kwargs"], "ppo_steps": steps}
+    return model, {**hp_out, "normalize": norm} if norm else hp_out, curve
 
 
-def linear_act(flat: np.ndarray) -> Act:
-    """The argmax policy of a linear Q-net (torch Linear layout: weight (2, 4), then bias (2,))."""
-    return race.NumpyQNet([(2, 4), (2,)]).policy(flat)
+def linear_act(flat: np.ndarray, shape: tuple[int, int] = (2, 4)) -> Act:
+    """The argmax policy of a linear Q-net (torch Linear layout: weight ``shape`` (actions, obs),
+    then bias (actions,))."""
+    return race.NumpyQNet([shape, shape[:1]]).policy(flat)
+
+
+class PopulationEpisodes:
+    """Every candidate's fitness episodes on one member in ONE numpy batch (episode ``i`` belongs to
+    candidate ``i // episodes``), each candidate's actions computed as :func:`linear_act` computes
+    them: the same returns as one ``MemberEpisodes.run`` per candidate, at a fraction of the
+    per-step cost (a batch step costs about the same for 5 episodes as for 65)."""
+
+    def __init__(self, kwargs: dict[str, Any], env_id: str, shape: tuple[int, int]) -> None:
+        self.member, self.shape = MemberEpisodes(kwargs, env_id), shape
+
+    def run(self, candidates: Sequence[np.ndarray], seeds: np.ndarray) -> tuple[np.ndarray, int]:
+        """``seeds`` (candidates, episodes) -> returns of the same shape, and the env steps."""
+        acts = [linear_act(x, self.shape) for x in candidates]
+        owner = np.arange(seeds.size) // seeds.shape[1]
+        batch = make_episode_batch(self.member.env_id, self.member.kwargs, seeds.size)
+        obs = batch.reset([int(s) for s in seeds.ravel()])
+        returns = np.zeros(seeds.size)
+        steps = 0
+        while batch.active.size:
+            idx = batch.active
+            owners = owner[idx]
+            actions = np.empty(len(idx), dtype=np.int64)
+            for c in np.unique(owners):
+                rows = owners == c
+                actions[rows] = acts[c](obs[rows])
+            obs, rewards, _ = batch.step(actions)
+            returns[idx] += rewards
+            steps += len(idx)
+        return returns.reshape(seeds.shape), steps
 
 
 def cmaes_family(
-    members: list[dict[str, Any]], seed: int, generations: int, episodes: int
+    members: list[dict[str, Any]], seed: int, generations: int, episodes: int, family: str = "hard"
 ) -> tuple[np.ndarray, dict[str, Any], list[tuple[int, float]], int]:
     """CMA-ES over one linear Q-net on the members' mean score; returns the mean policy's weights."""
     import cma
@@ -144,8 +214,13 @@ def cmaes_family(
 
     from rein2_tiers.inner.domain_random import FamilyMixtureEnv
 
+    spec = FAMILIES[family]
     init = DQN(
-        "MlpPolicy", FamilyMixtureEnv(members[:1]), seed=seed, device="cpu", policy_kwargs={"net_arch": []}
+        "MlpPolicy",
+        FamilyMixtureEnv(members[:1], spec["env_id"]),
+        seed=seed,
+        device="cpu",
+        policy_kwargs={"net_arch": []},
     )
     x0 = np.concatenate([p.detach().numpy().astype(np.float64).ravel() for p in init.q_net.parameters()])
     settings = race.CMAES_LINEAR
@@ -153,19 +228,22 @@ def cmaes_family(
         x0, settings["sigma0"], {**settings["options"], "seed": 1000 + seed, "verbose": -9}
     )
     rng = np.random.default_rng([seed, 0])
-    runners = [MemberEpisodes(kw) for kw in members]
+    runners = [PopulationEpisodes(kw, spec["env_id"], spec["shape"]) for kw in members]
     curve: list[tuple[int, float]] = []
     steps = 0
     for _ in range(generations):
         candidates = es.ask()
-        fits = []
-        for x in candidates:
-            means = []
-            for runner in runners:
-                returns, n = runner.run(linear_act(x), rng.integers(*race.FITNESS_SEEDS, size=episodes))
-                steps += n
-                means.append(returns.mean())
-            fits.append(float(np.mean(means)))
+        # Drawn candidate by candidate, member by member, `episodes` at a time: the draws (and so the
+        # returns) of one MemberEpisodes.run per candidate and member, as this benchmark first ran.
+        seeds = np.array(
+            [[rng.integers(*race.FITNESS_SEEDS, size=episodes) for _ in runners] for _ in candidates]
+        )
+        means = np.empty((len(candidates), len(runners)))
+        for m, runner in enumerate(runners):
+            returns, n = runner.run(candidates, seeds[:, m])
+            steps += n
+            means[:, m] = returns.mean(axis=1)
+        fits = [float(np.mean(row)) for row in means]
         es.tell(candidates, [-f for f in fits])
         curve.append((steps, max(fits)))
     hp = {
@@ -179,30 +257,38 @@ def cmaes_family(
 
 def run_one(family: str, method: str, seed: int, args: argparse.Namespace, out: Path) -> dict[str, Any]:
     torch.set_num_threads(1)
-    members = family_members(family)
+    members, spec = family_members(family), FAMILIES[family]
     train = list(members["train"].values())
     start = time.perf_counter()
     path = out / family / f"{method}_seed{seed}"
     path.parent.mkdir(parents=True, exist_ok=True)
     if method == "drppo":
-        model, hp, curve = train_drppo(train, seed, args.ppo_steps)
+        model, hp, curve = train_drppo(train, seed, args.ppo_steps, family=family)
         model.save(path.with_suffix(".zip"))
-        act, used = sb3_act(model), int(model.num_timesteps)
+        normalizer = model.get_env() if "normalize" in hp else None
+        if normalizer is not None:
+            normalizer.save(str(path.with_suffix(".vecnormalize.pkl")))
+        act, used = sb3_act(model, normalizer), int(model.num_timesteps)
         extra: dict[str, Any] = {}
     else:
-        flat, hp, curve, used = cmaes_family(train, seed, args.generations, args.fitness_episodes)
-        act, extra = linear_act(flat), {"weights": [round(float(v), 5) for v in flat]}
+        flat, hp, curve, used = cmaes_family(train, seed, args.generations, args.fitness_episodes, family)
+        act, extra = linear_act(flat, spec["shape"]), {"weights": [round(float(v), 5) for v in flat]}
     rng = np.random.default_rng([seed, 3])
-    scores = {split: score_members(act, kw, rng, args.score_episodes) for split, kw in members.items()}
+    scores = {
+        split: score_members(act, kw, rng, args.score_episodes, spec["env_id"])
+        for split, kw in members.items()
+    }
+    threshold = spec["threshold"]
     result = {
         "family": family,
         "method": method,
         "seed": seed,
+        "env_id": spec["env_id"],
         "env_steps_used": used,
-        "threshold": THRESHOLD,
+        "threshold": threshold,
         "score_episodes": args.score_episodes,
         "scores": scores,
-        "solved": {split: sorted(n for n, s in sc.items() if s >= THRESHOLD) for split, sc in scores.items()},
+        "solved": {split: sorted(n for n, s in sc.items() if s >= threshold) for split, sc in scores.items()},
         "wall_seconds": round(time.perf_counter() - start, 1),
         "hyperparameters": hp,
         "curve": curve,
@@ -220,14 +306,14 @@ def write_report(out: Path) -> Path:
         "# Is one agent enough? Single policies trained on a family's training members",
         "",
         "Written by `benchmarks/one_agent.py`: each policy's mean return over 100 fresh episodes per member",
-        f"(solved = mean >= {THRESHOLD:g}).",
+        "(solved = mean >= the family's threshold).",
         "",
     ]
     for family in sorted({r["family"] for r in results}):
         rows = [r for r in results if r["family"] == family]
         names = {split: list(rows[0]["scores"][split]) for split in ("train", "heldout")}
         lines += [
-            f"## {family} family",
+            f"## {family} family (solved = mean >= {rows[0]['threshold']:g})",
             "",
             "| method | seed | env steps | train solved | held-out solved |",
             "|---|---|---|---|---|",
@@ -254,7 +340,7 @@ def write_report(out: Path) -> Path:
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--family", nargs="+", default=["hard"], choices=["hard", "easy"])
+    parser.add_argument("--family", nargs="+", default=["hard"], choices=list(FAMILIES))
     parser.add_argument("--methods", nargs="+", default=METHODS, choices=METHODS)
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--ppo-steps", type=int, default=300_000, help="drppo: env steps of training")

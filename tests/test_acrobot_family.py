@@ -13,7 +13,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
-from conftest import tiny_dict
+from conftest import bench_script, tiny_dict
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv
 from test_batched_envs import SEEDS, assert_same_episodes, make_policy
 
@@ -37,17 +37,14 @@ from rein2_tiers.inner.acrobot_physics import ACROBOT_ENV_ATTRS, ACROBOT_PARAM_N
 from rein2_tiers.inner.batch import AcrobotEpisodeBatch, AcrobotFamilyEpisodeBatch, make_episode_batch
 from rein2_tiers.paper_values import SOLVE_THRESHOLD
 
-# A linear swing-up controller for Acrobot-v1 (torque +1 when w . obs + b > 0, else -1), fitted by
-# CMA-ES on Acrobot-v1 and three heavier variants: ~ -86 over 100 episodes on Acrobot-v1.
-BASE_W = np.array([1.18, 0.99, -1.15, -1.27, -1.0, 2.8])
-BASE_B = 0.12
+# benchmarks/acrobot_controller.py's linear swing-up controller for Acrobot-v1 (torque +1 when
+# w . obs + b > 0, else -1; ~ -86 over 100 episodes), with a member's effective signs or without.
+ACRO = bench_script("acrobot_controller")
 ALL_MEMBERS = {**acrobot_training_members(), **acrobot_heldout_members()}
 
 
 def controller(signs: Any = (1,) * 6) -> Any:
-    """The base controller with its weights times ``signs`` (a member's effective signs)."""
-    w = BASE_W * np.asarray(signs, dtype=np.float64)
-    return lambda obs: np.where(obs.astype(np.float64) @ w + BASE_B > 0, 2, 0)
+    return ACRO.controller(ACRO.BASE, signs)
 
 
 def _signed_policy(kwargs: dict[str, Any], explore: float) -> Any:
@@ -130,12 +127,7 @@ def test_bad_kwargs_are_refused_by_env_batch_and_config(kwargs: dict[str, Any], 
 
 def _mean_return(kwargs: dict[str, Any], act: Any, episodes: int = 100) -> float:
     """The mean return of ``episodes`` seeded episodes (seeds 0, 1, ...) through the batch."""
-    batch = AcrobotFamilyEpisodeBatch(episodes, **kwargs)
-    obs, total = batch.reset(list(range(episodes))), 0.0
-    while batch.active.size:
-        obs, rewards, _ = batch.step(act(obs))
-        total += float(rewards.sum())
-    return total / episodes
+    return float(ACRO.mean_return(kwargs, act, episodes))
 
 
 def test_members_split_signs_or_physics_and_need_different_policies() -> None:

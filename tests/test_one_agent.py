@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from conftest import bench_script
 
+from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID, acrobot_training_members
 from rein2_tiers.inner.domain_random import FamilyMixtureEnv
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, hard_heldout_members, hard_training_members
 
@@ -81,3 +82,23 @@ def test_one_agent_writes_scores_that_its_weights_reproduce(tmp_path: Path) -> N
     assert "| drppo | 0 |" in (tmp_path / "report.md").read_text()
     one_agent.main(argv)  # finished runs are skipped: the JSON stays as it was
     assert json.loads((tmp_path / "hard" / "cmaes_linear_seed0.json").read_text()) == r
+
+
+def test_population_episodes_match_one_run_per_candidate_on_acrobot() -> None:
+    """CMA-ES's batched fitness (every candidate's episodes in one batch) returns what one
+    ``MemberEpisodes.run`` per candidate returns; the family's mixture env draws Acrobot members."""
+    one_agent = _one_agent()
+    train = one_agent.family_members("acrobot")["train"]
+    assert set(train) == set(acrobot_training_members())
+    kwargs = {**train["acro-reversed"], "max_episode_steps": 60}  # capped for time
+    rng = np.random.default_rng(0)
+    candidates = [rng.normal(size=21) for _ in range(3)]
+    seeds = rng.integers(0, 10**6, size=(3, 2))
+    got, steps = one_agent.PopulationEpisodes(kwargs, ACROBOT_FAMILY_ID, (3, 6)).run(candidates, seeds)
+    want = [
+        one_agent.MemberEpisodes(kwargs, ACROBOT_FAMILY_ID).run(one_agent.linear_act(x, (3, 6)), s)
+        for x, s in zip(candidates, seeds, strict=True)
+    ]
+    assert got.tolist() == [w[0].tolist() for w in want] and steps == sum(w[1] for w in want)
+    env = FamilyMixtureEnv(list(train.values())[:3], ACROBOT_FAMILY_ID)
+    assert env.observation_space.shape == (6,) and env.reset(seed=1)[1]["member"] in (0, 1, 2)

@@ -1,4 +1,4 @@
-"""Domain randomisation over CartPole-family members: one gymnasium env that draws a member per episode.
+"""Domain randomisation over a family's members: one gymnasium env that draws a member per episode.
 
 The single-agent peer of a factory: a policy trained on this env (e.g. SB3 PPO) sees the training
 members mixed, episode by episode, and must act well on all of them with one set of weights.
@@ -16,7 +16,8 @@ from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID
 
 
 class FamilyMixtureEnv(gym.Env[np.ndarray, int]):
-    """``CartPoleFamily-v0`` whose member (env kwargs) is drawn uniformly at every ``reset``.
+    """A family env (``CartPoleFamily-v0`` unless ``env_id`` says otherwise, e.g. ``AcrobotFamily-v0``)
+    whose member (env kwargs) is drawn uniformly at every ``reset``.
 
     The draw uses the env's own ``np_random`` (seeded by ``reset(seed=...)``), then the chosen
     member's env is reset from the same generator, so a seeded run is reproducible. Each member
@@ -25,11 +26,11 @@ class FamilyMixtureEnv(gym.Env[np.ndarray, int]):
 
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium declares it per instance)
 
-    def __init__(self, members: Sequence[dict[str, Any]]) -> None:
+    def __init__(self, members: Sequence[dict[str, Any]], env_id: str = CARTPOLE_FAMILY_ID) -> None:
         if not members:
             raise ValueError("FamilyMixtureEnv needs at least one member")
         self.members = [dict(kw) for kw in members]
-        self._envs = [gym.make(CARTPOLE_FAMILY_ID, **kw) for kw in self.members]
+        self._envs = [gym.make(env_id, **kw) for kw in self.members]
         self.observation_space = self._envs[0].observation_space
         self.action_space = self._envs[0].action_space
         for env in self._envs[1:]:
