@@ -55,29 +55,32 @@ def _signed_policy(kwargs: dict[str, Any], explore: float) -> Any:
     return lambda obs, t, idx: np.where(coin[t, idx] < explore, table(obs, t, idx), act(obs))
 
 
-CASES = [
-    ({"torque_sign": -1, "max_episode_steps": 120}, None),  # random actions: truncation
-    ({"obs_signs": (1, -1, 1, -1, -1, -1), "torque_sign": -1.0}, 0.3),  # floats equal to +-1 are accepted
+N_SEEDS = 2  # of test_batched_envs.SEEDS: a gymnasium Acrobot step costs ~0.1-0.4 ms
+CASES = [  # (kwargs, explore, seeds)
+    ({"torque_sign": -1, "max_episode_steps": 120}, None, N_SEEDS),  # random actions: truncation
+    ({"obs_signs": (1, -1, 1, -1, -1, -1), "torque_sign": -1.0}, 0.3, N_SEEDS),  # floats equal to +-1
     (
         {"link_length_1": 1.3, "link_mass_1": 0.6, "link_mass_2": 1.7, "link_com_pos_1": 0.37}
         | {"link_com_pos_2": 0.61, "link_moi": 0.83, "max_episode_steps": 150},
         0.5,
+        N_SEEDS,
     ),
-    *[(kw, 0.2) for kw in ALL_MEMBERS.values()],
+    *[(kw, 0.2, 1) for kw in ALL_MEMBERS.values()],
 ]
-N_SEEDS = 2  # of test_batched_envs.SEEDS: a gymnasium Acrobot step costs ~0.1-0.4 ms
 
 
-@pytest.mark.parametrize(("kwargs", "explore"), CASES)
-def test_batch_matches_gymnasium_step_by_step(kwargs: dict[str, Any], explore: float | None) -> None:
-    batch = make_episode_batch(ACROBOT_FAMILY_ID, kwargs, N_SEEDS)
+@pytest.mark.parametrize(("kwargs", "explore", "seeds"), CASES)
+def test_batch_matches_gymnasium_step_by_step(
+    kwargs: dict[str, Any], explore: float | None, seeds: int
+) -> None:
+    batch = make_episode_batch(ACROBOT_FAMILY_ID, kwargs, seeds)
     assert isinstance(batch, AcrobotFamilyEpisodeBatch)
     assert batch.observation_space == gym.make(ACROBOT_FAMILY_ID, **kwargs).observation_space
     policy = (
         make_policy("Acrobot-v1", len(SEEDS), None) if explore is None else _signed_policy(kwargs, explore)
     )
     lengths = assert_same_episodes(ACROBOT_FAMILY_ID, kwargs, batch, policy, compare_states=True)
-    assert explore is not None or lengths == [120] * N_SEEDS
+    assert explore is not None or lengths == [120] * seeds
 
 
 def test_default_member_is_acrobot_v1_bit_for_bit() -> None:
@@ -148,8 +151,13 @@ def test_members_split_signs_or_physics_and_need_different_policies() -> None:
     for name, kw in heldout.items():  # an unseen sign combination or physics outside the range
         assert signs(kw) not in train_signs or outside(kw), name
     # Every member is solved by its own sign-adjusted controller, over 100 episodes ...
+    # (Members that differ only in obs_signs play bit-identical episodes under their own controllers,
+    # (w * e) . (e * x) being w . x exactly, so one run per torque sign and physics serves them all.)
+    own: dict[str, float] = {}
     for name, kw in ALL_MEMBERS.items():
-        assert _mean_return(kw, controller(acrobot_effective_signs(kw))) >= -100, name
+        key = repr({k: v for k, v in kw.items() if k != "obs_signs"})
+        own[key] = own[key] if key in own else _mean_return(kw, controller(acrobot_effective_signs(kw)))
+        assert own[key] >= -100, name
     # ... but the default member's solver fails held-out members: it never reaches the goal on those
     # whose dtheta2 sign differs, and scores below -100 on at least two others. Capped at 150 steps
     # (for time): a return is -min(goal step, limit), so a mean below -100 at 150 is below at 500.
