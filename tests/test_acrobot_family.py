@@ -34,7 +34,12 @@ from rein2_tiers.inner.acrobot_family import (
     acrobot_training_members,
 )
 from rein2_tiers.inner.acrobot_physics import ACROBOT_ENV_ATTRS, ACROBOT_PARAM_NAMES, ACROBOT_V1
-from rein2_tiers.inner.batch import AcrobotEpisodeBatch, AcrobotFamilyEpisodeBatch, make_episode_batch
+from rein2_tiers.inner.batch import (
+    AcrobotEpisodeBatch,
+    AcrobotFamilyEpisodeBatch,
+    lowest_return,
+    make_episode_batch,
+)
 from rein2_tiers.paper_values import SOLVE_THRESHOLD
 
 # benchmarks/acrobot_controller.py's linear swing-up controller for Acrobot-v1 (torque +1 when
@@ -103,6 +108,10 @@ def test_registered_like_acrobot_v1_with_physics_kwargs() -> None:
         assert getattr(AcrobotFamilyEnv(), attr) == getattr(AcrobotEnv, attr) == getattr(ACROBOT_V1, name)
     assert REFERENCE_SCORES[ACROBOT_FAMILY_ID] == REFERENCE_SCORES["Acrobot-v1"]
     assert SOLVE_THRESHOLD[ACROBOT_FAMILY_ID] == -100.0
+    assert (
+        lowest_return(ACROBOT_FAMILY_ID, {}) == -500
+        and lowest_return(ACROBOT_FAMILY_ID, {"max_episode_steps": 9}) == -9
+    )
 
 
 @pytest.mark.parametrize(
