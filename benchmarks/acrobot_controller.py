@@ -13,7 +13,8 @@ asserts the same claims.
 ``--fit``: CMA-ES (``cma``, popsize 10, sigma0 0.5, seed 1, 25 generations) over ``(w, b)`` from
 ``w = dtheta1 * 0.1 + dtheta2``, fitness = the mean over Acrobot-v1 and three heavier variants
 (``link_mass_2`` 1.25, ``link_moi`` 1.25, ``link_length_1`` 1.15) of 20 episodes each (fresh seeds
-per generation from ``default_rng(0)``); ``BASE`` is its final mean, rounded to two decimals.
+per generation from ``default_rng(0)``); ``BASE`` is its final mean
+``(1.176, 0.989, -1.15, -1.274, -1.006, 2.799, 0.117)`` rounded to two decimals (-1.006 to -1.0).
 """
 
 from __future__ import annotations
