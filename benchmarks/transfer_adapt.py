@@ -35,9 +35,8 @@ from stable_baselines3 import PPO
 ROOT = Path(__file__).resolve().parents[1]
 
 from rein2_tiers.evaluation import make_backend
-from rein2_tiers.inner.family import hard_heldout_members
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
-from rein2_tiers.transfer.build import load_transfer
+from rein2_tiers.transfer.build import family, load_transfer
 
 CONFIG = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 
@@ -63,6 +62,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--screen", type=int, default=2, help="screening episodes a candidate must pass")
     parser.add_argument("--fallback", action="store_true", help="after the candidates, the old repair")
     parser.add_argument("--budget", type=int, default=2000)
+    parser.add_argument("--target", type=int, default=2000, help="the summary's 'solved within' steps")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument(
         "--against", type=Path, help="a transfer_race.py --study dir: break-even vs its contestants"
@@ -76,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     cfg = load_transfer(args.config)
     backend = make_backend("vector")
-    members = hard_heldout_members()
+    members = family(cfg).heldout()  # the family of the config's template leaf
     names = args.members or list(members)
     rows: list[dict[str, Any]] = []
     for seed in args.seeds:
@@ -93,21 +93,21 @@ def main(argv: Sequence[str] | None = None) -> None:
             rows.append(r)
             print(name, seed, r["steps"], r["how"], f"zero-shot {r['zero_shot_score']:.1f}", flush=True)
     backend.close()
-    summary(tag(adapt, args.budget), rows, args.budget)
+    summary(tag(adapt, args.budget), rows, args.budget, args.target)
     if args.against and args.tops is not None:
         print(break_even(rows, args.against, args.tops, args.budget))
 
 
-def summary(name: str, rows: Sequence[dict[str, Any]], budget: int) -> None:
-    """Solved within 2 000 and within the budget, how, median steps (unsolved = budget), confirmations."""
+def summary(name: str, rows: Sequence[dict[str, Any]], budget: int, target: int = 2000) -> None:
+    """Solved within ``target`` and the budget, how, median steps (unsolved = budget), confirmations."""
     steps = [r["steps"] for r in rows]
-    within = sum(s is not None and s <= 2000 for s in steps)
+    within = sum(s is not None and s <= target for s in steps)
     solved = sum(s is not None for s in steps)
     how = {h: sum(r["how"] == h for r in rows) for h in ("zero-shot", "candidate", "continued")}
     median = float(np.median([budget if s is None else s for s in steps]))
     confirms = sum(len(r["confirmations"]) for r in rows)
     print(
-        f"{name}: {len(rows)} races; solved <= 2000: {within}/{len(rows)}; "
+        f"{name}: {len(rows)} races; solved <= {target}: {within}/{len(rows)}; "
         f"<= {budget}: {solved}/{len(rows)}; "
         f"how {how}; median steps {median:,.0f}; confirmations {confirms}",
         flush=True,

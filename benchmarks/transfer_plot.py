@@ -29,6 +29,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("root", type=Path)
     parser.add_argument("--variants", nargs="+", required=True)
     parser.add_argument("--out", default="docs/img/transfer")
+    parser.add_argument("--threshold", type=float, default=475.0, help="the family's solve threshold (line)")
     args = parser.parse_args(argv)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -38,7 +39,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             x = np.array([float(r["inner_steps"]) for r in rows])[9:] / 1e6
             y = np.convolve([float(r["mean"]) for r in rows], np.ones(10) / 10, mode="valid")  # trailing 10
             ax.plot(x, y, color=colour, alpha=0.7, label=variant if i == 0 else None)
-    ax.axhline(475, color="grey", ls=":", lw=1)
+    ax.axhline(args.threshold, color="grey", ls=":", lw=1)
     ax.set_xlabel("pre-training inner steps (millions, probes included)")
     ax.set_ylabel("generated-agent score, mean over training members")
     ax.legend()
@@ -57,7 +58,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             ax.scatter(xs, ys, s=14, color=colours[k], label=variant if j == 0 else None)
     held = sum(1 for name in names if trials[0]["members"][name]["group"] == "held_out")
     ax.axvline(held - 0.5, color="black", lw=1)
-    ax.axhline(475, color="grey", ls=":", lw=1)
+    ax.axhline(args.threshold, color="grey", ls=":", lw=1)
     ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=8)
     ax.set_ylabel("zero-shot score, 100 episodes")
     ax.set_title("held-out members (left of the line) and training members; one dot per seed")

@@ -1,16 +1,21 @@
-"""The race on a new task: inner-env steps on it to a first agent confirmed >= 475 on 100 fresh episodes.
+"""The race on a new task: inner-env steps on it to a first agent confirmed a solver on 100 fresh episodes.
 
     python benchmarks/transfer_race.py --seed 17 --member '{"force_sign": -1, "length": 0.9}'
     python benchmarks/transfer_race.py --seed 17 --member mirror --budget 50000 --json out.json
     python benchmarks/transfer_race.py --study 10 11 12 13 14 15 --budget 20000   # the held-out study
+    python benchmarks/transfer_race.py --probe-config configs/transfer/acrobot_conditioned_probe.yaml \
+        --descriptor-config none --tops benchmarks/results/transfer_acrobot_heldout --seed 17 --member NAME
 
-``--member``: a hard-family member's name or CartPoleFamily-v0 kwargs as JSON. ``--seed`` seeds the
+A solver scores >= the leaf env's ``reward_threshold`` (CartPole 475, Acrobot -100). The family is
+the probe config's template leaf's (``rein2_tiers.transfer.families``). ``--member``: a member's
+name or the family env's kwargs as JSON (CartPoleFamily-v0 by default). ``--seed`` seeds the
 leaf, the evaluation and confirmation episodes and the tops' fresh parts. Contestants (factory side;
 ``rein2_tiers.transfer.race``: zero-shot, then continuing as a two-tier REIN-2 run on the task):
 
 * ``probe_top`` / ``descriptor_top``: the trained conditioned tops (``--probe-top`` /
-  ``--descriptor-top``: zips of ``benchmarks/transfer_study.py``; default the held-out study's
-  top trained with seed 10). Their pre-training cost (inner steps) is printed beside them.
+  ``--descriptor-top``: zips of ``benchmarks/transfer_study.py``; default the ``--tops`` study's
+  top trained with seed 10; ``--descriptor-config none``: no descriptor top). Their pre-training
+  cost (inner steps) is printed beside them.
 * ``probe_top_adapt``: the probe top with the cheap adaptation (``rein2_tiers.transfer.adapt``:
   screened candidates from its own policy after a failed zero-shot agent, then the repair).
 * ``untrained_top``: the probe top's config, its top fresh (seeded by ``--seed``).
@@ -22,7 +27,8 @@ Charged: the probe, every screening episode of a continuing top. Not charged (co
 (RL Zoo settings of ``benchmarks/race.py``) and the domain-randomised PPO of
 ``benchmarks/one_agent.py`` zero-shot (``drppo_zero``) and fine-tuned (``drppo_ft``); their column
 is ``confirmed_charged_steps`` (own env steps plus every 10-episode checkpoint before the
-confirmation), the DR policy's pre-training beside it.
+confirmation), the DR policy's pre-training beside it. They are CartPole-only: on another
+family they are skipped (said on stdout).
 """
 
 from __future__ import annotations
@@ -46,13 +52,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
-from rein2_tiers.inner.family import hard_heldout_members
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
-from rein2_tiers.transfer.build import load_transfer, resolve
+from rein2_tiers.transfer.build import family, load_transfer, resolve
 from rein2_tiers.transfer.race import race_top
 
 STUDY = ROOT / "benchmarks" / "results" / "transfer_heldout"
 CONFIGS = ROOT / "configs" / "transfer"
+PROBE_CONFIG = CONFIGS / "factory_conditioned_probe.yaml"
+DESCRIPTOR_CONFIG = CONFIGS / "factory_conditioned_descriptor.yaml"
 
 
 def _top(path: Path) -> tuple[Any, int | None]:
@@ -62,22 +69,35 @@ def _top(path: Path) -> tuple[Any, int | None]:
     return PPO.load(path, device="cpu"), cost
 
 
-def race(member: Any, seed: int, budget: int, probe_top: Path, descriptor_top: Path) -> dict[str, Any]:
-    """Every factory-side contestant on one new task; one result dict per contestant."""
-    kwargs = resolve(member)
+def race(
+    member: Any,
+    seed: int,
+    budget: int,
+    probe_top: Path,
+    descriptor_top: Path,
+    probe_config: Path = PROBE_CONFIG,
+    descriptor_config: Path | None = DESCRIPTOR_CONFIG,
+) -> dict[str, Any]:
+    """Every factory-side contestant on one new task; one result dict per contestant.
+
+    The family (members, threshold) is ``probe_config``'s; ``descriptor_config`` None: no descriptor top.
+    """
+    probe_cfg = load_transfer(probe_config)
+    kwargs = resolve(member, family(probe_cfg).env_id)
     backend = make_backend("vector")
-    probe_cfg = load_transfer(CONFIGS / "factory_conditioned_probe.yaml")
     contestants: dict[str, tuple[Any, Any, int | None]] = {}
-    for name, cfg_name, path in (
-        ("probe_top", "probe", probe_top),
-        ("descriptor_top", "descriptor", descriptor_top),
+    for name, cfg_path, path in (
+        ("probe_top", probe_config, probe_top),
+        ("descriptor_top", descriptor_config, descriptor_top),
     ):
-        if path.is_file():
+        if cfg_path is not None and path.is_file():
             model, cost = _top(path)
-            contestants[name] = (load_transfer(CONFIGS / f"factory_conditioned_{cfg_name}.yaml"), model, cost)
+            contestants[name] = (load_transfer(cfg_path), model, cost)
     contestants["untrained_top"] = (probe_cfg, None, 0)
     contestants["two_tier"] = (probe_cfg.model_copy(update={"context": "zeros"}), None, 0)
-    out: dict[str, Any] = {"member": kwargs, "seed": seed, "budget": budget, "results": {}}
+    threshold = family(probe_cfg).threshold
+    out: dict[str, Any] = {"member": kwargs, "seed": seed, "budget": budget, "threshold": threshold}
+    out["results"] = {}
     for name, (cfg, model, cost) in contestants.items():
         start = time.time()
         result = race_top(cfg, model, kwargs, seed, budget, backend).as_dict()
@@ -106,16 +126,26 @@ def baseline(algo: str, member: Any, seed: int, budget: int, every: int) -> dict
     }
 
 
-def study(seeds: Sequence[int], budget: int, out: Path) -> None:
-    """Every held-out member x seed; the tops trained with that seed (``transfer_study.py``)."""
+def study(
+    seeds: Sequence[int],
+    budget: int,
+    out: Path,
+    tops_dir: Path = STUDY,
+    probe_config: Path = PROBE_CONFIG,
+    descriptor_config: Path | None = DESCRIPTOR_CONFIG,
+) -> None:
+    """Every held-out member x seed; the tops trained with that seed (``transfer_study.py``
+    variants ``probe`` and ``descriptor`` under ``tops_dir``)."""
     out.mkdir(parents=True, exist_ok=True)
     for seed in seeds:
-        for name in hard_heldout_members():
+        for name in family(load_transfer(probe_config)).heldout():
             path = out / f"{name}_seed{seed}.json"
             if path.exists():
                 continue
-            tops = [STUDY / v / "models" / f"seed{seed}.zip" for v in ("probe", "descriptor")]
-            result = race(name, seed, budget, *tops)
+            probe_top, descriptor_top = (
+                tops_dir / v / "models" / f"seed{seed}.zip" for v in ("probe", "descriptor")
+            )
+            result = race(name, seed, budget, probe_top, descriptor_top, probe_config, descriptor_config)
             result["name"] = name
             path.write_text(json.dumps(result, indent=1))
             steps = {k: r["steps"] for k, r in result["results"].items()}
@@ -134,10 +164,15 @@ def main(argv: Sequence[str] | None = None) -> None:
         help="instead: every held-out member x these seeds, each with the tops trained with its seed, "
         "into --out (finished races are skipped)",
     )
-    parser.add_argument("--out", type=Path, default=STUDY / "race")
+    parser.add_argument("--out", type=Path, help="--study: where the races go (default: --tops/race)")
     parser.add_argument("--budget", type=int, default=50_000, help="inner steps per contestant")
-    parser.add_argument("--probe-top", type=Path, default=STUDY / "probe" / "models" / "seed10.zip")
-    parser.add_argument("--descriptor-top", type=Path, default=STUDY / "descriptor" / "models" / "seed10.zip")
+    parser.add_argument("--tops", type=Path, default=STUDY, help="a transfer_study.py --out dir")
+    parser.add_argument("--probe-top", type=Path, help="default: --tops/probe/models/seed10.zip")
+    parser.add_argument("--descriptor-top", type=Path, help="default: --tops/descriptor/models/seed10.zip")
+    parser.add_argument("--probe-config", type=Path, default=PROBE_CONFIG, help="the probe tops' config")
+    parser.add_argument(
+        "--descriptor-config", default=str(DESCRIPTOR_CONFIG), help="the descriptor top's config, or 'none'"
+    )
     parser.add_argument("--json", type=Path, help="also write the results here")
     parser.add_argument(
         "--baselines",
@@ -148,22 +183,31 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--every", type=int, default=500, help="baselines: env steps between checkpoints")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
+    desc_cfg = None if args.descriptor_config.lower() == "none" else Path(args.descriptor_config)
     if args.study:
-        study(args.study, args.budget, args.out)
+        study(args.study, args.budget, args.out or args.tops / "race", args.tops, args.probe_config, desc_cfg)
         return
     if args.seed is None or args.member is None:
         parser.error("give --seed and --member (or --study SEED ...)")
     member = json.loads(args.member) if args.member.lstrip().startswith("{") else args.member
+    probe_top = args.probe_top or args.tops / "probe" / "models" / "seed10.zip"
+    descriptor_top = args.descriptor_top or args.tops / "descriptor" / "models" / "seed10.zip"
     try:
-        out = race(member, args.seed, args.budget, args.probe_top, args.descriptor_top)
+        out = race(member, args.seed, args.budget, probe_top, descriptor_top, args.probe_config, desc_cfg)
     except Rein2Error as err:
         raise SystemExit(f"transfer_race: {err}") from None
-    print(f"new task {json.dumps(out['member'])}, seed {args.seed}, budget {args.budget} inner steps")
+    print(
+        f"new task {json.dumps(out['member'])}, seed {args.seed}, budget {args.budget} inner steps, "
+        f"solver >= {out['threshold']:g} on 100 fresh episodes"
+    )
     print(f"{'contestant':<16} {'steps to solver':>16} {'how':>10} {'zero-shot':>10} {'pre-training':>13}")
     for name, r in out["results"].items():
         steps = "-" if r["steps"] is None else f"{r['steps']:,}"
         pre = "-" if r["pretrain_inner_steps"] is None else f"{r['pretrain_inner_steps']:,}"
         print(f"{name:<16} {steps:>16} {r['how']:>10} {r['zero_shot_score']:>10.1f} {pre:>13}")
+    if args.baselines and family(load_transfer(args.probe_config)).env_id != "CartPoleFamily-v0":
+        print(f"baselines {', '.join(args.baselines)}: skipped (transfer_baselines.py is CartPole-only)")
+        args.baselines = []
     for algo in args.baselines:
         r = baseline(algo, member, args.seed, args.budget, args.every)
         out["results"][algo] = r

@@ -5,7 +5,8 @@
         --race benchmarks/results/transfer_heldout/race
 
 Zero-shot table: per variant, over its seeds, the held-out members' 100-episode scores (mean, and
-how many member x seed pairs reach 475) and the training members'. Race table (``--race``: the JSON
+how many member x seed pairs reach the solve threshold: the trial's ``threshold``, 475 for the
+CartPole files written before it was recorded) and the training members'. Race table (``--race``: the JSON
 files of ``transfer_race.py --json``): per contestant, the share of member x seed pairs with a
 confirmed solver within 2 000 inner steps and within the budget, and the median steps.
 """
@@ -21,7 +22,13 @@ from pathlib import Path
 import numpy as np
 
 THRESHOLD = 475.0
+"""CartPole's: the solve threshold of a trial that does not record its own."""
 TARGET = 2_000
+
+
+def threshold_of(trial: dict) -> float:
+    """A trial's solve threshold (its family's ``reward_threshold``)."""
+    return float(trial.get("threshold", THRESHOLD))
 
 
 def zero_shot_table(root: Path) -> list[str]:
@@ -37,8 +44,10 @@ def zero_shot_table(root: Path) -> list[str]:
             continue
         cells = []
         for group in ("held_out", "training"):
-            scores = [m["score"] for t in trials for m in t["members"].values() if m["group"] == group]
-            cells += [f"{np.mean(scores):.1f}", f"{sum(s >= THRESHOLD for s in scores)}/{len(scores)}"]
+            members = [(m, threshold_of(t)) for t in trials for m in t["members"].values()]
+            pairs = [(m["score"], th) for m, th in members if m["group"] == group]
+            solved = sum(s >= th for s, th in pairs)
+            cells += [f"{np.mean([s for s, _ in pairs]):.1f}", f"{solved}/{len(pairs)}"]
         seeds = ", ".join(str(t["seed"]) for t in trials)
         pre = np.mean([t["pretrain_inner_steps"] for t in trials])
         lines.append(f"| {variant.name} | {seeds} | {pre:,.0f} | " + " | ".join(cells) + " |")
@@ -54,7 +63,8 @@ def per_member_table(root: Path, variant: str) -> list[str]:
     lines.append("|---|---|---|" + "---|" * len(seeds))
     for name, m in trials[0]["members"].items():
         scores = " | ".join(f"{t['members'][name]['score']:.1f}" for t in trials)
-        lines.append(f"| {name} | {m['group']} | {tuple(m['signs'])} | {scores} |")
+        signs = tuple(m["signs"]) if "signs" in m else "-"
+        lines.append(f"| {name} | {m['group']} | {signs} | {scores} |")
     return lines
 
 

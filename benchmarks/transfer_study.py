@@ -1,10 +1,12 @@
-"""Train a conditioned top on the hard family's training members; score it zero-shot on every member.
+"""Train a conditioned top on a family's training members; score it zero-shot on every member.
 
 Per seed S: the top (``configs/transfer/factory_conditioned_<context>.yaml``, optionally varied with
 ``--top-arch`` / ``--log-std`` / ``--lr-k``) trains ``--meta-steps`` meta-steps (summed over the
 training members) with seed S; then, for each member (held-out and training), its deterministic
 action on that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
-cross-seed), scored on 100 fresh episodes. Results, per trial, under ``--out/<variant>/``:
+cross-seed), scored on 100 fresh episodes. The family (its members, its solve threshold) is the
+template leaf's env's (``rein2_tiers.transfer.families``: CartPoleFamily-v0, AcrobotFamily-v0).
+Results, per trial, under ``--out/<variant>/``:
 ``seed<S>.json`` (scores, pre-training inner steps, seconds), ``seed<S>.csv`` (the training curve:
 meta-steps, inner steps, each task's generated-agent score) and ``models/seed<S>.zip`` (the top,
 for ``benchmarks/transfer_race.py``). A finished trial is skipped.
@@ -31,9 +33,8 @@ import numpy as np
 import torch
 
 from rein2_tiers.evaluation import make_backend
-from rein2_tiers.inner.family import effective_signs, hard_heldout_members, hard_training_members
-from rein2_tiers.transfer.build import TransferConfig, leaf_of, load_transfer, score
-from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS, THRESHOLD
+from rein2_tiers.transfer.build import TransferConfig, family, leaf_of, load_transfer, score
+from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS
 from rein2_tiers.transfer.train import generate, train_top, write_rows
 
 CROSS_SEED = 1000
@@ -57,13 +58,16 @@ def varied(
 def zero_shot(cfg: TransferConfig, model: Any, seed: int, backend: Any) -> dict[str, dict[str, Any]]:
     """Every member's zero-shot agent (leaf seed ``seed + CROSS_SEED``) on 100 fresh episodes."""
     out: dict[str, dict[str, Any]] = {}
-    groups = {"held_out": hard_heldout_members(), "training": hard_training_members()}
+    fam = family(cfg)
+    groups = {"held_out": fam.heldout(), "training": fam.training()}
     for group, members in groups.items():
         for name, kwargs in members.items():
             weights, cost, env = generate(cfg, model, kwargs, seed + CROSS_SEED, backend)
             rng = np.random.default_rng([seed, 0x25, len(out)])
             mean, _ = score(backend, leaf_of(env), weights, rng.integers(*CONFIRM_SEEDS, CONFIRM_EPISODES))
-            out[name] = {"group": group, "score": mean, "probe_steps": cost, "signs": effective_signs(kwargs)}
+            out[name] = {"group": group, "score": mean, "probe_steps": cost}
+            if fam.signs is not None:
+                out[name]["signs"] = fam.signs(kwargs)
     return out
 
 
@@ -87,6 +91,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     out = Path(args.out) / variant
     (out / "models").mkdir(parents=True, exist_ok=True)
     backend = make_backend("vector")
+    threshold = family(cfg).threshold
     for seed in args.seeds:
         path = out / f"seed{seed}.json"
         if path.exists():
@@ -111,7 +116,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             "pretrain_inner_steps": record.inner_steps,
             "train_last_mean": record.rows[-1]["mean"],
             "held_out_mean": float(np.mean(held)),
-            "held_out_solved": int(sum(s >= THRESHOLD for s in held)),
+            "held_out_solved": int(sum(s >= threshold for s in held)),
+            "threshold": threshold,
             "held_out_n": len(held),
             "members": members,
             "seconds": time.time() - start,

@@ -26,7 +26,7 @@ import torch
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.transfer.build import TransferConfig, leaf_of, score, weights_for
-from rein2_tiers.transfer.race import CONFIRM_SEEDS, THRESHOLD, RaceResult, continue_race, start_race
+from rein2_tiers.transfer.race import CONFIRM_SEEDS, RaceResult, continue_race, start_race
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -93,7 +93,7 @@ def race_adaptive(
             if charged > budget:  # the episode that crossed the budget cannot count
                 result.charged, result.confirmations = charged, list(confirm.scores)
                 return result
-            if mean < THRESHOLD:
+            if mean < confirm.threshold:
                 passed = False
                 break
         if passed and confirm(weights):

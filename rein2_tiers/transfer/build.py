@@ -25,8 +25,8 @@ from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.evaluation.base import EvalJob
 from rein2_tiers.hierarchy import roots
-from rein2_tiers.inner.family import cartpole_variants, hard_heldout_members, hard_training_members
 from rein2_tiers.learners.sb3 import build_model
+from rein2_tiers.transfer.families import TaskFamily, family_of
 from rein2_tiers.transfer.vec import ContextVecEnv
 from rein2_tiers.wiring import build_system, derived_seed
 
@@ -64,16 +64,30 @@ def load_transfer(path: str | Path) -> TransferConfig:
         raise ConfigError(where, first["msg"]) from None
 
 
-def known_members() -> dict[str, dict[str, Any]]:
-    """Every named member: the physics variants (the easy case) and the hard family's members."""
-    return {**cartpole_variants(), **hard_training_members(), **hard_heldout_members()}
+def leaf_env_id(run: RunConfig) -> str:
+    """The template leaf's env id (it names the task family)."""
+    leaves = [n for n in run.hierarchy.nodes if n.env is not None]
+    if len(leaves) != 1 or leaves[0].env is None:
+        raise ConfigError("run.hierarchy", "a conditioned top's template has one meta-learner and one leaf")
+    return leaves[0].env.id
 
 
-def resolve(member: Member) -> dict[str, Any]:
-    """The env kwargs of a member given by name or as kwargs."""
+def family(cfg: TransferConfig) -> TaskFamily:
+    """The task family of a transfer config (from its template leaf's env id)."""
+    return family_of(leaf_env_id(cfg.run))
+
+
+def known_members(env_id: str = "CartPoleFamily-v0") -> dict[str, dict[str, Any]]:
+    """Every named member of ``env_id``'s family (CartPole: the physics variants, the easy case,
+    and the hard family's members)."""
+    return family_of(env_id).named()
+
+
+def resolve(member: Member, env_id: str = "CartPoleFamily-v0") -> dict[str, Any]:
+    """The env kwargs of a member of ``env_id``'s family given by name or as kwargs."""
     if isinstance(member, Mapping):
         return dict(member)
-    named = known_members()
+    named = known_members(env_id)
     if member not in named:
         raise ConfigError("members", f"unknown member {member!r}; known: {', '.join(named)}")
     return dict(named[member])
@@ -110,7 +124,8 @@ def conditioned_env(
     venv = task_envs(cfg, tasks, seed, backend)
     if cfg.context == "zeros":
         return venv
-    return ContextVecEnv(venv, tasks, cfg.context, probe_steps=cfg.probe_steps)
+    env_id = family(cfg).env_id
+    return ContextVecEnv(venv, tasks, cfg.context, env_id=env_id, probe_steps=cfg.probe_steps)
 
 
 def build_top(cfg: TransferConfig, env: ContextVecEnv | OuterVecEnv, seed: int) -> BaseAlgorithm:
@@ -160,7 +175,9 @@ __all__ = [
     "TransferConfig",
     "build_top",
     "conditioned_env",
+    "family",
     "known_members",
+    "leaf_env_id",
     "leaf_of",
     "load_transfer",
     "resolve",

@@ -1,4 +1,7 @@
-"""The factory side of the race on a new task: inner steps to a first agent confirmed >= 475.
+"""The factory side of the race on a new task: inner steps to a first agent confirmed a solver.
+
+A solver scores >= the leaf env's ``reward_threshold`` (``transfer.families.solve_threshold``:
+CartPole 475, Acrobot -100) on 100 fresh episodes.
 
 ``race_top`` gives one top (trained, untrained, or the plain two-tier meta-learner: context
 ``zeros``) one new task and a budget of inner steps on it:
@@ -29,12 +32,14 @@ from stable_baselines3.common.callbacks import BaseCallback
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.transfer.build import TransferConfig, build_top, conditioned_env, leaf_of, score, weights_for
+from rein2_tiers.transfer.families import solve_threshold
 from rein2_tiers.transfer.vec import ContextVecEnv
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
 THRESHOLD = 475.0
+"""CartPole's solve threshold (every race reads its leaf env's own: ``_Confirmer.threshold``)."""
 CONFIRM_EPISODES = 100
 CONFIRM_SEEDS = (2**30 + 2**29, 2**31 - 1)
 
@@ -61,6 +66,7 @@ class _Confirmer:
 
     def __init__(self, backend: Backend, env: Any, seed: int) -> None:
         self.backend, self.leaf = backend, leaf_of(env)
+        self.threshold = solve_threshold(str(self.leaf.env_id))
         self.rng = np.random.default_rng([seed, 0xC0F1])
         self.scores: list[float] = []
 
@@ -68,7 +74,7 @@ class _Confirmer:
         seeds = self.rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
         mean, _ = score(self.backend, self.leaf, weights, seeds)
         self.scores.append(mean)
-        return mean >= THRESHOLD
+        return mean >= self.threshold
 
 
 class _Continue(BaseCallback):
@@ -85,7 +91,7 @@ class _Continue(BaseCallback):
         ((leaf, screened),) = info["scores"].items()
         if self.charged > self.budget:  # the step that crossed the budget cannot count
             return False
-        if screened >= THRESHOLD and self.confirm(info["generated"][leaf]):
+        if screened >= self.confirm.threshold and self.confirm(info["generated"][leaf]):
             self.solved_at = self.charged
             return False
         return self.charged < self.budget

@@ -18,7 +18,14 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from rein2_tiers.evaluation import Backend
-from rein2_tiers.transfer.build import TransferConfig, build_top, conditioned_env, resolve, weights_for
+from rein2_tiers.transfer.build import (
+    TransferConfig,
+    build_top,
+    conditioned_env,
+    family,
+    resolve,
+    weights_for,
+)
 from rein2_tiers.transfer.vec import ContextVecEnv
 
 if TYPE_CHECKING:
@@ -48,7 +55,7 @@ def train_top(
     cfg: TransferConfig, seed: int, meta_steps: int, backend: Backend, log: str | Path | None = None
 ) -> tuple[BaseAlgorithm, Record]:
     """The top trained for ``meta_steps`` (summed over the tasks) on ``cfg.members``, and its record."""
-    tasks = [resolve(m) for m in cfg.members]
+    tasks = [resolve(m, family(cfg).env_id) for m in cfg.members]
     env = conditioned_env(cfg, tasks, seed, backend)
     env.seed(seed)
     model = build_top(cfg, env, seed)

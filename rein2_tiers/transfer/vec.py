@@ -40,7 +40,7 @@ class ContextVecEnv(VecEnvWrapper):
     ) -> None:
         if len(tasks) != venv.num_envs:
             raise ValueError(f"{len(tasks)} tasks for {venv.num_envs} outer envs")
-        size = context_size(mode)
+        size = context_size(mode, env_id)
         space = gym.spaces.Box(-CONTEXT_BOUND, CONTEXT_BOUND, (size,), np.float32)
         super().__init__(venv, observation_space=space)
         self.tasks = [dict(t) for t in tasks]
@@ -56,7 +56,7 @@ class ContextVecEnv(VecEnvWrapper):
     def context(self, i: int) -> np.ndarray:
         """Task i's context now (a probe runs and its steps wait to be charged)."""
         if self.mode == "descriptor":
-            return descriptor(self.tasks[i])
+            return descriptor(self.tasks[i], self.env_id)
         features, steps = probe(
             self.env_id, self.tasks[i], int(self.rng.integers(SEED_HIGH)), self.probe_steps
         )
