@@ -21,6 +21,15 @@ import gymnasium as gym
 import numpy as np
 
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.inner.acrobot_family import (
+    ACROBOT_FAMILY_ID,
+    ACROBOT_TRANSFORM_NAMES,
+    acrobot_descriptor,
+    acrobot_effective_signs,
+    acrobot_heldout_members,
+    acrobot_training_members,
+)
+from rein2_tiers.inner.acrobot_physics import ACROBOT_PARAM_NAMES
 from rein2_tiers.inner.family import (
     TRANSFORM_NAMES,
     cartpole_variants,
@@ -82,7 +91,25 @@ CARTPOLE = TaskFamily(
     signs=effective_signs,
 )
 
-FAMILIES: dict[str, TaskFamily] = {CARTPOLE.env_id: CARTPOLE}
+# Acrobot-v1's observation change over each probe phase (k = 5; torque +1 then -1), magnitudes averaged
+# over reset seeds 0-199 on AcrobotFamily-v0's default member (= Acrobot-v1): (cos1, sin1, cos2, sin2,
+# dtheta1, dtheta2) for the first phase, then the second. The cosines move at second order (small scales).
+ACROBOT_PROBE_SCALE = np.array(
+    [0.012, 0.17, 0.11, 0.45, 0.11, 0.33, 0.043, 0.49, 0.15, 1.12, 0.28, 1.43], np.float64
+)
+
+ACROBOT = TaskFamily(
+    env_id=ACROBOT_FAMILY_ID,
+    training=acrobot_training_members,
+    heldout=acrobot_heldout_members,
+    descriptor=acrobot_descriptor,
+    descriptor_size=1 + 6 + len(ACROBOT_PARAM_NAMES),
+    kwarg_names=frozenset({*ACROBOT_PARAM_NAMES, *ACROBOT_TRANSFORM_NAMES, "max_episode_steps"}),
+    probe_scale=ACROBOT_PROBE_SCALE,
+    signs=acrobot_effective_signs,
+)
+
+FAMILIES: dict[str, TaskFamily] = {CARTPOLE.env_id: CARTPOLE, ACROBOT.env_id: ACROBOT}
 
 
 def bare_id(env_id: str) -> str:
@@ -115,6 +142,7 @@ def check_kwargs(family: TaskFamily, kwargs: Mapping[str, Any]) -> None:
 
 
 __all__ = [
+    "ACROBOT",
     "CARTPOLE",
     "FAMILIES",
     "TaskFamily",
