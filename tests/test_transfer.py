@@ -15,6 +15,7 @@ from rein2_tiers.transfer.build import (
     TransferConfig,
     build_top,
     conditioned_env,
+    family,
     leaf_of,
     load_transfer,
     resolve,
@@ -178,4 +179,5 @@ def test_the_race_command_prints_every_contestant(tmp_path, capsys) -> None:
 @pytest.mark.parametrize("path", sorted((ROOT / "configs" / "transfer").glob("*.yaml")), ids=lambda p: p.name)
 def test_bundled_transfer_configs_load(path: Path) -> None:
     cfg = load_transfer(path)
-    assert [resolve(m) for m in cfg.members] and cfg.run.hierarchy.edges[0].strategy.name == "full"
+    env_id = family(cfg).env_id  # the members are the template leaf's family's
+    assert [resolve(m, env_id) for m in cfg.members] and cfg.run.hierarchy.edges[0].strategy.name == "full"
