@@ -16,11 +16,12 @@ from stable_baselines3 import PPO
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
-from rein2_tiers.transfer.build import family, leaf_of, load_transfer, resolve, score
-from rein2_tiers.transfer.context import context_size
+from rein2_tiers.transfer.build import conditioned_env, family, leaf_of, load_transfer, resolve, score
+from rein2_tiers.transfer.context import context_size, descriptor, probe
 from rein2_tiers.transfer.families import family_of, solve_threshold
-from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS
+from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS, _Confirmer
 from rein2_tiers.transfer.train import generate
+from rein2_tiers.transfer.vec import ContextVecEnv
 
 HELDOUT = ROOT / "benchmarks" / "results" / "transfer_heldout"
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
@@ -64,3 +65,30 @@ def test_a_committed_cartpole_adaptation_race_reproduces(backend) -> None:
     committed = json.loads(path.read_text())
     r = race_adaptive(cfg, model, resolve("reversed-spin-weak"), 10, 20_000, backend, Adapt(fallback=True))
     assert {k: committed[k] for k in r.as_dict()} == r.as_dict()
+
+
+ACROBOT_YAML = ROOT / "configs" / "transfer" / "acrobot_conditioned_probe.yaml"
+
+
+def test_the_acrobot_probe_reads_its_signs() -> None:
+    base, steps = probe("AcrobotFamily-v0", {}, seed=3)
+    assert base.shape == (12,) and steps == 10 and context_size("probe", "AcrobotFamily-v0") == 12
+    # An observation flip multiplies that dimension's change exactly; torque +1 then -1 on the
+    # default member: sin2 rises then falls, dtheta2 likewise.
+    signs = [1, -1, 1, 1, 1, -1]
+    flipped, _ = probe("AcrobotFamily-v0", {"obs_signs": signs}, seed=3)
+    np.testing.assert_array_equal(flipped, base * np.tile(signs, 2).astype(np.float32))
+    np.testing.assert_array_equal(np.sign(base[[3, 5, 9, 11]]), [1, 1, -1, -1])
+    reversed_, _ = probe("AcrobotFamily-v0", {"torque_sign": -1}, seed=3)
+    np.testing.assert_array_equal(np.sign(reversed_[[3, 5, 9, 11]]), [-1, -1, 1, 1])
+    assert descriptor({"torque_sign": -1}, "AcrobotFamily-v0").shape == (13,)
+
+
+def test_an_acrobot_race_confirms_against_minus_100(backend) -> None:
+    cfg = load_transfer(ACROBOT_YAML)
+    assert family(cfg).threshold == -100.0 and len(cfg.members) == 12
+    env = conditioned_env(cfg, [resolve("acro-mirror", "AcrobotFamily-v0")], 3, backend)
+    assert isinstance(env, ContextVecEnv)
+    env.seed(3)
+    assert env.reset().shape == (1, 12) and env.pending.tolist() == [10]
+    assert _Confirmer(backend, env, 3).threshold == -100.0
