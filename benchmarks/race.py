@@ -187,6 +187,8 @@ REIN2 = {
     "rein2_ppo_wide": ("ppo", "linear_wide_best"),
     "rein2_a2c_wide": ("a2c", "linear_wide_best"),
 }
+# Further REIN-2 configs raced by name (``--rein2-config NAME=PATH``), e.g. variants in a study.
+EXTRA_REIN2: dict[str, Path] = {}
 ENV_STEM = {"CartPole-v1": "cartpole", "Acrobot-v1": "acrobot", "MountainCar-v0": "mountaincar"}
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ALGOS = ["ppo", "a2c", "dqn", "ars", "cmaes", "cmaes_linear", *REIN2]
@@ -239,6 +241,10 @@ class Referee:
         self.first_hit: int | None = None
         self.confirmed: int | None = None
         self.extra: dict[str, Any] = {}
+        # The referee's own episode steps, charged to no one but reported beside every algorithm's:
+        # its 10-episode checkpoints and its 100-episode confirmations, up to the confirmed solver.
+        self.check_steps = 0
+        self.confirm_steps = 0
 
     def due(self, steps: int) -> bool:
         return steps >= self.next
@@ -247,7 +253,9 @@ class Referee:
         while self.next <= steps:
             self.next += self.every
         seeds = self.eval_rng.integers(*EVAL_SEEDS, size=EVAL_EPISODES)
-        score = float(self.episodes.run(act, seeds)[0].mean())
+        returns, used = self.episodes.run(act, seeds)
+        self.check_steps += used
+        score = float(returns.mean())
         self.curve.append((steps, score))
         if self.log:
             print(f"  {self.log} {steps} steps: 10-episode mean {score:.1f}", file=sys.stderr, flush=True)
@@ -259,7 +267,9 @@ class Referee:
         if self.first_hit is None:
             self.first_hit = steps
         seeds = self.confirm_rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
-        score100 = float(self.episodes.run(act, seeds)[0].mean())
+        returns, used = self.episodes.run(act, seeds)
+        self.confirm_steps += used
+        score100 = float(returns.mean())
         self.confirmations.append({"env_steps": steps, "score_10": score, "score_100": score100})
         if self.log:
             print(f"  {self.log} {steps} steps: 100-episode mean {score100:.1f}", file=sys.stderr, flush=True)
@@ -376,27 +386,47 @@ def cmaes_run(
     return steps, {**hp, "popsize": int(es.popsize)}
 
 
+class CountingBackend:
+    """An evaluation backend that counts every inner-env step it runs (screening and re-checks alike)."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner, self.steps = inner, 0
+
+    def evaluate(self, jobs: Sequence[Any]) -> list[Any]:
+        results = self.inner.evaluate(jobs)
+        self.steps += sum(int(r.steps) for r in results)
+        return results
+
+    def close(self) -> None:
+        self.inner.close()
+
+
 class Rein2Referee(BaseCallback):
     """REIN-2 on the referee's clock: inner-env steps to the first generated agent confirmed a solver.
 
-    Every generated agent is screened by REIN-2 itself on N = 10 episodes (its reward, paid for in
-    inner steps); one whose screening mean reaches the threshold plays the referee's 100 fresh
-    episodes, like a baseline's 10-episode checkpoint hit. Every ``every`` inner steps the referee also
-    scores the best screened agent so far on 10 episodes, for the curve. Charged: every screening
-    episode (the outer env's ``inner_steps``); the training loop's own 20-episode re-checks of new
-    bests are not charged, as nothing here uses them.
+    Every generated agent is screened by REIN-2 itself on its N episodes (paid for in inner steps);
+    one whose screening mean reaches the threshold plays the referee's 100 fresh episodes, like a
+    baseline's 10-episode checkpoint hit. Every ``every`` inner steps the referee also scores the
+    best screened agent so far on 10 episodes, for the curve. Charged: every inner step the run's
+    evaluation backend plays, read from a :class:`CountingBackend` under it: the screening episodes
+    (the outer env's ``inner_steps``) and the training loop's re-checks of new bests (the rest).
     """
 
-    def __init__(self, referee: Referee, net: NumpyQNet, budget: int) -> None:
+    def __init__(self, referee: Referee, net: NumpyQNet, budget: int, counter: CountingBackend) -> None:
         super().__init__()
-        self.referee, self.net, self.budget = referee, net, budget
-        self.steps, self.best, self.best_flat = 0, -math.inf, None
-        self.solved = False
+        self.referee, self.net, self.budget, self.counter = referee, net, budget, counter
+        self.screen_steps, self.best, self.best_flat = 0, -math.inf, None
+        self.solved, self.charged = False, 0
+
+    @property
+    def steps(self) -> int:
+        """Every inner step played so far (the recorder's re-checks of this step included)."""
+        return self.counter.steps
 
     def _on_step(self) -> bool:
         try:
             for info in self.locals["infos"]:
-                self.steps += int(info["inner_steps"])
+                self.screen_steps += int(info["inner_steps"])
                 (score,) = info["scores"].values()
                 (flat,) = info["generated"].values()
                 if score > self.best:
@@ -407,7 +437,19 @@ class Rein2Referee(BaseCallback):
                 self.referee.check(self.steps, self.net.policy(self.best_flat))
         except Solved:
             self.solved = True
+        self.charged = self.steps  # the run's own steps so far (not its final check after the race)
         return not self.solved and self.steps < self.budget
+
+
+def rein2_config(algo: str, env_id: str) -> Path:
+    """The bundled config an ``rein2_*`` algo races with, or a ``--rein2-config`` one."""
+    if algo in EXTRA_REIN2:
+        return EXTRA_REIN2[algo]
+    meta_algo, formulation = REIN2[algo]
+    path = CONFIGS / f"{ENV_STEM[env_id]}_{meta_algo}_dqn_{formulation}.yaml"
+    if not path.is_file():
+        raise SystemExit(f"race: {algo} has no config for {env_id} ({path.relative_to(CONFIGS.parent)})")
+    return path
 
 
 def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) -> tuple[int, dict[str, Any]]:
@@ -416,13 +458,13 @@ def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) 
     import yaml
 
     from rein2_tiers.config import parse_config
+    from rein2_tiers.evaluation import make_backend
     from rein2_tiers.run import train
 
-    meta_algo, formulation = REIN2[algo]
-    path = CONFIGS / f"{ENV_STEM[env_id]}_{meta_algo}_dqn_{formulation}.yaml"
-    if not path.is_file():
-        raise SystemExit(f"race: {algo} has no config for {env_id} ({path.relative_to(CONFIGS.parent)})")
+    path = rein2_config(algo, env_id)
     data = yaml.safe_load(path.read_text())
+    if data["hierarchy"]["nodes"][1]["env"] != env_id:
+        raise SystemExit(f"race: {path} trains on {data['hierarchy']['nodes'][1]['env']}, not {env_id}")
     data["seed"] = seed
     data["evaluation"]["final_episodes"] = 1  # the referee scores the agents, not the run's final check
     data["train"].update(meta_steps=budget, log_formats=["csv"], progress_bar=False, checkpoint_every=budget)
@@ -431,10 +473,17 @@ def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) 
     n_in, n_out = int(env.observation_space.shape[0]), int(env.action_space.n)
     env.close()
     net = NumpyQNet([(n_out, n_in), (n_out,)])  # torch's Linear layout: the flat vector REIN-2 writes
-    callback = Rein2Referee(referee, net, budget)
-    with tempfile.TemporaryDirectory() as out:
-        train(parse_config(data), out_dir=out, callbacks={"meta": callback})
-    return callback.steps, {"config": str(path.relative_to(CONFIGS.parent)), "best_screen": callback.best}
+    counter = CountingBackend(make_backend(data["evaluation"].get("backend", "vector")))
+    callback = Rein2Referee(referee, net, budget, counter)
+    try:
+        with tempfile.TemporaryDirectory() as out:
+            train(parse_config(data), out_dir=out, backend=counter, callbacks={"meta": callback})
+    finally:
+        counter.close()
+    referee.extra["screen_env_steps"] = callback.screen_steps
+    referee.extra["recheck_env_steps"] = callback.charged - callback.screen_steps
+    shown = path.relative_to(CONFIGS.parent) if path.is_relative_to(CONFIGS.parent) else path
+    return callback.charged, {"config": str(shown), "best_screen": callback.best}
 
 
 def stem(out: Path, env_id: str, algo: str, seed: int) -> Path:
@@ -449,16 +498,24 @@ def finished(path: Path, budget: int) -> bool:
 
 
 def race_one(
-    env_id: str, algo: str, seed: int, budget: int, every: int, out: str, verbose: bool = False
+    env_id: str,
+    algo: str,
+    seed: int,
+    budget: int,
+    every: int,
+    out: str,
+    verbose: bool = False,
+    rein2_configs: dict[str, Path] | None = None,
 ) -> dict[str, Any]:
     torch.set_num_threads(1)
+    EXTRA_REIN2.update(rein2_configs or {})  # a worker process starts without the parent's
     path = stem(Path(out), env_id, algo, seed)
     path.parent.mkdir(parents=True, exist_ok=True)
     referee = Referee(env_id, seed, every, log=f"{env_id} {algo} seed {seed}:" if verbose else "")
     start = time.perf_counter()
     if algo in ("cmaes", "cmaes_linear"):
         used, hp = cmaes_run(env_id, seed, budget, referee, CMAES if algo == "cmaes" else CMAES_LINEAR)
-    elif algo in REIN2:
+    elif algo in REIN2 or algo in EXTRA_REIN2:
         used, hp = rein2_run(algo, env_id, seed, budget, referee)
     else:
         used, hp = sb3_run(algo, env_id, seed, budget, referee)
@@ -473,6 +530,11 @@ def race_one(
         "first_hit_env_steps": referee.first_hit,
         "env_steps_used": used,
         "confirmations": referee.confirmations,
+        "referee_check_steps": referee.check_steps,
+        "referee_confirm_steps": referee.confirm_steps,
+        "all_in_env_steps": None
+        if referee.confirmed is None
+        else referee.confirmed + referee.check_steps + referee.confirm_steps,
         "final_score_10": referee.curve[-1][1] if referee.curve else None,
         "wall_seconds": round(time.perf_counter() - start, 1),
         "hyperparameters": hp,
@@ -506,22 +568,29 @@ def write_report(out: Path) -> Path:
         "# The fair race: env steps to a first confirmed solver",
         "",
         "Written by `benchmarks/race.py`. A solver is a greedy policy whose 10-episode checkpoint mean",
-        "reaches the threshold and whose mean over 100 further fresh episodes does too. Env steps are the",
-        "algorithm's own (for CMA-ES every candidate episode); the referee's evaluation episodes are free.",
-        "Medians count an unsolved seed as slower than any solved one (— when the median seed is unsolved).",
+        "reaches the threshold and whose mean over 100 further fresh episodes does too (for REIN-2: a",
+        'generated agent whose own screening mean reaches it, then the same 100 episodes). "confirmed":',
+        "the algorithm's own env steps at that solver (for CMA-ES every candidate episode; for REIN-2 every",
+        'screening and re-check episode). The referee\'s steps are counted apart: "checks" (its',
+        '10-episode checkpoints every `--every` steps) and "confirms" (its 100-episode confirmations),',
+        'up to the solver; "all-in" is their sum with the algorithm\'s own. Medians count an unsolved',
+        "seed as slower than any solved one (— when the median seed is unsolved).",
         "",
     ]
     for env_id in sorted({r["env"] for r in results}, key=list(THRESHOLD).index):
         rows = [r for r in results if r["env"] == env_id]
         budgets = sorted({r["budget"] for r in rows})
+        everies = sorted({r.get("every", 0) for r in rows})
         lines += [
-            f"## {env_id} (threshold {THRESHOLD[env_id]:g}, budget {', '.join(map(str, budgets))} env steps)",
+            f"## {env_id} (threshold {THRESHOLD[env_id]:g}, budget {', '.join(map(str, budgets))} env steps,"
+            f" checks every {', '.join(map(str, everies))})",
             "",
-            "| algo | solved | median confirmed | per seed confirmed | median 10-ep hit | per seed 10-ep hit"
-            " | wall s |",
-            "|---|---|---|---|---|---|---|",
+            "| algo | solved | median confirmed | per seed confirmed | median all-in | median checks"
+            " | median confirms | median 10-ep hit | per seed 10-ep hit | wall s |",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
-        for algo in [a for a in ALGOS if any(r["algo"] == a for r in rows)]:
+        order = [*ALGOS, *sorted({r["algo"] for r in rows} - set(ALGOS))]
+        for algo in [a for a in order if any(r["algo"] == a for r in rows)]:
             mine = sorted((r for r in rows if r["algo"] == algo), key=lambda r: r["seed"])
             conf = [r["confirmed_env_steps"] for r in mine]
             hits = [r["first_hit_env_steps"] for r in mine]
@@ -529,9 +598,10 @@ def write_report(out: Path) -> Path:
             per_h = ", ".join(f"{r['seed']}: {_steps(r['first_hit_env_steps'])}" for r in mine)
             wall = sum(r["wall_seconds"] for r in mine)
             solved = sum(c is not None for c in conf)
+            referee = [_steps(_median(_referee(mine, k))) for k in ("all_in", "check", "confirm")]
             lines.append(
-                f"| {algo} | {solved}/{len(mine)} | {_steps(_median(conf))} | {per_c} | "
-                f"{_steps(_median(hits))} | {per_h} | {wall:.0f} |"
+                f"| {algo} | {solved}/{len(mine)} | {_steps(_median(conf))} | {per_c} | {' | '.join(referee)}"
+                f" | {_steps(_median(hits))} | {per_h} | {wall:.0f} |"
             )
         for cma_algo in ("cmaes", "cmaes_linear"):
             cma_rows = sorted((r for r in rows if r["algo"] == cma_algo), key=lambda r: r["seed"])
@@ -548,10 +618,24 @@ def write_report(out: Path) -> Path:
     return path
 
 
+def _referee(rows: list[dict[str, Any]], kind: str) -> list[int | None]:
+    """Per seed: all-in steps, or the referee's check / confirm steps, None when unsolved (or not
+    recorded: results written before the referee counted its steps)."""
+    key = {"all_in": "all_in_env_steps", "check": "referee_check_steps", "confirm": "referee_confirm_steps"}
+    return [r.get(key[kind]) if r["confirmed_env_steps"] is not None else None for r in rows]
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env", nargs="+", default=["CartPole-v1"], choices=sorted(THRESHOLD))
-    parser.add_argument("--algos", nargs="+", default=ALGOS, choices=ALGOS)
+    parser.add_argument("--algos", nargs="+", default=None, help=f"of {', '.join(ALGOS)} (default: all)")
+    parser.add_argument(
+        "--rein2-config",
+        nargs="+",
+        default=[],
+        metavar="NAME=PATH",
+        help="race this REIN-2 YAML (a linear inner Q-net) as algo NAME; NAME joins --algos",
+    )
     parser.add_argument("--seeds", nargs="+", type=int, default=[10, 11, 12])
     parser.add_argument("--budget", type=int, default=200_000, help="env steps per run")
     parser.add_argument("--every", type=int, default=2500, help="env steps between checkpoints")
@@ -559,6 +643,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--verbose", action="store_true", help="every checkpoint's score on stderr")
     parser.add_argument("--workers", type=int, default=1, help="processes at once (at most 2)")
     args = parser.parse_args(argv)
+    for item in args.rein2_config:
+        name, sep, where = item.partition("=")
+        if not sep or not name or not Path(where).is_file():
+            parser.error(f"--rein2-config {item!r}: want NAME=PATH of an existing YAML file")
+        EXTRA_REIN2[name] = Path(where).resolve()
+    if args.algos is None:
+        args.algos = [*ALGOS, *EXTRA_REIN2] if not EXTRA_REIN2 else list(EXTRA_REIN2)
+    unknown = [a for a in args.algos if a not in ALGOS and a not in EXTRA_REIN2]
+    if unknown:
+        parser.error(f"--algos: unknown {unknown}; choose from {ALGOS} or a --rein2-config NAME")
     out = Path(args.out)
     jobs = [
         (env_id, algo, seed)
@@ -580,12 +674,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     workers = max(1, min(args.workers, 2))
     if workers == 1:
         for job in jobs:
-            show(race_one(*job, args.budget, args.every, str(out), args.verbose))
+            show(race_one(*job, args.budget, args.every, str(out), args.verbose, EXTRA_REIN2))
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [
-                pool.submit(race_one, *job, args.budget, args.every, str(out), args.verbose) for job in jobs
-            ]
+            rest = (args.budget, args.every, str(out), args.verbose, EXTRA_REIN2)
+            futures = [pool.submit(race_one, *job, *rest) for job in jobs]
             for future in futures:
                 show(future.result())
     if out.exists():

@@ -6,8 +6,9 @@ import csv
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
-from conftest import bench_script
+from conftest import ROOT, bench_script
 
 pytest.importorskip("sb3_contrib")
 pytest.importorskip("cma")
@@ -63,28 +64,39 @@ def test_numpy_forward_matches_sb3_q_net() -> None:
 
 
 def test_rein2_races_on_the_same_clock(tmp_path: Path) -> None:
-    """REIN-2 (the linear config) stops at the budget of inner steps, like every baseline."""
+    """REIN-2 stops at the budget of inner steps, like every baseline, and is charged every inner step
+    its run plays: the screening episodes and the re-checks of new bests; the referee's steps apart."""
+    import yaml
+
     race = _race()
-    race.main(
-        [
-            "--env",
-            "CartPole-v1",
-            "--algos",
-            "rein2_a2c",
-            "--seeds",
-            "10",
-            "--budget",
-            "3000",
-            "--every",
-            "1000",
-            "--out",
-            str(tmp_path),
-        ]
-    )
-    result = json.loads((tmp_path / "CartPole-v1" / "rein2_a2c_seed10.json").read_text())
-    assert result["hyperparameters"]["config"] == "configs/cartpole_a2c_dqn_linear_best.yaml"
-    assert 3000 <= result["env_steps_used"] < 3000 + 10 * 500  # at most one meta-step past the budget
+    bundled = race.rein2_config("rein2_a2c", "CartPole-v1")
+    assert bundled == ROOT / "configs" / "cartpole_a2c_dqn_linear_best.yaml"
+    variant = yaml.safe_load(bundled.read_text())
+    variant["evaluation"].update(episodes=3, recheck_episodes=2)
+    config = tmp_path / "n3.yaml"
+    config.write_text(yaml.safe_dump(variant))
+    argv = ["--env", "CartPole-v1", "--algos", "n3", "--seeds", "10", "--budget", "3000", "--every", "1000"]
+    race.main([*argv, "--out", str(tmp_path), "--rein2-config", f"n3={config}"])
+    result = json.loads((tmp_path / "CartPole-v1" / "n3_seed10.json").read_text())
+    assert result["hyperparameters"]["config"] == str(config.resolve())
+    assert 3000 <= result["env_steps_used"] < 3000 + (3 + 2) * 500  # at most one meta-step past the budget
     assert result["confirmed_env_steps"] is None and len(result["confirmations"]) == 0
-    with open(tmp_path / "CartPole-v1" / "rein2_a2c_seed10.csv") as f:
+    # the first agent is always re-checked (2 episodes of 8 steps or more); the rest is screening
+    assert result["recheck_env_steps"] >= 2 * 8
+    assert result["screen_env_steps"] + result["recheck_env_steps"] == result["env_steps_used"]
+    assert result["referee_check_steps"] >= 3 * 10 * 8 and result["referee_confirm_steps"] == 0
+    with open(tmp_path / "CartPole-v1" / "n3_seed10.csv") as f:
         steps = [int(r["env_steps"]) for r in csv.DictReader(f)]
     assert steps and steps == sorted(steps) and steps[0] >= 1000
+    assert "| n3 | 0/1 |" in (tmp_path / "report.md").read_text()
+
+
+def test_referee_counts_its_own_steps() -> None:
+    """The referee's checkpoint and confirmation episodes are counted apart, step for step."""
+    race = _race()
+    referee = race.Referee("CartPole-v1", 0, every=100)
+    referee.threshold = 0.0  # every checkpoint is a hit: a confirmation follows
+    with pytest.raises(race.Solved):
+        referee.check(100, lambda obs: np.zeros(len(obs), dtype=int))  # always push left: ~8-10 steps
+    assert 10 * 8 <= referee.check_steps <= 10 * 12 and 100 * 8 <= referee.confirm_steps <= 100 * 12
+    assert referee.confirmed == 100 and referee.first_hit == 100
