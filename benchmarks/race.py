@@ -17,10 +17,15 @@ episodes counted as cost; ``cmaes_linear``: the same over the linear Q-net (``ne
 ``*_linear_best`` configs write. Needs the ``[bench]`` extra (``pip install -e '.[bench]'``).
 
 Accounting, the same for all: the env steps are the algorithm's own (SB3 ``num_timesteps``; for
-CMA-ES every step of every candidate episode). The 10-episode checkpoint evaluations and the
-100-episode confirmations are the referee's and are not charged to anyone. Episode seeds: the
-training envs use the run seed (SB3 ``make_vec_env(seed=...)``); CMA-ES fitness episodes, checkpoint
-episodes and confirmation episodes are drawn from three disjoint seed ranges, fresh at every use.
+CMA-ES every step of every candidate episode; for REIN-2 every inner step its run plays, screening
+and re-checks alike, counted under its evaluation backend). The referee's 10-episode checkpoint
+evaluations and 100-episode confirmations are charged to no one but counted apart for every
+algorithm (``referee_check_steps``, ``referee_confirm_steps``; ``all_in_env_steps`` adds them to
+the own steps of a confirmed solver). A checkpoint every 2 500 steps rounds a fast learner up to a
+multiple of 2 500: ``--every 500`` is finer than one ARS update near a CartPole solver (4 episodes).
+Episode seeds: the training envs use the run seed (SB3 ``make_vec_env(seed=...)``); CMA-ES fitness
+episodes, checkpoint episodes and confirmation episodes are drawn from three disjoint seed ranges,
+fresh at every use.
 
 Output per (env, algo, seed) under ``--out/<env>/``: ``<algo>_seed<seed>.json`` (steps to the first
 confirmed solver or null, steps to the first 10-episode hit, every confirmation tried, wall seconds,
@@ -186,6 +191,7 @@ REIN2 = {
     "rein2_a2c": ("a2c", "linear_best"),
     "rein2_ppo_wide": ("ppo", "linear_wide_best"),
     "rein2_a2c_wide": ("a2c", "linear_wide_best"),
+    "rein2_a2c_race": ("a2c", "linear_race"),  # N = 1, for this race (configs/cartpole_a2c_dqn_linear_race)
 }
 # Further REIN-2 configs raced by name (``--rein2-config NAME=PATH``), e.g. variants in a study.
 EXTRA_REIN2: dict[str, Path] = {}
