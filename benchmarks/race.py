@@ -683,8 +683,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             show(race_one(*job, args.budget, args.every, str(out), args.verbose, EXTRA_REIN2))
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            rest = (args.budget, args.every, str(out), args.verbose, EXTRA_REIN2)
-            futures = [pool.submit(race_one, *job, *rest) for job in jobs]
+            b, e, v = args.budget, args.every, args.verbose
+            futures = [pool.submit(race_one, *job, b, e, str(out), v, EXTRA_REIN2) for job in jobs]
             for future in futures:
                 show(future.result())
     if out.exists():

@@ -1,0 +1,44 @@
+# race tuning variant of configs/acrobot_a2c_dqn_linear_best.yaml: {'evaluation__episodes': 1, 'evaluation__recheck_episodes': 1, 'meta__learner__kwargs__policy_kwargs__log_std_init': 0.0, 'meta__learner__kwargs__n_steps': 4}
+name: acro_a2c_n1_r1_std0_ns4
+seed: 0
+hierarchy:
+  nodes:
+  - id: meta
+    learner:
+      algo: a2c
+      net_arch:
+      - 64
+      - 64
+      learning_rate_times_k: 0.04
+      kwargs:
+        n_steps: 4
+        gamma: 0.0
+        ent_coef: 0.0
+        policy_kwargs:
+          log_std_init: 0.0
+    outer:
+      horizon: 16
+      action_mode: absolute
+      action_scale: 2.0
+      scale_by_obs_bounds: false
+      observation: zeros
+      normalize: true
+  - id: inner
+    learner:
+      algo: dqn
+      net_arch: []
+    env: Acrobot-v1
+  edges:
+  - parent: meta
+    child: inner
+    strategy:
+      name: full
+evaluation:
+  backend: vector
+  episodes: 1
+  recheck_episodes: 1
+  final_episodes: 100
+train:
+  meta_steps: 10000
+  checkpoint_every: 250
+  out_dir: runs
