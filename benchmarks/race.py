@@ -249,8 +249,8 @@ class Referee:
         self.extra: dict[str, Any] = {}
         # The referee's own episode steps, charged to no one but reported beside every algorithm's:
         # its 10-episode checkpoints and its 100-episode confirmations, up to the confirmed solver.
-        self.check_steps = 0
-        self.confirm_steps = 0
+        self.checkpoint_steps = 0
+        self.confirmation_steps = 0
 
     def due(self, steps: int) -> bool:
         return steps >= self.next
@@ -260,7 +260,7 @@ class Referee:
             self.next += self.every
         seeds = self.eval_rng.integers(*EVAL_SEEDS, size=EVAL_EPISODES)
         returns, used = self.episodes.run(act, seeds)
-        self.check_steps += used
+        self.checkpoint_steps += used
         score = float(returns.mean())
         self.curve.append((steps, score))
         if self.log:
@@ -274,7 +274,7 @@ class Referee:
             self.first_hit = steps
         seeds = self.confirm_rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
         returns, used = self.episodes.run(act, seeds)
-        self.confirm_steps += used
+        self.confirmation_steps += used
         score100 = float(returns.mean())
         self.confirmations.append({"env_steps": steps, "score_10": score, "score_100": score100})
         if self.log:
@@ -536,11 +536,11 @@ def race_one(
         "first_hit_env_steps": referee.first_hit,
         "env_steps_used": used,
         "confirmations": referee.confirmations,
-        "referee_check_steps": referee.check_steps,
-        "referee_confirm_steps": referee.confirm_steps,
+        "referee_check_steps": referee.checkpoint_steps,
+        "referee_confirm_steps": referee.confirmation_steps,
         "all_in_env_steps": None
         if referee.confirmed is None
-        else referee.confirmed + referee.check_steps + referee.confirm_steps,
+        else referee.confirmed + referee.checkpoint_steps + referee.confirmation_steps,
         "final_score_10": referee.curve[-1][1] if referee.curve else None,
         "wall_seconds": round(time.perf_counter() - start, 1),
         "hyperparameters": hp,

@@ -98,5 +98,5 @@ def test_referee_counts_its_own_steps() -> None:
     referee.threshold = 0.0  # every checkpoint is a hit: a confirmation follows
     with pytest.raises(race.Solved):
         referee.check(100, lambda obs: np.zeros(len(obs), dtype=int))  # always push left: ~8-10 steps
-    assert 10 * 8 <= referee.check_steps <= 10 * 12 and 100 * 8 <= referee.confirm_steps <= 100 * 12
+    assert 10 * 8 <= referee.checkpoint_steps <= 10 * 12 and 100 * 8 <= referee.confirmation_steps <= 100 * 12
     assert referee.confirmed == 100 and referee.first_hit == 100
