@@ -18,6 +18,7 @@ from rein2_tiers.cli import main as rein2
 from rein2_tiers.config import load_config
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study import api, metrics, overrides, schema, trials
+from rein2_tiers.study.transfer import is_transfer
 
 st = SimpleNamespace(
     apply_override=overrides.apply_override,
@@ -228,6 +229,7 @@ def test_documented_study_files_are_valid(tmp_path: Path) -> None:
         paths.append(tmp_path / f"doc{i}.yaml")
         paths[-1].write_text(text)
     bundled = sorted((ROOT / "benchmarks" / "studies").glob("*.yaml"))
+    bundled = [p for p in bundled if not is_transfer(p)]  # tests/test_study_transfer.py has those
     for path in [*paths, *bundled]:
         assert st.build_trials(st.load_study(path), path), path
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study.schema import StudyFile, load_study
+from rein2_tiers.study.transfer import is_transfer
 from rein2_tiers.study.trials import Trial, build_trials, default_results, matches, project_root, trial_status
 
 
@@ -27,6 +28,8 @@ class OpenStudy:
 
 def open_study(path: str | Path, results: str | Path | None = None) -> OpenStudy:
     """Load and expand a study file; ``results`` is the parent of its folder (default: the checkout's)."""
+    if is_transfer(path):
+        raise ConfigError(str(path), "a transfer study has run, status and report only (kind: transfer)")
     study = load_study(path)
     trials = build_trials(study, path)
     parent = Path(results) if results is not None else default_results(path)
@@ -34,7 +37,11 @@ def open_study(path: str | Path, results: str | Path | None = None) -> OpenStudy
 
 
 def study_status(path: str | Path, results: str | Path | None = None) -> list[tuple[str, str, str]]:
-    """(trial id, status, config hash) per trial."""
+    """(trial id, status, config hash) per trial (a transfer study: its script's arguments instead)."""
+    if is_transfer(path):
+        from rein2_tiers.study.transfer_run import transfer_status
+
+        return transfer_status(path, results)
     s = open_study(path, results)
     return [(t.id, trial_status(t, s.out), t.config_hash) for t in s.trials]
 
@@ -44,6 +51,10 @@ def report_study(path: str | Path, results: str | Path | None = None, plots: boo
     from rein2_tiers.study.factory import write_factory_report
     from rein2_tiers.study.report import write_plots, write_report
 
+    if is_transfer(path):
+        from rein2_tiers.study.transfer_run import report_transfer
+
+        return report_transfer(path, results)
     s = open_study(path, results)
     write_report(s.study, s.trials, s.out)
     written = [s.out / "report.md"]
@@ -71,6 +82,10 @@ def run_study(
     from rein2_tiers.study.factory import keep_top_models
     from rein2_tiers.study.runner import run_trials
 
+    if is_transfer(study_path):  # scripts, one trial at a time (rein2_tiers.study.transfer_run)
+        from rein2_tiers.study.transfer_run import run_transfer
+
+        return run_transfer(study_path, only=only, results=results, in_process=workers == 0, log=log)
     s = open_study(study_path, results)
     outcome: dict[str, str] = {}
     if not report_only:

@@ -1,0 +1,21 @@
+kind: transfer
+name: transfer_tune
+description: >
+  Issue 22 item 3, tuning of the conditioned tops on seeds 0-2 only (1 650 meta-steps = 150 per
+  training member; docs/factory.md section 3). One trial = one top (benchmarks/transfer_study.py).
+  probe_mlp was stopped after 2 seeds and probe_sign_linear after 1: their other trials read "new".
+results: transfer_tune
+command: [benchmarks/transfer_study.py, "{config}", --seeds, "{seed}", --meta-steps, "1650",
+          "{flags}", --variant, "{variant}", --out, "{results}"]
+variants:
+  probe_linear: {config: configs/transfer/factory_conditioned_probe.yaml, flags: [--top-arch, ""]}
+  descriptor_mlp: {config: configs/transfer/factory_conditioned_descriptor.yaml, flags: [--top-arch, "64,64"]}
+  probe_mlp: {config: configs/transfer/factory_conditioned_probe.yaml, flags: [--top-arch, "64,64"]}
+  probe_sign_linear:
+    config: configs/transfer/factory_conditioned_probe.yaml
+    flags: [--top-arch, "", --context, probe_sign]
+axes:
+  seed: [0, 1, 2]
+outputs: ["{variant}/seed{seed}.json"]
+expect: {meta_steps: 1650}
+fields: {held-out mean: held_out_mean, held-out solved: held_out_solved, pre-training steps: pretrain_inner_steps}

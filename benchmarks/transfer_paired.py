@@ -1,0 +1,182 @@
+"""The race on new tasks, PAIRED: the factory and the baselines on the same held-out member x seed.
+
+    python benchmarks/transfer_paired.py            # -> benchmarks/results/transfer_heldout/paired.md
+
+Reads the committed per-pair JSON files of the three sides of the held-out race (budget 20 000 on
+the new task, seeds 10-15, the 8 held-out members):
+
+* ``--race`` (``transfer_race.py --study``): probe / descriptor tops, untrained top, two-tier;
+* ``--adapt`` (``transfer_adapt.py``): the probe top + adaptation and the untrained top + adaptation;
+* ``--baselines`` (``transfer_baselines.py``): DR-PPO zero-shot and fine-tuned, ARS, PPO, A2C, DQN.
+
+Steps: the factory's are charged (probe and every screening episode); a baseline's are given twice,
+``own`` (its env steps only, race.py's convention: the count most favourable to it) and ``charged``
+(own + every 10-episode referee checkpoint before the confirmation). A solve past the budget is
+unsolved (nothing past the budget is read). Mean / median: unsolved counted at the budget. "Faster"
+compares the probe top + adaptation's charged steps with the baseline's own steps, unsolved slower
+than any solve, both unsolved a tie. Only pairs present on both sides are compared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+HELD = ROOT / "benchmarks" / "results" / "transfer_heldout"
+TARGET = 2_000
+ADAPT = "k200_sm1_scr2_b20000_fb"
+FACTORY = [
+    "probe_top_adapt",
+    "probe_top",
+    "descriptor_top",
+    "untrained_top_adapt",
+    "untrained_top",
+    "two_tier",
+]
+BASELINES = ["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"]
+LEAD = "probe_top_adapt"
+
+Pairs = dict[str, dict[tuple[str, int], int | None]]  # contestant -> (member, seed) -> steps or None
+
+
+def _within(steps: int | None, budget: int) -> int | None:
+    return None if steps is None or steps > budget else int(steps)
+
+
+def load(race: Path, adapt: Path, baselines: Path) -> tuple[Pairs, Pairs, int]:
+    """(factory steps, baseline own steps, baseline charged steps keyed ``<algo>:charged``), budget."""
+    factory: Pairs = {}
+    base: Pairs = {}
+    budgets = set()
+    for path in sorted(race.glob("*_seed*.json")):
+        d = json.loads(path.read_text())
+        budgets.add(d["budget"])
+        for name, r in d["results"].items():
+            factory.setdefault(name, {})[(d["name"], d["seed"])] = _within(r["steps"], d["budget"])
+    for tag, name in ((ADAPT, "probe_top_adapt"), (f"untrained_{ADAPT}", "untrained_top_adapt")):
+        for path in sorted((adapt / tag).glob("*_seed*.json")):
+            d = json.loads(path.read_text())
+            budgets.add(d["budget"])
+            factory.setdefault(name, {})[(d["name"], d["seed"])] = _within(d["steps"], d["budget"])
+    for path in sorted(baselines.glob("*/*_seed*.json")):
+        r = json.loads(path.read_text())
+        budgets.add(r["budget"])
+        key = (r["member"], r["seed"])
+        base.setdefault(r["algo"], {})[key] = _within(r["confirmed_env_steps"], r["budget"])
+        base.setdefault(f"{r['algo']}:charged", {})[key] = _within(r["confirmed_charged_steps"], r["budget"])
+    if len(budgets) != 1:
+        raise SystemExit(
+            f"transfer_paired: the three sides were run with different budgets {sorted(budgets)}"
+        )
+    return factory, base, budgets.pop()
+
+
+def _hit(steps: int | None) -> bool:
+    """A confirmed solver within the target (2 000 steps on the new task)."""
+    return steps is not None and steps <= TARGET
+
+
+def _stats(values: Sequence[int | None], budget: int) -> list[str]:
+    n = len(values)
+    within = sum(map(_hit, values))
+    solved = sum(v is not None for v in values)
+    counted = [budget if v is None else v for v in values]
+    return [f"{within}/{n}", f"{solved}/{n}", f"{np.median(counted):,.0f}", f"{np.mean(counted):,.0f}"]
+
+
+def totals_table(factory: Pairs, base: Pairs, budget: int) -> list[str]:
+    lines = [
+        f"| contestant | steps | pairs | solved <= {TARGET:,} | solved <= {budget:,} | median | mean |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name in (n for n in FACTORY if n in factory):
+        values = list(factory[name].values())
+        lines.append("| " + " | ".join([name, "charged", str(len(values)), *_stats(values, budget)]) + " |")
+    for algo in (a for a in BASELINES if a in base):
+        for kind, key in (("own", algo), ("charged", f"{algo}:charged")):
+            values = list(base[key].values())
+            lines.append("| " + " | ".join([algo, kind, str(len(values)), *_stats(values, budget)]) + " |")
+    return lines
+
+
+def _faster(a: int | None, b: int | None) -> int:
+    """+1 when a is faster than b, -1 when slower, 0 for a tie (unsolved is slower than any solve)."""
+    x, y = (float("inf") if a is None else a), (float("inf") if b is None else b)
+    return (x < y) - (x > y)
+
+
+def per_seed_table(factory: Pairs, base: Pairs) -> list[str]:
+    """Per seed and baseline: members where the probe top + adaptation is faster / tied / slower."""
+    lead = factory.get(LEAD, {})
+    algos = [a for a in BASELINES if a in base]
+    seeds = sorted({s for _, s in lead})
+    lines = [
+        f"| seed | {LEAD} solved <= {TARGET:,} | " + " | ".join(f"vs {a}" for a in algos) + " |",
+        "|---|---|" + "---|" * len(algos),
+    ]
+    overall = {a: [0, 0, 0] for a in algos}
+    for seed in seeds:
+        mine = {k: v for k, v in lead.items() if k[1] == seed}
+        cells = [str(seed), f"{sum(map(_hit, mine.values()))}/{len(mine)}"]
+        for algo in algos:
+            signs = [_faster(v, base[algo][k]) for k, v in mine.items() if k in base[algo]]
+            counts = [signs.count(1), signs.count(0), signs.count(-1)]
+            overall[algo] = [o + c for o, c in zip(overall[algo], counts, strict=True)]
+            cells.append("/".join(map(str, counts)) if signs else "—")
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append("| all | | " + " | ".join("/".join(map(str, overall[a])) for a in algos) + " |")
+    return lines
+
+
+def target_5b(factory: Pairs, base: Pairs) -> list[str]:
+    """Target 5b paired: a solver within 2 000 on the pair AND ahead of DR-PPO fine-tuned there."""
+    lead, ft = factory.get(LEAD, {}), base.get("drppo_ft", {})
+    both = sorted(k for k in lead if k in ft)
+    if not both:
+        return ["No pair has both the probe top + adaptation and DR-PPO fine-tuned."]
+    hit = [k for k in both if _hit(lead[k])]
+    ahead = [k for k in hit if _faster(lead[k], ft[k]) > 0]
+    ft_hit = sum(_hit(ft[k]) for k in both)
+    share = 100 * len(ahead) / len(both)
+    return [
+        f"On the {len(both)} pairs with both: {LEAD} confirmed a solver within {TARGET:,} on {len(hit)}"
+        f" ({100 * len(hit) / len(both):.0f} %), and on {len(ahead)} of them ({share:.0f} %)"
+        f" it was also ahead of DR-PPO fine-tuned on the same pair (own steps); DR-PPO fine-tuned solved"
+        f" {ft_hit}/{len(both)} within {TARGET:,}. Target 5b (>= 80 % of pairs): "
+        + ("met." if len(ahead) >= 0.8 * len(both) else "missed.")
+    ]
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--race", type=Path, default=HELD / "race")
+    parser.add_argument("--adapt", type=Path, default=HELD / "race_adapt")
+    parser.add_argument("--baselines", type=Path, default=HELD / "baselines")
+    parser.add_argument("--out", type=Path, default=HELD / "paired.md")
+    args = parser.parse_args(argv)
+    factory, base, budget = load(args.race, args.adapt, args.baselines)
+    steps = next(p for p in (__doc__ or "").split("\n\n") if p.startswith("Steps:"))
+    lines = [
+        "# The race on new tasks, paired (held-out members x seeds)",
+        "",
+        "Written by `python benchmarks/transfer_paired.py`. " + " ".join(steps.split()),
+        "",
+        *totals_table(factory, base, budget),
+        "",
+        f"Per seed: members where {LEAD} is faster / tied / slower than each baseline (own steps).",
+        "",
+        *per_seed_table(factory, base),
+        "",
+        *target_5b(factory, base),
+    ]
+    args.out.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
