@@ -3,6 +3,11 @@
     python benchmarks/transfer_baselines.py --member reversed-angle-long --seeds 17 \\
         --algos drppo_zero drppo_ft ars ppo a2c dqn --budget 50000 --every 500
     python benchmarks/transfer_baselines.py --kwargs '{"force_sign": -1, "length": 0.9}' --seeds 17
+    rein2 study run benchmarks/studies/transfer_heldout_baselines.yaml   # paired with the factory's race
+
+The last one is the held-out study (every held-out member x seeds 10-15, the factory race's pairs,
+budget 20 000), one trial per (member, algo, seed); ``benchmarks/transfer_paired.py`` pairs it with
+the factory's race.
 
 The referee and the RL Zoo hyperparameters are ``benchmarks/race.py``'s (imported, not copied): every
 ``--every`` env steps the current greedy policy plays 10 fresh episodes; at a 10-episode mean >= 475

@@ -92,3 +92,20 @@ def test_a_bad_transfer_study_is_one_clear_error(tmp_path: Path) -> None:
     bad.write_text(STUDY.replace("EXPECT", "1").replace("axes:", "axis:"))
     with pytest.raises(ConfigError, match="axis: unknown key"):
         api.study_status(bad)
+
+
+def test_the_documented_transfer_study_files_are_valid(tmp_path: Path) -> None:
+    """docs/studies.md's example and the module docstring's build their trials."""
+    from rein2_tiers.study import transfer
+
+    blocks = [b.split("```", 1)[0] for b in (ROOT / "docs" / "studies.md").read_text().split("```yaml\n")[1:]]
+    texts = [b for b in blocks if "kind: transfer" in b]
+    texts.append(
+        "\n".join(x[4:] for x in (transfer.__doc__ or "").split("::\n\n")[1].split("\n\n")[0].splitlines())
+    )
+    for i, text in enumerate(texts):
+        path = tmp_path / f"doc{i}.yaml"
+        path.write_text(text)
+        assert is_transfer(path) and len(api.study_status(path, tmp_path)) == 8, (
+            text
+        )  # 2 x 2 x 2 trials, none run
