@@ -87,6 +87,8 @@ def test_a_bad_transfer_study_is_one_clear_error(tmp_path: Path) -> None:
     bad.write_text(STUDY.replace("EXPECT", "1").replace('"{seed}"', '"{sede}"'))
     with pytest.raises(ConfigError, match=r"\{sede\} is not an axis"):
         api.study_status(bad)
+    with pytest.raises(ConfigError, match="no Ray"):
+        api.run_study(_study(tmp_path), ray=True)
     with pytest.raises(ConfigError, match="run, status and report only"):
         api.open_study(_study(tmp_path))  # plot / rehash have no meaning for script trials
     bad.write_text(STUDY.replace("EXPECT", "1").replace("axes:", "axis:"))

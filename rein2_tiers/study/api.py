@@ -85,6 +85,9 @@ def run_study(
     if is_transfer(study_path):  # scripts, one trial at a time (rein2_tiers.study.transfer_run)
         from rein2_tiers.study.transfer_run import run_transfer
 
+        if ray or address:
+            raise ConfigError("--ray", "a transfer study runs its scripts here, one at a time (no Ray)")
+
         return run_transfer(study_path, only=only, results=results, in_process=workers == 0, log=log)
     s = open_study(study_path, results)
     outcome: dict[str, str] = {}
