@@ -85,7 +85,7 @@ def _stats(values: Sequence[int | None], budget: int) -> list[str]:
     n = len(values)
     within = sum(map(_hit, values))
     solved = sum(v is not None for v in values)
-    counted = [budget if v is None else v for v in values]
+    counted = [_capped(v, budget) for v in values]
     return [f"{within}/{n}", f"{solved}/{n}", f"{np.median(counted):,.0f}", f"{np.mean(counted):,.0f}"]
 
 
@@ -133,6 +133,50 @@ def per_seed_table(factory: Pairs, base: Pairs) -> list[str]:
     return lines
 
 
+def slower_pairs(factory: Pairs, base: Pairs) -> list[str]:
+    """Every pair where a baseline (own steps) was faster than the probe top + adaptation."""
+    lead = factory.get(LEAD, {})
+    lines = []
+    for algo in (a for a in BASELINES if a in base):
+        rows = [
+            f"{m} seed {s}: {_shown(lead[(m, s)])} vs {_shown(v)}"
+            for (m, s), v in sorted(base[algo].items())
+            if (m, s) in lead and _faster(lead[(m, s)], v) < 0
+        ]
+        if rows:
+            lines.append(f"- {algo} faster than {LEAD} ({len(rows)}): " + "; ".join(rows))
+    return lines or [f"- no baseline was faster than {LEAD} on any pair"]
+
+
+def _capped(steps: int | None, budget: int) -> int:
+    return budget if steps is None else steps
+
+
+def _shown(steps: int | None) -> str:
+    return "unsolved" if steps is None else f"{steps:,}"
+
+
+def break_even(factory: Pairs, base: Pairs, tops: Path, budget: int) -> list[str]:
+    """The probe top's pre-training cost / the steps it saves per new task against each baseline."""
+    costs = [json.loads(p.read_text())["pretrain_inner_steps"] for p in sorted(tops.glob("seed*.json"))]
+    lead = factory.get(LEAD, {})
+    if not costs or not lead:
+        return []
+    cost = float(np.mean(costs))
+    lines = [f"Break-even: {LEAD}'s pre-training {cost:,.0f} inner steps (mean over its {len(costs)} tops)."]
+    for algo in (a for a in BASELINES if a in base):
+        both = [k for k in lead if k in base[algo]]
+        saved = float(np.mean([_capped(base[algo][k], budget) - _capped(lead[k], budget) for k in both]))
+        if saved <= 0:
+            lines.append(f"- vs {algo} (own steps, {len(both)} pairs): saves nothing, never breaks even")
+            continue
+        lines.append(
+            f"- vs {algo} (own steps, {len(both)} pairs): saves {saved:,.0f} steps per new task"
+            f" -> breaks even after {cost / saved:,.0f} new tasks"
+        )
+    return lines
+
+
 def target_5b(factory: Pairs, base: Pairs) -> list[str]:
     """Target 5b paired: a solver within 2 000 on the pair AND ahead of DR-PPO fine-tuned there."""
     lead, ft = factory.get(LEAD, {}), base.get("drppo_ft", {})
@@ -157,6 +201,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--race", type=Path, default=HELD / "race")
     parser.add_argument("--adapt", type=Path, default=HELD / "race_adapt")
     parser.add_argument("--baselines", type=Path, default=HELD / "baselines")
+    parser.add_argument("--tops", type=Path, default=HELD / "probe", help="the probe tops' JSON (cost)")
     parser.add_argument("--out", type=Path, default=HELD / "paired.md")
     args = parser.parse_args(argv)
     factory, base, budget = load(args.race, args.adapt, args.baselines)
@@ -172,7 +217,13 @@ def main(argv: Sequence[str] | None = None) -> None:
         "",
         *per_seed_table(factory, base),
         "",
+        f"Pairs where a baseline was faster ({LEAD}'s charged steps vs the baseline's own):",
+        "",
+        *slower_pairs(factory, base),
+        "",
         *target_5b(factory, base),
+        "",
+        *break_even(factory, base, args.tops, budget),
     ]
     args.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
