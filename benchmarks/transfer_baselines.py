@@ -44,7 +44,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import one_agent
 import race
 import torch
@@ -56,33 +55,28 @@ DR_MODELS = one_agent.ROOT / "benchmarks" / "results" / "one_agent" / "hard"
 
 
 class MemberReferee(race.Referee):
-    """race.Referee on a family member, counting the steps of its checkpoint and confirmation episodes."""
+    """race.Referee on a family member; its checkpoint and confirmation steps are the base's counters."""
 
     def __init__(self, kwargs: dict[str, Any], seed: int, every: int, log: str = "") -> None:
         super().__init__("CartPole-v1", seed, every, log)  # CartPole's 475 threshold, the family's too
         self.episodes = one_agent.MemberEpisodes(kwargs)
-        self.episode_steps = 0  # every referee episode step so far
-        self.confirm_steps = 0
         self.charged: int | None = None
-        runner = self.episodes.run
 
-        def counted(act: Any, seeds: Sequence[int]) -> tuple[np.ndarray, int]:
-            returns, steps = runner(act, seeds)
-            self.episode_steps += steps
-            return returns, steps
+    @property
+    def episode_steps(self) -> int:
+        """Every referee episode step so far."""
+        return self.checkpoint_steps + self.confirmation_steps
 
-        self.episodes.run = counted  # type: ignore[method-assign]
+    @property
+    def confirm_steps(self) -> int:
+        return self.confirmation_steps
 
     def confirm(self, steps: int, act: Any, score: float) -> None:
-        checks_so_far = self.episode_steps - self.confirm_steps
-        before = self.episode_steps
         try:
             super().confirm(steps, act, score)
         except race.Solved:
-            self.charged = steps + checks_so_far
+            self.charged = steps + self.checkpoint_steps  # own steps + every screen before it
             raise
-        finally:
-            self.confirm_steps += self.episode_steps - before
 
 
 def dr_model_path(seed: int, dr_model: str | None) -> Path:
@@ -163,8 +157,9 @@ def race_member(
 
         act = one_agent.sb3_act(PPO.load(path, device="cpu"))
         seeds = referee.confirm_rng.integers(*race.CONFIRM_SEEDS, size=race.CONFIRM_EPISODES)
-        score = float(referee.episodes.run(act, seeds)[0].mean())
-        referee.confirm_steps = referee.episode_steps
+        returns, used_by_confirmation = referee.episodes.run(act, seeds)
+        score = float(returns.mean())
+        referee.confirmation_steps += used_by_confirmation
         referee.confirmations.append({"env_steps": 0, "score_100": score})
         if score >= referee.threshold:
             referee.confirmed = referee.charged = 0
