@@ -469,8 +469,9 @@ def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) 
 
     path = rein2_config(algo, env_id)
     data = yaml.safe_load(path.read_text())
-    if data["hierarchy"]["nodes"][1]["env"] != env_id:
-        raise SystemExit(f"race: {path} trains on {data['hierarchy']['nodes'][1]['env']}, not {env_id}")
+    leaf_env = data["hierarchy"]["nodes"][1]["env"]  # an id, or {id, kwargs} (e.g. a screening cap)
+    if (leaf_env["id"] if isinstance(leaf_env, dict) else leaf_env) != env_id:
+        raise SystemExit(f"race: {path} trains on {leaf_env}, not {env_id}")
     data["seed"] = seed
     data["evaluation"]["final_episodes"] = 1  # the referee scores the agents, not the run's final check
     data["train"].update(meta_steps=budget, log_formats=["csv"], progress_bar=False, checkpoint_every=budget)
