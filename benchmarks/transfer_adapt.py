@@ -44,8 +44,10 @@ CONFIG = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 def tag(adapt: Adapt, budget: int) -> str:
     """A directory name for one setting."""
     noise = f"abs{adapt.sigma_abs:g}" if adapt.sigma_abs is not None else f"sm{adapt.sigma_mult:g}"
-    return f"k{adapt.candidates}_{noise}_scr{adapt.screen_episodes}_b{budget}" + (
-        "_fb" if adapt.fallback else ""
+    return (
+        f"k{adapt.candidates}_{noise}_scr{adapt.screen_episodes}_b{budget}"
+        + ("_fb" if adapt.fallback else "")
+        + ("_cut" if adapt.cut else "")
     )
 
 
@@ -61,6 +63,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--sigma-abs", type=float, help="instead: a constant std (perturbations of the mean)")
     parser.add_argument("--screen", type=int, default=2, help="screening episodes a candidate must pass")
     parser.add_argument("--fallback", action="store_true", help="after the candidates, the old repair")
+    parser.add_argument(
+        "--cut", action="store_true", help="stop screening episodes at the family's screen_cut (exact)"
+    )
     parser.add_argument("--budget", type=int, default=2000)
     parser.add_argument("--target", type=int, default=2000, help="the summary's 'solved within' steps")
     parser.add_argument("--out", type=Path, required=True)
@@ -69,7 +74,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    adapt = Adapt(args.candidates, args.sigma_mult, args.sigma_abs, args.screen, args.fallback)
+    adapt = Adapt(args.candidates, args.sigma_mult, args.sigma_abs, args.screen, args.fallback, args.cut)
     if args.tops is None and not args.untrained:
         parser.error("give --tops DIR or --untrained")
     out = args.out / (("untrained_" if args.untrained else "") + tag(adapt, args.budget))

@@ -7,7 +7,9 @@ by a constant: plain perturbations of the deterministic action). Each candidate 
 ONE episode first: a failing agent's episode is short, so screening many costs little. Only a
 candidate whose first episode scores >= the threshold gets its further screening episodes (one at
 a time, stopping at the first below it), and only one that passes all of them is confirmed on 100
-fresh episodes (not charged, counted in ``confirmations``). Every screening step is charged; the
+fresh episodes (not charged, counted in ``confirmations``). With ``cut``, a screening episode stops
+at the family's ``screen_cut`` (Acrobot: 101 steps), past which it cannot reach the threshold: the
+same candidates pass and fail, each failure costs at most the cut. Every screening step is charged; the
 episode that crosses the budget ends the race and nothing it found counts. After the K
 candidates, if budget remains, the old repair (``continue_race``) is the fallback.
 
@@ -17,15 +19,17 @@ Screening episodes come from their own seed range, below the confirmation seeds.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
 
+from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.transfer.build import TransferConfig, leaf_of, score, weights_for
+from rein2_tiers.transfer.families import family_of
 from rein2_tiers.transfer.race import CONFIRM_SEEDS, RaceResult, continue_race, start_race
 
 if TYPE_CHECKING:
@@ -41,6 +45,8 @@ class Adapt:
     sigma_abs: float | None = None
     screen_episodes: int = 2
     fallback: bool = True
+    cut: bool = False
+    """Stop screening episodes at the family's ``screen_cut`` (exact: no verdict changes)."""
 
     def __post_init__(self) -> None:
         if self.candidates < 0 or self.screen_episodes < 1 or self.sigma_mult < 0:
@@ -67,6 +73,16 @@ def candidate_actions(
     return np.clip(draws, space.low, space.high)  # type: ignore[attr-defined]
 
 
+def screening_leaf(leaf: LeafChild, cut: bool) -> LeafChild:
+    """``leaf``, or with ``cut`` a copy whose episodes stop at the family's ``screen_cut``."""
+    steps = family_of(leaf.env_id).screen_cut if cut else None
+    if steps is None:
+        return leaf
+    kwargs = dict(leaf.env.kwargs)
+    kwargs["max_episode_steps"] = min(steps, int(kwargs.get("max_episode_steps", steps)))
+    return replace(leaf, env=leaf.env.model_copy(update={"kwargs": kwargs}))
+
+
 def race_adaptive(
     cfg: TransferConfig,
     model: BaseAlgorithm | None,
@@ -82,7 +98,7 @@ def race_adaptive(
         result.confirmations = list(confirm.scores)
         return result
     rng = np.random.default_rng([seed, 0xADA7])
-    leaf = leaf_of(env)
+    leaf = screening_leaf(leaf_of(env), adapt.cut)
     for action in candidate_actions(top, obs, adapt, rng):
         weights = weights_for(env, action.astype(np.float32))
         passed = True
@@ -110,4 +126,4 @@ def race_adaptive(
     return result
 
 
-__all__ = ["Adapt", "candidate_actions", "race_adaptive"]
+__all__ = ["Adapt", "candidate_actions", "race_adaptive", "screening_leaf"]

@@ -64,6 +64,10 @@ class TaskFamily:
     """Further named members ``resolve`` accepts (not in the study's held-out/training groups)."""
     signs: Callable[[dict[str, Any]], tuple[int, ...]] | None = None
     """A member's sign pattern for the tables (``None``: the family has no such notion)."""
+    screen_cut: int | None = None
+    """Episode steps after which an episode can no longer score >= the threshold, whatever follows
+    (``None``: no such bound, e.g. CartPole, whose return grows with length). Screening may stop an
+    episode there: it changes no per-episode verdict, only the steps it costs."""
 
     @property
     def threshold(self) -> float:
@@ -107,6 +111,9 @@ ACROBOT = TaskFamily(
     kwarg_names=frozenset({*ACROBOT_PARAM_NAMES, *ACROBOT_TRANSFORM_NAMES, "max_episode_steps"}),
     probe_scale=ACROBOT_PROBE_SCALE,
     signs=acrobot_effective_signs,
+    # Acrobot pays -1 per step and 0 for the goal step: an episode that reaches the goal at step L
+    # returns -(L - 1), one still running after 101 steps returns <= -101 < -100 whatever follows.
+    screen_cut=101,
 )
 
 FAMILIES: dict[str, TaskFamily] = {CARTPOLE.env_id: CARTPOLE, ACROBOT.env_id: ACROBOT}
