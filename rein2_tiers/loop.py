@@ -33,7 +33,7 @@ from rein2_tiers.envs.agent import AgentEnv
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.lockstep import Lockstep, LockstepAgentEnv, run_in_lockstep
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.evaluation import Backend
+from rein2_tiers.evaluation import Backend, screening_env
 from rein2_tiers.evaluation import stop as evaluation_stop
 from rein2_tiers.hierarchy import build_graph, is_leaf, learning_nodes, leaves
 from rein2_tiers.inner.batch import lowest_return
@@ -273,10 +273,11 @@ def _deterministic(model: BaseAlgorithm) -> Any:
 
 def _tracker(system: System, leaf: str) -> BestTracker:
     env = system.graph.nodes[leaf]["config"].env
+    screen = screening_env(env, system.cfg.evaluation.screen_max_steps)  # re-checks stop there too
     rng = np.random.default_rng(derived_seed(system.cfg.seed, "fresh", leaf))
     recheck = system.cfg.evaluation.recheck_episodes
-    floor = lowest_return(env.id, env.kwargs)
-    return BestTracker(leaf, env, system.learners[leaf].spec, recheck, rng, floor=floor)
+    floor = lowest_return(screen.id, screen.kwargs)
+    return BestTracker(leaf, screen, system.learners[leaf].spec, recheck, rng, floor=floor, final_env=env)
 
 
 def _whole_rollouts(model: BaseAlgorithm, size: int) -> int:

@@ -24,7 +24,7 @@ from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError, one_line
-from rein2_tiers.evaluation import Backend, make_backend
+from rein2_tiers.evaluation import Backend, make_backend, screening_env
 from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
@@ -188,7 +188,8 @@ def _children(system: System, node: str, live: bool) -> list[Child]:
         system.subsets[(node, child)] = subset
         child_cfg, learner = graph.nodes[child]["config"], system.learners[child]
         if is_leaf(graph, child):
-            out.append(LeafChild(child, child_cfg.env, learner.spec, flat, subset, child_cfg.reference))
+            env = screening_env(child_cfg.env, cfg.evaluation.screen_max_steps)
+            out.append(LeafChild(child, env, learner.spec, flat, subset, child_cfg.reference))
             continue
         trainable = live and child_cfg.trainable
         out.append(

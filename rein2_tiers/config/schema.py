@@ -291,6 +291,14 @@ class EvaluationConfig(_Frozen):
     final_episodes: int = Field(
         default=100, ge=1, le=MAX_EPISODES, description="fresh episodes that score the best agent at the end"
     )
+    screen_max_steps: int | None = Field(
+        default=None,
+        ge=1,
+        le=MAX_EPISODE_STEPS,
+        description="stop screening and re-check episodes after this many steps (never longer than the "
+        "env's own limit): hopeless Acrobot agents cost this instead of 500. The final score plays the "
+        "whole env. A cut at which a truncated episode still reaches the threshold passes everyone",
+    )
     batch_rollouts: bool = Field(
         default=True,
         description="meta-learner children scored by a rollout of their own outer env (trainable: false "

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
+import gymnasium as gym
 import numpy as np
 
 from rein2_tiers.config.schema import EnvConfig
@@ -50,6 +51,21 @@ class EvalResult:
     @property
     def mean(self) -> float:
         return float(np.mean(self.returns))
+
+
+def screening_env(env: EnvConfig, max_steps: int | None) -> EnvConfig:
+    """``env`` with its episodes stopped after ``max_steps`` (``evaluation.screen_max_steps``), never
+    after more steps than its own limit; ``env`` itself when ``max_steps`` is None."""
+    if max_steps is None:
+        return env
+    own = env.kwargs.get("max_episode_steps")
+    if own is None:
+        try:
+            own = gym.spec(env.id).max_episode_steps
+        except gym.error.Error:  # an unregistered id fails later, where the env is built, with its own error
+            own = None
+    steps = max_steps if own is None else min(int(own), max_steps)
+    return env.model_copy(update={"kwargs": {**env.kwargs, "max_episode_steps": steps}})
 
 
 class Backend(Protocol):

@@ -156,14 +156,13 @@ def export_prepared(
     for leaf, tracker in trackers.items():
         learner = learners[leaf]
         weights = tracker.best_weights if tracker.best_weights is not None else learner.get_flat()
-        final, seeds = tracker.score(backend, weights, episodes)
+        final, seeds = tracker.score(backend, weights, episodes, final=True)
         learner.set_flat(weights)
         path = out / "prepared" / f"{leaf}.zip"
         _save_for_training(
             learner.model, path, training_settings(learner.model, (configured or {}).get(leaf, {}))
         )
         std = float(np.std(final.returns))
-        results[leaf] = LeafResult(
-            leaf, tracker.env.id, final.mean, std, len(final.returns), str(path), list(seeds)
-        )
+        env_id = (tracker.final_env or tracker.env).id
+        results[leaf] = LeafResult(leaf, env_id, final.mean, std, len(final.returns), str(path), list(seeds))
     return results

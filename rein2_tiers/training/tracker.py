@@ -30,6 +30,8 @@ class BestTracker:
     rechecks: int = field(default=0)
     floor: float = -np.inf
     """No screening score can be lower (the env's lowest return; -inf: unknown)."""
+    final_env: EnvConfig | None = None
+    """The env of the final score, when screening stops episodes early (``env`` otherwise)."""
 
     def fresh_seeds(self, n: int) -> tuple[int, ...]:
         return tuple(int(s) for s in self.rng.integers(0, SEED_HIGH, size=n))
@@ -48,11 +50,13 @@ class BestTracker:
         return [tuple(int(s) for s in peek.integers(0, SEED_HIGH, size=self.recheck)) for _ in range(agents)]
 
     def score(
-        self, backend: Backend, weights: np.ndarray, episodes: int
+        self, backend: Backend, weights: np.ndarray, episodes: int, *, final: bool = False
     ) -> tuple[EvalResult, tuple[int, ...]]:
-        """Score on fresh episodes; returns the result and the episode seeds it used."""
+        """Score on fresh episodes (``final``: whole episodes of ``final_env``); returns the result and
+        the episode seeds it used."""
         seeds = self.fresh_seeds(episodes)
-        return backend.evaluate([EvalJob(self.env, self.spec, weights, seeds, self.leaf)])[0], seeds
+        env = self.final_env if final and self.final_env is not None else self.env
+        return backend.evaluate([EvalJob(env, self.spec, weights, seeds, self.leaf)])[0], seeds
 
     def offer(self, backend: Backend, weights: np.ndarray, screen: float) -> bool:
         """Consider a generated agent; return True when it becomes the new best."""
