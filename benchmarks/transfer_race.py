@@ -77,8 +77,11 @@ def race(
     descriptor_top: Path,
     probe_config: Path = PROBE_CONFIG,
     descriptor_config: Path | None = DESCRIPTOR_CONFIG,
+    cut: bool = False,
 ) -> dict[str, Any]:
     """Every factory-side contestant on one new task; one result dict per contestant.
+
+    ``cut``: the adaptation's screening episodes stop at the family's ``screen_cut`` (exact).
 
     The family (members, threshold) is ``probe_config``'s; ``descriptor_config`` None: no descriptor top.
     """
@@ -105,7 +108,8 @@ def race(
         out["results"][name] = result
         if name == "probe_top":  # the same top with the cheap adaptation (docs/factory.md 5b)
             start = time.time()
-            result = race_adaptive(cfg, model, kwargs, seed, budget, backend, Adapt(fallback=True)).as_dict()
+            adapt = Adapt(fallback=True, cut=cut)
+            result = race_adaptive(cfg, model, kwargs, seed, budget, backend, adapt).as_dict()
             result.update(pretrain_inner_steps=cost, seconds=round(time.time() - start, 1))
             out["results"]["probe_top_adapt"] = result
     backend.close()
@@ -181,6 +185,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         help="C1's transfer_baselines algorithms to race too (none: factory side only)",
     )
     parser.add_argument("--every", type=int, default=500, help="baselines: env steps between checkpoints")
+    parser.add_argument(
+        "--cut", action="store_true", help="one race: the adaptation's exact screening cut (Acrobot: 101)"
+    )
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     desc_cfg = None if args.descriptor_config.lower() == "none" else Path(args.descriptor_config)
@@ -193,7 +200,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     probe_top = args.probe_top or args.tops / "probe" / "models" / "seed10.zip"
     descriptor_top = args.descriptor_top or args.tops / "descriptor" / "models" / "seed10.zip"
     try:
-        out = race(member, args.seed, args.budget, probe_top, descriptor_top, args.probe_config, desc_cfg)
+        out = race(
+            member, args.seed, args.budget, probe_top, descriptor_top, args.probe_config, desc_cfg, args.cut
+        )
     except Rein2Error as err:
         raise SystemExit(f"transfer_race: {err}") from None
     print(
