@@ -169,3 +169,13 @@ def test_public_names_resolve() -> None:
         assert getattr(rein2_tiers, name) is not None
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         rein2_tiers.nothing  # noqa: B018
+
+
+def test_scripts_stay_small() -> None:
+    """The benchmark, example and helper scripts too: a big one splits into sibling modules (race.py)."""
+    scripts = [
+        p for folder in ("benchmarks", "examples", "scripts") for p in sorted((ROOT / folder).glob("*.py"))
+    ]
+    assert len(scripts) > 20, "the test reads the wrong folders"
+    big = {str(p.relative_to(ROOT)): len(p.read_text().splitlines()) for p in scripts}
+    assert not {n: k for n, k in big.items() if k > MAX_LINES}, f"split scripts over {MAX_LINES} lines"
