@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import os
 import shutil
+import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -38,13 +39,42 @@ def pytest_configure(config: pytest.Config) -> None:
     tempfile.tempdir = folder
 
 
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Start the subprocess of every collected ``@pytest.mark.early(argv)`` test now, in the background."""
+    for item in items:
+        marker = item.get_closest_marker("early")
+        if marker is not None and tuple(marker.args[0]) not in _EARLY:
+            _EARLY[tuple(marker.args[0])] = _start(marker.args[0])
+
+
 def pytest_unconfigure(config: pytest.Config) -> None:
+    for proc, _ in _EARLY.values():
+        if proc.poll() is None:  # its test never ran (deselected by -x, -k or a Ctrl-C)
+            proc.kill()
+            proc.wait()
     for folder in _SESSION_TMP:
         shutil.rmtree(folder, ignore_errors=True)
 
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
+_EARLY: dict[tuple[str, ...], tuple[subprocess.Popen[bytes], Path]] = {}
+
+
+def _start(argv: Sequence[str]) -> tuple[subprocess.Popen[bytes], Path]:
+    out = Path(tempfile.mkstemp(prefix="early-", suffix=".log", dir=session_tmp())[1])
+    with open(out, "wb") as sink:
+        proc = subprocess.Popen(list(argv), cwd=ROOT, stdout=sink, stderr=subprocess.STDOUT)
+    return proc, out
+
+
+def early_run(argv: Sequence[str]) -> tuple[int, str]:
+    """(exit code, stdout + stderr) of ``argv`` run in ROOT: the subprocess a test marked
+    ``@pytest.mark.early(argv)`` started at collection, so a slow single-process check (mypy) runs on
+    the other core while the suite runs, or started now when it was not."""
+    proc, out = _EARLY.pop(tuple(argv), None) or _start(argv)
+    code = proc.wait()
+    return code, out.read_text()
 
 
 def tiny_dict(

@@ -1,9 +1,9 @@
 """A run can be stopped at any moment of its life and continued to the uninterrupted result.
 
-``rein2 train`` runs in a real subprocess on a tiny config; the test hook ``REIN2_SIGNAL_AT``
-(``rundir.file_event``: unset, it does nothing) makes it signal itself at one file event —
-the run directory created, ``config.json`` written, the first checkpoint being written, the
-export — with SIGTERM, SIGINT or SIGKILL. A SIGTERM / SIGINT gives one stderr line with the
+``rein2 train`` runs in a real process on a tiny config (forked after the heavy imports); the test
+hook ``REIN2_SIGNAL_AT`` (``rundir.file_event``: unset, it does nothing) makes it signal itself at
+one file event — the run directory created, ``config.json`` written, the first checkpoint being
+written, the export — with SIGTERM, SIGINT or SIGKILL. A SIGTERM / SIGINT gives one stderr line with the
 command to continue (``--resume``) or, when nothing was written, to run again, and exit code
 128 + n; the command it names (or ``--resume`` after a SIGKILL) then gives the same log rows and
 result as a run that was never stopped. All kills run at once, in parallel.
@@ -56,31 +56,31 @@ def _result(run: Path) -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def killed(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], tuple[Path, Path, Any]]:
-    """Every kill, started at once: (event, signal) -> (config, out folder, finished process)."""
+    """Every kill, started at once: (event, signal) -> (config, out folder, (exit code, stderr)).
+
+    One interpreter imports torch and SB3 once and forks the ten ``rein2 train`` processes
+    (``tests/forked_cli.py``): each is a real process that runs the CLI as ``python -m`` does and
+    gets its real signal; the ten fresh interpreters it replaces spent ~50 s of CPU on imports alone.
+    """
     root = tmp_path_factory.mktemp("signals")
-    procs = {}
+    jobs = []
     for event, sig in KILLS:
         folder = root / f"{event}-{sig}"
         folder.mkdir()
         (folder / "c.yaml").write_text(yaml.safe_dump(_config()))
-        argv = [
-            sys.executable,
-            "-m",
-            "rein2_tiers.cli",
-            "train",
-            str(folder / "c.yaml"),
-            "--out",
-            str(folder / "out"),
-        ]
-        env = {**os.environ, "PYTHONPATH": str(ROOT), SIGNAL_AT: f"{event}:{sig}"}
-        procs[event, sig] = (
-            folder,
-            subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True),
-        )
+        argv = ["train", str(folder / "c.yaml"), "--out", str(folder / "out")]
+        streams = {"stdout": str(folder / "stdout"), "stderr": str(folder / "stderr")}
+        jobs.append({"argv": argv, "env": {SIGNAL_AT: f"{event}:{sig}"}, **streams})
+    (root / "jobs.json").write_text(json.dumps(jobs))
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    forked = [sys.executable, str(ROOT / "tests" / "forked_cli.py"), str(root / "jobs.json")]
+    done = subprocess.run(forked, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    codes = json.loads(done.stdout.strip().splitlines()[-1])
     out = {}
-    for key, (folder, proc) in procs.items():
-        _, err = proc.communicate(timeout=600)
-        out[key] = (folder / "c.yaml", folder / "out", (proc.returncode, err))
+    for (event, sig), code in zip(KILLS, codes, strict=True):
+        folder = root / f"{event}-{sig}"
+        out[event, sig] = (folder / "c.yaml", folder / "out", (code, (folder / "stderr").read_text()))
     return out
 
 

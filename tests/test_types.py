@@ -1,24 +1,25 @@
 """The type check runs with the tests, so CI and a developer see the same verdict.
 
-Configuration is ``[tool.mypy]`` in pyproject.toml. A cold run takes about half a minute
-(mypy reads torch, numpy and gymnasium); later runs reuse ``.mypy_cache`` and take seconds.
+Configuration is ``[tool.mypy]`` in pyproject.toml. A cold run takes about a minute and a half of
+CPU (mypy reads torch, numpy and gymnasium); later runs reuse ``.mypy_cache`` and take seconds. The
+run starts in the background when the suite is collected (``conftest.early_run``): on two cores it
+overlaps the other tests instead of adding its minute to the suite.
 """
 
 from __future__ import annotations
 
 import importlib.util
-import subprocess
 import sys
 
 import pytest
-from conftest import ROOT
+from conftest import early_run
+
+MYPY = [sys.executable, "-m", "mypy", "rein2_tiers"]
 
 
 @pytest.mark.slow
-@pytest.mark.slow
+@pytest.mark.early(MYPY)
 @pytest.mark.skipif(importlib.util.find_spec("mypy") is None, reason="mypy is in the [test] extra")
 def test_mypy() -> None:
-    out = subprocess.run(
-        [sys.executable, "-m", "mypy", "rein2_tiers"], cwd=ROOT, capture_output=True, text=True
-    )
-    assert out.returncode == 0, out.stdout + out.stderr
+    code, out = early_run(MYPY)
+    assert code == 0, out
