@@ -18,8 +18,14 @@ import os
 import runpy
 import sys
 
-import stable_baselines3  # noqa: F401  (the heavy imports the children share)
-import torch  # noqa: F401
+# The heavy imports the children share: torch and SB3 (~3 s of CPU), and what a run's first
+# optimizer step and progress bar import after them (~2 s more: torch._dynamo, sympy, rich).
+import rich.progress  # noqa: F401
+import stable_baselines3  # noqa: F401
+import sympy  # noqa: F401
+import torch
+import torch._dynamo
+import torch.optim  # noqa: F401
 
 import rein2_tiers.run  # noqa: F401
 
