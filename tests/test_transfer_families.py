@@ -98,12 +98,14 @@ def test_the_acrobot_screening_cut_changes_no_verdict_only_the_cost(backend) -> 
     """A committed Acrobot adaptation race (seed-12 top; four failed screenings, then a solver) rerun
     with ``cut``: the same candidates fail and the same one is confirmed, each failure stopped at 101."""
     cfg = load_transfer(ACROBOT_YAML)
-    model = PPO.load(ROOT / "benchmarks/results/transfer_acrobot_heldout/probe/models/seed12.zip", device="cpu")
-    race_dir = ROOT / "benchmarks/results/transfer_acrobot_heldout/race_adapt/k200_sm1_scr2_b20000_fb"
+    heldout = ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout"
+    model = PPO.load(heldout / "probe" / "models" / "seed12.zip", device="cpu")
+    race_dir = heldout / "race_adapt" / "k200_sm1_scr2_b20000_fb"
     committed = json.loads((race_dir / "acro-flip-sines-light-tip_seed12.json").read_text())
     member = resolve("acro-flip-sines-light-tip", "AcrobotFamily-v0")
     r = race_adaptive(cfg, model, member, 12, 20_000, backend, Adapt(fallback=True, cut=True))
-    assert family_of("AcrobotFamily-v0").screen_cut == 101 and family_of("CartPoleFamily-v0").screen_cut is None
+    assert family_of("AcrobotFamily-v0").screen_cut == 101
+    assert family_of("CartPoleFamily-v0").screen_cut is None
     assert r.how == committed["how"] == "candidate" and r.confirmations == committed["confirmations"]
     assert len(r.screened) == len(committed["screened"])
     for cut, full in zip(r.screened, committed["screened"], strict=True):
