@@ -17,6 +17,7 @@ variants:
   # sm 1 (the setting above plus the cut) beside it
   probe_cut_sm0.5: {tops: *probe, sm: "0.5", cut: [--cut], dir: k200_sm0.5_scr2_b20000_fb_cut}
   probe_cut: {tops: *probe, sm: "1", cut: [--cut], dir: k200_sm1_scr2_b20000_fb_cut}
+  untrained_cut_sm0.5: {tops: [--untrained], sm: "0.5", cut: [--cut], dir: untrained_k200_sm0.5_scr2_b20000_fb_cut}
 axes:
   seed: [10, 11, 12, 13, 14, 15]
   member: [acro-flip-cos2-far-tip, acro-flip-sines-light-tip, acro-flip-spin2-light-base, acro-flip-spins, acro-mirror, acro-reversed-cos1-loose, acro-reversed-spin2, acro-short-base]
