@@ -1,9 +1,12 @@
 """The race on new tasks, PAIRED: the factory and the baselines on the same held-out member x seed.
 
     python benchmarks/transfer_paired.py            # -> benchmarks/results/transfer_heldout/paired.md
+    python benchmarks/transfer_paired.py --held benchmarks/results/transfer_acrobot_heldout   # Acrobot
 
 Reads the committed per-pair JSON files of the three sides of the held-out race (budget 20 000 on
-the new task, seeds 10-15, the 8 held-out members):
+the new task, seeds 10-15, the 8 held-out members of a family; ``--held`` is the folder holding
+them as ``race/``, ``race_adapt/``, ``baselines/`` and the probe tops' ``probe/``, CartPole's
+``transfer_heldout`` by default; any of the four can be given apart):
 
 * ``--race`` (``transfer_race.py --study``): probe / descriptor tops, untrained top, two-tier;
 * ``--adapt`` (``transfer_adapt.py``): the probe top + adaptation and the untrained top + adaptation;
@@ -40,6 +43,7 @@ FACTORY = [
 ]
 BASELINES = ["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"]
 LEAD = "probe_top_adapt"
+CARTPOLE = "CartPoleFamily-v0"
 
 Pairs = dict[str, dict[tuple[str, int], int | None]]  # contestant -> (member, seed) -> steps or None
 
@@ -48,11 +52,13 @@ def _within(steps: int | None, budget: int) -> int | None:
     return None if steps is None or steps > budget else int(steps)
 
 
-def load(race: Path, adapt: Path, baselines: Path) -> tuple[Pairs, Pairs, int]:
-    """(factory steps, baseline own steps, baseline charged steps keyed ``<algo>:charged``), budget."""
+def load(race: Path, adapt: Path, baselines: Path) -> tuple[Pairs, Pairs, int, str]:
+    """(factory steps, baseline own steps, baseline charged steps keyed ``<algo>:charged``), budget,
+    and the baselines' family env id (CartPole's results predate the field)."""
     factory: Pairs = {}
     base: Pairs = {}
     budgets = set()
+    env_ids = set()
     for path in sorted(race.glob("*_seed*.json")):
         d = json.loads(path.read_text())
         budgets.add(d["budget"])
@@ -66,6 +72,7 @@ def load(race: Path, adapt: Path, baselines: Path) -> tuple[Pairs, Pairs, int]:
     for path in sorted(baselines.glob("*/*_seed*.json")):
         r = json.loads(path.read_text())
         budgets.add(r["budget"])
+        env_ids.add(r.get("env_id", CARTPOLE))
         key = (r["member"], r["seed"])
         base.setdefault(r["algo"], {})[key] = _within(r["confirmed_env_steps"], r["budget"])
         base.setdefault(f"{r['algo']}:charged", {})[key] = _within(r["confirmed_charged_steps"], r["budget"])
@@ -73,7 +80,9 @@ def load(race: Path, adapt: Path, baselines: Path) -> tuple[Pairs, Pairs, int]:
         raise SystemExit(
             f"transfer_paired: the three sides were run with different budgets {sorted(budgets)}"
         )
-    return factory, base, budgets.pop()
+    if len(env_ids) > 1:
+        raise SystemExit(f"transfer_paired: baselines of several families {sorted(env_ids)} in {baselines}")
+    return factory, base, budgets.pop(), env_ids.pop() if env_ids else CARTPOLE
 
 
 def _hit(steps: int | None) -> bool:
@@ -198,18 +207,29 @@ def target_5b(factory: Pairs, base: Pairs) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--race", type=Path, default=HELD / "race")
-    parser.add_argument("--adapt", type=Path, default=HELD / "race_adapt")
-    parser.add_argument("--baselines", type=Path, default=HELD / "baselines")
-    parser.add_argument("--tops", type=Path, default=HELD / "probe", help="the probe tops' JSON (cost)")
-    parser.add_argument("--out", type=Path, default=HELD / "paired.md")
+    parser.add_argument(
+        "--held", type=Path, default=HELD, help="the held-out study folder (the defaults below)"
+    )
+    parser.add_argument("--race", type=Path, help="default: --held/race")
+    parser.add_argument("--adapt", type=Path, help="default: --held/race_adapt")
+    parser.add_argument("--baselines", type=Path, help="default: --held/baselines")
+    parser.add_argument("--tops", type=Path, help="the probe tops' JSON (cost); default: --held/probe")
+    parser.add_argument("--out", type=Path, help="default: --held/paired.md")
     args = parser.parse_args(argv)
-    factory, base, budget = load(args.race, args.adapt, args.baselines)
+    held = args.held
+    factory, base, budget, env_id = load(
+        args.race or held / "race", args.adapt or held / "race_adapt", args.baselines or held / "baselines"
+    )
     steps = next(p for p in (__doc__ or "").split("\n\n") if p.startswith("Steps:"))
+    title = "# The race on new tasks, paired (held-out members x seeds)"
+    command = "python benchmarks/transfer_paired.py"
+    if env_id != CARTPOLE:  # CartPole's committed table stays as it was written
+        title = f"# The race on new tasks on {env_id}, paired (held-out members x seeds)"
+        command += f" --held {_shown_path(held)}"
     lines = [
-        "# The race on new tasks, paired (held-out members x seeds)",
+        title,
         "",
-        "Written by `python benchmarks/transfer_paired.py`. " + " ".join(steps.split()),
+        f"Written by `{command}`. " + " ".join(steps.split()),
         "",
         *totals_table(factory, base, budget),
         "",
@@ -223,10 +243,16 @@ def main(argv: Sequence[str] | None = None) -> None:
         "",
         *target_5b(factory, base),
         "",
-        *break_even(factory, base, args.tops, budget),
+        *break_even(factory, base, args.tops or held / "probe", budget),
     ]
-    args.out.write_text("\n".join(lines) + "\n")
+    out = args.out or held / "paired.md"
+    out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def _shown_path(path: Path) -> str:
+    path = path.resolve()
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
 
 
 if __name__ == "__main__":

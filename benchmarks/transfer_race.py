@@ -27,8 +27,8 @@ Charged: the probe, every screening episode of a continuing top. Not charged (co
 (RL Zoo settings of ``benchmarks/race.py``) and the domain-randomised PPO of
 ``benchmarks/one_agent.py`` zero-shot (``drppo_zero``) and fine-tuned (``drppo_ft``); their column
 is ``confirmed_charged_steps`` (own env steps plus every 10-episode checkpoint before the
-confirmation), the DR policy's pre-training beside it. They are CartPole-only: on another
-family they are skipped (said on stdout).
+confirmation), the DR policy's pre-training beside it; on the probe config's family (its members,
+threshold, RL Zoo settings of its base env and DR-PPO agents).
 """
 
 from __future__ import annotations
@@ -112,12 +112,17 @@ def race(
     return out
 
 
-def baseline(algo: str, member: Any, seed: int, budget: int, every: int) -> dict[str, Any]:
-    """One of C1's baselines on the member (``benchmarks/transfer_baselines.py``), in this table's terms."""
+def baseline(
+    algo: str, member: Any, seed: int, budget: int, every: int, env_id: str = "CartPoleFamily-v0"
+) -> dict[str, Any]:
+    """One of C1's baselines on family ``env_id``'s member (``benchmarks/transfer_baselines.py``), in
+    this table's terms."""
     import transfer_baselines
 
     name = member if isinstance(member, str) else "kwargs"
-    r = transfer_baselines.race_member(algo, name, resolve(member), seed, budget, every)
+    r = transfer_baselines.race_member(
+        algo, name, resolve(member, env_id), seed, budget, every, env_id=env_id
+    )
     return {
         "steps": r["confirmed_charged_steps"],
         "own_env_steps": r["confirmed_env_steps"],
@@ -205,11 +210,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         steps = "-" if r["steps"] is None else f"{r['steps']:,}"
         pre = "-" if r["pretrain_inner_steps"] is None else f"{r['pretrain_inner_steps']:,}"
         print(f"{name:<16} {steps:>16} {r['how']:>10} {r['zero_shot_score']:>10.1f} {pre:>13}")
-    if args.baselines and family(load_transfer(args.probe_config)).env_id != "CartPoleFamily-v0":
-        print(f"baselines {', '.join(args.baselines)}: skipped (transfer_baselines.py is CartPole-only)")
-        args.baselines = []
+    env_id = family(load_transfer(args.probe_config)).env_id
     for algo in args.baselines:
-        r = baseline(algo, member, args.seed, args.budget, args.every)
+        r = baseline(algo, member, args.seed, args.budget, args.every, env_id)
         out["results"][algo] = r
         steps = "-" if r["steps"] is None or r["steps"] > args.budget else f"{r['steps']:,}"
         pre = "-" if r["pretrain_inner_steps"] is None else f"{r['pretrain_inner_steps']:,}"

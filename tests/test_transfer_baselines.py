@@ -9,6 +9,11 @@ import numpy as np
 import pytest
 from conftest import bench_script
 
+from rein2_tiers.inner.acrobot_family import (
+    ACROBOT_FAMILY_ID,
+    acrobot_effective_signs,
+    acrobot_heldout_members,
+)
 from rein2_tiers.inner.family import effective_signs, hard_heldout_members, hard_training_members
 
 pytest.importorskip("sb3_contrib")
@@ -61,3 +66,33 @@ def test_race_member_end_to_end_and_rerun_skips(tmp_path: Path, capsys: pytest.C
     capsys.readouterr()
     tb.main(argv)
     assert capsys.readouterr().out.count("finished, skipped") == 6
+
+
+def test_an_acrobot_member_is_refereed_at_its_threshold_on_its_physics(tmp_path: Path) -> None:
+    """The Acrobot family's baselines: -100 (the spec's threshold), the member's own episodes."""
+    import gymnasium as gym
+
+    tb, acro = _module("transfer_baselines"), bench_script("acrobot_controller")
+    kwargs = acrobot_heldout_members()["acro-flip-spins"]  # both velocities flipped
+    referee = tb.MemberReferee(kwargs, seed=3, every=100, env_id=ACROBOT_FAMILY_ID)
+    assert referee.threshold == gym.spec(ACROBOT_FAMILY_ID).reward_threshold == -100.0
+    referee.check(100, acro.controller())  # Acrobot-v1's solver fails on this member's signs
+    assert referee.curve[-1][1] < -100 and referee.confirmations == [] and referee.checkpoint_steps > 10 * 100
+    with pytest.raises(tb.race.Solved):  # the member's own (sign-adjusted) controller is confirmed
+        referee.check(200, acro.controller(signs=acrobot_effective_signs(kwargs)))
+    assert referee.confirmed == 200 and referee.confirmations[-1]["score_100"] >= -100
+    # End to end from the CLI: a2c from scratch behind the zoo's VecNormalize, the committed DR-PPO zero-shot.
+    argv = ["--member", "acro-mirror", "--algos", "a2c", "drppo_zero", "--seeds", "5", "--budget", "100"]
+    tb.main([*argv, "--every", "100", "--out", str(tmp_path)])
+    for algo in ("a2c", "drppo_zero"):
+        r = json.loads((tmp_path / "acro-mirror" / f"{algo}_seed5.json").read_text())
+        assert r["env_id"] == ACROBOT_FAMILY_ID and r["threshold"] == -100.0
+        assert r["kwargs"] == acrobot_heldout_members()["acro-mirror"]
+    a2c = json.loads((tmp_path / "acro-mirror" / "a2c_seed5.json").read_text())
+    assert a2c["hyperparameters"]["normalize"] == {"norm_obs": True, "norm_reward": True}
+    assert a2c["env_steps_used"] >= 100 and a2c["check_steps"] >= 10 * 60  # Acrobot episodes, not CartPole's
+    zero = json.loads((tmp_path / "acro-mirror" / "drppo_zero_seed5.json").read_text())
+    assert zero["dr_model"] == "benchmarks/results/one_agent_acrobot/acrobot/drppo_seed2.zip"
+    assert zero["confirmations"][0]["score_100"] > -500  # its saved statistics read: it swings up
+    with pytest.raises(SystemExit, match="no descriptor for kwargs"):
+        tb.main(["--family", ACROBOT_FAMILY_ID, "--kwargs", '{"force_sign": -1}', "--out", str(tmp_path)])

@@ -1,0 +1,25 @@
+kind: transfer
+name: transfer_acrobot_baselines
+description: >
+  Issue 22 items 4 and 6, the baseline side of the Acrobot race PAIRED with the factory's
+  (benchmarks/results/transfer_acrobot_heldout/race*): every held-out acro-* member x seeds 10-15,
+  budget 20 000 env steps on the new member, race.py's referee at the family's -100 threshold
+  (every 500 steps 10 episodes, then 100 to confirm): ARS, PPO, A2C, DQN from scratch (RL Zoo
+  Acrobot-v1 settings, VecNormalize where the zoo normalises), the domain-randomised PPO of
+  benchmarks/results/one_agent_acrobot zero-shot and fine-tuned. One trial = one member x algorithm
+  x seed (benchmarks/transfer_baselines.py); the axes are in priority order (the cheap and strong
+  baselines first, all 8 members of a seed before the next seed); the paired table:
+  benchmarks/transfer_paired.py --held benchmarks/results/transfer_acrobot_heldout.
+results: transfer_acrobot_heldout/baselines
+command: [benchmarks/transfer_baselines.py, --member, "{member}", --algos, "{algo}", --seeds, "{seed}",
+          --budget, "20000", --every, "500", --out, "{results}"]
+axes:
+  algo: [drppo_zero, ars, dqn, ppo, a2c, drppo_ft]
+  seed: [10, 11, 12, 13, 14, 15]
+  member: [acro-flip-spins, acro-reversed-spin2, acro-mirror, acro-flip-sines-light-tip,
+           acro-reversed-cos1-loose, acro-short-base, acro-flip-spin2-light-base, acro-flip-cos2-far-tip]
+outputs: ["{member}/{algo}_seed{seed}.json"]
+expect: {budget: 20000, every: 500, env_id: AcrobotFamily-v0}
+fields: {own steps: confirmed_env_steps, charged steps: confirmed_charged_steps, seconds: wall_seconds}
+report_command: [benchmarks/transfer_paired.py, --held, benchmarks/results/transfer_acrobot_heldout,
+                 --baselines, "{results}"]
