@@ -201,7 +201,11 @@ def target_5b(factory: Pairs, base: Pairs) -> list[str]:
         f" ({100 * len(hit) / len(both):.0f} %), and on {len(ahead)} of them ({share:.0f} %)"
         f" it was also ahead of DR-PPO fine-tuned on the same pair (own steps); DR-PPO fine-tuned solved"
         f" {ft_hit}/{len(both)} within {TARGET:,}. Target 5b (>= 80 % of pairs): "
-        + ("met." if len(ahead) >= 0.8 * len(both) else "missed.")
+        + (
+            f"not judged (DR-PPO fine-tuned ran on {len(both)} of the {len(lead)} pairs)."
+            if len(both) < len(lead)
+            else ("met." if len(ahead) >= 0.8 * len(both) else "missed.")
+        )
     ]
 
 
