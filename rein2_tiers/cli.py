@@ -198,6 +198,13 @@ def _train(args: argparse.Namespace) -> int:
 def _train_run(args: argparse.Namespace) -> int:
     from rein2_tiers.run import train
 
+    if "OMP_NUM_THREADS" not in os.environ:
+        # The nets are tiny: a second torch thread gains nothing on an idle machine and, on a busy
+        # one, contends (200 meta-steps of cartpole_ppo_dqn: 15.9 s on one thread, 64.7 s on two).
+        import torch
+
+        torch.set_num_threads(1)
+
     if args.resume is not None:
         from rein2_tiers.resume_config import resume_config
 
