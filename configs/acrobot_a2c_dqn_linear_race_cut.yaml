@@ -5,7 +5,7 @@
 # does change the meta-learner's reward (every episode past 120 steps reads -120). Tuned on seeds 0-2 only
 # (benchmarks/results/race_tune_acro_cap/report.md): cut 101 / 110 / 120 / 150 / 200 / 300 / none gave
 # medians 7.1k / 7.7k / 7.4k / 16.0k / 18.2k / 16.8k / 27.1k; 120 has the best mean (9.0k) and worst seed (12.6k).
-# A cut of 100 or less is degenerate: a truncated episode then reads >= -100 and passes every screen.
+# A cut of 100 or less would be degenerate (a truncated episode reads >= -100 and passes every screen): refused.
 # The final score and the race's referee play the real 500-step Acrobot-v1. Bundled beside acrobot_a2c_dqn_linear_race.yaml.
 name: acrobot_a2c_dqn_linear_race_cut
 seed: 0

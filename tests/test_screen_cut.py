@@ -33,12 +33,23 @@ def test_a_bad_cut_is_one_line() -> None:
 
 def test_screening_stops_at_the_cut_and_the_final_score_plays_whole_episodes(tmp_path) -> None:
     data = tiny_dict("Acrobot-v1")
-    data["evaluation"].update(screen_max_steps=40, episodes=2, recheck_episodes=2, final_episodes=3)
+    data["evaluation"].update(screen_max_steps=120, episodes=2, recheck_episodes=2, final_episodes=3)
     data["train"]["meta_steps"] = 6
     backend = CountingBackend(make_backend("vector"))
     result = train(parse_config(data), out_dir=tmp_path, backend=backend)
     (leaf,) = result.leaves.values()
-    # every screening and re-check job: 2 episodes of at most 40 steps; 6 meta-steps, re-checks on top
-    assert 0 < result.inner_steps <= 6 * 2 * 40 + 6 * 2 * 40
+    # every screening and re-check job: 2 episodes of at most 120 steps; 6 meta-steps, re-checks on top
+    assert 0 < result.inner_steps <= 6 * 2 * 120 + 6 * 2 * 120
     assert leaf.env_id == "Acrobot-v1" and leaf.episodes == 3
-    assert leaf.mean < -40  # whole 500-step episodes: a cut one could not score below -40
+    assert leaf.mean < -120  # whole 500-step episodes: a cut one could not score below -120
+
+
+def test_a_cut_every_agent_would_pass_is_refused_before_the_run() -> None:
+    from rein2_tiers.run import check_config
+
+    data = tiny_dict("Acrobot-v1")
+    data["evaluation"]["screen_max_steps"] = 100  # a truncated episode scores -100: Acrobot's threshold
+    with pytest.raises(ConfigError, match=r"screen_max_steps: 100 passes every agent.*cut at 101 steps"):
+        check_config(parse_config(data))
+    data["evaluation"]["screen_max_steps"] = 101
+    check_config(parse_config(data))

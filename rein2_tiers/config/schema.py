@@ -297,7 +297,7 @@ class EvaluationConfig(_Frozen):
         le=MAX_EPISODE_STEPS,
         description="stop screening and re-check episodes after this many steps (never longer than the "
         "env's own limit): hopeless Acrobot agents cost this instead of 500. The final score plays the "
-        "whole env. A cut at which a truncated episode still reaches the threshold passes everyone",
+        "whole env. A cut at which a truncated episode still reaches the env's threshold is refused",
     )
     batch_rollouts: bool = Field(
         default=True,

@@ -15,7 +15,8 @@ import gymnasium as gym
 import numpy as np
 
 from rein2_tiers.config.schema import EnvConfig
-from rein2_tiers.errors import EvaluationError
+from rein2_tiers.errors import ConfigError, EvaluationError
+from rein2_tiers.inner.batch import lowest_return
 from rein2_tiers.learners.forward import MLPSpec
 
 SEED_HIGH = 2**31 - 1
@@ -65,7 +66,26 @@ def screening_env(env: EnvConfig, max_steps: int | None) -> EnvConfig:
         except gym.error.Error:  # an unregistered id fails later, where the env is built, with its own error
             own = None
     steps = max_steps if own is None else min(int(own), max_steps)
-    return env.model_copy(update={"kwargs": {**env.kwargs, "max_episode_steps": steps}})
+    screened = env.model_copy(update={"kwargs": {**env.kwargs, "max_episode_steps": steps}})
+    if steps == max_steps:  # the cut, not the env's own limit, ends its episodes
+        _refuse_a_cut_everyone_passes(screened, steps)
+    return screened
+
+
+def _refuse_a_cut_everyone_passes(env: EnvConfig, steps: int) -> None:
+    """A cut so short that a truncated episode already scores the threshold passes every agent."""
+    floor = lowest_return(env.id, env.kwargs)  # -inf unless every step's reward is bounded below
+    try:
+        threshold = gym.spec(env.id).reward_threshold
+    except gym.error.Error:  # an unregistered id fails where the env is built, with its own error
+        return
+    if threshold is not None and floor >= threshold:
+        least = int(threshold / (floor / steps)) + 1
+        raise ConfigError(
+            "evaluation.screen_max_steps",
+            f"{steps} passes every agent: an episode of {env.id} cut there scores at least {floor:g}, "
+            f"which reaches its threshold {threshold:g}; cut at {least} steps or more",
+        )
 
 
 class Backend(Protocol):
