@@ -20,6 +20,7 @@ from typing import Any
 import pytest
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
+from rein2_tiers.evaluation import make_backend
 from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult
 from rein2_tiers.evaluation.serial import SerialBackend
 
@@ -98,6 +99,14 @@ def tiny_dict(
         "evaluation": {"backend": backend, "episodes": 3, "recheck_episodes": 3, "final_episodes": 5},
         "train": {"meta_steps": 16, "checkpoint_every": 8, "log_formats": ["csv"], "progress_bar": False},
     }
+
+
+@pytest.fixture(scope="module")
+def backend():
+    """A vector backend shared by one test module (closed after it)."""
+    b = make_backend("vector")
+    yield b
+    b.close()
 
 
 @pytest.fixture

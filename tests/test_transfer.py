@@ -10,7 +10,6 @@ import pytest
 from conftest import ROOT, bench_script
 
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.evaluation import make_backend
 from rein2_tiers.transfer.build import (
     TransferConfig,
     build_top,
@@ -28,13 +27,6 @@ from rein2_tiers.transfer.race import race_top
 from rein2_tiers.transfer.vec import ContextVecEnv
 
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
-
-
-@pytest.fixture(scope="module")
-def backend():
-    b = make_backend("vector")
-    yield b
-    b.close()
 
 
 def _cfg(context: str = "probe", path: Path = PROBE_YAML) -> TransferConfig:

@@ -7,7 +7,6 @@ import pytest
 from conftest import ROOT
 
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.evaluation import make_backend
 from rein2_tiers.inner.family import hard_heldout_members
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import load_transfer
@@ -15,13 +14,6 @@ from rein2_tiers.transfer.race import THRESHOLD
 
 CFG = load_transfer(ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml")
 MEMBER = next(iter(hard_heldout_members().values()))
-
-
-@pytest.fixture(scope="module")
-def backend():
-    b = make_backend("vector")
-    yield b
-    b.close()
 
 
 def test_a_screened_solver_is_charged_its_probe_and_every_screening_episode(backend) -> None:

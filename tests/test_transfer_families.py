@@ -14,7 +14,6 @@ from conftest import ROOT
 from stable_baselines3 import PPO
 
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.evaluation import make_backend
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import conditioned_env, family, leaf_of, load_transfer, resolve, score
 from rein2_tiers.transfer.context import context_size, descriptor, probe
@@ -25,13 +24,6 @@ from rein2_tiers.transfer.vec import ContextVecEnv
 
 HELDOUT = ROOT / "benchmarks" / "results" / "transfer_heldout"
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
-
-
-@pytest.fixture(scope="module")
-def backend():
-    b = make_backend("vector")
-    yield b
-    b.close()
 
 
 def test_the_family_and_its_threshold_come_from_the_leaf_env() -> None:

@@ -163,6 +163,6 @@ def export_prepared(
             learner.model, path, training_settings(learner.model, (configured or {}).get(leaf, {}))
         )
         std = float(np.std(final.returns))
-        env_id = (tracker.final_env or tracker.env).id
+        env_id = tracker.whole_env.id
         results[leaf] = LeafResult(leaf, env_id, final.mean, std, len(final.returns), str(path), list(seeds))
     return results

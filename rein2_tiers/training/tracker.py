@@ -33,6 +33,11 @@ class BestTracker:
     final_env: EnvConfig | None = None
     """The env of the final score, when screening stops episodes early (``env`` otherwise)."""
 
+    @property
+    def whole_env(self) -> EnvConfig:
+        """The env of the final score: ``final_env``, or ``env`` when screening plays it whole."""
+        return self.final_env if self.final_env is not None else self.env
+
     def fresh_seeds(self, n: int) -> tuple[int, ...]:
         return tuple(int(s) for s in self.rng.integers(0, SEED_HIGH, size=n))
 
@@ -55,7 +60,7 @@ class BestTracker:
         """Score on fresh episodes (``final``: whole episodes of ``final_env``); returns the result and
         the episode seeds it used."""
         seeds = self.fresh_seeds(episodes)
-        env = self.final_env if final and self.final_env is not None else self.env
+        env = self.whole_env if final else self.env
         return backend.evaluate([EvalJob(env, self.spec, weights, seeds, self.leaf)])[0], seeds
 
     def offer(self, backend: Backend, weights: np.ndarray, screen: float) -> bool:

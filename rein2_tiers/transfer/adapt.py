@@ -27,7 +27,7 @@ import torch
 
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.evaluation import Backend
+from rein2_tiers.evaluation import Backend, screening_env
 from rein2_tiers.transfer.build import TransferConfig, leaf_of, score, weights_for
 from rein2_tiers.transfer.families import family_of
 from rein2_tiers.transfer.race import CONFIRM_SEEDS, RaceResult, continue_race, start_race
@@ -76,11 +76,7 @@ def candidate_actions(
 def screening_leaf(leaf: LeafChild, cut: bool) -> LeafChild:
     """``leaf``, or with ``cut`` a copy whose episodes stop at the family's ``screen_cut``."""
     steps = family_of(leaf.env_id).screen_cut if cut else None
-    if steps is None:
-        return leaf
-    kwargs = dict(leaf.env.kwargs)
-    kwargs["max_episode_steps"] = min(steps, int(kwargs.get("max_episode_steps", steps)))
-    return replace(leaf, env=leaf.env.model_copy(update={"kwargs": kwargs}))
+    return leaf if steps is None else replace(leaf, env=screening_env(leaf.env, steps))
 
 
 def race_adaptive(
