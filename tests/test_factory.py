@@ -6,117 +6,31 @@ so the whole file takes seconds.
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
 import yaml
 from conftest import CountingBackend, read_csv
-from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
-from pettingzoo.utils.conversions import parallel_to_aec
+from factory_helpers import (
+    BUNDLED,
+    CONFIGS,
+    factory_of,
+    mixed_cfg,
+    node,
+    pettingzoo_checks,
+    sampled_actions,
+    shrink,
+)
 
-from rein2_tiers import cli
-from rein2_tiers.config import RunConfig, load_config, parse_config
+from rein2_tiers.config import load_config, parse_config
 from rein2_tiers.envs.children import MetaChild
-from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation.base import EvalJob, EvalResult
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.run import train
 from rein2_tiers.wiring import build_system
-
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
-BUNDLED = sorted(CONFIGS.glob("*.yaml"))
-
-
-# -- helpers ----------------------------------------------------------------------------
-def shrink(cfg: RunConfig, episodes: int = 1) -> RunConfig:
-    """The same hierarchy with [16] nets, ``episodes`` greedy episodes and the serial backend."""
-    nodes = [
-        n.model_copy(update={"learner": n.learner.model_copy(update={"net_arch": [16]})})
-        for n in cfg.hierarchy.nodes
-    ]
-    evaluation = cfg.evaluation.model_copy(
-        update={
-            "backend": "serial",
-            "episodes": episodes,
-            "recheck_episodes": episodes,
-            "final_episodes": episodes,
-        }
-    )
-    return cfg.model_copy(
-        update={"hierarchy": cfg.hierarchy.model_copy(update={"nodes": nodes}), "evaluation": evaluation}
-    )
-
-
-def factory_of(cfg: RunConfig, live: bool = False) -> FactoryEnv:
-    return build_system(cfg, SerialBackend(), live_children=live).factory()
-
-
-def sampled_actions(env: FactoryEnv, rng: np.random.Generator) -> dict[str, np.ndarray]:
-    return {a: rng.uniform(-1, 1, env.action_space(a).shape).astype(np.float32) for a in env.agents}
-
-
-def node(id_: str, algo: str, env: str | None = None, **extra: Any) -> dict[str, Any]:
-    kwargs = {
-        "sac": {"buffer_size": 64, "learning_starts": 2, "batch_size": 4},
-        "td3": {"buffer_size": 64, "learning_starts": 2, "batch_size": 4},
-        "ppo": {"n_steps": 4, "batch_size": 4, "n_epochs": 1},
-        "a2c": {"n_steps": 4},
-    }.get(algo, {})
-    out: dict[str, Any] = {"id": id_, "learner": {"algo": algo, "net_arch": [16], "kwargs": kwargs}, **extra}
-    if env is not None:
-        out["env"] = env
-    return out
-
-
-def mixed_cfg() -> RunConfig:
-    """Four tiers, two roots, a leaf beside meta children, SAC and (frozen) TD3 middle nodes."""
-    return parse_config(
-        {
-            "name": "mixed",
-            "hierarchy": {
-                "nodes": [
-                    node("r1", "ppo", outer={"horizon": 3}),
-                    node("m_sac", "sac"),
-                    node("m_td3", "td3", trainable=False),
-                    node("deep", "a2c"),
-                    node("r2", "a2c", outer={"horizon": 5}),
-                    *(node(f"l{i}", "dqn", "CartPole-v1") for i in range(1, 6)),
-                ],
-                "edges": [
-                    {"parent": "r1", "child": "m_sac", "strategy": {"size": 3}},
-                    {"parent": "r1", "child": "m_td3", "strategy": {"size": 3}},
-                    {"parent": "r1", "child": "l1"},
-                    {"parent": "m_sac", "child": "deep", "strategy": {"size": 3}},
-                    {"parent": "deep", "child": "l2"},
-                    {"parent": "m_sac", "child": "l3"},
-                    {"parent": "m_td3", "child": "l4"},
-                    {"parent": "r2", "child": "l5"},
-                ],
-            },
-            "evaluation": {"backend": "serial", "episodes": 1, "recheck_episodes": 1, "final_episodes": 1},
-            "train": {
-                "meta_steps": 16,
-                "block_steps": 4,
-                "checkpoint_every": 16,
-                "log_formats": ["csv"],
-                "progress_bar": False,
-            },
-        }
-    )
-
-
-def pettingzoo_checks(make: Callable[[], FactoryEnv], num_cycles: int = 3) -> None:
-    """PettingZoo's own checkers; their style warnings (agent names, zero first obs) are not failures."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        parallel_api_test(make(), num_cycles=num_cycles)
-        parallel_seed_test(make, num_cycles=num_cycles)
-        api_test(parallel_to_aec(make()), num_cycles=num_cycles)
 
 
 # -- PettingZoo API on every bundled config ---------------------------------------------
@@ -288,70 +202,6 @@ def test_normalize_without_reference_names_the_leaf() -> None:
     build_system(parse_config({"hierarchy": hierarchy, "evaluation": {"backend": "serial"}}), SerialBackend())
 
 
-# -- validation errors name the YAML path -----------------------------------------------
-def three_tier_yaml(edges: list[dict[str, str]]) -> dict[str, Any]:
-    return {
-        "hierarchy": {
-            "nodes": [
-                node("top", "ppo"),
-                node("mid", "a2c"),
-                node("other", "ppo"),
-                node("leaf", "dqn", "CartPole-v1"),
-            ],
-            "edges": edges,
-        },
-        "evaluation": {"backend": "serial"},
-    }
-
-
-@pytest.mark.parametrize(
-    ("edges", "path", "words"),
-    [
-        (
-            [
-                {"parent": "top", "child": "mid"},
-                {"parent": "mid", "child": "leaf"},
-                {"parent": "mid", "child": "other"},
-                {"parent": "other", "child": "top"},
-            ],
-            "hierarchy.edges[3]",
-            "cycle: top -> mid -> other -> top",
-        ),
-        (
-            [
-                {"parent": "top", "child": "mid"},
-                {"parent": "other", "child": "mid"},
-                {"parent": "mid", "child": "leaf"},
-            ],
-            "hierarchy.edges[1].child",
-            "already has parent 'top'",
-        ),
-    ],
-    ids=["cycle", "second-parent"],
-)
-def test_validate_names_the_yaml_path(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], edges: list[dict[str, str]], path: str, words: str
-) -> None:
-    config = tmp_path / "bad.yaml"
-    config.write_text(yaml.safe_dump(three_tier_yaml(edges)))
-    assert cli.main(["validate", str(config)]) == 2
-    err = capsys.readouterr().err
-    assert f"error: {path}: " in err and words in err
-
-
-def test_an_algorithm_that_cannot_write_weights_is_a_config_error(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    nodes = [node("top", "ppo"), node("mid", "dqn"), node("leaf", "dqn", "CartPole-v1")]
-    edges = [{"parent": "top", "child": "mid"}, {"parent": "mid", "child": "leaf"}]
-    data = {"hierarchy": {"nodes": nodes, "edges": edges}, "evaluation": {"backend": "serial"}}
-    config = tmp_path / "dqn_middle.yaml"
-    config.write_text(yaml.safe_dump(data))
-    assert cli.main(["validate", str(config)]) == 2
-    err = capsys.readouterr().err
-    assert "error: hierarchy.nodes[1].learner.algo: dqn cannot act in its outer env" in err
-
-
 # -- training ---------------------------------------------------------------------------
 def test_three_tier_training_run(tmp_path: Path) -> None:
     import gymnasium as gym
@@ -428,51 +278,3 @@ def test_agents_join_the_running_factory_episode(tmp_path: Path) -> None:
     )
     assert len(seen) >= cfg.train.meta_steps
     assert len(set(seen)) == len(seen)
-
-
-# -- the CLI: graph and validate's cost table --------------------------------------------
-@pytest.mark.slow
-def test_cli_graph_dot_and_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    import matplotlib.image
-
-    config = str(CONFIGS / "tiny_three_tier.yaml")
-    assert cli.main(["graph", config, "-o", str(tmp_path / "g.dot")]) == 0
-    dot = (tmp_path / "g.dot").read_text()
-    assert dot.startswith("digraph rein2 {")
-    for u, v in (("top", "mid_ppo"), ("top", "mid_a2c"), ("top", "mid_frozen"), ("mid_ppo", "cart_a")):
-        assert f'"{u}" -> "{v}"' in dot
-    assert "fixed" in dot and "random: 4" in dot
-    assert cli.main(["graph", config, "-o", str(tmp_path / "g.png")]) == 0
-    image = matplotlib.image.imread(tmp_path / "g.png")
-    assert image.shape[0] > 300 and image.shape[1] > 300
-    assert "wrote" in capsys.readouterr().out
-
-
-def test_cli_validate_prints_the_cost_table(capsys: pytest.CaptureFixture[str]) -> None:
-    assert cli.main(["validate", str(CONFIGS / "tiny_three_tier.yaml")]) == 0
-    out = capsys.readouterr().out
-    rows = {line.split()[0]: line.split() for line in out.splitlines()[2:9]}
-    assert set(rows) == {"top", "mid_ppo", "mid_a2c", "mid_frozen", "cart_a", "cart_b", "cart_c"}
-    # columns: node tier role algo env weights written controls steps/meta-step if-nested
-    assert rows["top"][2:4] == ["agent", "ppo"]
-    assert rows["mid_frozen"][2] == "fixed"
-    assert rows["top"][7] == "12"  # controls: 3 middle nodes x size 4
-    assert rows["mid_ppo"][6:8] == ["4", "6"]  # written by top, writes 5 % of its 114-weight DQN
-    assert rows["top"][8] == "3,000"  # 3 leaves x N = 2 episodes x 500 steps
-    assert rows["mid_a2c"][8] == "1,000" and rows["cart_a"][8] == "1,000"
-    assert "one meta-step costs at most 3,000 inner-env steps" in out
-
-
-@pytest.mark.slow
-def test_example_builds_a_valid_three_tier_factory(tmp_path: Path) -> None:
-    import importlib.util
-
-    path = Path(__file__).resolve().parents[1] / "examples" / "three_tier_factory.py"
-    spec = importlib.util.spec_from_file_location("three_tier_example", path)
-    assert spec is not None and spec.loader is not None
-    example = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(example)
-    cfg = example.build_config(8, "serial", 0, str(tmp_path))
-    env = factory_of(cfg)
-    assert env.possible_agents == ["cartpole_meta", "acrobot_meta", "mountaincar_meta", "top"]
-    assert {n.learner.algo for n in cfg.hierarchy.nodes} == {"ppo", "a2c", "dqn"}
