@@ -1,7 +1,7 @@
 """The numpy vector envs (Acrobot, MountainCar) behave like gymnasium's: spaces, autoreset, physics.
 
-Their speed against ``SyncVectorEnv`` is a benchmark, not a timed test: ``python benchmarks/eval_throughput.py``
-(its report checks >= 10x at 100 envs).
+Their speed against ``SyncVectorEnv`` is a benchmark, not a timed test:
+``python benchmarks/eval_throughput.py`` (its report checks >= 10x at 100 envs).
 """
 
 from collections.abc import Callable
