@@ -1,0 +1,32 @@
+"""The race picture reads the committed race as transfer_paired.py does: the same counts, drawn."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+from conftest import ROOT, bench_script
+
+bench_script("transfer_paired")  # the sibling it imports
+plot = bench_script("transfer_race_plot")
+ACROBOT = ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout"
+CUT = "k200_sm0.5_scr2_b20000_fb_cut"
+
+
+def test_the_curves_count_what_the_paired_table_counts() -> None:
+    factory, base, budget, _ = plot.load(ACROBOT / "race", ACROBOT / "race_adapt", ACROBOT / "baselines", CUT)
+    steps = plot.contestants(factory, base)
+    assert next(iter(steps)) == "probe_top_adapt" and "drppo_ft" in steps and "dqn:charged" not in steps
+    grid = np.array([10.0, 2_000.0, float(budget)])
+    lead = plot.solved_share(steps["probe_top_adapt"], grid) * 48
+    assert np.allclose(lead, [30, 39, 40])  # paired.md: 39/48 within 2 000, 40/48 within 20 000
+    assert np.allclose(plot.solved_share(steps["drppo_zero"], grid) * 48, [14, 14, 14])
+    assert np.allclose(plot.solved_share(steps["ars"], grid) * 48, [0, 0, 2])
+
+
+def test_it_draws_the_acrobot_race(tmp_path: Path) -> None:
+    out = tmp_path / "race.png"
+    plot.main(["--held", str(ACROBOT), "--adapt-tag", CUT, "--out", str(out)])
+    image = matplotlib.image.imread(out)
+    assert image.shape[0] > 300 and image.shape[1] > 800
