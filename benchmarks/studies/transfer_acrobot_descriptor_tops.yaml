@@ -1,0 +1,17 @@
+kind: transfer
+name: transfer_acrobot_descriptor_tops
+description: >
+  Issue 22 items 3 and 6, the privileged setting on the Acrobot family: the descriptor top
+  (configs/transfer/acrobot_conditioned_descriptor.yaml, the CartPole descriptor top's design, not
+  tuned on Acrobot), held-out seeds 10-15, 3 000 meta-steps as the probe tops of
+  transfer_acrobot_tops.yaml, each scored zero-shot on every member with leaves of another seed
+  (docs/factory.md section 7). One trial = one top (benchmarks/transfer_study.py).
+results: transfer_acrobot_heldout
+command: [benchmarks/transfer_study.py, configs/transfer/acrobot_conditioned_descriptor.yaml,
+          --seeds, "{seed}", --meta-steps, "3000", --variant, descriptor, --out, "{results}"]
+axes:
+  seed: [10, 11, 12, 13, 14, 15]
+outputs: ["descriptor/seed{seed}.json", "descriptor/models/seed{seed}.zip"]
+expect: {meta_steps: 3000}
+fields: {held-out mean: held_out_mean, held-out solved: held_out_solved, pre-training steps: pretrain_inner_steps}
+report_command: [benchmarks/transfer_report.py, "{results}", --members, probe, descriptor]
