@@ -16,8 +16,9 @@ Steps: the factory's are charged (probe and every screening episode); a baseline
 ``own`` (its env steps only, race.py's convention: the count most favourable to it) and ``charged``
 (own + every 10-episode referee checkpoint before the confirmation). A solve past the budget is
 unsolved (nothing past the budget is read). Mean / median: unsolved counted at the budget. "Faster"
-compares the probe top + adaptation's charged steps with the baseline's own steps, unsolved slower
-than any solve, both unsolved a tie. Only pairs present on both sides are compared.
+compares the lead's charged steps (the probe top + adaptation, or ``--lead``'s) with the baseline's
+own steps, unsolved slower than any solve, both unsolved a tie. Only pairs present on both sides are
+compared.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ TARGET = 2_000
 ADAPT = "k200_sm1_scr2_b20000_fb"
 FACTORY = [
     "probe_top_adapt",
+    "descriptor_top_adapt",
     "probe_top",
     "descriptor_top",
     "untrained_top_adapt",
@@ -52,10 +54,13 @@ def _within(steps: int | None, budget: int) -> int | None:
     return None if steps is None or steps > budget else int(steps)
 
 
-def load(race: Path, adapt: Path, baselines: Path, tag: str = ADAPT) -> tuple[Pairs, Pairs, int, str]:
+def load(
+    race: Path, adapt: Path, baselines: Path, tag: str = ADAPT, lead: str = LEAD
+) -> tuple[Pairs, Pairs, int, str]:
     """(factory steps, baseline own steps, baseline charged steps keyed ``<algo>:charged``), budget,
     and the baselines' family env id (CartPole's results predate the field). ``tag``: the adaptation
-    setting's folder under ``adapt`` (its untrained twin is ``untrained_<tag>``)."""
+    setting's folder under ``adapt`` (its untrained twin is ``untrained_<tag>``), read as contestant
+    ``lead``."""
     factory: Pairs = {}
     base: Pairs = {}
     budgets = set()
@@ -65,7 +70,7 @@ def load(race: Path, adapt: Path, baselines: Path, tag: str = ADAPT) -> tuple[Pa
         budgets.add(d["budget"])
         for name, r in d["results"].items():
             factory.setdefault(name, {})[(d["name"], d["seed"])] = _within(r["steps"], d["budget"])
-    for folder, name in ((tag, "probe_top_adapt"), (f"untrained_{tag}", "untrained_top_adapt")):
+    for folder, name in ((tag, lead), (f"untrained_{tag}", "untrained_top_adapt")):
         for path in sorted((adapt / folder).glob("*_seed*.json")):
             d = json.loads(path.read_text())
             budgets.add(d["budget"])
@@ -120,13 +125,13 @@ def _faster(a: int | None, b: int | None) -> int:
     return (x < y) - (x > y)
 
 
-def per_seed_table(factory: Pairs, base: Pairs) -> list[str]:
-    """Per seed and baseline: members where the probe top + adaptation is faster / tied / slower."""
-    lead = factory.get(LEAD, {})
+def per_seed_table(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
+    """Per seed and baseline: members where the lead (the top + adaptation) is faster / tied / slower."""
+    lead = factory.get(name, {})
     algos = [a for a in BASELINES if a in base]
     seeds = sorted({s for _, s in lead})
     lines = [
-        f"| seed | {LEAD} solved <= {TARGET:,} | " + " | ".join(f"vs {a}" for a in algos) + " |",
+        f"| seed | {name} solved <= {TARGET:,} | " + " | ".join(f"vs {a}" for a in algos) + " |",
         "|---|---|" + "---|" * len(algos),
     ]
     overall = {a: [0, 0, 0] for a in algos}
@@ -143,9 +148,9 @@ def per_seed_table(factory: Pairs, base: Pairs) -> list[str]:
     return lines
 
 
-def slower_pairs(factory: Pairs, base: Pairs) -> list[str]:
-    """Every pair where a baseline (own steps) was faster than the probe top + adaptation."""
-    lead = factory.get(LEAD, {})
+def slower_pairs(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
+    """Every pair where a baseline (own steps) was faster than the lead."""
+    lead = factory.get(name, {})
     lines = []
     for algo in (a for a in BASELINES if a in base):
         rows = [
@@ -154,8 +159,8 @@ def slower_pairs(factory: Pairs, base: Pairs) -> list[str]:
             if (m, s) in lead and _faster(lead[(m, s)], v) < 0
         ]
         if rows:
-            lines.append(f"- {algo} faster than {LEAD} ({len(rows)}): " + "; ".join(rows))
-    return lines or [f"- no baseline was faster than {LEAD} on any pair"]
+            lines.append(f"- {algo} faster than {name} ({len(rows)}): " + "; ".join(rows))
+    return lines or [f"- no baseline was faster than {name} on any pair"]
 
 
 def _capped(steps: int | None, budget: int) -> int:
@@ -166,14 +171,14 @@ def _shown(steps: int | None) -> str:
     return "unsolved" if steps is None else f"{steps:,}"
 
 
-def break_even(factory: Pairs, base: Pairs, tops: Path, budget: int) -> list[str]:
-    """The probe top's pre-training cost / the steps it saves per new task against each baseline."""
+def break_even(factory: Pairs, base: Pairs, tops: Path, budget: int, name: str = LEAD) -> list[str]:
+    """The lead top's pre-training cost / the steps it saves per new task against each baseline."""
     costs = [json.loads(p.read_text())["pretrain_inner_steps"] for p in sorted(tops.glob("seed*.json"))]
-    lead = factory.get(LEAD, {})
+    lead = factory.get(name, {})
     if not costs or not lead:
         return []
     cost = float(np.mean(costs))
-    lines = [f"Break-even: {LEAD}'s pre-training {cost:,.0f} inner steps (mean over its {len(costs)} tops)."]
+    lines = [f"Break-even: {name}'s pre-training {cost:,.0f} inner steps (mean over its {len(costs)} tops)."]
     for algo in (a for a in BASELINES if a in base):
         both = [k for k in lead if k in base[algo]]
         saved = float(np.mean([_capped(base[algo][k], budget) - _capped(lead[k], budget) for k in both]))
@@ -187,9 +192,9 @@ def break_even(factory: Pairs, base: Pairs, tops: Path, budget: int) -> list[str
     return lines
 
 
-def target_5b(factory: Pairs, base: Pairs) -> list[str]:
+def target_5b(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
     """Target 5b paired: a solver within 2 000 on the pair AND ahead of DR-PPO fine-tuned there."""
-    lead, ft = factory.get(LEAD, {}), base.get("drppo_ft", {})
+    lead, ft = factory.get(name, {}), base.get("drppo_ft", {})
     both = sorted(k for k in lead if k in ft)
     if not both:
         return ["No pair has both the probe top + adaptation and DR-PPO fine-tuned."]
@@ -198,7 +203,7 @@ def target_5b(factory: Pairs, base: Pairs) -> list[str]:
     ft_hit = sum(_hit(ft[k]) for k in both)
     share = 100 * len(ahead) / len(both)
     return [
-        f"On the {len(both)} pairs with both: {LEAD} confirmed a solver within {TARGET:,} on {len(hit)}"
+        f"On the {len(both)} pairs with both: {name} confirmed a solver within {TARGET:,} on {len(hit)}"
         f" ({100 * len(hit) / len(both):.0f} %), and on {len(ahead)} of them ({share:.0f} %)"
         f" it was also ahead of DR-PPO fine-tuned on the same pair (own steps); DR-PPO fine-tuned solved"
         f" {ft_hit}/{len(both)} within {TARGET:,}. Target 5b (>= 80 % of pairs): "
@@ -221,13 +226,21 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--tops", type=Path, help="the probe tops' JSON (cost); default: --held/probe")
     parser.add_argument("--out", type=Path, help="default: --held/paired.md")
     parser.add_argument("--adapt-tag", default=ADAPT, help=f"the adaptation folder (default {ADAPT})")
+    parser.add_argument(
+        "--lead",
+        default=LEAD,
+        choices=[LEAD, "descriptor_top_adapt"],
+        help="the contestant the adaptation folder holds, paired against the baselines (default %(default)s)",
+    )
     args = parser.parse_args(argv)
+    lead = args.lead
     held = args.held
     factory, base, budget, env_id = load(
         args.race or held / "race",
         args.adapt or held / "race_adapt",
         args.baselines or held / "baselines",
         args.adapt_tag,
+        lead,
     )
     steps = next(p for p in (__doc__ or "").split("\n\n") if p.startswith("Steps:"))
     title = "# The race on new tasks, paired (held-out members x seeds)"
@@ -237,6 +250,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         command += f" --held {_shown_path(held)}"
     if args.adapt_tag != ADAPT:
         command += f" --adapt-tag {args.adapt_tag}"
+    for flag, value in (("--adapt", args.adapt), ("--tops", args.tops), ("--out", args.out)):
+        if value is not None:
+            command += f" {flag} {_shown_path(value)}"
+    if lead != LEAD:
+        command += f" --lead {lead}"
     lines = [
         title,
         "",
@@ -244,17 +262,17 @@ def main(argv: Sequence[str] | None = None) -> None:
         "",
         *totals_table(factory, base, budget),
         "",
-        f"Per seed: members where {LEAD} is faster / tied / slower than each baseline (own steps).",
+        f"Per seed: members where {lead} is faster / tied / slower than each baseline (own steps).",
         "",
-        *per_seed_table(factory, base),
+        *per_seed_table(factory, base, lead),
         "",
-        f"Pairs where a baseline was faster ({LEAD}'s charged steps vs the baseline's own):",
+        f"Pairs where a baseline was faster ({lead}'s charged steps vs the baseline's own):",
         "",
-        *slower_pairs(factory, base),
+        *slower_pairs(factory, base, lead),
         "",
-        *target_5b(factory, base),
+        *target_5b(factory, base, lead),
         "",
-        *break_even(factory, base, args.tops or held / "probe", budget),
+        *break_even(factory, base, args.tops or held / "probe", budget, lead),
     ]
     out = args.out or held / "paired.md"
     out.write_text("\n".join(lines) + "\n")

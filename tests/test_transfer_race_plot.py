@@ -30,3 +30,18 @@ def test_it_draws_the_acrobot_race(tmp_path: Path) -> None:
     plot.main(["--held", str(ACROBOT), "--adapt-tag", CUT, "--out", str(out)])
     image = matplotlib.image.imread(out)
     assert image.shape[0] > 300 and image.shape[1] > 800
+
+
+def test_the_paired_table_pairs_any_lead_with_the_baselines(tmp_path: Path) -> None:
+    """``--lead descriptor_top_adapt``: the descriptor top's adaptation folder, paired and named as such."""
+    out = tmp_path / "paired.md"
+    paired = bench_script("transfer_paired")
+    descriptor = ACROBOT / "race_adapt_descriptor"
+    flags = {"--held": ACROBOT, "--adapt": descriptor, "--adapt-tag": CUT, "--tops": ACROBOT / "descriptor"}
+    paired.main(
+        [*(str(x) for kv in flags.items() for x in kv), "--out", str(out), "--lead", "descriptor_top_adapt"]
+    )
+    text = out.read_text()
+    assert "| descriptor_top_adapt | charged | 48 | 27/48 | 31/48 |" in text
+    assert "descriptor_top_adapt confirmed a solver within 2,000 on 27" in text
+    assert "| probe_top_adapt | charged | 48 | 35/48 |" in text  # the race's own, uncut adaptation
