@@ -40,7 +40,7 @@ BASE = (1.18, 0.99, -1.15, -1.27, -1.0, 2.8, 0.12)  # w (cos1, sin1, cos2, sin2,
 Act = Callable[[np.ndarray], np.ndarray]
 
 
-def controller(x: Sequence[float] = BASE, signs: Sequence[int] = (1,) * 6) -> Act:
+def controller(x: Sequence[float] | np.ndarray = BASE, signs: Sequence[int] = (1,) * 6) -> Act:
     """The threshold policy of ``x = (w, b)`` with ``w`` times ``signs``."""
     w = np.asarray(x[:6], dtype=np.float64) * np.asarray(signs, dtype=np.float64)
     b = float(x[6])

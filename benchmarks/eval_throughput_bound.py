@@ -130,8 +130,10 @@ class RecordingBatch:
     """An EpisodeBatch that remembers the seeds, actions and active sets it was given."""
 
     def __init__(self, batch: EpisodeBatch) -> None:
-        self.batch, self.actions, self.actives = batch, [], []
-        self.num_envs, self.seeds = batch.num_envs, []
+        self.batch, self.num_envs = batch, batch.num_envs
+        self.actions: list[np.ndarray] = []
+        self.actives: list[np.ndarray] = []
+        self.seeds: list[int] = []
 
     @property
     def active(self) -> np.ndarray:

@@ -12,7 +12,7 @@ import tempfile
 from collections.abc import Sequence
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -36,7 +36,7 @@ from rein2_tiers.config.schema import EnvConfig, RunConfig
 from rein2_tiers.evaluation import Backend, EvalJob
 from rein2_tiers.evaluation.episodes import run_population
 from rein2_tiers.evaluation.serial import SerialBackend
-from rein2_tiers.inner.batch import make_episode_batch
+from rein2_tiers.inner.batch import EpisodeBatch, make_episode_batch
 from rein2_tiers.inner.vector_env import AcrobotVectorEnv, MountainCarVectorEnv
 from rein2_tiers.learners.forward import MLPSpec
 from rein2_tiers.run import train
@@ -59,7 +59,7 @@ def measure_cell(
     jobs = jobs_for(env_id, spec, weights, episodes)
     cell = Cell(env_id, net, episodes, population)
     rec = RecordingBatch(make_episode_batch(env_id, {}, population * episodes))
-    cell.steps = sum(r.steps for r in run_population(rec, jobs))
+    cell.steps = sum(r.steps for r in run_population(cast(EpisodeBatch, rec), jobs))
     vector = backends["vector"]
     cell.bound_env_s, cell.bound_forward_s, cell.batch_s = interleaved_best(
         [env_replay(rec), bare_forward(spec, weights, rec, episodes), lambda: vector.evaluate(jobs)]
@@ -127,6 +127,7 @@ def sync_vs_numpy(n: int = 100, steps: int = 300) -> dict[str, tuple[float, floa
     for env_id, cls in native.items():
         sync = gym.vector.SyncVectorEnv([partial(gym.make, env_id)] * n)
         ours = cls(num_envs=n)
+        assert isinstance(sync.single_action_space, gym.spaces.Discrete)
         actions = np.random.default_rng(0).integers(0, sync.single_action_space.n, (steps, n))
         out[env_id] = (
             n * steps / best_time(partial(run, sync, actions)),

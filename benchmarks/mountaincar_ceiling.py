@@ -99,6 +99,7 @@ def main() -> None:
     probe = gym.make("MountainCar-v0")
     space = probe.observation_space
     probe.close()
+    assert isinstance(space, gym.spaces.Box)
     scale = args.action_scale / np.append((space.high - space.low) / 2, 1.0)
     k, noop = 2 * scale[1], -scale[2]  # velocity and no-op bias actions at the clip bound
     rng = np.random.default_rng(0)

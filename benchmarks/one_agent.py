@@ -97,7 +97,7 @@ class MemberEpisodes:
         self.kwargs = dict(kwargs)
         self.env_id = env_id
 
-    def run(self, act: Act, seeds: Sequence[int]) -> tuple[np.ndarray, int]:
+    def run(self, act: Act, seeds: Sequence[int] | np.ndarray) -> tuple[np.ndarray, int]:
         batch = make_episode_batch(self.env_id, self.kwargs, len(seeds))
         obs = batch.reset([int(s) for s in seeds])
         returns = np.zeros(len(seeds))

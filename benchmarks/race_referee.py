@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
@@ -30,6 +30,14 @@ class Solved(Exception):
     """Raised from inside a learner's loop when the referee confirms a solver."""
 
 
+class EpisodeRunner(Protocol):
+    """What a :class:`Referee` scores policies with: :class:`Episodes`, or a member runner."""
+
+    def run(
+        self, act: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int] | np.ndarray
+    ) -> tuple[np.ndarray, int]: ...
+
+
 class Episodes:
     """Greedy episodes of a batched policy ``act(obs[k, d]) -> actions[k]``, one env per episode."""
 
@@ -37,7 +45,9 @@ class Episodes:
         self.env_id = env_id
         self.envs: list[gym.Env] = []
 
-    def run(self, act: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int]) -> tuple[np.ndarray, int]:
+    def run(
+        self, act: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int] | np.ndarray
+    ) -> tuple[np.ndarray, int]:
         while len(self.envs) < len(seeds):
             self.envs.append(gym.make(self.env_id))
         envs = self.envs[: len(seeds)]
@@ -64,7 +74,7 @@ class Referee:
     def __init__(self, env_id: str, seed: int, every: int, log: str = "") -> None:
         self.log = log  # a prefix for progress lines on stderr, or "" for none
         self.threshold = THRESHOLD[env_id]
-        self.episodes = Episodes(env_id)
+        self.episodes: EpisodeRunner = Episodes(env_id)
         self.every, self.next = every, every
         self.eval_rng = np.random.default_rng([seed, 1])
         self.confirm_rng = np.random.default_rng([seed, 2])

@@ -62,7 +62,8 @@ class Rein2Referee(BaseCallback):
     def __init__(self, referee: Referee, net: NumpyQNet, budget: int, counter: CountingBackend) -> None:
         super().__init__()
         self.referee, self.net, self.budget, self.counter = referee, net, budget, counter
-        self.screen_steps, self.best, self.best_flat = 0, -math.inf, None
+        self.screen_steps, self.best = 0, -math.inf
+        self.best_flat: np.ndarray | None = None
         self.solved, self.charged = False, 0
 
     @property
@@ -118,6 +119,8 @@ def rein2_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) 
     data["train"].update(meta_steps=budget, log_formats=["csv"], progress_bar=False, checkpoint_every=budget)
     assert data["hierarchy"]["nodes"][1]["learner"]["net_arch"] == [], "the race reads a linear Q-net"
     env = gym.make(env_id)
+    assert isinstance(env.observation_space, gym.spaces.Box)
+    assert isinstance(env.action_space, gym.spaces.Discrete)
     n_in, n_out = int(env.observation_space.shape[0]), int(env.action_space.n)
     env.close()
     net = NumpyQNet([(n_out, n_in), (n_out,)])  # torch's Linear layout: the flat vector REIN-2 writes

@@ -7,7 +7,7 @@ CMA-ES searches the very Q-net REIN-2 writes (``cmaes``: SB3's DQN ``MlpPolicy``
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -22,7 +22,8 @@ from stable_baselines3.common.vec_env import VecNormalize
 # its first solver has none. ``normalize`` is the zoo's VecNormalize (obs and reward unless stated);
 # the greedy evaluations read observations through the training run's frozen obs statistics.
 NORM = {"norm_obs": True, "norm_reward": True}
-ARS_TUNED = {  # ars.yml "pendulum-params", reused by the zoo for Acrobot-v1 and MountainCar-v0
+# ars.yml "pendulum-params", reused by the zoo for Acrobot-v1 and MountainCar-v0
+ARS_TUNED: dict[str, Any] = {
     "policy": "MlpPolicy",
     "n_envs": 1,
     "normalize": {"norm_obs": True, "norm_reward": False},
@@ -124,10 +125,15 @@ ZOO: dict[str, dict[str, dict[str, Any]]] = {
 # CMA_diagonal): full covariance on 4 610+ dimensions costs O(n^2) per sample and O(n^3) per
 # eigendecomposition, far more wall time than the episodes themselves. Population: cma's default
 # 4 + 3 ln(n) (29 on CartPole).
-CMAES = {"sigma0": 0.1, "episodes": 10, "options": {"CMA_diagonal": True}, "net_arch": [64, 64]}
+CMAES: dict[str, Any] = {
+    "sigma0": 0.1,
+    "episodes": 10,
+    "options": {"CMA_diagonal": True},
+    "net_arch": [64, 64],
+}
 # The same CMA-ES over the linear Q-net (net_arch []) the linear REIN-2 configs write: 9-21 weights, so
 # full covariance; sigma0 0.5 (SB3's initialisation of such a layer is ~U(-0.5, 0.5)).
-CMAES_LINEAR = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
+CMAES_LINEAR: dict[str, Any] = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
 # The baselines by ``--algos`` name (REIN-2's are ``race_rein2.REIN2``).
 BASELINES = ["ppo", "a2c", "dqn", "ars", "cmaes", "cmaes_linear"]
 
@@ -148,7 +154,7 @@ def sb3_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) ->
 
     def act(obs: np.ndarray) -> np.ndarray:
         if isinstance(venv, VecNormalize):
-            obs = venv.normalize_obs(obs)
+            obs = cast(np.ndarray, venv.normalize_obs(obs))  # a Box env: never the dict form
         return model.predict(obs, deterministic=True)[0]
 
     try:

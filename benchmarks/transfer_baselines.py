@@ -217,6 +217,7 @@ def race_member(
             "dr_model": _shown(path),
             "dr_pretrain_steps": trained.get("env_steps_used"),
         }
+    hp: dict[str, Any]
     if algo == "drppo_zero":
         act = drppo_zero_act(path, kwargs, family)
         seeds = referee.confirm_rng.integers(*race.CONFIRM_SEEDS, size=race.CONFIRM_EPISODES)
