@@ -91,14 +91,14 @@ def load(
     return factory, base, budgets.pop(), env_ids.pop() if env_ids else CARTPOLE
 
 
-def _hit(steps: int | None) -> bool:
+def within_target(steps: int | None) -> bool:
     """A confirmed solver within the target (2 000 steps on the new task)."""
     return steps is not None and steps <= TARGET
 
 
 def _stats(values: Sequence[int | None], budget: int) -> list[str]:
     n = len(values)
-    within = sum(map(_hit, values))
+    within = sum(map(within_target, values))
     solved = sum(v is not None for v in values)
     counted = [_capped(v, budget) for v in values]
     return [f"{within}/{n}", f"{solved}/{n}", f"{np.median(counted):,.0f}", f"{np.mean(counted):,.0f}"]
@@ -137,7 +137,7 @@ def per_seed_table(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
     overall = {a: [0, 0, 0] for a in algos}
     for seed in seeds:
         mine = {k: v for k, v in lead.items() if k[1] == seed}
-        cells = [str(seed), f"{sum(map(_hit, mine.values()))}/{len(mine)}"]
+        cells = [str(seed), f"{sum(map(within_target, mine.values()))}/{len(mine)}"]
         for algo in algos:
             signs = [_faster(v, base[algo][k]) for k, v in mine.items() if k in base[algo]]
             counts = [signs.count(1), signs.count(0), signs.count(-1)]
@@ -198,9 +198,9 @@ def target_5b(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
     both = sorted(k for k in lead if k in ft)
     if not both:
         return ["No pair has both the probe top + adaptation and DR-PPO fine-tuned."]
-    hit = [k for k in both if _hit(lead[k])]
+    hit = [k for k in both if within_target(lead[k])]
     ahead = [k for k in hit if _faster(lead[k], ft[k]) > 0]
-    ft_hit = sum(_hit(ft[k]) for k in both)
+    ft_hit = sum(within_target(ft[k]) for k in both)
     share = 100 * len(ahead) / len(both)
     return [
         f"On the {len(both)} pairs with both: {name} confirmed a solver within {TARGET:,} on {len(hit)}"

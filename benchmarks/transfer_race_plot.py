@@ -22,7 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from transfer_paired import ADAPT, HELD, TARGET, Pairs, load
+from transfer_paired import ADAPT, HELD, TARGET, Pairs, load, within_target
 
 SHOWN = {  # contestant -> label, in drawing order; the factory's charged, the baselines' own steps
     "probe_top_adapt": "probe top + adaptation",
@@ -64,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     fig, ax = plt.subplots(figsize=(10, 4.5))
     grid = np.unique(np.append(np.geomspace(FIRST, budget, 400).round(), TARGET))
     for i, (name, steps) in enumerate(contestants(factory, base).items()):
-        hits = sum(s is not None and s <= TARGET for s in steps)
+        hits = sum(map(within_target, steps))
         ax.step(
             grid,
             solved_share(steps, grid),
