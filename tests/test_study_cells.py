@@ -134,3 +134,38 @@ def test_a_trailing_trial_json_is_read_as_is_and_the_centred_figure_from_its_csv
     assert cells.seed_value(summary, tmp_path / "t.csv", "inner", 0, "trailing") == (123.0, "")
     centred, mark = cells.seed_value(summary, tmp_path / "t.csv", "inner", 0, "centred")
     assert centred == pytest.approx(np.mean(np.arange(75, 125))) and mark == "*"
+
+
+def test_the_cells_picture_shows_the_reports_numbers(tmp_path: Path) -> None:
+    """``rein2 study plot`` draws cells.png from the very per-seed values the report's cells use."""
+    import matplotlib.image
+
+    from rein2_tiers.study.api import open_study
+    from rein2_tiers.study.cells_plot import cell_rows
+
+    name = "cp_a2c_early"
+    src, dst = ROOT / "benchmarks" / "results" / name, tmp_path / name
+    dst.mkdir()
+    for path in src.glob("*.json"):
+        shutil.copy(path, dst)
+        shutil.copy(path.with_suffix(".csv"), dst)
+    study_file = str(ROOT / "benchmarks" / "studies" / f"{name}.yaml")
+    assert rein2(["study", "plot", study_file, "--results", str(tmp_path)]) == 0
+    height, width, _ = matplotlib.image.imread(dst / "cells.png").shape
+    assert height > 200 and width > 600
+
+    s = open_study(study_file, tmp_path)
+    finished = {t.id: json.loads((s.out / f"{t.id}.json").read_text()) for t in s.trials}
+    rows = cell_rows(s.study, s.trials, finished, s.out)
+    labels = [r.label for r in rows]
+    assert labels[0] == "cartpole_a2c_dqn_linear_best [base] (n=3)"
+    assert labels[-1] == "cartpole_a2c_dqn_linear_best_2500 (n=3)"  # one variant: no bracket
+    assert [len(r.cells) for r in rows] == [2] * 5 + [3]
+    trailing = []
+    for seed in (0, 1, 2):
+        with open(dst / f"cartpole_a2c_dqn_linear_best-base-s{seed}.csv") as f:
+            kept = [r for r in csv.DictReader(f) if 25 < int(r["meta_step"]) <= 75]
+        trailing.append(float(np.mean([float(r["score"]) for r in kept])))
+    t, values, paper = rows[0].cells[0]
+    assert (t, paper) == (75, 66.76)
+    assert values == pytest.approx(trailing)

@@ -64,6 +64,14 @@ def _mark(marks: Sequence[str]) -> str:
     return "†" if "†" in marks else ("*" if "*" in marks else "")
 
 
+def seed_values(
+    rows: Sequence[Trial], finished: dict[str, dict[str, Any]], out: Path, leaf: str, index: int, kind: str
+) -> tuple[list[float | None], str]:
+    """Per-seed values of snapshot ``index`` in a window of ``kind``, and the mark of how they were read."""
+    pairs = [seed_value(finished[r.id], out / f"{r.id}.csv", leaf, index, kind) for r in rows]
+    return [v for v, _ in pairs], _mark([m for _, m in pairs])
+
+
 def cell(values: Sequence[float | None], paper: float | None) -> tuple[str, str, str]:
     """(mean [lo, hi], paper, verdict) of one cell's per-seed values."""
     vals = [v for v in values if v is not None]
@@ -106,11 +114,10 @@ def cells_table(
             label = variant if len(first.leaves) == 1 else f"{variant} / {leaf}"
             for i, t in enumerate(first.snapshots):
                 read = {
-                    kind: [seed_value(finished[r.id], out / f"{r.id}.csv", leaf, i, kind) for r in rows]
-                    for kind in ("trailing", "centred")
+                    kind: seed_values(rows, finished, out, leaf, i, kind) for kind in ("trailing", "centred")
                 }
-                per = {kind: [v for v, _ in pairs] for kind, pairs in read.items()}
-                mark = {kind: _mark([m for _, m in pairs]) for kind, pairs in read.items()}
+                per = {kind: values for kind, (values, _) in read.items()}
+                mark = {kind: m for kind, (_, m) in read.items()}
                 score, paper_text, word = cell(per["trailing"], paper.get(t) if paper else None)
                 centred = [v for v in per["centred"] if v is not None]
                 seeds = ", ".join(f"{v:.1f}" if v is not None else "-" for v in per["trailing"])

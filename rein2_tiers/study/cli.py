@@ -39,13 +39,19 @@ def add_parser(sub: Any) -> None:
         "--address", default=None, help="run trials as Ray tasks on this Ray cluster (auto, HOST:PORT)"
     )
     run.add_argument("--only", action="append", help="trial-id glob (or substring); repeatable")
-    run.add_argument("--plot", action="store_true", help="also draw <study>/<label>.png per trials entry")
+    run.add_argument(
+        "--plot",
+        action="store_true",
+        help="also draw <study>/<label>.png per trials entry and <study>/cells.png",
+    )
     status = cmds.add_parser("status", help="list the trials: finished, running, partial, failed, new")
     _study_args(status)
     report = cmds.add_parser("report", help="rebuild report.md (and factory_report.md) from the trial files")
     _study_args(report, many=True)
     report.add_argument("--plot", action="store_true", help="also draw the PNGs")
-    plot = cmds.add_parser("plot", help="draw <study>/<label>.png per trials entry from the trial files")
+    plot = cmds.add_parser(
+        "plot", help="draw <study>/<label>.png per trials entry and <study>/cells.png (the Table 1 cells)"
+    )
     _study_args(plot)
     rehash = cmds.add_parser(
         "rehash",

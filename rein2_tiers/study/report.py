@@ -147,8 +147,10 @@ def write_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
 
 
 def write_plots(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[Path]:
-    """``<study>/<label>.png`` per trials entry: its finished trials' curves (``rein2 plot``)."""
+    """``<study>/<label>.png`` per trials entry: its finished trials' curves (``rein2 plot``); and
+    ``<study>/cells.png``: the Table 1 cells, read by t, with their intervals and the paper's figures."""
     from rein2_tiers.plot import plot
+    from rein2_tiers.study.cells_plot import write_cells_plot
 
     written = []
     for g in range(len(study.trials)):
@@ -157,7 +159,13 @@ def write_plots(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[Pa
             paper = [members[0].paper] if members[0].paper else []
             csvs = [out / f"{t.id}.csv" for t in members]
             written.append(plot(csvs, out / f"{members[0].label}.png", paper=paper, title=members[0].label))
-    return written
+    finished = {
+        t.id: json.loads((out / f"{t.id}.json").read_text())
+        for t in trials
+        if trial_status(t, out) == "finished"
+    }
+    cells = write_cells_plot(study, trials, finished, out)
+    return written + ([cells] if cells else [])
 
 
 def rehash(trials: Sequence[Trial], out: Path) -> list[str]:
