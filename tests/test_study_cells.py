@@ -88,14 +88,20 @@ def test_bins_wider_than_the_window_give_the_last_bin_before_it() -> None:
     assert metrics.binned_window(last, score, 250, 50, "trailing") == (None, 0, False)  # no bin before
 
 
-def test_the_report_leads_with_trailing_cells_and_their_verdicts(tmp_path: Path) -> None:
-    """A committed centred study: its trailing cells read from the CSVs, the centred ones from the JSON."""
-    name = "cp_a2c_early"
+def _copy_committed_trials(name: str, tmp_path: Path) -> Path:
+    """A committed study's trial JSONs and CSVs, copied under ``tmp_path`` (its results folder there)."""
     src, dst = ROOT / "benchmarks" / "results" / name, tmp_path / name
     dst.mkdir()
     for path in src.glob("*.json"):
         shutil.copy(path, dst)
         shutil.copy(path.with_suffix(".csv"), dst)
+    return dst
+
+
+def test_the_report_leads_with_trailing_cells_and_their_verdicts(tmp_path: Path) -> None:
+    """A committed centred study: its trailing cells read from the CSVs, the centred ones from the JSON."""
+    name = "cp_a2c_early"
+    dst = _copy_committed_trials(name, tmp_path)
     assert (
         rein2(
             [
@@ -144,11 +150,7 @@ def test_the_cells_picture_shows_the_reports_numbers(tmp_path: Path) -> None:
     from rein2_tiers.study.cells_plot import cell_rows
 
     name = "cp_a2c_early"
-    src, dst = ROOT / "benchmarks" / "results" / name, tmp_path / name
-    dst.mkdir()
-    for path in src.glob("*.json"):
-        shutil.copy(path, dst)
-        shutil.copy(path.with_suffix(".csv"), dst)
+    dst = _copy_committed_trials(name, tmp_path)
     study_file = str(ROOT / "benchmarks" / "studies" / f"{name}.yaml")
     assert rein2(["study", "plot", study_file, "--results", str(tmp_path)]) == 0
     height, width, _ = matplotlib.image.imread(dst / "cells.png").shape

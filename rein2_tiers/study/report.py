@@ -106,17 +106,24 @@ def _group_table(
     return lines
 
 
+def _finished_summaries(
+    trials: Sequence[Trial], out: Path, status: dict[str, str] | None = None
+) -> dict[str, dict[str, Any]]:
+    """Trial id -> its JSON summary, for the finished trials only."""
+    status = status or {t.id: trial_status(t, out) for t in trials}
+    return {
+        t.id: json.loads((out / f"{t.id}.json").read_text()) for t in trials if status[t.id] == "finished"
+    }
+
+
 def make_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
     """report.md: one row per (config, variant[, leaf]) with mean ± std over its finished seeds."""
     lines = [f"# Study {study.name}", ""]
     if study.description:
         lines += [study.description, ""]
     lines += [CELLS_LEGEND, "", LEGEND, ""]
-    finished: dict[str, dict[str, Any]] = {}
     status = {t.id: trial_status(t, out) for t in trials}
-    for t in trials:
-        if status[t.id] == "finished":
-            finished[t.id] = json.loads((out / f"{t.id}.json").read_text())
+    finished = _finished_summaries(trials, out, status)
     for g, group in enumerate(study.trials):
         members = [t for t in trials if t.group == g]
         if members:
@@ -159,12 +166,7 @@ def write_plots(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[Pa
             paper = [members[0].paper] if members[0].paper else []
             csvs = [out / f"{t.id}.csv" for t in members]
             written.append(plot(csvs, out / f"{members[0].label}.png", paper=paper, title=members[0].label))
-    finished = {
-        t.id: json.loads((out / f"{t.id}.json").read_text())
-        for t in trials
-        if trial_status(t, out) == "finished"
-    }
-    cells = write_cells_plot(study, trials, finished, out)
+    cells = write_cells_plot(study, trials, _finished_summaries(trials, out), out)
     return written + ([cells] if cells else [])
 
 
