@@ -115,7 +115,14 @@ def test_the_search_prunes_records_and_reports(uninterrupted: Path) -> None:
 
 
 def test_ctrl_c_then_the_same_command_continues_the_search(tmp_path: Path, uninterrupted: Path) -> None:
-    """Ctrl-C in point 2, rerun: point 2 resumes from its checkpoint; all equals an uninterrupted search."""
+    """Ctrl-C in the last point that completes, rerun: it resumes from its checkpoint; all equals an uninterrupted search.
+
+    The point is read off the uninterrupted search on this machine: another CPU's rounding can prune
+    a point that completes here (point 2 ties the median at step 4), and a pruned point never reaches
+    the checkpoint the interruption waits for. Point 0 is never pruned (the pruner's startup point).
+    """
+    before = _points(uninterrupted)
+    target = max(p["number"] for p in before if p["state"] == "complete")
     path = _search(tmp_path)
     results = tmp_path / "results"
     cmd = [
@@ -132,24 +139,27 @@ def test_ctrl_c_then_the_same_command_continues_the_search(tmp_path: Path, unint
     ]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    run = results / "tiny_search" / "runs" / "tiny_two_tier-t0002-s0"
+    trial = f"tiny_two_tier-t{target:04d}-s0"
+    run = results / "tiny_search" / "runs" / trial
     deadline = time.time() + 300
     log = run / "meta_steps" / "progress.csv"  # past meta-step 8's checkpoint (checkpoint_every: 8)
     while proc.poll() is None and time.time() < deadline:
         if log.is_file() and len(log.read_text().splitlines()) >= 11:
             break
         time.sleep(0.05)
+    assert proc.poll() is None, f"the search ended before {trial} passed its meta-step-8 checkpoint"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err.decode()[-2000:]
     assert b"rerun the same command" in err
     out = results / "tiny_search"
-    assert [p["number"] for p in _points(out)] == [0, 1]
+    assert [p["number"] for p in _points(out)] == list(range(target))
     _, _, study = open_search(path, results)
-    assert [t.state.name for t in study.trials] == ["COMPLETE", "COMPLETE", "RUNNING"]
+    earlier = [p["state"].upper() for p in before[:target]]
+    assert [t.state.name for t in study.trials] == [*earlier, "RUNNING"]
     out2, _ = tune(path, workers=0, results=results, log=lambda _: None)
     _same(_points(out2), _points(uninterrupted))
-    resumed = json.loads((out / "tiny_two_tier-t0002-s0.json").read_text())
+    resumed = json.loads((out / f"{trial}.json").read_text())
     assert resumed["resumed_from"] is not None and resumed["resumed_from"] >= 8
     assert (out / "report.md").read_text() == (uninterrupted / "report.md").read_text()
     # the journal is not committed: without it, the points rebuild the Optuna study
