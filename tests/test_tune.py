@@ -115,7 +115,7 @@ def test_the_search_prunes_records_and_reports(uninterrupted: Path) -> None:
 
 
 def test_ctrl_c_then_the_same_command_continues_the_search(tmp_path: Path, uninterrupted: Path) -> None:
-    """Ctrl-C in the last point that completes, rerun: it resumes from its checkpoint; all equals an uninterrupted search.
+    """Ctrl-C in the last point that completes, rerun: it resumes; all equals an uninterrupted search.
 
     The point is read off the uninterrupted search on this machine: another CPU's rounding can prune
     a point that completes here (point 2 ties the median at step 4), and a pruned point never reaches
