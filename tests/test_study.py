@@ -287,6 +287,48 @@ def test_workers_stop_when_the_study_process_dies(tmp_path: Path) -> None:
     assert not st.is_locked(run_dir), "an orphaned worker is still training"
 
 
+def test_a_stopped_study_starts_none_of_its_queued_trials(tmp_path: Path) -> None:
+    """SIGTERM to the study's process group (``kill -- -PGID``): its worker checkpoints the trial it
+    trains and refuses the queued ones, which it used to start after the stop."""
+    import os
+    import signal
+    import subprocess
+    import time
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=100_000, checkpoint_every=50)
+    (tmp_path / "c.json").write_text(__import__("json").dumps(data))
+    body = f"name: stop\ntrials:\n  - config: {tmp_path / 'c.json'}\n    seeds: [0, 1, 2]\n"
+    study = _study(tmp_path, body)
+    runs = tmp_path / "out" / "stop" / "runs"
+    cmd = [sys.executable, "-m", "rein2_tiers.cli", "study", "run", str(study), "--workers", "1"]
+    proc = subprocess.Popen(
+        [*cmd, "--results", str(tmp_path / "out")],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.time() + 120
+        while not (runs / "c-base-s0" / "checkpoint").is_dir() and time.time() < deadline:
+            time.sleep(0.2)
+        assert st.is_locked(runs / "c-base-s0"), "the worker should be training seed 0"
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait()
+    deadline = time.time() + 60
+    while time.time() < deadline:  # until the whole group (the worker too) has gone
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.5)
+    else:
+        pytest.fail("the study's worker outlived the stop by a minute")
+    assert not (runs / "c-base-s1").exists(), "a queued trial started after the stop"
+    assert (runs / "c-base-s0" / "checkpoint").is_dir()
+
+
 @pytest.mark.parametrize(
     ("study", "config", "trial_id"),
     [

@@ -228,7 +228,9 @@ def _run_processes(jobs: list[Job], workers: int, done: Done) -> None:
         initializer=_stop_with_parent,
         initargs=(os.getpid(),),
     ) as pool:
-        pending: dict[Future[dict[str, Any]], Job] = {pool.submit(run_trial, job): job for job in jobs}
+        pending: dict[Future[dict[str, Any]], Job] = {
+            pool.submit(in_worker, run_trial, job): job for job in jobs
+        }
         try:
             while pending:
                 finished, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -238,6 +240,28 @@ def _run_processes(jobs: list[Job], workers: int, done: Done) -> None:
             for fut in pending:
                 fut.cancel()
             raise
+
+
+_STOPPED_BY: int | None = None  # in a pool worker: the signal that stopped one of its trials
+
+
+def in_worker(fn: Callable[[Job], dict[str, Any]], job: Job) -> dict[str, Any]:
+    """Run ``fn(job)`` in a pool worker, unless a stop signal has reached this worker.
+
+    A worker that a stop (SIGINT / SIGTERM) reached refuses the jobs queued for it, so the study
+    stops with the trial it was training, not after the next one (the pool hands a worker its next
+    job before the study can cancel it). The refused trials have not started: the next run does them.
+    """
+    global _STOPPED_BY
+    from rein2_tiers.errors import TrainingInterrupted
+
+    if _STOPPED_BY is not None:
+        raise TrainingInterrupted(_STOPPED_BY, job["run_dir"], None, restart=True)
+    try:
+        return fn(job)
+    except TrainingInterrupted as stop:
+        _STOPPED_BY = stop.signum
+        raise
 
 
 def _stop_with_parent(parent: int) -> None:

@@ -273,7 +273,9 @@ class _Processes:
         self.pending: dict[Future[dict[str, Any]], Job] = {}
 
     def submit(self, job: Job) -> None:
-        self.pending[self.pool.submit(run_point, job)] = job
+        from rein2_tiers.study.runner import in_worker
+
+        self.pending[self.pool.submit(in_worker, run_point, job)] = job
 
     def next(self) -> tuple[Job, Callable[[], dict[str, Any]]]:
         finished, _ = wait(self.pending, return_when=FIRST_COMPLETED)
