@@ -269,10 +269,13 @@ def _stop_with_parent(parent: int) -> None:
     orphan (and racing the next study for the same run directory). SIGTERM first, so a trial in
     training saves its checkpoint; then, if it is still there, exit."""
 
+    from rein2_tiers.evaluation import stop
+
     def watch() -> None:
         while os.getppid() == parent:
             time.sleep(1.0)
-        os.kill(os.getpid(), signal.SIGTERM)
+        if stop.requested_at is None and _STOPPED_BY is None:  # a second signal would stop at once
+            os.kill(os.getpid(), signal.SIGTERM)
         time.sleep(20.0)  # time to save a checkpoint
         os._exit(1)
 
