@@ -28,7 +28,7 @@ from typing import Any
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study.format import write_trial
-from rein2_tiers.study.runner import make_job, prepare
+from rein2_tiers.study.runner import _stop_with_parent, in_worker, make_job, prepare
 from rein2_tiers.study.search import SearchFile, load_search, objective_value, point_trials
 from rein2_tiers.study.trials import default_results, git_commit, project_root
 from rein2_tiers.study.tune_report import write_tune_report
@@ -262,8 +262,6 @@ class _Processes:
     """Points in spawned processes, which stop when this one dies (``runner._stop_with_parent``)."""
 
     def __init__(self, workers: int) -> None:
-        from rein2_tiers.study.runner import _stop_with_parent
-
         self.pool = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=mp.get_context("spawn"),
@@ -273,8 +271,6 @@ class _Processes:
         self.pending: dict[Future[dict[str, Any]], Job] = {}
 
     def submit(self, job: Job) -> None:
-        from rein2_tiers.study.runner import in_worker
-
         self.pending[self.pool.submit(in_worker, run_point, job)] = job
 
     def next(self) -> tuple[Job, Callable[[], dict[str, Any]]]:
