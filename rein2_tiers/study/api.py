@@ -7,9 +7,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.study.record import TABLE, record
 from rein2_tiers.study.schema import StudyFile, load_study
 from rein2_tiers.study.transfer import is_transfer
 from rein2_tiers.study.trials import Trial, build_trials, default_results, matches, project_root, trial_status
+
+
+def compact_study(path: str | Path, results: str | Path | None = None) -> Path | None:
+    """Fold a study folder's trial JSONs into ``trials.csv`` (kept rows stay); the table, or None."""
+    s = open_study(path, results)
+    return record(s.out, [t.id for t in s.trials])
 
 
 @dataclass(frozen=True)
@@ -26,14 +33,23 @@ class OpenStudy:
         return project_root(self.path)
 
 
+def study_folder(path: str | Path, study: StudyFile, results: str | Path | None) -> Path:
+    """``<results>/<name>``; without ``results``, the study's ``record`` (relative to the study file)
+    when it names one, else ``./rein2_results/<name>``."""
+    if results is not None:
+        return Path(results) / study.name
+    if study.record is not None:
+        return Path(path).parent / study.record
+    return default_results(path) / study.name
+
+
 def open_study(path: str | Path, results: str | Path | None = None) -> OpenStudy:
-    """Load and expand a study file; ``results`` is the parent of its folder (default: the checkout's)."""
+    """Load and expand a study file; its folder is :func:`study_folder`."""
     if is_transfer(path):
         raise ConfigError(str(path), "a transfer study has run, status and report only (kind: transfer)")
     study = load_study(path)
     trials = build_trials(study, path)
-    parent = Path(results) if results is not None else default_results(path)
-    return OpenStudy(Path(path), study, trials, parent / study.name)
+    return OpenStudy(Path(path), study, trials, study_folder(path, study, results))
 
 
 def study_status(path: str | Path, results: str | Path | None = None) -> list[tuple[str, str, str]]:
@@ -47,7 +63,8 @@ def study_status(path: str | Path, results: str | Path | None = None) -> list[tu
 
 
 def report_study(path: str | Path, results: str | Path | None = None, plots: bool = False) -> list[Path]:
-    """Rewrite ``report.md`` (and ``factory_report.md``, PNGs) from the trial files; the paths written."""
+    """Rewrite ``report.md`` (and ``factory_report.md``, PNGs) from the trial files or, where they
+    are absent, ``trials.csv``; the paths written."""
     from rein2_tiers.study.factory import write_factory_report
     from rein2_tiers.study.report import write_plots, write_report
 
@@ -101,11 +118,19 @@ def run_study(
                 outcome[t.id] = "skipped"
             else:
                 todo.append(t)
-        log(
-            f"study {s.study.name}: {len(s.trials)} trials, {len(outcome)} finished (skipped), "
-            f"{len(todo)} to run in {s.out}"
-        )
+        if todo:
+            log(
+                f"study {s.study.name}: {len(s.trials)} trials, {len(outcome)} finished (skipped), "
+                f"{len(todo)} to run in {s.out}"
+            )
+        else:
+            log(
+                f"study {s.study.name}: {len(outcome)} trials already recorded in {s.out / TABLE}; "
+                "nothing to run (use --results DIR to rerun them there)"
+            )
         outcome.update(run_trials(todo, s.out, workers, ray, address, log, root=s.root))
+        if todo:
+            record(s.out, [t.id for t in s.trials])
         if s.study.factory_report:
             for path in keep_top_models(s.trials, s.out):
                 log(f"kept {path}")

@@ -24,6 +24,7 @@ from rein2_tiers.study.metrics import (
     bootstrap_interval,
     verdict,
 )
+from rein2_tiers.study.record import curve_value
 from rein2_tiers.study.trials import Trial
 
 LEGEND = (
@@ -50,6 +51,11 @@ def seed_value(
     entry = summary["leaves"][leaf]["snapshots"][index]
     if summary.get("window_kind", "centred") == kind:
         return entry["score"], ""
+    kept = curve_value(summary, leaf, index, kind)  # a trials.csv row: read from the CSV when recorded
+    if kept is not None:
+        return kept
+    if not csv_path.is_file():  # neither the curve nor its row's reading: the value is unknown here
+        return None, ""
     cols = read_columns(csv_path)
     column = "score" if len(summary["leaves"]) == 1 else f"{leaf}/score"
     if not cols or column not in cols:

@@ -1,4 +1,4 @@
-"""``rein2 study run | status | report | plot | rehash | tune``: the study group of the ``rein2`` command.
+"""``rein2 study run | status | report | plot | rehash | compact | tune``: the ``rein2 study`` group.
 
 Parsing and printing only; the work is in :mod:`rein2_tiers.study.api`. Registered from
 ``rein2_tiers.cli`` by ``add_parser`` / ``main``.
@@ -21,7 +21,8 @@ def _study_args(p: argparse.ArgumentParser, many: bool = False) -> None:
     p.add_argument(
         "--results",
         default=None,
-        help="parent of the study's results folder (default: benchmarks/results of the study's checkout)",
+        help="parent of the study's results folder (default: the study file's record folder if it "
+        "names one, else ./rein2_results)",
     )
 
 
@@ -29,7 +30,7 @@ def add_parser(sub: Any) -> None:
     """Add ``study`` and its subcommands to the ``rein2`` subparsers."""
     p = sub.add_parser("study", help=HELP, description=HELP)
     cmds = p.add_subparsers(
-        dest="study_command", required=True, metavar="{run,status,report,plot,rehash,tune}"
+        dest="study_command", required=True, metavar="{run,status,report,plot,rehash,compact,tune}"
     )
     run = cmds.add_parser("run", help="train the study's unfinished trials (resuming them), then report")
     _study_args(run)
@@ -46,7 +47,9 @@ def add_parser(sub: Any) -> None:
     )
     status = cmds.add_parser("status", help="list the trials: finished, running, partial, failed, new")
     _study_args(status)
-    report = cmds.add_parser("report", help="rebuild report.md (and factory_report.md) from the trial files")
+    report = cmds.add_parser(
+        "report", help="rebuild report.md (and factory_report.md) from the trial files or trials.csv"
+    )
     _study_args(report, many=True)
     report.add_argument("--plot", action="store_true", help="also draw the PNGs")
     plot = cmds.add_parser(
@@ -58,6 +61,13 @@ def add_parser(sub: Any) -> None:
         help="after a change that keeps behaviour: accept finished trials under the current config hash",
     )
     _study_args(rehash)
+    compact = cmds.add_parser(
+        "compact",
+        help="fold the study folder's trial JSONs (and their curves' numbers) into trials.csv",
+        description="Write <study>/trials.csv, one row per trial, from its <trial>.json/.csv files and "
+        "the rows already there: all that report and run need once the trial files are gone.",
+    )
+    _study_args(compact)
     tune = cmds.add_parser(
         "tune",
         help="Optuna search over a study's overrides (its search: section); rerun to continue",
@@ -99,6 +109,13 @@ def main(args: argparse.Namespace) -> int:
         return 0
     if cmd == "tune":
         return _tune(args)
+    if cmd == "compact":
+        table = api.compact_study(args.study, args.results)
+        if table is None:
+            print(f"{args.study}: no finished trial to record", file=sys.stderr)
+            return 1
+        print(f"wrote {table}")
+        return 0
     if cmd == "rehash":
         from rein2_tiers.study.report import rehash
 

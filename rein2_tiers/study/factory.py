@@ -16,7 +16,6 @@ After a run, each finished factory trial's root models (e.g. the trained top) ar
 
 from __future__ import annotations
 
-import json
 import shutil
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from rein2_tiers.study.format import leaf_curve
+from rein2_tiers.study.record import load_summary
 from rein2_tiers.study.report import mean_std
 from rein2_tiers.study.schema import StudyFile
 from rein2_tiers.study.trials import Trial, trial_status
@@ -46,21 +46,32 @@ def _condition(trial: Trial, group_variants: int) -> str:
 
 
 def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[str, Any]]:
-    """One record per finished trial and leaf: condition, task, seed and its numbers."""
+    """One record per finished trial and leaf: condition, task, seed and its numbers.
+
+    A trial recorded only in ``trials.csv`` has no curve here: its record carries the curve's last
+    inner steps and its mean over the first S steps as the table kept them (``steps`` is None).
+    """
     records = []
     for trial in trials:
         if trial_status(trial, out) != "finished":
             continue
-        data = json.loads((out / f"{trial.id}.json").read_text())
+        data = load_summary(out, trial.id)
         n_variants = len(study.trials[trial.group].variants)
+        csv_path = out / f"{trial.id}.csv"
         for leaf, entry in data["leaves"].items():
-            steps, score, best = leaf_curve(out / f"{trial.id}.csv", leaf, len(data["leaves"]) == 1)
+            kept = (data.get("curve") or {}).get(leaf, {})
+            if csv_path.is_file():
+                steps, score, best = leaf_curve(csv_path, leaf, len(data["leaves"]) == 1)
+                last = float(steps[-1])
+            else:
+                steps = score = best = None
+                last = kept.get("curve_steps")
             first = (entry.get("first_solved") or {}).get("best")
-            quarter = max(1, len(score) // 4)  # trials summarised before quarters were kept: the CSV's
-            quarters = entry.get("quarters") or {
-                "first": float(np.mean(score[:quarter])),
-                "last": float(np.mean(score[-quarter:])),
-            }
+            quarters = entry.get("quarters")
+            if quarters is None and score is not None:  # trials summarised before quarters were kept
+                quarter = max(1, len(score) // 4)
+                quarters = {"first": float(np.mean(score[:quarter])), "last": float(np.mean(score[-quarter:]))}
+            quarters = quarters or {"first": None, "last": None}
             records.append(
                 {
                     "condition": _condition(trial, n_variants),
@@ -72,6 +83,8 @@ def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[s
                     "prepared": entry["prepared"]["mean"],
                     "solved": entry["prepared"]["solved"],
                     "first_solver_steps": first["inner_steps"] if first else None,
+                    "last_steps": last,
+                    "kept_within": (kept.get("S"), kept.get("mean@S")),
                     "steps": steps,
                     "score": score,
                     "best": best,
@@ -79,6 +92,14 @@ def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[s
                 }
             )
     return records
+
+
+def _within(record: dict[str, Any], budget: float) -> float | None:
+    """The record's mean over its first ``budget`` inner steps: from its curve, or as its row kept it."""
+    if record["steps"] is not None:
+        return mean_within(record["steps"], record["score"], budget)
+    kept_budget, value = record["kept_within"]
+    return value if kept_budget == budget else None
 
 
 def _fmt(values: Sequence[float | None], fmt: str = "{:.1f}") -> str:
@@ -104,7 +125,10 @@ def make_factory_report(records: list[dict[str, Any]], title: str) -> str:
         return "\n".join([*lines, "No finished trials yet.", ""])
     tasks = sorted({r["task"] for r in records})
     conditions = list(dict.fromkeys(r["condition"] for r in records))
-    budgets = {t: min(float(r["steps"][-1]) for r in records if r["task"] == t) for t in tasks}
+    budgets = {
+        t: min(r["last_steps"] for r in records if r["task"] == t and r["last_steps"] is not None)
+        for t in tasks
+    }
     lines += [
         "Per leaf task (mean ± std over seeds). Quarters: mean generated-agent score over the first / last "
         "quarter of the run's meta-steps. @ S: mean score over the leaf's first S inner steps, S the "
@@ -122,7 +146,7 @@ def make_factory_report(records: list[dict[str, Any]], title: str) -> str:
             )
             if not rows:
                 continue
-            within = [mean_within(r["steps"], r["score"], budgets[task]) for r in rows]
+            within = [_within(r, budgets[task]) for r in rows]
             solved = [r["solved"] for r in rows]
             firsts = ", ".join(
                 f"{r['first_solver_steps']:,}" if r["first_solver_steps"] else "-" for r in rows
@@ -133,11 +157,18 @@ def make_factory_report(records: list[dict[str, Any]], title: str) -> str:
                 f"{_fmt(within)} | {budgets[task]:,.0f} | {_fmt([r['prepared'] for r in rows])} | "
                 f"{sum(bool(s) for s in solved)}/{len(solved)} | {firsts} |"
             )
+    missing = sum(r["steps"] is None and _within(r, budgets[r["task"]]) is None for r in records)
+    if missing:
+        lines += [
+            "",
+            f"@ S leaves out {missing} leaf run(s) recorded only in trials.csv for another S "
+            "(their curves are not here; a rerun of the study makes them).",
+        ]
     lines += ["", "Per condition, over all its tasks and seeds:", ""]
     lines += ["| condition | last quarter | @ S | prepared | solved |", "|---|---|---|---|---|"]
     for cond in conditions:
         rows = [r for r in records if r["condition"] == cond]
-        within = [mean_within(r["steps"], r["score"], budgets[r["task"]]) for r in rows]
+        within = [_within(r, budgets[r["task"]]) for r in rows]
         lines.append(
             f"| {cond} | {_fmt([r['last_quarter'] for r in rows])} | {_fmt(within)} | "
             f"{_fmt([r['prepared'] for r in rows])} | {sum(bool(r['solved']) for r in rows)}/{len(rows)} |"

@@ -1,7 +1,8 @@
 """``report.md`` from the trial files: one row per (config, variant[, leaf]), mean ± std over seeds.
 
-Everything here reads only the committed trial files (``<trial>.json`` / ``.csv``), the study file
-and the configs it names, so a report is rebuilt from a clone with ``rein2 study report``.
+Everything here reads only the trial files (``<trial>.json`` / ``.csv``) or, where they are absent,
+the committed table ``trials.csv`` (:mod:`rein2_tiers.study.record`), the study file and the configs
+it names, so a report is rebuilt from a clone with ``rein2 study report``.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from rein2_tiers.study.cells import LEGEND as CELLS_LEGEND
 from rein2_tiers.study.cells import cells_table
 from rein2_tiers.study.format import read_progress
 from rein2_tiers.study.metrics import WINDOW_TEXT
+from rein2_tiers.study.record import TABLE, cell_text, cell_value, load_summary, raw_rows, write_table
 from rein2_tiers.study.schema import StudyFile
 from rein2_tiers.study.trials import Trial, trial_status
 
@@ -111,9 +113,7 @@ def _finished_summaries(
 ) -> dict[str, dict[str, Any]]:
     """Trial id -> its JSON summary, for the finished trials only."""
     status = status or {t.id: trial_status(t, out) for t in trials}
-    return {
-        t.id: json.loads((out / f"{t.id}.json").read_text()) for t in trials if status[t.id] == "finished"
-    }
+    return {t.id: load_summary(out, t.id) for t in trials if status[t.id] == "finished"}
 
 
 def make_report(study: StudyFile, trials: Sequence[Trial], out: Path) -> str:
@@ -161,7 +161,9 @@ def write_plots(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[Pa
 
     written = []
     for g in range(len(study.trials)):
-        members = [t for t in trials if t.group == g and trial_status(t, out) == "finished"]
+        members = [
+            t for t in trials if t.group == g and trial_status(t, out) == "finished" and (out / f"{t.id}.csv").is_file()
+        ]  # a trial recorded only in trials.csv has no curve to draw: a rerun makes it
         if members:
             paper = [members[0].paper] if members[0].paper else []
             csvs = [out / f"{t.id}.csv" for t in members]
@@ -177,9 +179,13 @@ def rehash(trials: Sequence[Trial], out: Path) -> list[str]:
     gives the same numbers before and after); a trial that must train longer is left alone.
     """
     lines = []
+    rows = raw_rows(out)
     for trial in trials:
         path = out / f"{trial.id}.json"
         if not path.is_file():
+            row = rows.get(trial.id)
+            if row and _rehash_row(row, trial):
+                lines.append(f"rehashed {trial.id} in {TABLE}: {cell_value(row['rehashed_from'])} -> {trial.config_hash}")
             continue
         data = json.loads(path.read_text())
         same_plan = data.get("snapshots") == list(trial.snapshots) and data.get("window") == trial.window
@@ -190,4 +196,18 @@ def rehash(trials: Sequence[Trial], out: Path) -> list[str]:
         data["config_hash"] = trial.config_hash
         path.write_text(json.dumps(data, indent=1) + "\n")
         lines.append(f"rehashed {trial.id}: {data['rehashed_from']} -> {trial.config_hash}")
+    if any(f" in {TABLE}:" in line for line in lines):
+        write_table(out, rows.values())
     return lines
+
+
+def _rehash_row(row: dict[str, str], trial: Trial) -> bool:
+    """Re-stamp a trial recorded only in ``trials.csv`` (the same checks as its JSON's)."""
+    data = {k: cell_value(v) for k, v in row.items()}
+    same_plan = data.get("snapshots") == list(trial.snapshots) and data.get("window") == trial.window
+    long_enough = int(data.get("meta_steps", 0)) >= trial.config.train.meta_steps
+    if data.get("config_hash") == trial.config_hash or not (same_plan and long_enough):
+        return False
+    row["rehashed_from"] = row["config_hash"]
+    row["config_hash"] = cell_text(trial.config_hash)
+    return True

@@ -26,6 +26,7 @@ from rein2_tiers.config import parse_config
 from rein2_tiers.paper_values import SOLVE_THRESHOLD
 from rein2_tiers.study.format import SIDECAR, read_progress, write_trial
 from rein2_tiers.study.metrics import downsample, summarise_leaf
+from rein2_tiers.study.record import record
 from rein2_tiers.study.trials import Trial, git_commit, trial_lock
 
 Job = dict[str, Any]
@@ -197,6 +198,7 @@ def run_trials(
         if job.get("requeued"):
             result["summary"]["requeued"] = job["requeued"]
         write_trial(out, result["summary"], result["csv"])
+        record(out)  # its row in trials.csv: the study's record, kept when the trial files are not
         (out / "runs" / f"{job['id']}.error").unlink(missing_ok=True)
         outcome[job["id"]] = "ok"
         s = result["summary"]

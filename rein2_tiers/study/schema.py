@@ -2,7 +2,8 @@
 
 A study file (every key is checked; an unknown key or a wrong type is one error naming it):
 
-    name: cartpole_obs              # results go to benchmarks/results/cartpole_obs/
+    name: cartpole_obs              # results go to ./rein2_results/cartpole_obs/ (or --results DIR)
+    record: ../results/cartpole_obs # optional: the committed results folder (its trials.csv, report.md)
     description: observation ablation on CartPole   # optional, copied into the report
     trials:
       - config: configs/cartpole_ppo_dqn.yaml   # relative to the cwd, the study file or the repo root
@@ -22,6 +23,8 @@ A study file (every key is checked; an unknown key or a wrong type is one error 
 An override is a dotted path into the config mapping (:mod:`rein2_tiers.study.overrides`).
 ``window_kind: trailing`` makes a snapshot t average ``(t - w, t]`` instead (no look-ahead);
 ``factory_report: true`` (top level) also writes ``factory_report.md`` and keeps the trained tops.
+``record`` (relative to the study file) is the folder whose ``trials.csv`` is committed: without
+``--results`` the study reads and writes there, so its recorded trials count as finished.
 """
 
 from __future__ import annotations
@@ -103,7 +106,10 @@ class TrialGroup(_Strict):
 class StudyFile(_Strict):
     """A whole study file."""
 
-    name: str = Field(pattern=NAME, description="results go to benchmarks/results/<name>/")
+    name: str = Field(pattern=NAME, description="results go to <results>/<name>/")
+    record: str | None = Field(
+        default=None, min_length=1, description="the committed results folder, relative to the study file"
+    )
     description: str = Field(default="", description="shown at the top of the report")
     factory_report: bool = Field(default=False, description="also factory_report.md and the trained tops")
     trials: list[TrialGroup] = Field(min_length=1, description="configs x variants x seeds")

@@ -1,8 +1,9 @@
 """A study's trials: config x variant x seed, each with its final RunConfig, hash, lock and status.
 
 Trials are config x variant x seed, with the id ``<label>-<variant>-s<seed>``; each trains in
-``<results>/<study>/runs/<trial>/``. A finished trial is ``<trial>.json`` with the same config hash,
-snapshots and window (the hash covers the config values that differ from the schema's defaults).
+``<results>/<study>/runs/<trial>/``. A finished trial is ``<trial>.json``, or its row of
+``trials.csv`` (:mod:`rein2_tiers.study.record`), with the same config hash, snapshots and window
+(the hash covers the config values that differ from the schema's defaults).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.errors import ConfigError, Rein2Error, RunDirError
 from rein2_tiers.paper_values import PAPER_TABLE1
 from rein2_tiers.rundir import RunLock
-from rein2_tiers.study.format import read_json
+from rein2_tiers.study.record import load_summary
 from rein2_tiers.study.overrides import apply_override, with_seed
 from rein2_tiers.study.schema import StudyFile
 
@@ -30,7 +31,7 @@ from rein2_tiers.study.schema import StudyFile
 def project_root(study_path: str | Path) -> Path:
     """The checkout a study file lives in (the nearest folder above it with pyproject.toml or .git).
 
-    Configs are found relative to it and the results go below it; outside a checkout, the cwd.
+    Configs are found relative to it; outside a checkout, the cwd.
     """
     start = Path(study_path).resolve().parent
     for folder in (start, *start.parents):
@@ -39,9 +40,13 @@ def project_root(study_path: str | Path) -> Path:
     return Path.cwd()
 
 
+DEFAULT_RESULTS = "rein2_results"
+
+
 def default_results(study_path: str | Path) -> Path:
-    """``<checkout>/benchmarks/results``: where a study's folder goes unless told otherwise."""
-    return project_root(study_path) / "benchmarks" / "results"
+    """``./rein2_results``: the parent of a study's folder unless told otherwise (never the checkout,
+    so a run writes nothing into the source tree; a study file's ``record`` names its committed one)."""
+    return Path.cwd() / DEFAULT_RESULTS
 
 
 @dataclass(frozen=True)
@@ -220,10 +225,10 @@ def trial_status(trial: Trial, out: Path) -> str:
     """finished | running (locked by a process) | failed | partial (a run directory) | changed | new.
 
     changed: a result of another config (or snapshots) and no run directory: it reruns from scratch.
+    A trial recorded only in ``trials.csv`` is finished as one with its JSON.
     """
-    path = out / f"{trial.id}.json"
-    if path.is_file():
-        data = read_json(path)
+    data = load_summary(out, trial.id)
+    if data:
         if (
             data.get("config_hash") == trial.config_hash
             and data.get("snapshots") == list(trial.snapshots)
@@ -237,7 +242,7 @@ def trial_status(trial: Trial, out: Path) -> str:
         return "failed"
     if (out / "runs" / trial.id).is_dir():
         return "partial"
-    return "changed" if path.is_file() else "new"
+    return "changed" if data else "new"
 
 
 def matches(trial_id: str, patterns: Sequence[str] | None) -> bool:
