@@ -3,6 +3,7 @@
 # budget are in docs/reproduction.md ("A linear inner agent"; linear_explore_cross / linear_explore_perenv).
 #   rein2 study run benchmarks/studies/acrobot_bound_explore.yaml --workers 2
 name: acrobot_bound_explore
+record: ../results/acrobot_bound_explore   # the committed trials.csv and report.md (docs/studies.md)
 description: The Acrobot linear configs with outer.action_bound 100; tuning seeds 0-2, 700 meta-steps.
 trials:
   - config: configs/acrobot_ppo_dqn_linear_best.yaml

@@ -9,6 +9,7 @@
 # configs/cartpole_ppo_dqn_linear_amsgrad_best.yaml.
 #   rein2 study run benchmarks/studies/cp_adam_silence.yaml --workers 2
 name: cp_adam_silence
+record: ../results/cp_adam_silence   # the committed trials.csv and report.md (docs/studies.md)
 description: CartPole PPO linear (+-1 recheck100, +-2) with AMSGrad, against the post-silence collapse; seeds 0-2.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_recheck100_best.yaml

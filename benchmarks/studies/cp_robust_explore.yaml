@@ -11,6 +11,7 @@
 # without advantage normalisation PPO collapsed anyway; the larger RMSprop eps slowed A2C's start.
 #   rein2 study run benchmarks/studies/cp_robust_explore.yaml --workers 2
 name: cp_robust_explore
+record: ../results/cp_robust_explore   # the committed trials.csv and report.md (docs/studies.md)
 description: CartPole linear PPO / A2C (n_steps 4) at 2 500 meta-steps; Box width, advantage normalisation, RMSprop eps; seeds 0-2.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_best.yaml

@@ -8,6 +8,7 @@
 #     horizon, here 1 step, so a top step costs what a factory step costs)
 # plus the tops tried on the way (docs/factory.md: every configuration tried)
 name: factory_cartpole
+record: ../results/factory_cartpole   # the committed trials.csv and report.md (docs/studies.md)
 factory_report: true
 description: Three-tier CartPole-family factory vs independent two-tier runs, frozen top and frozen middles; seeds 10-15, 1 000 meta-steps.
 trials:

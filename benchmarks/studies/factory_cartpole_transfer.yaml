@@ -8,6 +8,7 @@
 #   untrained_top  the same, under a top at its initial weights ("a middle node with untrained weights")
 #   two_tier       a fresh two-tier run on the variant (same initial networks: seed_name mid / leaf)
 name: factory_cartpole_transfer
+record: ../results/factory_cartpole_transfer   # the committed trials.csv and report.md (docs/studies.md)
 factory_report: true
 description: A new middle node on a held-out CartPole variant under the factory's trained top, vs an untrained top and a fresh two-tier run; seeds 10-12, 600 meta-steps.
 trials:

@@ -3,6 +3,7 @@
 # today's configs/factory_cartpole.yaml (whose top is the one chosen: quiet, act_every 8, improvement).
 #   rein2 study run benchmarks/studies/factory_tune.yaml --workers 2
 name: factory_tune
+record: ../results/factory_tune   # the committed trials.csv and report.md (docs/studies.md)
 factory_report: true
 description: Tuning the factory's top on seeds 0-2 (600 meta-steps); the held-out study is factory_cartpole.yaml.
 trials:

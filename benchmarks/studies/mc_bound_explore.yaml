@@ -5,6 +5,7 @@
 # removes the corners without changing which agents can be generated. Tuning seeds 0-2, 20 000 meta-steps.
 #   rein2 study run benchmarks/studies/mc_bound_explore.yaml --workers 2
 name: mc_bound_explore
+record: ../results/mc_bound_explore   # the committed trials.csv and report.md (docs/studies.md)
 description: MountainCar linear agents with a wide action Box (no clip corners); tuning seeds 0-2.
 trials:
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml

@@ -9,6 +9,7 @@
 #                 sigma around a mean near 0 still draws every direction; near the clip bound it is local)
 #   rein2 study run benchmarks/studies/mc_solve_explore.yaml --workers 2
 name: mc_solve_explore
+record: ../results/mc_solve_explore   # the committed trials.csv and report.md (docs/studies.md)
 description: MountainCar linear agents past the -130 plateau; tuning seeds 0-2, 20 000 meta-steps.
 trials:
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml

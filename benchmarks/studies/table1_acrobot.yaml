@@ -3,6 +3,7 @@
 # Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
 #   rein2 study run benchmarks/studies/table1_acrobot.yaml --workers 2
 name: table1_acrobot
+record: ../results/table1_acrobot   # the committed trials.csv and report.md (docs/studies.md)
 description: Acrobot-v1 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 12.
 trials:
   - config: configs/acrobot_ppo_dqn.yaml

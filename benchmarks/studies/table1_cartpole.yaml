@@ -2,6 +2,7 @@
 # The paper-faithful configs beside our best formulation (docs/reproduction.md).
 #   rein2 study run benchmarks/studies/table1_cartpole.yaml --workers 2
 name: table1_cartpole
+record: ../results/table1_cartpole   # the committed trials.csv and report.md (docs/studies.md)
 description: CartPole-v1 REIN-2 at 2 500 meta-steps; paper-faithful vs best; held-out seeds 10, 11, 12.
 trials:
   - config: configs/cartpole_ppo_dqn.yaml

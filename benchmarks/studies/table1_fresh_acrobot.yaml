@@ -7,6 +7,7 @@
 #   nice -n 10 rein2 study run benchmarks/studies/table1_fresh_acrobot.yaml --workers 1
 #   rein2 study report benchmarks/studies/table1_fresh_acrobot.yaml
 name: table1_fresh_acrobot
+record: ../results/table1_fresh_acrobot   # the committed trials.csv and report.md (docs/studies.md)
 description: Acrobot-v1 Table 1 on fresh seeds 100-109, trailing window (t - 50, t]; best configs and their paper-faithful twins, PPO and A2C.
 trials:
   - config: configs/acrobot_ppo_dqn_linear_best.yaml

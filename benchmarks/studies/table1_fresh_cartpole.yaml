@@ -7,6 +7,7 @@
 #   nice -n 10 rein2 study run benchmarks/studies/table1_fresh_cartpole.yaml --workers 1
 #   rein2 study report benchmarks/studies/table1_fresh_cartpole.yaml
 name: table1_fresh_cartpole
+record: ../results/table1_fresh_cartpole   # the committed trials.csv and report.md (docs/studies.md)
 description: CartPole-v1 Table 1 on fresh seeds 100-109, trailing window (t - 50, t]; best configs and their paper-faithful twins, PPO and A2C.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_amsgrad_best.yaml

@@ -7,6 +7,7 @@
 #   nice -n 10 rein2 study run benchmarks/studies/table1_fresh_mountaincar.yaml --workers 1
 #   rein2 study report benchmarks/studies/table1_fresh_mountaincar.yaml
 name: table1_fresh_mountaincar
+record: ../results/table1_fresh_mountaincar   # the committed trials.csv and report.md (docs/studies.md)
 description: MountainCar-v0 Table 1 on fresh seeds 100-109, trailing window (t - 50, t]; best configs and their paper-faithful twins, PPO and A2C.
 trials:
   - config: configs/mountaincar_a2c_dqn_linear_wide_best.yaml   # the A2C best: every held-out cell, 3 solvers

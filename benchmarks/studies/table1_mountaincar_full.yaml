@@ -8,6 +8,7 @@
 # Now at 70 000; raise meta_steps to 150000 and add 150000 to snapshots to continue every finished run from its
 # checkpoint (the study runner resumes them).
 name: table1_mountaincar_full
+record: ../results/table1_mountaincar_full   # the committed trials.csv and report.md (docs/studies.md)
 description: >-
   MountainCar-v0 REIN-2 at the paper's 70 000 / 150 000 meta-steps, paper-faithful vs best, held-out seeds 10, 11, 12.
   Variant population: train.n_envs 8 with n_steps 1 (8 agents scored per SB3 step, in one backend call). With

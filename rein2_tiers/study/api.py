@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,7 +40,7 @@ def study_folder(path: str | Path, study: StudyFile, results: str | Path | None)
     if results is not None:
         return Path(results) / study.name
     if study.record is not None:
-        return Path(path).parent / study.record
+        return Path(os.path.normpath(Path(path).parent / study.record))
     return default_results(path) / study.name
 
 
