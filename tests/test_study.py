@@ -184,13 +184,11 @@ def test_quick_study_is_interrupted_resumed_and_skipped(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("name", ["cp_a2c_early", "factory_tune"])
 def test_committed_reports_rebuild_byte_equal(tmp_path: Path, name: str) -> None:
-    """``rein2 study report`` on a copy of the committed trial files writes the committed reports."""
+    """``rein2 study report`` on a copy of the committed trials.csv alone writes the committed reports."""
     src = ROOT / "benchmarks" / "results" / name
     dst = tmp_path / name
     dst.mkdir()
-    for path in src.glob("*.json"):
-        shutil.copy(path, dst)
-        shutil.copy(path.with_suffix(".csv"), dst)
+    shutil.copy(src / "trials.csv", dst)
     study = ROOT / "benchmarks" / "studies" / f"{name}.yaml"
     assert rein2(["study", "report", str(study), "--results", str(tmp_path)]) == 0
     reports = sorted(p.name for p in src.glob("*report.md"))

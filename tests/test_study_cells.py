@@ -13,7 +13,7 @@ import pytest
 from conftest import ROOT
 
 from rein2_tiers.cli import main as rein2
-from rein2_tiers.study import cells, metrics
+from rein2_tiers.study import cells, metrics, record
 
 
 def test_a_known_sample_gives_its_known_interval() -> None:
@@ -89,17 +89,23 @@ def test_bins_wider_than_the_window_give_the_last_bin_before_it() -> None:
 
 
 def _copy_committed_trials(name: str, tmp_path: Path) -> Path:
-    """A committed study's trial JSONs and CSVs, copied under ``tmp_path`` (its results folder there)."""
+    """A committed study's trials.csv, copied under ``tmp_path`` (its results folder there)."""
     src, dst = ROOT / "benchmarks" / "results" / name, tmp_path / name
     dst.mkdir()
-    for path in src.glob("*.json"):
-        shutil.copy(path, dst)
-        shutil.copy(path.with_suffix(".csv"), dst)
+    shutil.copy(src / record.TABLE, dst)
     return dst
 
 
+def _column(dst: Path, trial: str, column: str) -> float:
+    """One committed cell of a trial's row, as the table wrote it (the trailing one: from its curve)."""
+    with open(dst / record.TABLE) as f:
+        row = next(r for r in csv.DictReader(f) if r["trial"] == trial)
+    return float(row[column])
+
+
 def test_the_report_leads_with_trailing_cells_and_their_verdicts(tmp_path: Path) -> None:
-    """A committed centred study: its trailing cells read from the CSVs, the centred ones from the JSON."""
+    """A committed centred study: its trailing cells as its table read them from the curves (``*``),
+    the centred ones as the JSON held them."""
     name = "cp_a2c_early"
     dst = _copy_committed_trials(name, tmp_path)
     assert (
@@ -118,11 +124,8 @@ def test_the_report_leads_with_trailing_cells_and_their_verdicts(tmp_path: Path)
     ids = [f"cartpole_a2c_dqn_linear_best-base-s{s}" for s in (0, 1, 2)]
     trailing, centred = [], []
     for trial in ids:
-        summary = json.loads((dst / f"{trial}.json").read_text())
-        centred.append(summary["leaves"]["inner"]["snapshots"][0]["score"])
-        with open(dst / f"{trial}.csv") as f:
-            rows = [r for r in csv.DictReader(f) if 25 < int(r["meta_step"]) <= 75]
-        trailing.append(float(np.mean([float(r["score"]) for r in rows])))  # 1 000 / 500: bins of 2
+        centred.append(_column(dst, trial, "inner/score@75"))
+        trailing.append(_column(dst, trial, "inner/trailing@75"))
     lo, hi = metrics.bootstrap_interval(trailing)
     text, paper, word = cells.cell(trailing, 66.76)  # the paper's A2C row (the JSON: CartPole-v1/A2C)
     assert text == f"{np.mean(trailing):.1f} [{lo:.1f}, {hi:.1f}]"
@@ -157,7 +160,7 @@ def test_the_cells_picture_shows_the_reports_numbers(tmp_path: Path) -> None:
     assert height > 200 and width > 600
 
     s = open_study(study_file, tmp_path)
-    finished = {t.id: json.loads((s.out / f"{t.id}.json").read_text()) for t in s.trials}
+    finished = {t.id: record.load_summary(s.out, t.id) for t in s.trials}
     rows = cell_rows(s.study, s.trials, finished, s.out)
     labels = [r.label for r in rows]
     assert labels[0] == "cartpole_a2c_dqn_linear_best [base] (n=3)"
@@ -165,9 +168,7 @@ def test_the_cells_picture_shows_the_reports_numbers(tmp_path: Path) -> None:
     assert [len(r.cells) for r in rows] == [2] * 5 + [3]
     trailing = []
     for seed in (0, 1, 2):
-        with open(dst / f"cartpole_a2c_dqn_linear_best-base-s{seed}.csv") as f:
-            kept = [r for r in csv.DictReader(f) if 25 < int(r["meta_step"]) <= 75]
-        trailing.append(float(np.mean([float(r["score"]) for r in kept])))
+        trailing.append(_column(dst, f"cartpole_a2c_dqn_linear_best-base-s{seed}", "inner/trailing@75"))
     t, values, paper = rows[0].cells[0]
     assert (t, paper) == (75, 66.76)
     assert values == pytest.approx(trailing)
