@@ -10,6 +10,7 @@ from conftest import ROOT
 from rein2_tiers.cli import main as rein2
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study import api
+from rein2_tiers.study.outputs import OUTPUTS, unfold
 from rein2_tiers.study.transfer import is_transfer
 
 STUDY = """\
@@ -72,14 +73,19 @@ def test_a_transfer_trial_runs_as_its_own_process(tmp_path: Path, monkeypatch: p
     assert api.study_status(path, str(tmp_path))[0][1] == "finished"
 
 
-def test_the_bundled_transfer_studies_see_their_committed_results_as_finished() -> None:
+def test_the_bundled_transfer_studies_see_their_committed_results_as_finished(tmp_path: Path) -> None:
+    """Their committed outputs (each results folder's outputs.jsonl, written back) count as finished."""
     bundled = sorted(p for p in (ROOT / "benchmarks" / "studies").glob("transfer_*.yaml") if is_transfer(p))
     assert len(bundled) >= 6
+    for folded in (ROOT / "benchmarks" / "results").glob(f"*/{OUTPUTS}"):
+        unfold(folded.parent, tmp_path / folded.parent.name)
     for path in bundled:
-        states = [state for _, state, _ in api.study_status(path)]
+        states = [state for _, state, _ in api.study_status(path, tmp_path)]
         assert states and "changed" not in states, path
-        if path.stem in ("transfer_heldout_tops", "transfer_heldout_race", "transfer_heldout_adapt"):
+        if path.stem in ("transfer_heldout_race", "transfer_heldout_adapt"):
             assert set(states) == {"finished"}, path  # rerunning them retrains nothing committed
+        if path.stem == "transfer_heldout_tops":  # its JSONs are committed, its model zips are not
+            assert set(states) == {"partial"}, path
 
 
 def test_a_bad_transfer_study_is_one_clear_error(tmp_path: Path) -> None:

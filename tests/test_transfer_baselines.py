@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import bench_script
+from conftest import ROOT, bench_script
 
 from rein2_tiers.inner.acrobot_family import (
     ACROBOT_FAMILY_ID,
@@ -68,6 +68,10 @@ def test_race_member_end_to_end_and_rerun_skips(tmp_path: Path, capsys: pytest.C
     assert capsys.readouterr().out.count("finished, skipped") == 6
 
 
+ACROBOT_DR = ROOT / "benchmarks" / "results" / "one_agent_acrobot" / "acrobot" / "drppo_seed2.zip"
+
+
+@pytest.mark.skipif(not ACROBOT_DR.is_file(), reason="needs the DR-PPO agent one_agent.py trains (a rerun)")
 def test_an_acrobot_member_is_refereed_at_its_threshold_on_its_physics(tmp_path: Path) -> None:
     """The Acrobot family's baselines: -100 (the spec's threshold), the member's own episodes."""
     import gymnasium as gym

@@ -6,7 +6,7 @@ adaptation race are reproduced bit for bit from the committed top.
 
 from __future__ import annotations
 
-import json
+import json  # noqa: F401
 
 import numpy as np
 import pytest
@@ -14,6 +14,7 @@ from conftest import ROOT
 from stable_baselines3 import PPO
 
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.study.outputs import read_outputs
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import conditioned_env, family, leaf_of, load_transfer, resolve, score
 from rein2_tiers.transfer.context import context_size, descriptor, probe
@@ -23,6 +24,15 @@ from rein2_tiers.transfer.train import generate
 from rein2_tiers.transfer.vec import ContextVecEnv
 
 HELDOUT = ROOT / "benchmarks" / "results" / "transfer_heldout"
+ACRO_HELDOUT = ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout"
+# The trained tops are not in the checkout: rerunning transfer_heldout_tops.yaml (and the Acrobot
+# one) makes them. The committed outputs they are checked against are in outputs.jsonl.
+needs_top = pytest.mark.skipif(
+    not (HELDOUT / "probe" / "models" / "seed10.zip").is_file(), reason="needs the trained tops (a rerun)"
+)
+needs_acrobot_top = pytest.mark.skipif(
+    not (ACRO_HELDOUT / "probe" / "models" / "seed12.zip").is_file(), reason="needs the trained tops (a rerun)"
+)
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 
 
@@ -37,11 +47,12 @@ def test_the_family_and_its_threshold_come_from_the_leaf_env() -> None:
     assert resolve("mirror") == fam.heldout()["mirror"]
 
 
+@needs_top
 def test_a_committed_cartpole_zero_shot_score_reproduces(backend) -> None:
     """transfer_study.py's zero-shot score of the seed-10 probe top on the first held-out member."""
     cfg = load_transfer(PROBE_YAML)
     model = PPO.load(HELDOUT / "probe" / "models" / "seed10.zip", device="cpu")
-    committed = json.loads((HELDOUT / "probe" / "seed10.json").read_text())["members"]
+    committed = read_outputs(HELDOUT)["probe/seed10.json"]["members"]
     name, kwargs = next(iter(family(cfg).heldout().items()))
     weights, cost, env = generate(cfg, model, kwargs, 10 + 1000, backend)
     rng = np.random.default_rng([10, 0x25, 0])
@@ -49,12 +60,12 @@ def test_a_committed_cartpole_zero_shot_score_reproduces(backend) -> None:
     assert (mean, cost) == (committed[name]["score"], committed[name]["probe_steps"])
 
 
+@needs_top
 def test_a_committed_cartpole_adaptation_race_reproduces(backend) -> None:
     """transfer_adapt.py's held-out race of the seed-10 probe top: zero-shot miss, a screened solver."""
     cfg = load_transfer(PROBE_YAML)
     model = PPO.load(HELDOUT / "probe" / "models" / "seed10.zip", device="cpu")
-    path = HELDOUT / "race_adapt" / "k200_sm1_scr2_b20000_fb" / "reversed-spin-weak_seed10.json"
-    committed = json.loads(path.read_text())
+    committed = read_outputs(HELDOUT)["race_adapt/k200_sm1_scr2_b20000_fb/reversed-spin-weak_seed10.json"]
     r = race_adaptive(cfg, model, resolve("reversed-spin-weak"), 10, 20_000, backend, Adapt(fallback=True))
     assert {k: committed[k] for k in r.as_dict()} == r.as_dict()
 
@@ -86,14 +97,13 @@ def test_an_acrobot_race_confirms_against_minus_100(backend) -> None:
     assert _Confirmer(backend, env, 3).threshold == -100.0
 
 
+@needs_acrobot_top
 def test_the_acrobot_screening_cut_changes_no_verdict_only_the_cost(backend) -> None:
     """A committed Acrobot adaptation race (seed-12 top; four failed screenings, then a solver) rerun
     with ``cut``: the same candidates fail and the same one is confirmed, each failure stopped at 101."""
     cfg = load_transfer(ACROBOT_YAML)
-    heldout = ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout"
-    model = PPO.load(heldout / "probe" / "models" / "seed12.zip", device="cpu")
-    race_dir = heldout / "race_adapt" / "k200_sm1_scr2_b20000_fb"
-    committed = json.loads((race_dir / "acro-flip-sines-light-tip_seed12.json").read_text())
+    model = PPO.load(ACRO_HELDOUT / "probe" / "models" / "seed12.zip", device="cpu")
+    committed = read_outputs(ACRO_HELDOUT)["race_adapt/k200_sm1_scr2_b20000_fb/acro-flip-sines-light-tip_seed12.json"]
     member = resolve("acro-flip-sines-light-tip", "AcrobotFamily-v0")
     r = race_adaptive(cfg, model, member, 12, 20_000, backend, Adapt(fallback=True, cut=True))
     assert family_of("AcrobotFamily-v0").screen_cut == 101

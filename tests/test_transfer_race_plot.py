@@ -6,15 +6,25 @@ from pathlib import Path
 
 import matplotlib.image
 import numpy as np
+import pytest
 from conftest import ROOT, bench_script
+
+from rein2_tiers.study.outputs import unfold
 
 bench_script("transfer_paired")  # the sibling it imports
 plot = bench_script("transfer_race_plot")
-ACROBOT = ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout"
 CUT = "k200_sm0.5_scr2_b20000_fb_cut"
 
 
-def test_the_curves_count_what_the_paired_table_counts() -> None:
+@pytest.fixture(scope="module")
+def ACROBOT(tmp_path_factory: pytest.TempPathFactory) -> Path:  # noqa: N802
+    """The committed Acrobot transfer folder, its outputs.jsonl written back as the scripts' files."""
+    dest = tmp_path_factory.mktemp("transfer_acrobot_heldout")
+    assert unfold(ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout", dest) > 600
+    return dest
+
+
+def test_the_curves_count_what_the_paired_table_counts(ACROBOT: Path) -> None:  # noqa: N803
     factory, base, budget, _ = plot.load(ACROBOT / "race", ACROBOT / "race_adapt", ACROBOT / "baselines", CUT)
     steps = plot.contestants(factory, base)
     assert next(iter(steps)) == "probe_top_adapt" and "drppo_ft" in steps and "dqn:charged" not in steps
@@ -25,14 +35,14 @@ def test_the_curves_count_what_the_paired_table_counts() -> None:
     assert np.allclose(plot.solved_share(steps["ars"], grid) * 48, [0, 0, 2])
 
 
-def test_it_draws_the_acrobot_race(tmp_path: Path) -> None:
+def test_it_draws_the_acrobot_race(tmp_path: Path, ACROBOT: Path) -> None:  # noqa: N803
     out = tmp_path / "race.png"
     plot.main(["--held", str(ACROBOT), "--adapt-tag", CUT, "--out", str(out)])
     image = matplotlib.image.imread(out)
     assert image.shape[0] > 300 and image.shape[1] > 800
 
 
-def test_the_paired_table_pairs_any_lead_with_the_baselines(tmp_path: Path) -> None:
+def test_the_paired_table_pairs_any_lead_with_the_baselines(tmp_path: Path, ACROBOT: Path) -> None:  # noqa: N803
     """``--lead descriptor_top_adapt``: the descriptor top's adaptation folder, paired and named as such."""
     out = tmp_path / "paired.md"
     paired = bench_script("transfer_paired")
