@@ -8,7 +8,7 @@ trial writes, and runs one trial as one call of the script, in its own process::
 
     kind: transfer
     name: transfer_heldout_baselines
-    results: transfer_heldout/baselines      # below the results parent (benchmarks/results)
+    results: transfer_heldout/baselines      # below the results parent (./rein2_results, or --results)
     command: [benchmarks/transfer_baselines.py, --member, "{member}", --algos, "{algo}",
               --seeds, "{seed}", --budget, "20000", --out, "{results}"]
     axes: {member: [mirror, long-heavy-pole], algo: [ars, ppo], seed: [10, 11]}

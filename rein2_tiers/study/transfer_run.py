@@ -44,7 +44,7 @@ class OpenTransfer:
 
 
 def open_transfer(path: str | Path, results: str | Path | None = None) -> OpenTransfer:
-    """Load a transfer study; ``results`` is the parent of its folder (default: the checkout's)."""
+    """Load a transfer study; ``results`` is the parent of its folder (default: ./rein2_results)."""
     study = load_transfer_study(path)
     root = project_root(path)
     out = (Path(results) if results is not None else default_results(path)) / study.results

@@ -11,7 +11,7 @@ command continues the search up to ``n_trials``: a point left running by an inte
 trained again with its parameters (its seeds resume from their checkpoints), and the sampler is
 seeded with ``seed + n`` for point n, so an interrupted search samples what an uninterrupted one
 would have (with one worker). The journal is not committed: when it is missing, it is rebuilt from
-``points/*.json``.
+the point records (``points/*.json``, or ``points.jsonl`` which folds them: the committed one).
 """
 
 from __future__ import annotations
@@ -30,8 +30,10 @@ from rein2_tiers.errors import ConfigError
 from rein2_tiers.study.format import write_trial
 from rein2_tiers.study.runner import _stop_with_parent, in_worker, make_job, prepare
 from rein2_tiers.study.search import SearchFile, load_search, objective_value, point_trials
-from rein2_tiers.study.trials import default_results, git_commit, project_root
-from rein2_tiers.study.tune_report import write_tune_report
+from rein2_tiers.study.trials import git_commit, project_root
+from rein2_tiers.study.api import study_folder
+from rein2_tiers.study.record import record as record_trials
+from rein2_tiers.study.tune_report import read_points, write_points, write_tune_report
 from rein2_tiers.study.tune_worker import run_point
 
 JOURNAL = "optuna.journal"
@@ -66,7 +68,7 @@ def open_search(path: str | Path, results: str | Path | None = None) -> tuple[Se
     from optuna.storages.journal import JournalFileBackend
 
     search = load_search(path)
-    out = (Path(results) if results is not None else default_results(path)) / search.name
+    out = study_folder(path, search, results)
     out.mkdir(parents=True, exist_ok=True)
     fresh = not (out / JOURNAL).is_file()
     storage = JournalStorage(JournalFileBackend(str(out / JOURNAL)))
@@ -82,12 +84,11 @@ def open_search(path: str | Path, results: str | Path | None = None) -> tuple[Se
 
 
 def _rebuild(study: Any, out: Path) -> None:
-    """Refill a new journal from ``points/*.json`` (finished and pruned points, in number order)."""
+    """Refill a new journal from the point records (finished and pruned points, in number order)."""
     optuna = _optuna()
     from optuna.distributions import json_to_distribution
 
-    records = [json.loads(p.read_text()) for p in sorted((out / "points").glob("t*.json"))]
-    for rec in records:
+    for rec in read_points(out):
         if rec["state"] not in ("complete", "pruned"):
             continue
         study.add_trial(
@@ -163,6 +164,8 @@ def _finish(
     }
     (out / "points").mkdir(exist_ok=True)
     (out / "points" / f"{job['name']}.json").write_text(json.dumps(record, indent=1) + "\n")
+    write_points(out)  # the committed record of the points, as trials.csv is of their seed trials
+    record_trials(out)
     tell = {"complete": optuna.trial.TrialState.COMPLETE, "pruned": optuna.trial.TrialState.PRUNED}
     study.tell(job["number"], value, state=tell.get(state, optuna.trial.TrialState.FAIL))
     shown = f"{value:.2f}" if value is not None else result["why"]

@@ -1,4 +1,8 @@
-"""``report.md`` of a search: every point, best first, from ``points/*.json`` (the committed records)."""
+"""``report.md`` of a search: every point, best first, from its point records.
+
+A point's record is ``points/t0003.json``; ``points.jsonl`` folds them all into one file, the one
+committed (beside ``trials.csv``, its seed trials' table), so a search rebuilds from it alone.
+"""
 
 from __future__ import annotations
 
@@ -13,9 +17,35 @@ def _fmt(value: Any) -> str:
     return f"{value:.3g}" if isinstance(value, float) else str(value)
 
 
+POINTS = "points.jsonl"
+
+
+def read_points(out: Path) -> list[dict[str, Any]]:
+    """Every point record, in number order: ``points.jsonl``'s, each replaced by its file when present."""
+    records: dict[int, dict[str, Any]] = {}
+    if (out / POINTS).is_file():
+        for line in (out / POINTS).read_text().splitlines():
+            if line:
+                rec = json.loads(line)
+                records[rec["number"]] = rec
+    for p in sorted((out / "points").glob("t*.json")):
+        rec = json.loads(p.read_text())
+        records[rec["number"]] = rec
+    return [records[n] for n in sorted(records)]
+
+
+def write_points(out: Path) -> Path:
+    """Fold the point records into ``points.jsonl`` (atomically); its path."""
+    path = out / POINTS
+    tmp = out / f"{POINTS}.tmp"
+    tmp.write_text("".join(json.dumps(r) + "\n" for r in read_points(out)))
+    tmp.replace(path)
+    return path
+
+
 def tune_report(search: SearchFile, out: Path) -> str:
     """The markdown table of a search's points (complete by objective, then pruned, then failed)."""
-    records = [json.loads(p.read_text()) for p in sorted((out / "points").glob("t*.json"))]
+    records = read_points(out)
     obj = search.search.objective
     sign = -1.0 if obj.direction == "maximize" else 1.0
     order = {"complete": 0, "pruned": 1}

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from rein2_tiers.study.format import read_json, read_progress
+from rein2_tiers.study.format import read_progress
+from rein2_tiers.study.record import load_summary
 from rein2_tiers.study.metrics import window_mask
 
 
@@ -94,7 +95,7 @@ def run_point(job: dict[str, Any]) -> dict[str, Any]:
     done: list[float] = []
     results: list[dict[str, Any]] = []
     for i, seed_job in enumerate(job["seeds"]):
-        finished = read_json(out / f"{seed_job['id']}.json")
+        finished = load_summary(out, seed_job["id"])  # its JSON, or its row of trials.csv
         run_dir = Path(seed_job["run_dir"])
         if finished.get("config_hash") == seed_job["config_hash"]:
             results.append({"summary": finished, "csv": None})
