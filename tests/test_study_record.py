@@ -59,12 +59,10 @@ def test_a_table1_study_reruns_tiny_and_its_table_alone_rebuilds_the_report(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     study = _tiny(STUDIES / "table1_cartpole.yaml", tmp_path / "table1_cartpole.yaml")
-    n = len(yaml.safe_load(study.read_text())["trials"])
-    study.write_text(study.read_text().replace("trials:\n", "trials:\n", 1))
     data = yaml.safe_load(study.read_text())
     data["trials"] = data["trials"][:2]  # two configs: PPO and its best formulation
     study.write_text(yaml.safe_dump(data, sort_keys=False))
-    assert n >= 2 and _run(study, tmp_path) == 0
+    assert _run(study, tmp_path) == 0
     out = tmp_path / "table1_cartpole"
     rows = _rows(out)
     assert [r["trial"] for r in rows] == ["cartpole_ppo_dqn-base-s10", "cartpole_ppo_dqn_best-base-s10"]
@@ -129,6 +127,7 @@ def test_a_search_reruns_tiny_and_its_points_and_table_alone_rebuild_the_report(
     assert (out / "report.md").read_text() == report
     assert rein2(argv) == 0  # the points and seed trials recorded: nothing is trained again
     assert len((out / "points.jsonl").read_text().splitlines()) == 2
+    assert not list(out.glob("*.json")) and not [p for p in (out / "runs").iterdir() if p.is_dir()]
 
 
 def test_a_committed_study_runs_nothing_and_says_how_to_rerun(

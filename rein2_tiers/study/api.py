@@ -129,8 +129,8 @@ def run_study(
                 f"study {s.study.name}: {len(outcome)} trials already recorded in {s.out / TABLE}; "
                 "nothing to run (use --results DIR to rerun them there)"
             )
-        outcome.update(run_trials(todo, s.out, workers, ray, address, log, root=s.root))
         if todo:
+            outcome.update(run_trials(todo, s.out, workers, ray, address, log, root=s.root))
             record(s.out, [t.id for t in s.trials])
         if s.study.factory_report:
             for path in keep_top_models(s.trials, s.out):
