@@ -70,7 +70,7 @@ FAMILIES: dict[str, dict[str, Any]] = {  # env id, base env (for race.ZOO), solv
 SCORE_EPISODES = 100
 SCORE_SEEDS = (2**31 - 2**28, 2**31 - 1)  # inside race.CONFIRM_SEEDS; drawn with rng [seed, 3]
 METHODS = ["drppo", "cmaes_linear"]
-EASY_HELDOUT = {  # the two unseen variants of issue 22's opening measurement
+EASY_HELDOUT = {  # the two unseen variants of the transfer experiments' opening measurement
     "long-heavy-cart": {"length": 0.6, "masscart": 1.5},
     "high-gravity-weak": {"gravity": 11.5, "force_mag": 8.0},
 }

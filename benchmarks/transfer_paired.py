@@ -193,7 +193,7 @@ def break_even(factory: Pairs, base: Pairs, tops: Path, budget: int, name: str =
 
 
 def target_5b(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
-    """Target 5b paired: a solver within 2 000 on the pair AND ahead of DR-PPO fine-tuned there."""
+    """The paired target: a solver within 2 000 on the pair AND ahead of DR-PPO fine-tuned there."""
     lead, ft = factory.get(name, {}), base.get("drppo_ft", {})
     both = sorted(k for k in lead if k in ft)
     if not both:
@@ -206,7 +206,7 @@ def target_5b(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
         f"On the {len(both)} pairs with both: {name} confirmed a solver within {TARGET:,} on {len(hit)}"
         f" ({100 * len(hit) / len(both):.0f} %), and on {len(ahead)} of them ({share:.0f} %)"
         f" it was also ahead of DR-PPO fine-tuned on the same pair (own steps); DR-PPO fine-tuned solved"
-        f" {ft_hit}/{len(both)} within {TARGET:,}. Target 5b (>= 80 % of pairs): "
+        f" {ft_hit}/{len(both)} within {TARGET:,}. The paired target (>= 80 % of pairs): "
         + (
             f"not judged (DR-PPO fine-tuned ran on {len(both)} of the {len(lead)} pairs)."
             if len(both) < len(lead)

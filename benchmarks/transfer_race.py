@@ -22,7 +22,7 @@ leaf, the evaluation and confirmation episodes and the tops' fresh parts. Contes
 * ``two_tier``: REIN-2 from scratch: the same template with no context (``zeros``).
 
 Charged: the probe, every screening episode of a continuing top. Not charged (counted): the
-100-episode confirmations. Baselines (``--baselines``, default all): engineer C1's
+100-episode confirmations. Baselines (``--baselines``, default all): the baselines of
 ``benchmarks/transfer_baselines.py`` on the same member and seed: ARS, PPO, A2C, DQN from scratch
 (RL Zoo settings of ``benchmarks/race.py``) and the domain-randomised PPO of
 ``benchmarks/one_agent.py`` zero-shot (``drppo_zero``) and fine-tuned (``drppo_ft``); their column
@@ -119,7 +119,7 @@ def race(
 def baseline(
     algo: str, member: Any, seed: int, budget: int, every: int, env_id: str = "CartPoleFamily-v0"
 ) -> dict[str, Any]:
-    """One of C1's baselines on family ``env_id``'s member (``benchmarks/transfer_baselines.py``), in
+    """One of the baselines on family ``env_id``'s member (``benchmarks/transfer_baselines.py``), in
     this table's terms."""
     import transfer_baselines
 
@@ -187,7 +187,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         "--baselines",
         nargs="*",
         default=["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"],
-        help="C1's transfer_baselines algorithms to race too (none: factory side only)",
+        help="transfer_baselines.py algorithms to race too (none: factory side only)",
     )
     parser.add_argument("--every", type=int, default=500, help="baselines: env steps between checkpoints")
     parser.add_argument(

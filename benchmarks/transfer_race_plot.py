@@ -8,7 +8,7 @@ Reads what ``transfer_paired.py`` reads (the same committed per-pair files and t
 conventions: the factory's steps charged, the baselines' own). One curve per contestant: the
 fraction of the member x seed pairs on which it confirmed a solver within x inner steps of the new
 task, up to the budget (nothing past the budget is read). A solve at 0 steps (DR-PPO zero-shot) is
-drawn at the first tick. The dotted line is target 5a's 2 000 steps.
+drawn at the first tick. The dotted line is the 2 000-step target of the cheap adaptation.
 """
 
 from __future__ import annotations

@@ -274,7 +274,7 @@ CASES: dict[str, Case] = {
         "argument --smooth: expected an integer >= 1",
         None,
     ),
-    # -- issue 18: bounded time and memory, one line where a traceback was --------------------
+    # -- bounded time and memory, one line where a traceback was --------------------
     "max_episode_steps -1 (hang)": Case(
         ["validate", "{cfg}"],
         f"{L1}.env.kwargs: max_episode_steps must be an integer in [1, 1,000,000]",

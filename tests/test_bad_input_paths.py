@@ -138,7 +138,7 @@ def _claim_in_checkpoint(run: Path, size: int) -> None:
 LINK = "is a symbolic link; rein2 does not write through links"
 
 CASES: dict[str, Case] = {
-    # -- issue 18: node ids are names, not paths -------------------------------------------------
+    # -- node ids are names, not paths -------------------------------------------------
     "leaf id overwrites a sibling's prepared agent": Case(
         ATTACK,
         f"hierarchy.nodes[1].id: '../../sibling/prepared/inner' {NOT_A_NAME}",
@@ -163,7 +163,7 @@ CASES: dict[str, Case] = {
         f"hierarchy.edges[0].child: '../x' {NOT_A_NAME}",
         config(lambda d: d["hierarchy"]["edges"][0].update(child="../x")),
     ),
-    # -- issue 18: symbolic links planted in the run directory (on --resume) ----------------------
+    # -- symbolic links planted in the run directory (on --resume) ----------------------
     "progress.csv is a link": Case(
         RESUME, LINK, _link("meta_steps/progress.csv", "sibling/meta_steps/progress.csv")
     ),
@@ -174,7 +174,7 @@ CASES: dict[str, Case] = {
     "resume a folder that is no run": Case(
         ["train", "{cfg}", "--resume", "{dir}"], "is not a rein2 run directory"
     ),
-    # -- issue 18: truncated logs, bounded members -----------------------------------------------
+    # -- truncated logs, bounded members -----------------------------------------------
     "checkpoint log CSV truncated": Case(
         RESUME,
         "logs/meta_steps.csv holds 5 rows up to meta-step 5, not the checkpoint's 8 meta-steps",

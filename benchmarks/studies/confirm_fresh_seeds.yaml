@@ -1,4 +1,4 @@
-# The three configs that meet issue 9's goal on the held-out seeds 10-12, once more on seeds 20, 21, 22:
+# The three configs that meet the paper's Table 1 on the held-out seeds 10-12, once more on seeds 20, 21, 22:
 # seeds no run of this project had used before (neither for tuning nor for choosing between variants on
 # 10-12). Paper budgets and snapshots, as in the table1_<env> studies. MountainCar first: the long pole.
 #   rein2 study run benchmarks/studies/confirm_fresh_seeds.yaml --workers 2

@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_adapt
 description: >
-  Issue 22 item 6, the probe top with the cheap adaptation (the CartPole study's settings: 200
+  The probe top with the cheap adaptation (the CartPole study's settings: 200
   candidates from its own policy, std = 1 x its own, 2 screening episodes, then the repair) on every
   held-out Acrobot member x seeds 10-15, budget 20 000; and the same with an untrained top (the
   control; docs/factory.md section 7); then with the exact screening cut. One trial = one member x seed (benchmarks/transfer_adapt.py).

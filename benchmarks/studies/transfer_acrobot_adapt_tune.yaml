@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_adapt_tune
 description: >
-  Issue 22 item 6 / target 5a on Acrobot: the adaptation with and without the exact screening cut
+  On Acrobot, the adaptation with and without the exact screening cut
   (Adapt.cut: a screening episode stops at 101 steps, past which it cannot reach -100), tuned on
   seeds 0-2 only with transfer_acrobot_tune.yaml's tops, every held-out member, budget 2 000 (the
   target's), no repair. nocut is the committed held-out setting (CartPole's choice, sm1_scr2).

@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_baselines
 description: >
-  Issue 22 items 4 and 6, the baseline side of the Acrobot race PAIRED with the factory's
+  The baseline side of the Acrobot race PAIRED with the factory's
   (benchmarks/results/transfer_acrobot_heldout/race*): every held-out acro-* member x seeds 10-15,
   budget 20 000 env steps on the new member, race.py's referee at the family's -100 threshold
   (every 500 steps 10 episodes, then 100 to confirm): ARS, PPO, A2C, DQN from scratch (RL Zoo

@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_descriptor_adapt
 description: >
-  Issue 22 items 3 and 6, the privileged descriptor top of transfer_acrobot_descriptor_tops.yaml in
+  The privileged descriptor top of transfer_acrobot_descriptor_tops.yaml in
   the race on every held-out Acrobot member x seeds 10-15, budget 20 000: zero-shot, then the
   adaptation with the settings tuned for the probe top on seeds 0-2 (200 candidates from its own
   policy, std 0.5 x its own, 2 screening episodes with the exact cut, then the repair), as

@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_descriptor_tops
 description: >
-  Issue 22 items 3 and 6, the privileged setting on the Acrobot family: the descriptor top
+  The privileged setting on the Acrobot family: the descriptor top
   (configs/transfer/acrobot_conditioned_descriptor.yaml, the CartPole descriptor top's design, not
   tuned on Acrobot), held-out seeds 10-15, 3 000 meta-steps as the probe tops of
   transfer_acrobot_tops.yaml, each scored zero-shot on every member with leaves of another seed

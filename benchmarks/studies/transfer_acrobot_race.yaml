@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_race
 description: >
-  Issue 22 item 6, the race on new Acrobot tasks: every held-out member x seeds 10-15, budget
+  The race on new Acrobot tasks: every held-out member x seeds 10-15, budget
   20 000 inner steps on the new task, to a first agent confirmed >= -100 on 100 fresh episodes:
   the probe top of that seed, the untrained top, two-tier REIN-2 from scratch (docs/factory.md
   section 7). One trial = one seed's 8 members (benchmarks/transfer_race.py --study); it needs

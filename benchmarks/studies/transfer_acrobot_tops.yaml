@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_tops
 description: >
-  Issue 22 item 6, the conditioned probe top on the Acrobot family (AcrobotFamily-v0, 12 training
+  The conditioned probe top on the Acrobot family (AcrobotFamily-v0, 12 training
   members), held-out seeds 10-15 (3 000 meta-steps), each scored zero-shot on every member with
   leaves of another seed (docs/factory.md section 7). One trial = one top
   (benchmarks/transfer_study.py); its zip (probe/models/seed<S>.zip) is what the race starts from.

@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_acrobot_tune
 description: >
-  Issue 22 item 6, tuning the Acrobot conditioned probe top (seeds 0-2 only; 3 000 meta-steps),
+  Tuning the Acrobot conditioned probe top (seeds 0-2 only; 3 000 meta-steps),
   each scored zero-shot on every member with leaves of another seed (docs/factory.md section 7).
   Seed 0 is committed; seeds 1-2 were stopped for time. One trial = one top (benchmarks/transfer_study.py).
 results: transfer_acrobot_tune

@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_adapt_tune
 description: >
-  Issue 22 item 5b, tuning the cheap adaptation on seeds 0-2 only (budget 2 000, K = 200
+  Tuning the cheap adaptation on seeds 0-2 only (budget 2 000, K = 200
   candidates, no repair): every setting tried, the chosen one sm1_scr2 (std = 1 x the policy's,
   2 screening episodes), and the untrained-top control. Needs transfer_tune_c3.yaml's tops. One
   trial = one member x seed (benchmarks/transfer_adapt.py).

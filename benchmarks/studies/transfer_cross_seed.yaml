@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_cross_seed
 description: >
-  Issue 22 item 1, cross-seed transfer: a two-tier top trained with seed A (0-2) generates for
+  Cross-seed transfer: a two-tier top trained with seed A (0-2) generates for
   leaves built with seeds 10-15 (docs/factory.md section 1). One trial = one training seed of one
   config (benchmarks/cross_seed.py).
 results: cross_seed

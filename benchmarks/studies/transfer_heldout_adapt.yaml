@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_heldout_adapt
 description: >
-  Issue 22 item 5 (5b), the probe top with the cheap adaptation on every held-out member x seeds
+  The probe top with the cheap adaptation on every held-out member x seeds
   10-15 (200 candidates from its own policy, std = 1 x its own, 2 screening episodes, then the
   repair), budget 20 000; and the same with an untrained top (the control; docs/factory.md 5b).
   One trial = one member x seed (benchmarks/transfer_adapt.py).

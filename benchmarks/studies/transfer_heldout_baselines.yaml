@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_heldout_baselines
 description: >
-  Issue 22 item 4, the baseline side of the race PAIRED with the factory's: every held-out member x
+  The baseline side of the race PAIRED with the factory's: every held-out member x
   seeds 10-15 (the race's pairs), budget 20 000 env steps on the new member, race.py's referee
   (every 500 steps 10 episodes, then 100 to confirm): ARS, PPO, A2C, DQN from scratch (RL Zoo
   settings), the domain-randomised PPO zero-shot and fine-tuned (docs/hard_family.md). One trial =

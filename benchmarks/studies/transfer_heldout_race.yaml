@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_heldout_race
 description: >
-  Issue 22 item 4, the race on new tasks: every held-out member x seeds 10-15, budget 20 000 inner
+  The race on new tasks: every held-out member x seeds 10-15, budget 20 000 inner
   steps on the new task, the factory side (probe and descriptor tops of that seed, untrained top,
   two-tier from scratch; docs/factory.md section 5). One trial = one seed's 8 members
   (benchmarks/transfer_race.py --study); it needs transfer_heldout_tops.yaml's tops of that seed.

@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_heldout_tops
 description: >
-  Issue 22 items 3-4, the conditioned tops on held-out seeds 10-15 (2 750 meta-steps), each scored
+  The conditioned tops on held-out seeds 10-15 (2 750 meta-steps), each scored
   zero-shot on every member with leaves of another seed (docs/factory.md section 4). One trial =
   one top (benchmarks/transfer_study.py); its zip (models/seed<S>.zip) is what the race starts from.
 results: transfer_heldout

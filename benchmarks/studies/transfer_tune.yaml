@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_tune
 description: >
-  Issue 22 item 3, tuning of the conditioned tops on seeds 0-2 only (1 650 meta-steps = 150 per
+  Tuning of the conditioned tops on seeds 0-2 only (1 650 meta-steps = 150 per
   training member; docs/factory.md section 3). One trial = one top (benchmarks/transfer_study.py).
   probe_mlp was stopped after 2 seeds and probe_sign_linear after 1: their other trials read "new".
 results: transfer_tune

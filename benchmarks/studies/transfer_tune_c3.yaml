@@ -1,7 +1,7 @@
 kind: transfer
 name: transfer_tune_c3
 description: >
-  Issue 22 item 5b, the tuning tops of transfer_tune.yaml's probe_linear retrained and saved (seeds
+  The tuning tops of transfer_tune.yaml's probe_linear retrained and saved (seeds
   0-2, 1 650 meta-steps): the starting points of transfer_adapt_tune.yaml. One trial = one top.
 results: transfer_tune_c3
 command: [benchmarks/transfer_study.py, configs/transfer/factory_conditioned_probe.yaml, --seeds, "{seed}",

@@ -7,7 +7,7 @@ variant ``t<n>`` of the search's trials entry: its seed trials are ordinary stud
 objective, the values the pruner saw) and ``report.md`` lists every point, best first.
 
 The Optuna study is the journal file ``optuna.journal`` in the search's folder. Rerunning the same
-command continues the search up to ``n_trials``: a point left running by an interrupted session is
+command continues the search up to ``n_trials``: a point left running by an interrupted run is
 trained again with its parameters (its seeds resume from their checkpoints), and the sampler is
 seeded with ``seed + n`` for point n, so an interrupted search samples what an uninterrupted one
 would have (with one worker). The journal is not committed: when it is missing, it is rebuilt from
