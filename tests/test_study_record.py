@@ -30,7 +30,11 @@ def _tiny(src: Path, dst: Path, meta_steps: int = 8) -> Path:
     data.pop("record", None)
     for group in data["trials"]:
         group["seeds"] = group["seeds"][:1]
-        group["meta_steps"], group["snapshots"], group["window"] = meta_steps, [meta_steps // 2, meta_steps], 4
+        group["meta_steps"], group["snapshots"], group["window"] = (
+            meta_steps,
+            [meta_steps // 2, meta_steps],
+            4,
+        )
         if "variants" in group:
             first = next(iter(group["variants"]))
             group["variants"] = {first: group["variants"][first]}
@@ -116,7 +120,10 @@ def test_a_search_reruns_tiny_and_its_points_and_table_alone_rebuild_the_report(
     points = (out / "points.jsonl").read_text().splitlines()
     assert len(points) == 2
     rows = _rows(out)
-    assert rows and {r["trial"].rsplit("-", 1)[0] for r in rows} <= {"tiny_two_tier-t0000", "tiny_two_tier-t0001"}
+    assert rows and {r["trial"].rsplit("-", 1)[0] for r in rows} <= {
+        "tiny_two_tier-t0000",
+        "tiny_two_tier-t0001",
+    }
     report = (out / "report.md").read_text()
     assert "Points: 2" in report
     shutil.rmtree(out / "points")
@@ -137,7 +144,10 @@ def test_a_committed_study_runs_nothing_and_says_how_to_rerun(
     monkeypatch.chdir(ROOT)  # the study file names its configs relative to the checkout
     (tmp_path / "studies").mkdir()
     (tmp_path / "results" / "table1_cartpole").mkdir(parents=True)
-    shutil.copy(ROOT / "benchmarks" / "results" / "table1_cartpole" / record.TABLE, tmp_path / "results" / "table1_cartpole")
+    shutil.copy(
+        ROOT / "benchmarks" / "results" / "table1_cartpole" / record.TABLE,
+        tmp_path / "results" / "table1_cartpole",
+    )
     study = tmp_path / "studies" / "table1_cartpole.yaml"
     shutil.copy(STUDIES / "table1_cartpole.yaml", study)
     capsys.readouterr()

@@ -31,7 +31,8 @@ needs_top = pytest.mark.skipif(
     not (HELDOUT / "probe" / "models" / "seed10.zip").is_file(), reason="needs the trained tops (a rerun)"
 )
 needs_acrobot_top = pytest.mark.skipif(
-    not (ACRO_HELDOUT / "probe" / "models" / "seed12.zip").is_file(), reason="needs the trained tops (a rerun)"
+    not (ACRO_HELDOUT / "probe" / "models" / "seed12.zip").is_file(),
+    reason="needs the trained tops (a rerun)",
 )
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 
@@ -103,7 +104,9 @@ def test_the_acrobot_screening_cut_changes_no_verdict_only_the_cost(backend) -> 
     with ``cut``: the same candidates fail and the same one is confirmed, each failure stopped at 101."""
     cfg = load_transfer(ACROBOT_YAML)
     model = PPO.load(ACRO_HELDOUT / "probe" / "models" / "seed12.zip", device="cpu")
-    committed = read_outputs(ACRO_HELDOUT)["race_adapt/k200_sm1_scr2_b20000_fb/acro-flip-sines-light-tip_seed12.json"]
+    committed = read_outputs(ACRO_HELDOUT)[
+        "race_adapt/k200_sm1_scr2_b20000_fb/acro-flip-sines-light-tip_seed12.json"
+    ]
     member = resolve("acro-flip-sines-light-tip", "AcrobotFamily-v0")
     r = race_adaptive(cfg, model, member, 12, 20_000, backend, Adapt(fallback=True, cut=True))
     assert family_of("AcrobotFamily-v0").screen_cut == 101

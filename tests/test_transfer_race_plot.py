@@ -17,15 +17,15 @@ CUT = "k200_sm0.5_scr2_b20000_fb_cut"
 
 
 @pytest.fixture(scope="module")
-def ACROBOT(tmp_path_factory: pytest.TempPathFactory) -> Path:  # noqa: N802
+def acrobot(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The committed Acrobot transfer folder, its outputs.jsonl written back as the scripts' files."""
     dest = tmp_path_factory.mktemp("transfer_acrobot_heldout")
     assert unfold(ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout", dest) > 600
     return dest
 
 
-def test_the_curves_count_what_the_paired_table_counts(ACROBOT: Path) -> None:  # noqa: N803
-    factory, base, budget, _ = plot.load(ACROBOT / "race", ACROBOT / "race_adapt", ACROBOT / "baselines", CUT)
+def test_the_curves_count_what_the_paired_table_counts(acrobot: Path) -> None:
+    factory, base, budget, _ = plot.load(acrobot / "race", acrobot / "race_adapt", acrobot / "baselines", CUT)
     steps = plot.contestants(factory, base)
     assert next(iter(steps)) == "probe_top_adapt" and "drppo_ft" in steps and "dqn:charged" not in steps
     grid = np.array([10.0, 2_000.0, float(budget)])
@@ -35,19 +35,19 @@ def test_the_curves_count_what_the_paired_table_counts(ACROBOT: Path) -> None:  
     assert np.allclose(plot.solved_share(steps["ars"], grid) * 48, [0, 0, 2])
 
 
-def test_it_draws_the_acrobot_race(tmp_path: Path, ACROBOT: Path) -> None:  # noqa: N803
+def test_it_draws_the_acrobot_race(tmp_path: Path, acrobot: Path) -> None:
     out = tmp_path / "race.png"
-    plot.main(["--held", str(ACROBOT), "--adapt-tag", CUT, "--out", str(out)])
+    plot.main(["--held", str(acrobot), "--adapt-tag", CUT, "--out", str(out)])
     image = matplotlib.image.imread(out)
     assert image.shape[0] > 300 and image.shape[1] > 800
 
 
-def test_the_paired_table_pairs_any_lead_with_the_baselines(tmp_path: Path, ACROBOT: Path) -> None:  # noqa: N803
+def test_the_paired_table_pairs_any_lead_with_the_baselines(tmp_path: Path, acrobot: Path) -> None:
     """``--lead descriptor_top_adapt``: the descriptor top's adaptation folder, paired and named as such."""
     out = tmp_path / "paired.md"
     paired = bench_script("transfer_paired")
-    descriptor = ACROBOT / "race_adapt_descriptor"
-    flags = {"--held": ACROBOT, "--adapt": descriptor, "--adapt-tag": CUT, "--tops": ACROBOT / "descriptor"}
+    descriptor = acrobot / "race_adapt_descriptor"
+    flags = {"--held": acrobot, "--adapt": descriptor, "--adapt-tag": CUT, "--tops": acrobot / "descriptor"}
     paired.main(
         [*(str(x) for kv in flags.items() for x in kv), "--out", str(out), "--lead", "descriptor_top_adapt"]
     )

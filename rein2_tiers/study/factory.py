@@ -60,6 +60,9 @@ def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[s
         csv_path = out / f"{trial.id}.csv"
         for leaf, entry in data["leaves"].items():
             kept = (data.get("curve") or {}).get(leaf, {})
+            steps: np.ndarray | None
+            score: np.ndarray | None
+            best: np.ndarray | None
             if csv_path.is_file():
                 steps, score, best = leaf_curve(csv_path, leaf, len(data["leaves"]) == 1)
                 last = float(steps[-1])
@@ -70,7 +73,10 @@ def collect(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[dict[s
             quarters = entry.get("quarters")
             if quarters is None and score is not None:  # trials summarised before quarters were kept
                 quarter = max(1, len(score) // 4)
-                quarters = {"first": float(np.mean(score[:quarter])), "last": float(np.mean(score[-quarter:]))}
+                quarters = {
+                    "first": float(np.mean(score[:quarter])),
+                    "last": float(np.mean(score[-quarter:])),
+                }
             quarters = quarters or {"first": None, "last": None}
             records.append(
                 {

@@ -75,7 +75,9 @@ def _curve_numbers(summary: dict[str, Any], csv_path: Path) -> dict[str, dict[st
     return out
 
 
-def to_row(summary: dict[str, Any], csv_path: Path, budgets: dict[str, float] | None = None) -> dict[str, str]:
+def to_row(
+    summary: dict[str, Any], csv_path: Path, budgets: dict[str, float] | None = None
+) -> dict[str, str]:
     """One table row: the trial summary flattened, with the curve's numbers (``csv_path``) beside it.
 
     ``budgets`` (task -> S) adds ``<leaf>/S`` and ``<leaf>/mean@S``: the mean generated score over
@@ -251,13 +253,16 @@ def record(out: Path, trial_ids: Sequence[str] | None = None) -> Path | None:
     if not jsons and not kept:
         return None
     order = list(trial_ids or [])
-    ids = [t for t in order if t in jsons or t in kept] + sorted(
-        (set(jsons) | set(kept)) - set(order)
-    )
+    ids = [t for t in order if t in jsons or t in kept] + sorted((set(jsons) | set(kept)) - set(order))
     scope = set(order) if order else set(ids)
     summaries = {t: jsons[t] for t in jsons}
-    first = {t: {**s, "curve": {leaf: {"curve_steps": _last_steps(out / f"{t}.csv", leaf, s)}
-                                for leaf in s["leaves"]}} for t, s in summaries.items()}
+    first = {
+        t: {
+            **s,
+            "curve": {leaf: {"curve_steps": _last_steps(out / f"{t}.csv", leaf, s)} for leaf in s["leaves"]},
+        }
+        for t, s in summaries.items()
+    }
     table = read_table(out)
     known = [first[t] if t in first else table[t] for t in ids if t in scope and (t in first or t in table)]
     task_budgets = budgets(known)

@@ -162,7 +162,9 @@ def write_plots(study: StudyFile, trials: Sequence[Trial], out: Path) -> list[Pa
     written = []
     for g in range(len(study.trials)):
         members = [
-            t for t in trials if t.group == g and trial_status(t, out) == "finished" and (out / f"{t.id}.csv").is_file()
+            t
+            for t in trials
+            if t.group == g and trial_status(t, out) == "finished" and (out / f"{t.id}.csv").is_file()
         ]  # a trial recorded only in trials.csv has no curve to draw: a rerun makes it
         if members:
             paper = [members[0].paper] if members[0].paper else []
@@ -185,7 +187,8 @@ def rehash(trials: Sequence[Trial], out: Path) -> list[str]:
         if not path.is_file():
             row = rows.get(trial.id)
             if row and _rehash_row(row, trial):
-                lines.append(f"rehashed {trial.id} in {TABLE}: {cell_value(row['rehashed_from'])} -> {trial.config_hash}")
+                old = cell_value(row["rehashed_from"])
+                lines.append(f"rehashed {trial.id} in {TABLE}: {old} -> {trial.config_hash}")
             continue
         data = json.loads(path.read_text())
         same_plan = data.get("snapshots") == list(trial.snapshots) and data.get("window") == trial.window

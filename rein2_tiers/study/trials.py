@@ -23,8 +23,8 @@ from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.errors import ConfigError, Rein2Error, RunDirError
 from rein2_tiers.paper_values import PAPER_TABLE1
 from rein2_tiers.rundir import RunLock
-from rein2_tiers.study.record import load_summary
 from rein2_tiers.study.overrides import apply_override, with_seed
+from rein2_tiers.study.record import load_summary
 from rein2_tiers.study.schema import StudyFile
 
 

@@ -27,12 +27,12 @@ from pathlib import Path
 from typing import Any
 
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.study.api import study_folder
 from rein2_tiers.study.format import write_trial
+from rein2_tiers.study.record import record as record_trials
 from rein2_tiers.study.runner import _stop_with_parent, in_worker, make_job, prepare
 from rein2_tiers.study.search import SearchFile, load_search, objective_value, point_trials
 from rein2_tiers.study.trials import git_commit, project_root
-from rein2_tiers.study.api import study_folder
-from rein2_tiers.study.record import record as record_trials
 from rein2_tiers.study.tune_report import read_points, write_points, write_tune_report
 from rein2_tiers.study.tune_worker import run_point
 

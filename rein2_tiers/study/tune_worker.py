@@ -18,8 +18,8 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from rein2_tiers.study.format import read_progress
-from rein2_tiers.study.record import load_summary
 from rein2_tiers.study.metrics import window_mask
+from rein2_tiers.study.record import load_summary
 
 
 def trailing_score(csv_path: Path, leaves: list[str], window: int) -> tuple[int, float] | None:
