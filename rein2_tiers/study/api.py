@@ -14,12 +14,6 @@ from rein2_tiers.study.transfer import is_transfer
 from rein2_tiers.study.trials import Trial, build_trials, default_results, matches, project_root, trial_status
 
 
-def compact_study(path: str | Path, results: str | Path | None = None) -> Path | None:
-    """Fold a study folder's trial JSONs into ``trials.csv`` (kept rows stay); the table, or None."""
-    s = open_study(path, results)
-    return record(s.out, [t.id for t in s.trials])
-
-
 @dataclass(frozen=True)
 class OpenStudy:
     """A validated study file, its trials and its results folder."""
@@ -82,6 +76,12 @@ def report_study(path: str | Path, results: str | Path | None = None, plots: boo
     if plots:
         written += write_plots(s.study, s.trials, s.out)
     return written
+
+
+def compact_study(path: str | Path, results: str | Path | None = None) -> Path | None:
+    """Fold a study folder's trial JSONs into ``trials.csv`` (kept rows stay); the table, or None."""
+    s = open_study(path, results)
+    return record(s.out, [t.id for t in s.trials])
 
 
 def run_study(

@@ -147,7 +147,7 @@ def from_row(row: dict[str, str]) -> dict[str, Any]:
         name, at = rest.split("@", 1) if "@" in rest else (rest, None)
         if at is not None and name in _OWN:
             continue
-        if at is not None or name in ("curve_steps", "S", "mean"):
+        if at is not None or name in ("curve_steps", "S"):
             curve.setdefault(owner, {})[rest] = value
         elif "." in name:
             group, k = name.split(".", 1)
@@ -244,41 +244,43 @@ def leaf_steps(summary: dict[str, Any], leaf: str) -> float | None:
 
 
 def record(out: Path, trial_ids: Sequence[str] | None = None) -> Path | None:
-    """Rebuild ``<out>/trials.csv``: every trial JSON in ``out`` (fresh rows) and the rows kept from
-    before for trials that have none here. ``trial_ids`` (the study's trials, in order) orders the
-    table and sets the factory budgets; rows of other trials are kept after them. None: nothing to write."""
+    """Rebuild ``<out>/trials.csv`` from every trial JSON in ``out`` (fresh rows) and the rows kept
+    from before for trials that have none here; None when there is neither.
+
+    ``trial_ids`` (the study's trials, in order) orders the table, then the other trials' rows; the
+    factory budgets S are taken over the study's trials (all of them without ``trial_ids``).
+    """
     kept = raw_rows(out)
     jsons = {p.stem: read_json(p) for p in sorted(out.glob("*.json"))}
     jsons = {k: v for k, v in jsons.items() if "config_hash" in v and v.get("trial") == k}
     if not jsons and not kept:
         return None
-    order = list(trial_ids or [])
-    ids = [t for t in order if t in jsons or t in kept] + sorted((set(jsons) | set(kept)) - set(order))
-    scope = set(order) if order else set(ids)
-    summaries = {t: jsons[t] for t in jsons}
-    first = {
-        t: {
-            **s,
-            "curve": {leaf: {"curve_steps": _last_steps(out / f"{t}.csv", leaf, s)} for leaf in s["leaves"]},
-        }
-        for t, s in summaries.items()
-    }
+    order = [t for t in trial_ids or [] if t in jsons or t in kept]
+    ids = order + sorted((set(jsons) | set(kept)) - set(order))
+    scope = set(order) if trial_ids else set(ids)
     table = read_table(out)
-    known = [first[t] if t in first else table[t] for t in ids if t in scope and (t in first or t in table)]
+    known = [
+        {**jsons[t], "curve": _last_steps(out / f"{t}.csv", jsons[t])} if t in jsons else table[t]
+        for t in ids
+        if t in scope and (t in jsons or t in table)
+    ]
     task_budgets = budgets(known)
-    rows = []
-    for t in ids:
-        if t in jsons:
-            rows.append(to_row(jsons[t], out / f"{t}.csv", task_budgets if t in scope else None))
-        else:
-            rows.append(kept[t])
+    rows = [
+        to_row(jsons[t], out / f"{t}.csv", task_budgets if t in scope else None) if t in jsons else kept[t]
+        for t in ids
+    ]
     return write_table(out, rows)
 
 
-def _last_steps(csv_path: Path, leaf: str, summary: dict[str, Any]) -> float | None:
+def _last_steps(csv_path: Path, summary: dict[str, Any]) -> dict[str, dict[str, float]]:
+    """Per leaf with a curve: ``{"curve_steps": the inner steps at its last row}``."""
     if not csv_path.is_file():
-        return None
+        return {}
     cols = read_columns(csv_path)
     single = len(summary["leaves"]) == 1
-    steps = cols.get("inner_steps" if single else f"{leaf}/inner_steps")
-    return float(steps[-1]) if steps is not None and len(steps) else None
+    out = {}
+    for leaf in summary["leaves"]:
+        steps = cols.get("inner_steps" if single else f"{leaf}/inner_steps")
+        if steps is not None and len(steps):
+            out[leaf] = {"curve_steps": float(steps[-1])}
+    return out
