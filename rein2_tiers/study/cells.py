@@ -15,13 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from rein2_tiers.study.format import read_columns
 from rein2_tiers.study.metrics import (
     BOOTSTRAP_RESAMPLES,
     BOOTSTRAP_SEED,
     WINDOW_TEXT,
-    binned_window,
     bootstrap_interval,
+    csv_window,
     verdict,
 )
 from rein2_tiers.study.record import curve_value
@@ -45,25 +44,15 @@ def seed_value(
 ) -> tuple[float | None, str]:
     """(value, mark) of one seed's snapshot ``index`` in a window of ``kind``.
 
-    From the JSON (mark "") if it holds that kind, else from the CSV's bins: "*" when bins end inside
-    the window, "†" when the bins are wider than it (the last bin before the window).
+    From the JSON (mark "") if it holds that kind, else as a ``trials.csv`` row kept it, else from
+    the CSV's bins: "*" when bins end inside the window, "†" when the bins are wider than it (the
+    last bin before the window).
     """
     entry = summary["leaves"][leaf]["snapshots"][index]
     if summary.get("window_kind", "centred") == kind:
         return entry["score"], ""
     kept = curve_value(summary, leaf, index, kind)  # a trials.csv row: read from the CSV when recorded
-    if kept is not None:
-        return kept
-    if not csv_path.is_file():  # neither the curve nor its row's reading: the value is unknown here
-        return None, ""
-    cols = read_columns(csv_path)
-    column = "score" if len(summary["leaves"]) == 1 else f"{leaf}/score"
-    if not cols or column not in cols:
-        return None, "*"
-    value, _, inside = binned_window(
-        cols["meta_step"], cols[column], entry["meta_step"], summary["window"], kind
-    )
-    return value, "*" if inside else "†"
+    return kept if kept is not None else csv_window(summary, csv_path, leaf, index, kind)
 
 
 def _mark(marks: Sequence[str]) -> str:

@@ -23,22 +23,12 @@ from typing import Any
 
 import numpy as np
 
-from rein2_tiers.study.format import leaf_curve
+from rein2_tiers.study.format import leaf_curve, task_name
+from rein2_tiers.study.metrics import mean_within
 from rein2_tiers.study.record import load_summary
 from rein2_tiers.study.report import mean_std
 from rein2_tiers.study.schema import StudyFile
 from rein2_tiers.study.trials import Trial, trial_status
-
-
-def task_name(entry: dict[str, Any]) -> str:
-    """A leaf's task: env id plus its kwargs, e.g. ``CartPoleFamily-v0 length=0.75``."""
-    kwargs = entry.get("env_kwargs") or {}
-    return " ".join(
-        [
-            entry["env_id"],
-            *(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(kwargs.items())),
-        ]
-    )
 
 
 def _condition(trial: Trial, group_variants: int) -> str:
@@ -117,12 +107,6 @@ def _seeds(rows: list[dict[str, Any]]) -> str:
     seeds = sorted({r["seed"] for r in rows})
     text = ", ".join(map(str, seeds))
     return text if len(rows) == len(seeds) else f"{text} ({len(rows)} leaves)"
-
-
-def mean_within(steps: np.ndarray, score: np.ndarray, budget: float) -> float:
-    """Mean generated score over the rows logged before the leaf had used ``budget`` inner steps."""
-    mask = steps <= budget
-    return float(np.mean(score[mask])) if mask.any() else float("nan")
 
 
 def make_factory_report(records: list[dict[str, Any]], title: str) -> str:

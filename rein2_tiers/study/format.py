@@ -93,3 +93,14 @@ def write_trial(out: Path, summary: dict[str, Any], csv_text: str) -> None:
     tmp = out / f"{trial}.json.tmp"
     tmp.write_text(json.dumps(summary, indent=1) + "\n")
     tmp.replace(out / f"{trial}.json")
+
+
+def task_name(entry: dict[str, Any]) -> str:
+    """A leaf's task: env id plus its kwargs, e.g. ``CartPoleFamily-v0 length=0.75``."""
+    kwargs = entry.get("env_kwargs") or {}
+    return " ".join(
+        [
+            entry["env_id"],
+            *(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(kwargs.items())),
+        ]
+    )

@@ -18,11 +18,12 @@ from __future__ import annotations
 import csv
 import io
 from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from rein2_tiers.study.format import MAX_CSV_ROWS
+from rein2_tiers.study.format import MAX_CSV_ROWS, read_columns
 
 WindowKind = Literal["centred", "trailing"]
 
@@ -203,3 +204,28 @@ def downsample(
             )
         writer.writerow(row)
     return out.getvalue()
+
+
+def mean_within(steps: np.ndarray, score: np.ndarray, budget: float) -> float:
+    """Mean generated score over the rows logged before the leaf had used ``budget`` inner steps."""
+    mask = steps <= budget
+    return float(np.mean(score[mask])) if mask.any() else float("nan")
+
+
+def csv_window(
+    summary: dict[str, Any], csv_path: Path, leaf: str, index: int, kind: str
+) -> tuple[float | None, str]:
+    """(value, mark) of a trial's snapshot ``index`` in a window of ``kind``, read from its CSV's bins:
+    "*" when bins end inside the window, "†" when they are wider (the last bin before it); no CSV:
+    (None, "")."""
+    if not csv_path.is_file():
+        return None, ""
+    entry = summary["leaves"][leaf]["snapshots"][index]
+    cols = read_columns(csv_path)
+    column = "score" if len(summary["leaves"]) == 1 else f"{leaf}/score"
+    if not cols or column not in cols:
+        return None, "*"
+    value, _, inside = binned_window(
+        cols["meta_step"], cols[column], entry["meta_step"], summary["window"], kind
+    )
+    return value, "*" if inside else "†"

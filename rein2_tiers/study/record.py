@@ -24,7 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from rein2_tiers.study.format import read_columns, read_json
+from rein2_tiers.study.format import read_columns, read_json, task_name
+from rein2_tiers.study.metrics import csv_window, mean_within
 
 TABLE = "trials.csv"
 _OWN = ("score", "best", "inner_steps", "rows", "window")  # a snapshot's keys, as <leaf>/<key>@<t>
@@ -53,8 +54,6 @@ def cell_value(text: str) -> Any:
 
 def _curve_numbers(summary: dict[str, Any], csv_path: Path) -> dict[str, dict[str, Any]]:
     """Per leaf, what the reports read from the trial's CSV: the other window kind, the last steps."""
-    from rein2_tiers.study.cells import seed_value
-
     if not csv_path.is_file():
         return {}
     cols = read_columns(csv_path)
@@ -66,7 +65,7 @@ def _curve_numbers(summary: dict[str, Any], csv_path: Path) -> dict[str, dict[st
         for kind in _KINDS:
             if kind != own:
                 numbers[kind] = [
-                    seed_value(summary, csv_path, leaf, i, kind) for i in range(len(entry["snapshots"]))
+                    csv_window(summary, csv_path, leaf, i, kind) for i in range(len(entry["snapshots"]))
                 ]
         steps = cols.get("inner_steps" if single else f"{leaf}/inner_steps")
         if steps is not None and len(steps):
@@ -83,8 +82,6 @@ def to_row(
     ``budgets`` (task -> S) adds ``<leaf>/S`` and ``<leaf>/mean@S``: the mean generated score over
     the leaf's first S inner steps, the factory report's fair axis, read while the curve exists.
     """
-    from rein2_tiers.study.factory import mean_within, task_name
-
     row: dict[str, str] = {}
     for key, value in summary.items():
         if key in ("leaves", "nodes"):
@@ -226,8 +223,6 @@ def raw_rows(out: Path) -> dict[str, dict[str, str]]:
 
 def budgets(summaries: Sequence[dict[str, Any]]) -> dict[str, float]:
     """Task -> S, the smallest last inner-step count any of the trials' leaves of that task reached."""
-    from rein2_tiers.study.factory import task_name
-
     out: dict[str, float] = {}
     for s in summaries:
         for leaf, entry in s.get("leaves", {}).items():
