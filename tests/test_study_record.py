@@ -88,6 +88,20 @@ def test_a_table1_study_reruns_tiny_and_its_table_alone_rebuilds_the_report(
     assert rein2(["study", "status", str(study), "--results", str(tmp_path)]) == 0
     assert capsys.readouterr().out.count("\tfinished\t") == 2
 
+    # A row of another config hash is "changed"; rehash (a change that keeps behaviour) re-stamps it.
+    table = out / record.TABLE
+    digest = rows[0]["config_hash"]
+    table.write_text(table.read_text().replace(digest, "0" * 15 + "a"))
+    assert rein2(["study", "status", str(study), "--results", str(tmp_path)]) == 0
+    assert "\tchanged\t" in capsys.readouterr().out
+    assert rein2(["study", "rehash", str(study), "--results", str(tmp_path)]) == 0
+    assert (
+        f"rehashed {rows[0]['trial']} in {record.TABLE}: {'0' * 15}a -> {digest}" in capsys.readouterr().out
+    )
+    assert _rows(out)[0]["config_hash"] == digest and _rows(out)[0]["rehashed_from"] == "0" * 15 + "a"
+    assert rein2(["study", "status", str(study), "--results", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.count("\tfinished\t") == 2
+
 
 def test_a_factory_study_reruns_tiny_and_its_table_alone_rebuilds_both_reports(tmp_path: Path) -> None:
     study = _tiny(STUDIES / "factory_cartpole.yaml", tmp_path / "factory_cartpole.yaml")
