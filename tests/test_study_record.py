@@ -9,6 +9,7 @@ and rebuilds the reports byte for byte.
 from __future__ import annotations
 
 import csv
+import json
 import shutil
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,7 @@ import yaml
 from conftest import ROOT
 
 from rein2_tiers.cli import main as rein2
-from rein2_tiers.study import metrics, record
+from rein2_tiers.study import metrics, outputs, record
 from rein2_tiers.study.format import read_columns
 
 STUDIES = ROOT / "benchmarks" / "studies"
@@ -173,3 +174,44 @@ def test_a_committed_study_runs_nothing_and_says_how_to_rerun(
     committed = (ROOT / "benchmarks" / "results" / "table1_cartpole" / "report.md").read_text()
     assert (table.parent / "report.md").read_text() == committed
     assert not (tmp_path / "results" / "table1_cartpole" / "runs").exists()
+
+
+def test_compact_of_a_folder_without_trials_is_one_line_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    study = _tiny(STUDIES / "table1_cartpole.yaml", tmp_path / "table1_cartpole.yaml")
+    assert rein2(["study", "compact", str(study), "--results", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "nothing to record" in err and "\n" not in err and not (tmp_path / "r").exists()
+
+
+def test_outputs_fold_keeps_every_line_and_unfold_writes_the_files_back(tmp_path: Path) -> None:
+    """A script's folder: JSONs folded (models/ and runs/ skipped), then the files gone, folded again."""
+    src = tmp_path / "race"
+    for rel, data in {
+        "a/x_seed1.json": {"steps": 1},
+        "b.json": [1, 2],
+        "models/m.json": {},
+        "runs/r.json": {},
+    }.items():
+        (src / rel).parent.mkdir(parents=True, exist_ok=True)
+        (src / rel).write_text(json.dumps(data))
+    (src / "report.md").write_text("# race\n")
+    path, n = outputs.fold(src)
+    assert n == 2 and [json.loads(line)["file"] for line in path.read_text().splitlines()] == [
+        "a/x_seed1.json",
+        "b.json",
+    ]
+    (src / "a" / "x_seed1.json").unlink()
+    (src / "b.json").write_text(json.dumps([3]))
+    assert outputs.fold(src)[1] == 2 and outputs.read_outputs(src) == {
+        "a/x_seed1.json": {"steps": 1},
+        "b.json": [3],
+    }
+    assert outputs.unfold(src, tmp_path / "back") == 2
+    assert json.loads((tmp_path / "back" / "a" / "x_seed1.json").read_text()) == {"steps": 1}
+    assert (tmp_path / "back" / "report.md").read_text() == "# race\n"
+    (src / outputs.OUTPUTS).write_text(json.dumps({"file": "../escape.json", "data": 1}) + "\n")
+    with pytest.raises(ValueError, match="not a path below"):
+        outputs.unfold(src, tmp_path / "bad")
+    assert not (tmp_path / "bad").exists()

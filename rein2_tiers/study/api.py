@@ -78,10 +78,13 @@ def report_study(path: str | Path, results: str | Path | None = None, plots: boo
     return written
 
 
-def compact_study(path: str | Path, results: str | Path | None = None) -> Path | None:
-    """Fold a study folder's trial JSONs into ``trials.csv`` (kept rows stay); the table, or None."""
+def compact_study(path: str | Path, results: str | Path | None = None) -> Path:
+    """Fold a study folder's trial JSONs into ``trials.csv`` (kept rows stay); the table's path."""
     s = open_study(path, results)
-    return record(s.out, [t.id for t in s.trials])
+    table = record(s.out, [t.id for t in s.trials]) if s.out.is_dir() else None
+    if table is None:
+        raise ConfigError(str(path), f"no trial files and no {TABLE} in {s.out}: nothing to record")
+    return table
 
 
 def run_study(

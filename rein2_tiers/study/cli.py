@@ -110,11 +110,7 @@ def main(args: argparse.Namespace) -> int:
     if cmd == "tune":
         return _tune(args)
     if cmd == "compact":
-        table = api.compact_study(args.study, args.results)
-        if table is None:
-            print(f"{args.study}: no finished trial to record", file=sys.stderr)
-            return 1
-        print(f"wrote {table}")
+        print(f"wrote {api.compact_study(args.study, args.results)}")
         return 0
     if cmd == "rehash":
         from rein2_tiers.study.report import rehash

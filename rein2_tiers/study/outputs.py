@@ -41,10 +41,11 @@ def fold(folder: Path) -> tuple[Path, int]:
 def unfold(folder: Path, dest: Path) -> int:
     """Write each folded output of ``folder`` to ``dest/<its path>`` (with the markdown beside); how many."""
     outputs = read_outputs(folder)
-    for rel, data in outputs.items():
-        target = dest / rel
+    for rel in outputs:  # every path checked before anything is written
         if Path(rel).is_absolute() or ".." in Path(rel).parts:
             raise ValueError(f"{folder / OUTPUTS}: {rel!r} is not a path below the folder")
+    for rel, data in outputs.items():
+        target = dest / rel
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(json.dumps(data, indent=1) + "\n")
     for md in folder.rglob("*.md"):
