@@ -176,13 +176,23 @@ def test_a_committed_study_runs_nothing_and_says_how_to_rerun(
     assert not (tmp_path / "results" / "table1_cartpole" / "runs").exists()
 
 
-def test_compact_of_a_folder_without_trials_is_one_line_and_writes_nothing(
+def test_compact_without_trials_and_a_broken_table_are_one_line_and_write_nothing(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     study = _tiny(STUDIES / "table1_cartpole.yaml", tmp_path / "table1_cartpole.yaml")
     assert rein2(["study", "compact", str(study), "--results", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err.strip()
     assert "nothing to record" in err and "\n" not in err and not (tmp_path / "r").exists()
+    (tmp_path / "r" / "table1_cartpole").mkdir(parents=True)
+    bad = tmp_path / "r" / "table1_cartpole" / record.TABLE
+    for text, why in [
+        ("id,seed\nx,1\n", "no 'trial' column"),
+        ("trial,snapshots,inner/env_id\nx,7,CartPole-v1\n", "not a trials.csv row"),
+    ]:
+        bad.write_text(text)
+        assert rein2(["study", "status", str(study), "--results", str(tmp_path / "r")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert why in err and "\n" not in err and bad.read_text() == text, err
 
 
 def test_outputs_fold_keeps_every_line_and_unfold_writes_the_files_back(tmp_path: Path) -> None:

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from rein2_tiers.errors import ConfigError
 from rein2_tiers.study.format import read_columns, read_json, task_name
 from rein2_tiers.study.metrics import csv_window, mean_within
 
@@ -185,8 +186,14 @@ def read_table(out: Path) -> dict[str, dict[str, Any]]:
     hit = _cache.get(path)
     if hit and hit[0] == stamp:
         return hit[1]
-    with open(path, newline="") as f:
-        rows = {r["trial"]: from_row(r) for r in csv.DictReader(f)}
+    rows = {}
+    for n, row in raw_rows(out).items():
+        try:
+            rows[n] = from_row(row)
+        except (AttributeError, KeyError, TypeError, ValueError) as err:
+            raise ConfigError(
+                f"{path}: trial {n}", f"not a trials.csv row ({type(err).__name__}: {err})"
+            ) from None
     _cache[path] = (stamp, rows)
     return rows
 
@@ -217,8 +224,14 @@ def raw_rows(out: Path) -> dict[str, dict[str, str]]:
     path = out / TABLE
     if not path.is_file():
         return {}
-    with open(path, newline="") as f:
-        return {r["trial"]: {k: v for k, v in r.items() if v != ""} for r in csv.DictReader(f)}
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            if "trial" not in (reader.fieldnames or []):
+                raise ConfigError(str(path), "not a trials table: it has no 'trial' column")
+            return {r["trial"]: {k: v for k, v in r.items() if k is not None and v} for r in reader}
+    except (OSError, UnicodeDecodeError, csv.Error) as err:
+        raise ConfigError(str(path), f"cannot read: {err}") from None
 
 
 def budgets(summaries: Sequence[dict[str, Any]]) -> dict[str, float]:
