@@ -9,22 +9,26 @@ theme:
     - content.code.copy
 nav:
   - Home: index.md
-  - Using it:
-      - Training and resuming: usage.md
-      - Python API: api.md
+  - User guide:
+      - Install: guide/install.md
+      - Quickstart: guide/quickstart.md
+      - Concepts: guide/concepts.md
+      - Bundled configs: guide/configs.md
       - Configuration reference: config.md
-      - Bundled configs and defaults: configs.md
-  - The factory:
-      - N tiers as a PettingZoo env: tiers.md
-      - A factory whose tiers learn: factory.md
-      - A family where one agent is not enough: hard_family.md
-  - Results:
-      - Results in brief: results.md
-      - Reproducing Table 1: reproduction.md
-      - Running a study: studies.md
-      - Hyperparameter search: tuning.md
-      - Performance: performance.md
-  - Architecture: architecture.md
+      - CLI and run directories: guide/cli.md
+      - Python API: guide/api.md
+      - Generating agents for new tasks: guide/generate.md
+      - Studies: guide/studies.md
+      - Hyperparameter search: guide/tuning.md
+      - Running on a Ray cluster: guide/cluster.md
+      - Troubleshooting: guide/troubleshooting.md
+      - Architecture: architecture.md
+  - Research record:
+      - Table 1: record/table1.md
+      - The race: record/race.md
+      - The factory: record/factory.md
+      - Transfer: record/transfer.md
+      - Performance: record/performance.md
 validation:
   nav:
     omitted_files: warn
