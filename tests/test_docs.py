@@ -1,4 +1,5 @@
-"""The docs stay true: the config reference is generated from the schema, the README's commands exist."""
+"""The docs stay true and findable: the config reference is generated from the schema, every page is
+in the site's navigation and short enough to read, every picture is used, the README's links exist."""
 
 from __future__ import annotations
 
@@ -62,7 +63,8 @@ def test_the_docs_site_builds_strict_and_a_dead_link_fails_it(tmp_path: Path) ->
     """How CI builds the site (``.ci/run`` runs only the test command): ``mkdocs build --strict``."""
     out = _mkdocs(ROOT, tmp_path / "site")
     assert out.returncode == 0, out.stdout + out.stderr
-    assert (tmp_path / "site" / "usage" / "index.html").is_file()
+    assert (tmp_path / "site" / "guide" / "cli" / "index.html").is_file()
+    assert (tmp_path / "site" / "record" / "table1" / "index.html").is_file()
     copy = tmp_path / "copy"  # the same settings, one page with a dead link: strict mode refuses it
     (copy / "docs").mkdir(parents=True)
     settings = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
@@ -78,3 +80,65 @@ def test_the_readme_links_only_to_files_that_exist() -> None:
     targets = re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", readme)
     missing = [t for t in targets if not t.startswith("http") and not (ROOT / t).exists()]
     assert targets and not missing
+
+
+PAGE_LIMIT = 600  # lines: a page one reads, not a notebook
+README_LIMIT = 200
+
+
+def _nav_pages(nav: object) -> list[str]:
+    if isinstance(nav, str):
+        return [nav]
+    if isinstance(nav, list):
+        return [page for item in nav for page in _nav_pages(item)]
+    if isinstance(nav, dict):
+        return [page for value in nav.values() for page in _nav_pages(value)]
+    return []
+
+
+def test_every_page_is_in_the_navigation_and_every_entry_is_a_page() -> None:
+    nav = _nav_pages(yaml.safe_load((ROOT / "mkdocs.yml").read_text())["nav"])
+    pages = sorted(str(p.relative_to(ROOT / "docs")) for p in (ROOT / "docs").rglob("*.md"))
+    assert sorted(nav) == pages, (
+        f"not in mkdocs.yml's nav: {set(pages) - set(nav)}; no such page: {set(nav) - set(pages)}"
+    )
+    assert len(nav) == len(set(nav))
+
+
+def test_the_site_has_a_user_guide_and_a_research_record() -> None:
+    nav = yaml.safe_load((ROOT / "mkdocs.yml").read_text())["nav"]
+    sections = {
+        key: _nav_pages(value) for item in nav if isinstance(item, dict) for key, value in item.items()
+    }
+    assert all(
+        p.startswith("guide/") or p in ("config.md", "architecture.md") for p in sections["User guide"]
+    )
+    assert all(p.startswith("record/") for p in sections["Research record"])
+    assert "guide/generate.md" in sections["User guide"]
+
+
+def test_pages_and_readme_are_short_enough_to_read() -> None:
+    long = {
+        str(p.relative_to(ROOT)): n
+        for p in (ROOT / "docs").rglob("*.md")
+        if (n := len(p.read_text().splitlines())) > PAGE_LIMIT
+    }
+    assert not long, f"pages over {PAGE_LIMIT} lines: {long}"
+    assert len((ROOT / "README.md").read_text().splitlines()) <= README_LIMIT
+
+
+def test_every_picture_is_used_and_every_used_picture_exists() -> None:
+    texts = [(ROOT / "README.md").read_text(), *(p.read_text() for p in (ROOT / "docs").rglob("*.md"))]
+    used = {m for t in texts for m in re.findall(r"!\[[^\]]*\]\((?:\.\./)*(?:docs/)?img/([^)]+)\)", t)}
+    present = {p.name for p in (ROOT / "docs" / "img").iterdir()}
+    assert used <= present, f"missing pictures: {used - present}"
+    assert present <= used, f"pictures no page shows (drop them): {present - used}"
+
+
+def test_the_readme_shows_the_two_commands_exactly() -> None:
+    readme = (ROOT / "README.md").read_text()
+    assert (
+        "pip install torch==2.13.0 && pip install -e . && rein2 train configs/cartpole_ppo_dqn.yaml\n"
+        in readme
+    )
+    assert "pip install torch==2.13.0 && pip install -e '.[test]' && python -m pytest -q\n" in readme

@@ -220,10 +220,10 @@ def _yaml_blocks(text: str) -> list[str]:
 def test_documented_study_files_are_valid(tmp_path: Path) -> None:
     """The README's study, the docstring's and the bundled ones build their trials."""
     doc = (schema.__doc__ or "").split("A study file")[1].split("\n\n", 1)[1].split("\n\nAn override")[0]
-    docs = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    docs = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
     texts = [b for d in docs for b in _yaml_blocks(d.read_text()) if "trials:" in b]
     texts.append("\n".join(x[4:] for x in doc.splitlines()))
-    assert len(texts) >= 2  # docs/studies.md's and the docstring's at least
+    assert len(texts) >= 2  # docs/guide/studies.md's and the docstring's at least
     paths = []
     for i, text in enumerate(texts):
         paths.append(tmp_path / f"doc{i}.yaml")

@@ -97,10 +97,13 @@ def test_a_bad_transfer_study_is_one_clear_error(tmp_path: Path) -> None:
 
 
 def test_the_documented_transfer_study_files_are_valid(tmp_path: Path) -> None:
-    """docs/studies.md's example and the module docstring's build their trials."""
+    """docs/guide/studies.md's example and the module docstring's build their trials."""
     from rein2_tiers.study import transfer
 
-    blocks = [b.split("```", 1)[0] for b in (ROOT / "docs" / "studies.md").read_text().split("```yaml\n")[1:]]
+    blocks = [
+        b.split("```", 1)[0]
+        for b in (ROOT / "docs" / "guide" / "studies.md").read_text().split("```yaml\n")[1:]
+    ]
     texts = [b for b in blocks if "kind: transfer" in b]
     texts.append(
         "\n".join(x[4:] for x in (transfer.__doc__ or "").split("::\n\n")[1].split("\n\n")[0].splitlines())

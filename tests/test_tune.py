@@ -179,10 +179,10 @@ def test_points_as_ray_tasks_match_the_local_search(tmp_path: Path, uninterrupte
 
 
 def test_documented_and_bundled_search_files_are_valid(tmp_path: Path) -> None:
-    """docs/tuning.md's search file, search.py's docstring and benchmarks/searches/*.yaml load and build."""
+    """The guide's search file, search.py's docstring and benchmarks/searches/*.yaml load and build."""
     import rein2_tiers.study.search as search_module
 
-    doc = (ROOT / "docs" / "tuning.md").read_text().split("```yml\n")[1].split("```")[0]
+    doc = (ROOT / "docs" / "guide" / "tuning.md").read_text().split("```yml\n")[1].split("```")[0]
     body = (
         (search_module.__doc__ or "").split("every key is checked, like a study's:\n\n")[1].split("\n\n")[0]
     )
