@@ -9,6 +9,7 @@ and must say why. Each distinct command runs once, in its own folder with the ch
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -84,3 +85,8 @@ def test_the_documented_command_runs(command: str, tmp_path: Path) -> None:
     assert out.returncode == 0, (
         f"{_where(RUN[command])}\n$ {command}\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}"
     )
+    # ... and does what the page says: a picture asked for with -o exists, a run trained with --out finished
+    for picture in re.findall(r"-o (\S+)", command):
+        assert (tmp_path / picture).stat().st_size > 0, f"{command}: no {picture}"
+    for out_dir in re.findall(r"rein2 train \S+ [^&]*?--out (\S+)", command):
+        assert list((tmp_path / out_dir).glob("*/result.json")), f"{command}: no finished run in {out_dir}"
