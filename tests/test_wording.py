@@ -24,7 +24,7 @@ PATTERNS: dict[str, re.Pattern[str]] = {
     "session": re.compile(r"\bsessions?\b", re.I),
     "stop number": re.compile(r"\bstop \d+\b", re.I),
     "round": re.compile(r"\b(?:first|second|third|next|last) round\b", re.I),
-    "work account": re.compile(r"\bwe tried\b|\bsprint\b|\bticket\b|\breviewers?\b|\bmaintainers?\b", re.I),
+    "work account": re.compile(r"\bwe did\b|\bsprint\b|\bticket\b|\breviewers?\b|\bmaintainers?\b", re.I),
 }
 
 # pattern -> what a line may say with it (the software's own meaning)
@@ -40,6 +40,7 @@ ALLOWED_FILES: dict[str, re.Pattern[str]] = {
     "the lead": re.compile(r"(^|/)(transfer_paired\.py|paired\.md)$"),
 }
 PROSE = re.compile(r"^(docs/|README\.md$)")  # the documentation, checked on its own
+SELF = "tests/test_wording.py"  # holds the patterns and their examples
 
 
 def _tracked() -> list[str]:
@@ -78,7 +79,7 @@ def test_the_patterns_catch_what_they_are_for() -> None:
         "session": "stopped after 5 s in this session",
         "stop number": "at stop 3 the run was resumed",
         "round": "a cheaper adaptation (second round)",
-        "work account": "we tried it twice",
+        "work account": "we did it twice",
     }
     assert set(lines) == set(PATTERNS)
     for name, line in lines.items():
@@ -90,7 +91,7 @@ def test_the_patterns_catch_what_they_are_for() -> None:
 
 
 def test_the_code_and_its_records_speak_of_the_software_only() -> None:
-    hits = _hits([p for p in _tracked() if not PROSE.search(p)])
+    hits = _hits([p for p in _tracked() if not PROSE.search(p) and p != SELF])
     assert not hits, "\n".join(hits)
 
 

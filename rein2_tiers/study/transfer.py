@@ -1,4 +1,4 @@
-"""The transfer kind of study file: one experiment of issue 22, one trial per script call, resumable.
+"""The transfer kind of study file: one transfer experiment, one trial per script call, resumable.
 
 The transfer experiments (the conditioned tops, the race on new tasks, the adaptation, the
 baselines) are scripts in ``benchmarks/`` that write one JSON per finished unit and skip finished
