@@ -1,4 +1,5 @@
-"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study. Parsing, printing.
+"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study | generate |
+export-top. Parsing, printing.
 
 Every expected failure is one line on stderr and exit code 2: a bad argument (argparse), a
 bad config, file or run directory (``Rein2Error``). Anything else is a bug: its traceback is
@@ -20,6 +21,8 @@ from typing import NoReturn
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
 from rein2_tiers.study.cli import add_parser as add_study_parser
 from rein2_tiers.study.cli import main as study_main
+from rein2_tiers.transfer.commands import add_parsers as add_transfer_parsers
+from rein2_tiers.transfer.commands import export_top_main, generate_main
 
 EXIT_USAGE = 2
 SUMMARY_EVERY = 10.0
@@ -153,6 +156,7 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
 
     add_study_parser(sub)
+    add_transfer_parsers(sub)
 
     p = sub.add_parser("status", help="say whether a run directory is finished, unfinished or in use")
     p.add_argument("run_dir")
@@ -341,6 +345,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "plot": _plot,
         "status": _status,
         "study": study_main,
+        "generate": generate_main,
+        "export-top": export_top_main,
     }
     try:
         return handlers[args.command](args)

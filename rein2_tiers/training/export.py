@@ -138,6 +138,13 @@ def _save_for_training(model: BaseAlgorithm, path: Path, settings: Mapping[str, 
             setattr(model, key, value)
 
 
+def save_agent(learner: SB3Learner, weights: np.ndarray, path: Path, configured: Mapping[str, Any]) -> None:
+    """``weights`` written into ``learner`` and saved as a plain SB3 zip at ``path`` (``.zip``) that
+    ``load(...).learn(...)`` fine-tunes sensibly (``training_settings`` of the ``configured`` kwargs)."""
+    learner.set_flat(weights)
+    _save_for_training(learner.model, path, training_settings(learner.model, configured))
+
+
 def export_prepared(
     learners: Mapping[str, SB3Learner],
     backend: Backend,
@@ -157,11 +164,8 @@ def export_prepared(
         learner = learners[leaf]
         weights = tracker.best_weights if tracker.best_weights is not None else learner.get_flat()
         final, seeds = tracker.score(backend, weights, episodes, final=True)
-        learner.set_flat(weights)
         path = out / "prepared" / f"{leaf}.zip"
-        _save_for_training(
-            learner.model, path, training_settings(learner.model, (configured or {}).get(leaf, {}))
-        )
+        save_agent(learner, weights, path, (configured or {}).get(leaf, {}))
         std = float(np.std(final.returns))
         env_id = tracker.whole_env.id
         results[leaf] = LeafResult(leaf, env_id, final.mean, std, len(final.returns), str(path), list(seeds))

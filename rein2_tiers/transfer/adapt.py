@@ -81,7 +81,7 @@ def screening_leaf(leaf: LeafChild, cut: bool) -> LeafChild:
 
 def race_adaptive(
     cfg: TransferConfig,
-    model: BaseAlgorithm | None,
+    model: BaseAlgorithm | Mapping[str, Any] | None,
     kwargs: Mapping[str, Any],
     seed: int,
     budget: int,
@@ -91,8 +91,7 @@ def race_adaptive(
     """One top on one new task: zero-shot, then screened candidates, then (optionally) the repair."""
     env, top, confirm, obs, charged, result = start_race(cfg, model, kwargs, seed, backend)
     if result.steps is not None:
-        result.confirmations = list(confirm.scores)
-        return result
+        return result.finish(confirm)
     rng = np.random.default_rng([seed, 0xADA7])
     leaf = screening_leaf(leaf_of(env), adapt.cut)
     for action in candidate_actions(top, obs, adapt, rng):
@@ -103,23 +102,21 @@ def race_adaptive(
             charged += steps
             result.screened.append(steps)
             if charged > budget:  # the episode that crossed the budget cannot count
-                result.charged, result.confirmations = charged, list(confirm.scores)
-                return result
+                result.charged = charged
+                return result.finish(confirm)
             if mean < confirm.threshold:
                 passed = False
                 break
         if passed and confirm(weights):
             result.steps, result.charged, result.how = charged, charged, "candidate"
-            result.confirmations = list(confirm.scores)
-            return result
+            return result.finish(confirm)
         if charged >= budget:
             break
     result.charged = charged
     if adapt.fallback and charged < budget:
         result.steps, result.charged = continue_race(top, confirm, charged, budget)
         result.how = "continued" if result.steps is not None else "none"
-    result.confirmations = list(confirm.scores)
-    return result
+    return result.finish(confirm)
 
 
 __all__ = ["Adapt", "candidate_actions", "race_adaptive", "screening_leaf"]

@@ -56,9 +56,18 @@ class RaceResult:
     how: str = "none"
     screened: list[int] = field(default_factory=list)
     """Adaptation only (``transfer.adapt``): each charged screening episode's inner steps, in order."""
+    agent: Confirmed | None = field(default=None, repr=False)
+    """The solver, else the best agent confirmed (the zero-shot one at least); not in ``as_dict``."""
 
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        out = asdict(self)
+        del out["agent"]
+        return out
+
+    def finish(self, confirm: _Confirmer) -> RaceResult:
+        """This result with the confirmer's scores and best agent; returned for the caller's return."""
+        self.confirmations, self.agent = list(confirm.scores), confirm.best
+        return self
 
 
 class _Confirmer:
@@ -69,12 +78,27 @@ class _Confirmer:
         self.threshold = solve_threshold(str(self.leaf.env_id))
         self.rng = np.random.default_rng([seed, 0xC0F1])
         self.scores: list[float] = []
+        self.best: Confirmed | None = None
+        """The best-scoring agent confirmed so far (the solver, once one passes: the race stops there)."""
 
     def __call__(self, weights: np.ndarray) -> bool:
         seeds = self.rng.integers(*CONFIRM_SEEDS, size=CONFIRM_EPISODES)
         mean, _ = score(self.backend, self.leaf, weights, seeds)
         self.scores.append(mean)
-        return mean >= self.threshold
+        solved = mean >= self.threshold
+        if self.best is None or solved or mean > self.best.score:
+            self.best = Confirmed(weights.copy(), mean, [int(s) for s in seeds], solved)
+        return solved
+
+
+@dataclass(frozen=True)
+class Confirmed:
+    """An agent (its leaf weights) and its confirmation: mean return over the fresh episodes ``seeds``."""
+
+    weights: np.ndarray
+    score: float
+    seeds: list[int]
+    solved: bool
 
 
 class _Continue(BaseCallback):
@@ -98,20 +122,26 @@ class _Continue(BaseCallback):
 
 
 def start_race(
-    cfg: TransferConfig, model: BaseAlgorithm | None, kwargs: Mapping[str, Any], seed: int, backend: Backend
+    cfg: TransferConfig,
+    model: BaseAlgorithm | Mapping[str, Any] | None,
+    kwargs: Mapping[str, Any],
+    seed: int,
+    backend: Backend,
 ) -> tuple[ContextVecEnv | OuterVecEnv, BaseAlgorithm, _Confirmer, np.ndarray, int, RaceResult]:
     """The top on the new task and its zero-shot agent, confirmed: env, top, confirmer, context,
     the context's cost (charged) and the result so far (``steps`` set if the agent is a solver).
 
-    ``model``: the trained top (its parameters are copied into a fresh top on the new task), or
+    ``model``: the trained top (its parameters are copied into a fresh top on the new task), its
+    parameters (SB3's ``get_parameters()`` form, e.g. ``transfer.top_file.TopFile.parameters``), or
     ``None`` for an untrained top built from ``cfg`` with ``seed``.
     """
     env = conditioned_env(cfg, [dict(kwargs)], seed, backend)
     env.seed(seed)
     top = build_top(cfg, env, seed)
     if model is not None:
+        params = dict(model) if isinstance(model, Mapping) else model.get_parameters()
         # SB3 types the dict as tensors; it is (and set_parameters takes) one state dict per module.
-        top.set_parameters(model.get_parameters(), exact_match=True)  # type: ignore[arg-type]
+        top.set_parameters(params, exact_match=True)  # type: ignore[arg-type]
     confirm = _Confirmer(backend, env, seed)
     obs = env.reset()
     charged = 0
@@ -137,7 +167,7 @@ def continue_race(
 
 def race_top(
     cfg: TransferConfig,
-    model: BaseAlgorithm | None,
+    model: BaseAlgorithm | Mapping[str, Any] | None,
     kwargs: Mapping[str, Any],
     seed: int,
     budget: int,
@@ -148,9 +178,7 @@ def race_top(
     """One top on one new task (leaf and episodes seeded by ``seed``): see the module docstring."""
     _, top, confirm, _, charged, result = start_race(cfg, model, kwargs, seed, backend)
     if result.steps is not None or not continue_learning:
-        result.confirmations = list(confirm.scores)
-        return result
+        return result.finish(confirm)
     result.steps, result.charged = continue_race(top, confirm, charged, budget)
-    result.confirmations = list(confirm.scores)
     result.how = "continued" if result.steps is not None else "none"
-    return result
+    return result.finish(confirm)

@@ -22,7 +22,7 @@ from rein2_tiers.transfer.build import (
     TransferConfig,
     build_top,
     conditioned_env,
-    family,
+    leaf_env_id,
     resolve,
     weights_for,
 )
@@ -55,7 +55,8 @@ def train_top(
     cfg: TransferConfig, seed: int, meta_steps: int, backend: Backend, log: str | Path | None = None
 ) -> tuple[BaseAlgorithm, Record]:
     """The top trained for ``meta_steps`` (summed over the tasks) on ``cfg.members``, and its record."""
-    tasks = [resolve(m, family(cfg).env_id) for m in cfg.members]
+    # Named members need the family; kwargs do not (an unconditioned top on CartPole-v1: cross-seed).
+    tasks = [resolve(m, leaf_env_id(cfg.run)) for m in cfg.members]
     env = conditioned_env(cfg, tasks, seed, backend)
     env.seed(seed)
     model = build_top(cfg, env, seed)
