@@ -42,13 +42,25 @@ def test_the_bundled_cartpole_top_is_the_study_top_it_names(tmp_path: Path) -> N
     assert all(np.array_equal(a["state"][i][k], b["state"][i][k]) for i in a["state"] for k in a["state"][i])
     write_top(study, tmp_path / "again")  # export-top's format, read back: the same tensors
     again = read_top(tmp_path / "again")
-    assert all(np.array_equal(again.parameters["policy"][k], v) for k, v in study.parameters["policy"].items())
+    assert all(
+        np.array_equal(again.parameters["policy"][k], v) for k, v in study.parameters["policy"].items()
+    )
 
 
 def test_generate_cli_end_to_end_the_zip_loads_scores_and_fine_tunes_in_plain_sb3(tmp_path: Path) -> None:
     out = tmp_path / "agent.zip"
     task = f"CartPoleFamily-v0:{json.dumps(TASK)}"
-    argv = [sys.executable, "-m", "rein2_tiers.cli", "generate", "cartpole-family", "--task", task, "-o", str(out)]
+    argv = [
+        sys.executable,
+        "-m",
+        "rein2_tiers.cli",
+        "generate",
+        "cartpole-family",
+        "--task",
+        task,
+        "-o",
+        str(out),
+    ]
     done = subprocess.run(argv, capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert "a confirmed solver" in done.stdout and "inner steps spent" in done.stdout
@@ -72,7 +84,9 @@ print(mean, model.exploration_initial_eps, model.buffer_size, bool((before != af
     assert float(mean) >= 475 and float(eps) == 0.05 and int(buffer) > 1 and changed == "True"
 
 
-def test_generate_api_adapts_after_a_failed_zero_shot_and_agrees_with_the_race(tmp_path: Path, backend) -> None:
+def test_generate_api_adapts_after_a_failed_zero_shot_and_agrees_with_the_race(
+    tmp_path: Path, backend
+) -> None:
     from stable_baselines3 import PPO
 
     member = hard_heldout_members()["reversed-angle-long"]  # the top's zero-shot agent fails it
@@ -108,10 +122,16 @@ def _not_a_top(tmp_path: Path) -> str:
 BAD = {
     "unknown top name": (["no-such-top", "--task", "CartPoleFamily-v0"], "no top 'no-such-top'"),
     "a zip that is not a top": ([None, "--task", "CartPoleFamily-v0"], "not an SB3 model zip"),
-    "a task of another family": (["cartpole-family", "--task", "AcrobotFamily-v0"], "generates for CartPoleFamily"),
+    "a task of another family": (
+        ["cartpole-family", "--task", "AcrobotFamily-v0"],
+        "generates for CartPoleFamily",
+    ),
     "a plain env": (["cartpole-family", "--task", "CartPole-v1"], "not a task of top"),
     "kwargs out of range": (["cartpole-family", "--task", 'CartPoleFamily-v0:{"length": -0.5}'], "length"),
-    "a sign that is not one": (["cartpole-family", "--task", 'CartPoleFamily-v0:{"force_sign": 2}'], "+1 or -1"),
+    "a sign that is not one": (
+        ["cartpole-family", "--task", 'CartPoleFamily-v0:{"force_sign": 2}'],
+        "+1 or -1",
+    ),
     "an unknown kwarg": (["cartpole-family", "--task", 'CartPoleFamily-v0:{"mass": 1}'], "mass"),
     "budget 0": (["cartpole-family", "--task", "CartPoleFamily-v0", "--budget", "0"], "budget"),
     "malformed JSON": (["cartpole-family", "--task", 'CartPoleFamily-v0:{"length": }'], "malformed JSON"),
@@ -152,7 +172,9 @@ def test_the_bundled_acrobot_top_generates_for_its_family(tmp_path: Path) -> Non
     from rein2_tiers.inner.acrobot_family import acrobot_heldout_members
 
     member = acrobot_heldout_members()["acro-mirror"]
-    result = generate("acrobot-family", f"rein2_tiers:AcrobotFamily-v0:{json.dumps(member)}", out=tmp_path / "a.zip")
+    result = generate(
+        "acrobot-family", f"rein2_tiers:AcrobotFamily-v0:{json.dumps(member)}", out=tmp_path / "a.zip"
+    )
     assert result.env_id == "AcrobotFamily-v0" and result.threshold == -100.0
     assert result.solved == (result.score >= -100.0) and result.inner_steps <= result.budget
     model = DQN.load(tmp_path / "a.zip", device="cpu")

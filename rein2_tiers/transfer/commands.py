@@ -22,7 +22,9 @@ def add_parsers(sub: Any) -> None:
         "rein2 export-top, or a top zip of benchmarks/transfer_study.py.",
     )
     p.add_argument("top", metavar="TOP")
-    p.add_argument("--task", required=True, metavar="ENV_ID[:JSON]", help='e.g. CartPoleFamily-v0:{"length": 0.9}')
+    p.add_argument(
+        "--task", required=True, metavar="ENV_ID[:JSON]", help='e.g. CartPoleFamily-v0:{"length": 0.9}'
+    )
     p.add_argument("--seed", type=int, default=0, help="seeds the task's leaf and every episode (default 0)")
     p.add_argument("--budget", type=int, default=None, help="inner steps the task may cost (default 20000)")
     p.add_argument("-o", "--output", required=True, metavar="AGENT.zip")

@@ -97,7 +97,9 @@ def check_task(top: TopFile, env_id: str, kwargs: Mapping[str, Any]) -> str:
     try:
         fam = family_of(env_id)
     except ConfigError:
-        raise ConfigError("--task", f"{env_id!r} is not a task of top {top.name!r}: it generates for {want}") from None
+        raise ConfigError(
+            "--task", f"{env_id!r} is not a task of top {top.name!r}: it generates for {want}"
+        ) from None
     if fam.env_id != want:
         raise ConfigError("--task", f"{env_id!r} is not a task of top {top.name!r}: it generates for {want}")
     try:
@@ -140,7 +142,8 @@ def generate(
         backend: the evaluation backend.
 
     Example:
-        >>> r = generate("cartpole-family", 'CartPoleFamily-v0:{"force_sign": -1}', out="a.zip")  # doctest: +SKIP
+        >>> task = 'CartPoleFamily-v0:{"force_sign": -1}'
+        >>> r = generate("cartpole-family", task, out="a.zip")  # doctest: +SKIP
         >>> r.solved, r.inner_steps  # doctest: +SKIP
     """
     start = time.time()

@@ -47,7 +47,9 @@ class TopFile:
 
 def bundled_names() -> list[str]:
     """The names of the tops that ship with the package."""
-    return sorted(p.name for p in BUNDLED.iterdir() if (p / CONFIG_FILE).is_file()) if BUNDLED.is_dir() else []
+    return (
+        sorted(p.name for p in BUNDLED.iterdir() if (p / CONFIG_FILE).is_file()) if BUNDLED.is_dir() else []
+    )
 
 
 def read_top(ref: str | Path) -> TopFile:
@@ -95,21 +97,26 @@ def _read_zip(path: Path) -> TopFile:
         )
     record = json.loads(record_path.read_text())
     if "config" not in record or any(v is not None for v in record.get("overrides", {}).values()):
-        raise AgentFileError(f"{record_path} names no config, or varies it (overrides): cannot rebuild the top")
+        raise AgentFileError(
+            f"{record_path} names no config, or varies it (overrides): cannot rebuild the top"
+        )
     cfg = load_transfer(_find_config(str(record["config"]), path))
     meta = next(n for n in cfg.run.hierarchy.nodes if n.env is None)
     algo = detect_algo(data)
     shape = (data.get("observation_space") or {}).get("_shape")
     expected = [context_size(cfg.context, _leaf_id(cfg))] if cfg.context != "zeros" else None
     if algo != meta.learner.algo or (expected is not None and shape != expected):
-        raise AgentFileError(f"{path} is a {algo} model observing {shape}; its config wants {meta.learner.algo} {expected}")
+        raise AgentFileError(
+            f"{path} is a {algo} model observing {shape}; its config wants {meta.learner.algo} {expected}"
+        )
     try:
         _, params, _ = load_from_zip_file(path, load_data=False, device="cpu")
     except Exception as err:  # torch's weights-only unpickler raises many kinds
         raise AgentFileError(one_line(f"the tensors of {path} do not load: {err}")) from None
     keep = ("seed", "meta_steps", "pretrain_inner_steps", "held_out_mean", "held_out_solved", "config")
     info = {k: record[k] for k in keep if k in record} | {"source": str(path)}
-    return TopFile(path.stem, cfg, params, info)
+    # SB3 types the dict as tensors; it is one state dict per module (policy, its optimizer).
+    return TopFile(path.stem, cfg, params, info)  # type: ignore[arg-type]
 
 
 def _leaf_id(cfg: TransferConfig) -> str:
@@ -135,7 +142,7 @@ def write_top(top: TopFile, out: Path) -> None:
         "record": top.record,
         "optimizer_groups": groups,
     }
-    np.savez_compressed(out / ARRAYS_FILE, **arrays)
+    np.savez_compressed(out / ARRAYS_FILE, **arrays)  # type: ignore[arg-type]  # numpy's stub: allow_pickle
     (out / CONFIG_FILE).write_text(json.dumps(meta, indent=1) + "\n")
 
 
