@@ -5,8 +5,7 @@ imports, probe, adaptation, confirmation, export), timed from outside; its peak 
 the child's ``ru_maxrss`` (``os.wait4``). ``--in-process`` also times the ``rein2_tiers.generate``
 call alone, after the imports, in this process.
 
-    python benchmarks/generate_speed.py
-    python benchmarks/generate_speed.py --seeds 10 11 --members mirror reversed-angle-long
+    python benchmarks/generate_speed.py --seeds 10 13 --in-process
 """
 
 from __future__ import annotations
@@ -22,9 +21,7 @@ import time
 from pathlib import Path
 
 DEFAULT_MEMBERS = ["mirror", "flip-angle-spin", "reversed-angle-long", "long-heavy-pole"]
-SUMMARY = re.compile(
-    r"(a confirmed solver|NOT a confirmed solver) \(([-\d.]+) .*how: (\S+)\); ([\d,]+) inner"
-)
+SUMMARY = re.compile(r"(a|NOT a) confirmed solver \(([-\d.]+) .*how: (\S+)\); ([\d,]+) inner")
 
 
 def cli_run(top: str, kwargs: dict, seed: int, budget: int, out: Path) -> dict:
@@ -35,8 +32,7 @@ def cli_run(top: str, kwargs: dict, seed: int, budget: int, out: Path) -> dict:
     start = time.perf_counter()
     with tempfile.TemporaryFile("w+") as err:
         proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=err, text=True)
-        assert proc.stdout is not None
-        stdout = proc.stdout.read()
+        stdout = proc.stdout.read()  # type: ignore[union-attr]
         _, status, usage = os.wait4(proc.pid, 0)  # the child's own rusage: its peak RSS
         seconds = time.perf_counter() - start
         proc.returncode = code = os.waitstatus_to_exitcode(status)
@@ -49,7 +45,7 @@ def cli_run(top: str, kwargs: dict, seed: int, budget: int, out: Path) -> dict:
     return {
         "seconds": seconds,
         "peak_mib": usage.ru_maxrss / 1024,
-        "solved": solved.startswith("a "),
+        "solved": solved == "a",
         "score": float(score),
         "how": how,
         "inner_steps": int(steps.replace(",", "")),
@@ -67,32 +63,37 @@ def main() -> None:
     from rein2_tiers.inner.family import hard_heldout_members
 
     members = hard_heldout_members()
+    import resource
+
+    # Linux keeps ru_maxrss across fork + exec: a child's peak is at least this process's at the fork.
+    floor = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"peak MiB of each rein2 generate process (a floor of {floor:.0f} MiB: this process's own)")
     print(
         f"{'member':<24} {'seed':>4} {'how':>10} {'inner steps':>11} {'score':>7} {'solver':>6} "
-        f"{'CLI s':>6} {'peak MiB':>8}" + (f" {'call s':>6}" if args.in_process else "")
+        f"{'CLI s':>6} {'peak MiB':>8}"
     )
+    runs = [(seed, name) for seed in args.seeds for name in args.members]
     with tempfile.TemporaryDirectory() as tmp:
-        for seed in args.seeds:
-            for name in args.members:
-                r = cli_run(args.top, members[name], seed, args.budget, Path(tmp) / "agent.zip")
-                line = (
-                    f"{name:<24} {seed:>4} {r['how']:>10} {r['inner_steps']:>11,} {r['score']:>7.1f} "
-                    f"{'yes' if r['solved'] else 'no':>6} {r['seconds']:>6.1f} {r['peak_mib']:>8.0f}"
+        for seed, name in runs:
+            r = cli_run(args.top, members[name], seed, args.budget, Path(tmp) / "agent.zip")
+            print(
+                f"{name:<24} {seed:>4} {r['how']:>10} {r['inner_steps']:>11,} {r['score']:>7.1f} "
+                f"{'yes' if r['solved'] else 'no':>6} {r['seconds']:>6.1f} {r['peak_mib']:>8.0f}",
+                flush=True,
+            )
+        if args.in_process:  # after every child: their peaks are not raised by this process's imports
+            start = time.perf_counter()
+            import rein2_tiers
+
+            print(f"in this process: imports {time.perf_counter() - start:.1f} s; each call:")
+            for seed, name in runs:
+                start = time.perf_counter()
+                rein2_tiers.generate(
+                    args.top, members[name], out=Path(tmp) / "b.zip", seed=seed, budget=args.budget
                 )
-                if args.in_process:
-                    import rein2_tiers
-
-                    start = time.perf_counter()
-                    rein2_tiers.generate(
-                        args.top, members[name], out=Path(tmp) / "b.zip", seed=seed, budget=args.budget
-                    )
-                    line += f" {time.perf_counter() - start:>6.2f}"
-                print(line, flush=True)
-    if args.in_process:
-        import resource
-
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-        print(f"this process (imports + in-process calls): peak {peak:.0f} MiB")
+                print(f"{name:<24} {seed:>4} {time.perf_counter() - start:>6.2f} s", flush=True)
+            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+            print(f"this process (imports + every call): peak {peak:.0f} MiB")
 
 
 if __name__ == "__main__":
