@@ -12,6 +12,7 @@ nav:
   - Using it:
       - Training and resuming: usage.md
       - Python API: api.md
+      - Generating an agent for a new task: generate.md
       - Configuration reference: config.md
       - Bundled configs and defaults: configs.md
   - The factory:

@@ -137,18 +137,19 @@ def test_public_api_exports() -> None:
     """``__all__`` is the public surface (SB3 style): exactly these names, each the real object."""
     from pettingzoo import AECEnv, ParallelEnv
 
-    from rein2_tiers import envs, evaluation, run, training, wiring
+    from rein2_tiers import envs, evaluation, run, training, transfer, wiring
 
     assert set(rein2_tiers.__all__) == {
         "AgentFileError", "Backend", "CheckpointError", "ConfigError", "EvalJob", "EvalResult",
-        "EvaluationError", "FactoryEnv", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv", "Rein2Error",
+        "EvaluationError", "FactoryEnv", "GenerateResult", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv", "Rein2Error",
         "RunConfig", "RunDirError", "RunResult", "SB3Learner", "System", "UnknownNameError", "build_graph",
-        "build_system", "env", "evaluate_prepared", "load_config", "make_backend", "parallel_env",
+        "build_system", "env", "evaluate_prepared", "generate", "load_config", "make_backend", "parallel_env",
         "parse_config", "register", "train",
     }  # fmt: skip
     assert rein2_tiers.train is run.train and rein2_tiers.parallel_env is wiring.parallel_env
     assert rein2_tiers.OuterEnv is envs.outer.OuterEnv and rein2_tiers.RunResult is training.export.RunResult
     assert rein2_tiers.make_backend is evaluation.make_backend
+    assert rein2_tiers.generate is transfer.generate.generate
     with pytest.raises(AttributeError):
         rein2_tiers.Trainer  # noqa: B018  (gone: train() is the loop)
     config = CONFIGS / "tiny_two_tier.yaml"
