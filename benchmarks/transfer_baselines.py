@@ -12,7 +12,7 @@ The study files are the held-out studies (every held-out member x seeds 10-15, t
 pairs, budget 20 000), one trial per (member, algo, seed); ``benchmarks/transfer_paired.py`` pairs
 them with the factory's race.
 
-Any family of ``rein2_tiers.transfer.families`` (CartPoleFamily-v0, AcrobotFamily-v0): a named
+Any family of ``rein2_tiers.inner.families`` (CartPoleFamily-v0, AcrobotFamily-v0): a named
 member is looked up in every family's training and held-out members; ``--kwargs`` is a member of
 ``--family``. The referee and the RL Zoo hyperparameters are ``benchmarks/race.py``'s (imported, not
 copied), the latter of the family's base env (CartPole-v1, Acrobot-v1: the env whose physics the
@@ -60,8 +60,8 @@ import torch
 
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID
+from rein2_tiers.inner.families import FAMILIES, TaskFamily, check_kwargs, family_of
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID
-from rein2_tiers.transfer.families import FAMILIES, TaskFamily, check_kwargs, family_of
 
 ALGOS = ["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"]
 BASE_ENV = {spec["env_id"]: spec["base"] for spec in one_agent.FAMILIES.values()}

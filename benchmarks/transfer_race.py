@@ -7,7 +7,7 @@
         --descriptor-config none --tops benchmarks/results/transfer_acrobot_heldout --seed 17 --member NAME
 
 A solver scores >= the leaf env's ``reward_threshold`` (CartPole 475, Acrobot -100). The family is
-the probe config's template leaf's (``rein2_tiers.transfer.families``). ``--member``: a member's
+the probe config's template leaf's (``rein2_tiers.inner.families``). ``--member``: a member's
 name or the family env's kwargs as JSON (CartPoleFamily-v0 by default). ``--seed`` seeds the
 leaf, the evaluation and confirmation episodes and the tops' fresh parts. Contestants (factory side;
 ``rein2_tiers.transfer.race``: zero-shot, then continuing as a two-tier REIN-2 run on the task):

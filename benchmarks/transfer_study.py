@@ -5,7 +5,7 @@ Per seed S: the top (``configs/transfer/factory_conditioned_<context>.yaml``, op
 training members) with seed S; then, for each member (held-out and training), its deterministic
 action on that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
 cross-seed), scored on 100 fresh episodes. The family (its members, its solve threshold) is the
-template leaf's env's (``rein2_tiers.transfer.families``: CartPoleFamily-v0, AcrobotFamily-v0).
+template leaf's env's (``rein2_tiers.inner.families``: CartPoleFamily-v0, AcrobotFamily-v0).
 Results, per trial, under ``--out/<variant>/``:
 ``seed<S>.json`` (scores, pre-training inner steps, seconds), ``seed<S>.csv`` (the training curve:
 meta-steps, inner steps, each task's generated-agent score) and ``models/seed<S>.zip`` (the top,

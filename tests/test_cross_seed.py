@@ -1,4 +1,4 @@
-"""benchmarks/cross_seed.py at HEAD: an unconditioned top on CartPole-v1 (no task family) trains and transfers."""
+"""benchmarks/cross_seed.py at HEAD: an unconditioned top on CartPole-v1 (no task family) trains."""
 
 from __future__ import annotations
 

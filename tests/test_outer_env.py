@@ -141,10 +141,10 @@ def test_public_api_exports() -> None:
 
     assert set(rein2_tiers.__all__) == {
         "AgentFileError", "Backend", "CheckpointError", "ConfigError", "EvalJob", "EvalResult",
-        "EvaluationError", "FactoryEnv", "GenerateResult", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv", "Rein2Error",
-        "RunConfig", "RunDirError", "RunResult", "SB3Learner", "System", "UnknownNameError", "build_graph",
-        "build_system", "env", "evaluate_prepared", "generate", "load_config", "make_backend", "parallel_env",
-        "parse_config", "register", "train",
+        "EvaluationError", "FactoryEnv", "GenerateResult", "MLPSpec", "NodeResult", "OuterEnv", "OuterVecEnv",
+        "Rein2Error", "RunConfig", "RunDirError", "RunResult", "SB3Learner", "System", "UnknownNameError",
+        "build_graph", "build_system", "env", "evaluate_prepared", "generate", "load_config", "make_backend",
+        "parallel_env", "parse_config", "register", "train",
     }  # fmt: skip
     assert rein2_tiers.train is run.train and rein2_tiers.parallel_env is wiring.parallel_env
     assert rein2_tiers.OuterEnv is envs.outer.OuterEnv and rein2_tiers.RunResult is training.export.RunResult

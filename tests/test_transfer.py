@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from conftest import ROOT, bench_script
 
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.inner.context import DESCRIPTOR_SIZE, PROBE_SIZE, descriptor, probe
 from rein2_tiers.transfer.build import (
     TransferConfig,
     build_top,
@@ -22,9 +24,7 @@ from rein2_tiers.transfer.build import (
     task_envs,
     weights_for,
 )
-from rein2_tiers.transfer.context import DESCRIPTOR_SIZE, PROBE_SIZE, descriptor, probe
 from rein2_tiers.transfer.race import race_top
-from rein2_tiers.transfer.vec import ContextVecEnv
 
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 

@@ -1,4 +1,4 @@
-"""The conditioned top beyond CartPole (rein2_tiers.transfer.families): the family is the leaf env's.
+"""The conditioned top beyond CartPole (rein2_tiers.inner.families): the family is the leaf env's.
 
 The generalisation must not move a CartPole figure: a committed zero-shot score and a committed
 adaptation race are reproduced bit for bit from the committed top.
@@ -13,14 +13,14 @@ import pytest
 from conftest import ROOT
 from stable_baselines3 import PPO
 
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.inner.context import context_size, descriptor, probe
+from rein2_tiers.inner.families import family_of, solve_threshold
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import conditioned_env, family, leaf_of, load_transfer, resolve, score
-from rein2_tiers.transfer.context import context_size, descriptor, probe
-from rein2_tiers.transfer.families import family_of, solve_threshold
 from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS, _Confirmer
 from rein2_tiers.transfer.train import generate
-from rein2_tiers.transfer.vec import ContextVecEnv
 
 HELDOUT = ROOT / "benchmarks" / "results" / "transfer_heldout"
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"

@@ -10,7 +10,7 @@
 # W * effective_signs, linear in the features.
 # context probe: one open-loop probe episode on the child's env (torque +1 for 5 steps, then -1 for 5: 10
 # inner steps, charged); the 12 features are the two phases' observation changes over AcrobotFamily-v0's
-# default member's (rein2_tiers.transfer.families.ACROBOT_PROBE_SCALE).
+# default member's (rein2_tiers.inner.families.ACROBOT_PROBE_SCALE).
 context: probe
 probe_steps: 5
 # The Acrobot family's training members (rein2_tiers.inner.acrobot_family.acrobot_training_members): one

@@ -28,8 +28,8 @@ import torch
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, screening_env
+from rein2_tiers.inner.families import family_of
 from rein2_tiers.transfer.build import TransferConfig, leaf_of, score, weights_for
-from rein2_tiers.transfer.families import family_of
 from rein2_tiers.transfer.race import CONFIRM_SEEDS, RaceResult, continue_race, start_race
 
 if TYPE_CHECKING:

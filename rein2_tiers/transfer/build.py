@@ -19,15 +19,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from rein2_tiers.config import RunConfig
 from rein2_tiers.envs.children import LeafChild
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.evaluation.base import EvalJob
 from rein2_tiers.hierarchy import roots
+from rein2_tiers.inner.families import TaskFamily, family_of
 from rein2_tiers.learners.sb3 import build_model
-from rein2_tiers.transfer.families import TaskFamily, family_of
-from rein2_tiers.transfer.vec import ContextVecEnv
 from rein2_tiers.wiring import build_system, derived_seed
 
 if TYPE_CHECKING:

@@ -26,10 +26,10 @@ import gymnasium as gym
 from rein2_tiers.errors import ConfigError, Rein2Error
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.hierarchy import leaves
+from rein2_tiers.inner.families import bare_id, check_kwargs, family_of
 from rein2_tiers.training.export import save_agent
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import family, task_config
-from rein2_tiers.transfer.families import bare_id, check_kwargs, family_of
 from rein2_tiers.transfer.top_file import TopFile, read_top
 from rein2_tiers.wiring import build_system
 

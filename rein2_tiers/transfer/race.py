@@ -1,6 +1,6 @@
 """The factory side of the race on a new task: inner steps to a first agent confirmed a solver.
 
-A solver scores >= the leaf env's ``reward_threshold`` (``transfer.families.solve_threshold``:
+A solver scores >= the leaf env's ``reward_threshold`` (``inner.families.solve_threshold``:
 CartPole 475, Acrobot -100) on 100 fresh episodes.
 
 ``race_top`` gives one top (trained, untrained, or the plain two-tier meta-learner: context
@@ -29,11 +29,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.evaluation import Backend
+from rein2_tiers.inner.families import solve_threshold
 from rein2_tiers.transfer.build import TransferConfig, build_top, conditioned_env, leaf_of, score, weights_for
-from rein2_tiers.transfer.families import solve_threshold
-from rein2_tiers.transfer.vec import ContextVecEnv
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm

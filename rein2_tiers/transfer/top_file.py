@@ -22,9 +22,9 @@ import numpy as np
 import torch
 
 from rein2_tiers.errors import AgentFileError, ConfigError, one_line
+from rein2_tiers.inner.context import context_size
 from rein2_tiers.prepared import detect_algo, read_data
 from rein2_tiers.transfer.build import TransferConfig, load_transfer
-from rein2_tiers.transfer.context import context_size
 
 FORMAT = "rein2-conditioned-top"
 VERSION = 1

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.transfer.build import (
     TransferConfig,
@@ -26,7 +27,6 @@ from rein2_tiers.transfer.build import (
     resolve,
     weights_for,
 )
-from rein2_tiers.transfer.vec import ContextVecEnv
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
