@@ -22,6 +22,7 @@ from pydantic import ValidationError
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from rein2_tiers.config import RunConfig
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, one_line
 from rein2_tiers.run_context import RunContext
@@ -98,8 +99,20 @@ def log_files(run_dir: Path, agents: list[str]) -> dict[str, Path]:
 
 
 def _vec_copies(models: dict[str, BaseAlgorithm]) -> dict[str, OuterVecEnv]:
-    """The agents that train on ``n_envs`` copies of their outer env (copy 0 is in ``outer_envs``)."""
-    return {a: env for a, m in models.items() if isinstance(env := m.get_env(), OuterVecEnv)}
+    """The agents that train on copies of their outer env (``n_envs``, or a conditioned top's tasks;
+    copy 0 is in ``outer_envs``)."""
+    out = {}
+    for agent, model in models.items():
+        env = model.get_env()
+        env = env.venv if isinstance(env, ContextVecEnv) else env
+        if isinstance(env, OuterVecEnv):
+            out[agent] = env
+    return out
+
+
+def _contexts(models: dict[str, BaseAlgorithm]) -> dict[str, ContextVecEnv]:
+    """The conditioned tops: agents that see their copies through each task's context."""
+    return {a: env for a, m in models.items() if isinstance(env := m.get_env(), ContextVecEnv)}
 
 
 def save_run_checkpoint(ctx: RunContext) -> None:
@@ -125,6 +138,7 @@ def save_run_checkpoint(ctx: RunContext) -> None:
         "agents": {a: system.learners[a].training_state() for a in models},
         "envs": {n: env.get_state() for n, env in system.outer_envs.items()},
         "vec_envs": {a: [e.get_state() for e in v.envs] for a, v in _vec_copies(models).items()},
+        "contexts": {a: c.get_state() for a, c in _contexts(models).items()},
         "factory": _without_outer(factory.get_state()) if factory is not None else None,
         "subsets": {f"{p}/{c}": s.indices for (p, c), s in system.subsets.items()},
         "trackers": {leaf: t.state() for leaf, t in trackers.items()},
@@ -224,6 +238,10 @@ def _restore(ctx: RunContext) -> dict[str, Any]:
             for env, saved_env in zip(venv.envs, saved_copies, strict=True):
                 env.reset()
                 env.set_state(saved_env)
+        for agent, context in _contexts(models).items():
+            if agent not in state.get("contexts", {}):
+                raise CheckpointError(f"checkpoint in {folder} holds no contexts of {agent!r}")
+            context.set_state(state["contexts"][agent])
     for leaf, tracker in trackers.items():
         tracker.load_state(state["trackers"][leaf], state["best"].get(leaf))
     if state.get("rng") is not None:

@@ -19,7 +19,9 @@ import numpy as np
 
 from rein2_tiers import registry
 from rein2_tiers.config import RunConfig, load_config
+from rein2_tiers.config.context import ContextConfig
 from rein2_tiers.envs.children import Child, LeafChild, MetaChild
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
@@ -27,6 +29,7 @@ from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.evaluation import Backend, make_backend, screening_env
 from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
+from rein2_tiers.inner.families import family_of, resolve_member
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
 from rein2_tiers.strategies import EdgeSubset, edge_subsets, input_scales, make_strategy, strategy_size
 
@@ -100,7 +103,7 @@ def build_system(
                     cfg.evaluation.batch_rollouts,
                 )
                 system.outer_envs[node] = env
-            system.learners[node] = SB3Learner(_build_model(graph, node, _model_env(system, env), seed))
+            system.learners[node] = SB3Learner(_build_model(graph, node, _model_env(system, node, env), seed))
     return system
 
 
@@ -108,15 +111,45 @@ def _seed_name(graph: nx.DiGraph, node: str) -> str:
     return graph.nodes[node]["config"].seed_name or node
 
 
-def _model_env(system: System, env: gym.Env) -> gym.Env | OuterVecEnv:
-    """What a node's SB3 model steps: its env, or for a meta-learner ``train.n_envs`` copies of it."""
+def _model_env(system: System, node: str, env: gym.Env) -> gym.Env | OuterVecEnv | ContextVecEnv:
+    """What a node's SB3 model steps: its env, or for a meta-learner ``train.n_envs`` copies of it,
+    or for a conditioned top one copy per member seen through the task's context."""
+    context = system.graph.nodes[node]["config"].context
+    if context is not None and isinstance(env, OuterEnv):
+        return _conditioned_env(system, node, env, context)
     n_envs = system.cfg.train.n_envs  # > 1 only in two tiers (build_graph checks it)
     if n_envs == 1 or not isinstance(env, OuterEnv):
         return env
     return OuterVecEnv.copies(env, n_envs)
 
 
-def _build_model(graph: nx.DiGraph, node: str, env: gym.Env | OuterVecEnv, seed: int) -> BaseAlgorithm:
+def _conditioned_env(system: System, node: str, env: OuterEnv, context: ContextConfig) -> ContextVecEnv:
+    """``env`` (task 0) and a copy per further member, each copy's leaf on its member's kwargs."""
+    (leaf,) = children(system.graph, node)  # build_graph checks: one leaf
+    template = system.graph.nodes[leaf]["config"].env
+    family = family_of(template.id)
+    where = f"{system.graph.nodes[node]['path']}.context.members"
+    tasks = [resolve_member(family, m, where) for m in context.members]
+    copies = [env, *(env.copy() for _ in tasks[1:])]
+    for outer, kwargs in zip(copies, tasks, strict=True):
+        child = outer.children[0]
+        assert isinstance(child, LeafChild)
+        task_env = template.model_copy(update={"kwargs": kwargs})
+        child.env = screening_env(task_env, system.cfg.evaluation.screen_max_steps)
+    own = [kwargs == template.kwargs for kwargs in tasks]
+    return ContextVecEnv(
+        OuterVecEnv(copies),
+        tasks,
+        context.mode,
+        env_id=family.env_id,
+        probe_steps=context.probe_steps,
+        own=own,
+    )
+
+
+def _build_model(
+    graph: nx.DiGraph, node: str, env: gym.Env | OuterVecEnv | ContextVecEnv, seed: int
+) -> BaseAlgorithm:
     """The node's SB3 model; an algorithm that cannot act in the env's action space is a config error.
 
     Meta-learners always act in a Box (weights), so e.g. a DQN meta-learner or a SAC leaf on

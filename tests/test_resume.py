@@ -90,11 +90,18 @@ def _factory() -> dict[str, Any]:
     return data
 
 
+def _conditioned() -> dict[str, Any]:
+    from test_conditioned_train import tiny_conditioned
+
+    return tiny_conditioned()  # a conditioned top: 3 tasks, probes, checkpoints every 12 meta-steps
+
+
 CASES = {  # name: (config, kill after the checkpoint of this meta-step, learning nodes)
     "ppo": (_ppo, 8, ["meta"]),
     "a2c": (_a2c, 8, ["meta"]),
     "ppo_n_envs_2": (_n_envs, 16, ["meta"]),
     "factory_three_tier": (_factory, 8, ["top", "mid_ppo", "mid_a2c"]),
+    "conditioned_top": (_conditioned, 12, ["meta"]),
 }
 
 

@@ -128,7 +128,7 @@ def test_bad_members_and_configs_are_one_line(tmp_path) -> None:
     with pytest.raises(ConfigError, match="unknown member 'nope'"):
         resolve("nope")
     bad = tmp_path / "bad.yaml"
-    bad.write_text(PROBE_YAML.read_text().replace("context: probe", "context: telepathy"))
+    bad.write_text(PROBE_YAML.read_text().replace("mode: probe", "mode: telepathy"))
     with pytest.raises(ConfigError, match="context"):
         load_transfer(bad)
 

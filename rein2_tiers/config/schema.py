@@ -14,6 +14,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from rein2_tiers.config.context import ContextConfig
+
 LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
 """An SB3 logger output format."""
 
@@ -233,6 +235,11 @@ class NodeConfig(_Frozen):
     )
     reference: ReferenceScores | None = Field(
         default=None, description="leaves only: override the built-in normalisation scores"
+    )
+    context: ContextConfig | None = Field(
+        default=None,
+        description="a meta-learner over one leaf only: a conditioned top, trained on one copy of its "
+        "outer env per family member and observing each through the task's context",
     )
 
 

@@ -37,9 +37,12 @@ class ContextVecEnv(VecEnvWrapper):
         *,
         env_id: str = "CartPoleFamily-v0",
         probe_steps: int = 5,
+        own: Sequence[bool] | None = None,
     ) -> None:
         if len(tasks) != venv.num_envs:
             raise ValueError(f"{len(tasks)} tasks for {venv.num_envs} outer envs")
+        self.own = list(own) if own is not None else [True] * len(tasks)
+        """Per copy: its task is the leaf's own env (only those agents go to the best-agent tracker)."""
         size = context_size(mode, env_id)
         space = gym.spaces.Box(-CONTEXT_BOUND, CONTEXT_BOUND, (size,), np.float32)
         super().__init__(venv, observation_space=space)
@@ -63,6 +66,19 @@ class ContextVecEnv(VecEnvWrapper):
         self.pending[i] += steps
         return np.sign(features) if self.mode == "probe_sign" else features
 
+    def get_state(self) -> dict[str, Any]:
+        """What a checkpoint needs besides the copies' own states: the probe RNG, contexts, pending steps."""
+        return {
+            "rng": self.rng.bit_generator.state,
+            "contexts": self.contexts.copy(),
+            "pending": self.pending.copy(),
+        }
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        self.rng.bit_generator.state = state["rng"]
+        self.contexts[:] = state["contexts"]
+        self.pending[:] = state["pending"]
+
     def reset(self) -> np.ndarray:
         self.venv.reset()
         for i in range(self.num_envs):
@@ -73,6 +89,7 @@ class ContextVecEnv(VecEnvWrapper):
         _, rewards, dones, infos = self.venv.step_wait()
         for i, info in enumerate(infos):
             info["probe_steps"] = int(self.pending[i])
+            info["own_task"] = self.own[i]
             info["inner_steps"] = int(info["inner_steps"]) + int(self.pending[i])
             self.pending[i] = 0
             if dones[i]:

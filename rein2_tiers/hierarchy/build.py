@@ -59,6 +59,9 @@ def build_graph(cfg: RunConfig | HierarchyConfig) -> nx.DiGraph:
         raise ConfigError("train.n_envs", "n_envs > 1 needs two tiers (one meta-learner, only leaves below)")
     if isinstance(cfg, RunConfig):
         _check_frozen(graph, cfg.train.frozen)
+    for meta in meta_learners:
+        if graph.nodes[meta]["config"].context is not None:
+            _check_context(graph, meta, meta_learners, cfg.train.n_envs if isinstance(cfg, RunConfig) else 1)
     if isinstance(cfg, RunConfig) and not registry.is_registered("backend", cfg.evaluation.backend):
         known = ", ".join(registry.names("backend"))
         raise ConfigError("evaluation.backend", f"unknown backend {cfg.evaluation.backend!r}; known: {known}")
@@ -73,6 +76,26 @@ def _check_frozen(graph: nx.DiGraph, frozen: list[str]) -> None:
         raise ConfigError("train.frozen", f"{unknown} are not agents of the factory; agents: {agents}")
     if frozen and set(agents) <= set(frozen):
         raise ConfigError("train.frozen", f"every agent ({agents}) is frozen: nothing would learn")
+
+
+def _check_context(graph: nx.DiGraph, node: str, meta_learners: list[str], n_envs: int) -> None:
+    """A conditioned top: the only meta-learner, over one leaf of a task family, members of that family."""
+    from rein2_tiers.inner.families import family_of, resolve_member
+
+    cfg, path = graph.nodes[node]["config"], f"{graph.nodes[node]['path']}.context"
+    kids = list(graph.successors(node))
+    if len(meta_learners) != 1 or len(kids) != 1 or graph.out_degree(kids[0]) > 0:
+        raise ConfigError(path, "a conditioned top is the only meta-learner, over exactly one leaf")
+    if n_envs != 1:
+        raise ConfigError("train.n_envs", "a conditioned top's copies are its members: n_envs must be 1")
+    leaf = graph.nodes[kids[0]]["config"]
+    try:
+        family = family_of(leaf.env.id)
+    except ConfigError as err:
+        raise ConfigError(path, err.message) from None
+    for i, member in enumerate(cfg.context.members):
+        kwargs = resolve_member(family, member, f"{path}.members[{i}]")
+        _check_env_make(family.env_id, kwargs, f"{path}.members[{i}]")
 
 
 def _check_acyclic(graph: nx.DiGraph) -> None:

@@ -141,6 +141,22 @@ def solve_threshold(env_id: str) -> float:
     return float(threshold)
 
 
+def resolve_member(family: TaskFamily, member: str | Mapping[str, Any], where: str) -> dict[str, Any]:
+    """A member's env kwargs (a name of ``family``'s, or kwargs its descriptor describes); errors name
+    ``where``."""
+    if isinstance(member, str):
+        named = family.named()
+        if member not in named:
+            known = ", ".join(named)
+            raise ConfigError(where, f"unknown member {member!r} of {family.env_id}; known: {known}")
+        return dict(named[member])
+    try:
+        check_kwargs(family, member)
+    except ConfigError as err:
+        raise ConfigError(where, err.message) from None
+    return dict(member)
+
+
 def check_kwargs(family: TaskFamily, kwargs: Mapping[str, Any]) -> None:
     """A ``ConfigError`` for kwargs the family's descriptor cannot describe."""
     unknown = set(kwargs) - family.kwarg_names
@@ -156,5 +172,6 @@ __all__ = [
     "bare_id",
     "check_kwargs",
     "family_of",
+    "resolve_member",
     "solve_threshold",
 ]

@@ -106,7 +106,8 @@ class MetaStepLog:
             for leaf in infos[0]["generated"]:
                 tracker = self.trackers[leaf]
                 for info in infos:
-                    tracker.offer(self.backend, info["generated"][leaf], info["scores"][leaf])
+                    if info.get("own_task", True):  # a conditioned top's other tasks are not this leaf's
+                        tracker.offer(self.backend, info["generated"][leaf], info["scores"][leaf])
                     self.node_steps[leaf] += int(info["child_steps"][leaf])
                 row[f"{leaf}/score"] = float(np.mean([info["scores"][leaf] for info in infos]))
                 row[f"{leaf}/best"] = tracker.best_score

@@ -277,6 +277,14 @@ class OuterState(_Strict):
     weights: dict[str, ArrayRef]
 
 
+class ContextState(_Strict):
+    """``ContextVecEnv.get_state()``: a conditioned top's probe RNG, its copies' contexts, steps to charge."""
+
+    rng: BitGenerator
+    contexts: ArrayRef
+    pending: ArrayRef
+
+
 class FactoryState(_Strict):
     """``FactoryEnv.get_state()`` without its outer envs (saved once, under ``envs``)."""
 
@@ -341,6 +349,7 @@ class TrainerState(_Strict):
     agents: dict[str, AgentState]
     envs: dict[str, OuterState]
     vec_envs: dict[str, list[OuterState]] = Field(default_factory=dict)
+    contexts: dict[str, ContextState] = Field(default_factory=dict)
     factory: FactoryState | None
     subsets: dict[str, ArrayRef]
     trackers: dict[str, TrackerState]

@@ -1,9 +1,11 @@
 """A conditioned top's config and its live parts: per-task outer envs, the top, generated agents.
 
-The YAML (``configs/transfer/factory_conditioned_*.yaml``) is a two-tier REIN-2 config (``run``: a
-meta-learner writing every weight of a linear Q-net, ``action_mode: absolute``) plus what makes it a
-conditioned top over a family: ``context`` (``descriptor`` or ``probe``) and the training
-``members``. Task i's outer env is the template with the leaf's env kwargs replaced by member i's.
+The YAML (``configs/transfer/factory_conditioned_*.yaml``) is an ordinary two-tier run config (a
+meta-learner writing every weight of a linear Q-net, ``action_mode: absolute``) whose meta-learner has
+a ``context`` (``descriptor`` or ``probe``, and the training ``members``): ``rein2 train`` trains it.
+:class:`TransferConfig` is the view the race and ``rein2 generate`` read: the template without the
+context, the context and the members. Task i's outer env is the template with the leaf's env kwargs
+replaced by member i's.
 """
 
 from __future__ import annotations
@@ -14,15 +16,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from rein2_tiers.config import RunConfig
+from rein2_tiers.config import RunConfig, load_config
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
-from rein2_tiers.errors import ConfigError, one_line
+from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.evaluation.base import EvalJob
 from rein2_tiers.hierarchy import roots
@@ -52,16 +53,25 @@ class TransferConfig(BaseModel):
 
 
 def load_transfer(path: str | Path) -> TransferConfig:
-    """A transfer config from YAML, every problem as one ``ConfigError`` line."""
-    try:
-        data = yaml.safe_load(Path(path).read_text())
-        return TransferConfig.model_validate(data)
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(str(path), one_line(str(err))) from None
-    except ValidationError as err:
-        first = err.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        raise ConfigError(where, first["msg"]) from None
+    """The conditioned top of a run config YAML (:func:`transfer_view`), every problem one ``ConfigError``."""
+    return transfer_view(load_config(path))
+
+
+def transfer_view(run: RunConfig) -> TransferConfig:
+    """A conditioned top's run config as the race reads it: the template (its meta-learner's
+    ``context`` removed), the context and the members."""
+    data = run.model_dump()
+    metas = [n for n in data["hierarchy"]["nodes"] if n["env"] is None]
+    if len(metas) != 1 or metas[0]["context"] is None:
+        raise ConfigError("hierarchy.nodes", "not a conditioned top: its one meta-learner has no context")
+    context = metas[0]["context"]
+    metas[0]["context"] = None
+    return TransferConfig(
+        run=RunConfig.model_validate(data),
+        context=context["mode"],
+        probe_steps=context["probe_steps"],
+        members=context["members"],
+    )
 
 
 def leaf_env_id(run: RunConfig) -> str:
@@ -184,5 +194,6 @@ __all__ = [
     "score",
     "task_config",
     "task_envs",
+    "transfer_view",
     "weights_for",
 ]

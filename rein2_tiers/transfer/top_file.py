@@ -6,9 +6,10 @@ without unpickling (``json``; ``numpy.load(allow_pickle=False)``), so a top from
 run code. The optimizer state is kept so that a top that keeps learning on a new task (the race's
 repair) continues exactly as the SB3 zip it came from would.
 
-``read_top`` accepts the name of a bundled top (``rein2_tiers/tops/<name>/``), a top directory, or
-a top zip of ``benchmarks/transfer_study.py`` (``<dir>/models/seed<S>.zip``, whose record
-``<dir>/seed<S>.json`` names its config); ``write_top`` writes a top directory.
+``read_top`` accepts the name of a bundled top (``rein2_tiers/tops/<name>/``), a top directory, the
+run directory of a conditioned top trained by ``rein2 train``, or a top zip of
+``benchmarks/transfer_study.py`` (``<dir>/models/seed<S>.zip``, whose record ``<dir>/seed<S>.json``
+names its config); ``write_top`` writes a top directory.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ import torch
 from rein2_tiers.errors import AgentFileError, ConfigError, one_line
 from rein2_tiers.inner.context import context_size
 from rein2_tiers.prepared import detect_algo, read_data
-from rein2_tiers.transfer.build import TransferConfig, load_transfer
+from rein2_tiers.resume_config import saved_config
+from rein2_tiers.transfer.build import TransferConfig, load_transfer, transfer_view
 
 FORMAT = "rein2-conditioned-top"
 VERSION = 1
@@ -55,6 +57,8 @@ def bundled_names() -> list[str]:
 def read_top(ref: str | Path) -> TopFile:
     """The top named by ``ref``: a bundled name, a top directory or a transfer-study top zip."""
     path = Path(ref)
+    if path.is_dir() and (path / "config.json").is_file():
+        return _read_run(path)
     if path.is_dir():
         return _read_dir(path, str(path))
     if path.is_file():
@@ -82,6 +86,28 @@ def _read_dir(path: Path, name: str) -> TopFile:
     except (OSError, ValueError, KeyError, TypeError) as err:
         raise AgentFileError(one_line(f"{path} is not a readable top: {type(err).__name__}: {err}")) from None
     return TopFile(name, cfg, parameters, dict(meta.get("record", {})))
+
+
+def _read_run(run_dir: Path) -> TopFile:
+    """A conditioned top trained by ``rein2 train``: its run's ``config.json`` and ``models/<top>.zip``."""
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    run = saved_config(run_dir)
+    assert run is not None  # read_top checked that config.json exists
+    cfg = transfer_view(run)
+    top = next(n.id for n in run.hierarchy.nodes if n.env is None)
+    model = run_dir / "models" / f"{top}.zip"
+    if not (run_dir / "result.json").is_file() or not model.is_file():
+        raise AgentFileError(f"{run_dir} is not a finished run: no result.json or models/{top}.zip")
+    read_data(model)  # an SB3 zip (plain JSON; nothing unpickled)
+    try:
+        _, params, _ = load_from_zip_file(model, load_data=False, device="cpu")
+    except Exception as err:  # torch's weights-only unpickler raises many kinds
+        raise AgentFileError(one_line(f"the tensors of {model} do not load: {err}")) from None
+    result = json.loads((run_dir / "result.json").read_text())
+    record = {"seed": run.seed, "meta_steps": result.get("meta_steps"), "source": str(run_dir)}
+    record["pretrain_inner_steps"] = result.get("inner_steps")
+    return TopFile(run_dir.name, cfg, params, record)  # type: ignore[arg-type]
 
 
 def _read_zip(path: Path) -> TopFile:
