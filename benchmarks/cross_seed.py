@@ -1,8 +1,8 @@
 """Cross-seed transfer: does a top's action name the same agent when the leaf is built from another seed?
 
-A top (the meta-learner of a two-tier config, run as an unconditioned top on its one task) is
-trained with seed A; its deterministic action then generates an agent for leaves built with seed A
-and with seeds B (other initial networks, other RBV subsets), each scored on 100 fresh episodes.
+A top (the meta-learner of a two-tier config) is trained with seed A, as ``rein2 train`` trains it;
+its deterministic action then generates an agent for leaves built with seed A and with seeds B
+(other initial networks, other RBV subsets), each scored on 100 fresh episodes.
 With the linear leaf written whole in absolute mode the agent is the same on every seed; with the
 paper's formulation (a random 1 % of a [64, 64] net, offsets) the same action is a different agent.
 
@@ -18,7 +18,9 @@ for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse
+import csv
 import json
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -28,9 +30,9 @@ import torch
 
 from rein2_tiers.config import load_config
 from rein2_tiers.evaluation import make_backend
-from rein2_tiers.transfer.build import TransferConfig, leaf_of, score
+from rein2_tiers.run import train
+from rein2_tiers.transfer.build import TransferConfig, generate_zero_shot, leaf_of, run_config, score
 from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS
-from rein2_tiers.transfer.train import generate, train_top
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -42,21 +44,24 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--out", default="benchmarks/results/cross_seed")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    run = load_config(args.config)
-    cfg = TransferConfig(run=run, context="zeros", members=[{}])
+    run_cfg = load_config(args.config)
+    cfg = TransferConfig(run=run_cfg, context="zeros", members=[{}])
     backend = make_backend("vector")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for a in args.train_seeds:
-        path = out / f"{run.name}_train{a}.json"
+        path = out / f"{run_cfg.name}_train{a}.json"
         if path.exists():
             print(path.read_text())
             continue
         start = time.time()
-        model, record = train_top(cfg, a, args.meta_steps, backend)
+        with tempfile.TemporaryDirectory() as runs:  # rein2 train's run of the config with seed A
+            run = train(run_config(cfg, a, args.meta_steps), out_dir=runs)
+            last = list(csv.DictReader((run.run_dir / "meta_steps" / "progress.csv").open()))[-1]
+        model = run.models[next(n.id for n in run_cfg.hierarchy.nodes if n.env is None)]
         rows: dict[str, float] = {}
         for b in [a, *args.test_seeds]:
-            weights, _, env = generate(cfg, model, {}, b, backend)
+            weights, _, env = generate_zero_shot(cfg, model, {}, b, backend)
             rng = np.random.default_rng([a, b, 0xC5])
             mean, _ = score(backend, leaf_of(env), weights, rng.integers(*CONFIRM_SEEDS, CONFIRM_EPISODES))
             rows[str(b)] = mean
@@ -64,8 +69,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             "config": args.config,
             "train_seed": a,
             "meta_steps": args.meta_steps,
-            "pretrain_inner_steps": record.inner_steps,
-            "last_generated_mean": record.rows[-1]["mean"],
+            "pretrain_inner_steps": run.inner_steps,
+            "last_generated_mean": float(last[f"{leaf_of(env).node}/score"]),
             "score_100_by_leaf_seed": rows,
             "same_seed": rows[str(a)],
             "other_seeds_mean": float(np.mean([rows[str(b)] for b in args.test_seeds])),

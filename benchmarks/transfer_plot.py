@@ -37,7 +37,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         for i, path in enumerate(sorted((args.root / variant).glob("seed*.csv"))):
             rows = list(csv.DictReader(path.open()))
             x = np.array([float(r["inner_steps"]) for r in rows])[9:] / 1e6
-            y = np.convolve([float(r["mean"]) for r in rows], np.ones(10) / 10, mode="valid")  # trailing 10
+            score = "inner/score" if "inner/score" in rows[0] else "mean"  # a run's CSV, or an older record
+            y = np.convolve([float(r[score]) for r in rows], np.ones(10) / 10, mode="valid")  # trailing 10
             ax.plot(x, y, color=colour, alpha=0.7, label=variant if i == 0 else None)
     ax.axhline(args.threshold, color="grey", ls=":", lw=1)
     ax.set_xlabel("pre-training inner steps (millions, probes included)")

@@ -2,14 +2,15 @@
 
 Per seed S: the top (``configs/transfer/factory_conditioned_<context>.yaml``, optionally varied with
 ``--top-arch`` / ``--log-std`` / ``--lr-k``) trains ``--meta-steps`` meta-steps (summed over the
-training members) with seed S; then, for each member (held-out and training), its deterministic
+training members) with seed S, as ``rein2 train`` trains it (``rein2_tiers.run.train``); then, for
+each member (held-out and training), its deterministic
 action on that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
 cross-seed), scored on 100 fresh episodes. The family (its members, its solve threshold) is the
 template leaf's env's (``rein2_tiers.inner.families``: CartPoleFamily-v0, AcrobotFamily-v0).
 Results, per trial, under ``--out/<variant>/``:
 ``seed<S>.json`` (scores, pre-training inner steps, seconds), ``seed<S>.csv`` (the training curve:
-meta-steps, inner steps, each task's generated-agent score) and ``models/seed<S>.zip`` (the top,
-for ``benchmarks/transfer_race.py``). A finished trial is skipped.
+the run's ``meta_steps/progress.csv``: meta-steps, inner steps, the generated agents' mean score)
+and ``models/seed<S>.zip`` (the top, for ``benchmarks/transfer_race.py``). A finished trial is skipped.
 
     python benchmarks/transfer_study.py configs/transfer/factory_conditioned_probe.yaml --seeds 0 1 2 \\
         --meta-steps 1650 --out benchmarks/results/transfer_tune
@@ -23,7 +24,10 @@ for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse
+import csv
 import json
+import shutil
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -33,9 +37,17 @@ import numpy as np
 import torch
 
 from rein2_tiers.evaluation import make_backend
-from rein2_tiers.transfer.build import TransferConfig, family, leaf_of, load_transfer, score
+from rein2_tiers.run import train
+from rein2_tiers.transfer.build import (
+    TransferConfig,
+    family,
+    generate_zero_shot,
+    leaf_of,
+    load_transfer,
+    run_config,
+    score,
+)
 from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS
-from rein2_tiers.transfer.train import generate, train_top, write_rows
 
 CROSS_SEED = 1000
 
@@ -62,7 +74,7 @@ def zero_shot(cfg: TransferConfig, model: Any, seed: int, backend: Any) -> dict[
     groups = {"held_out": fam.heldout(), "training": fam.training()}
     for group, members in groups.items():
         for name, kwargs in members.items():
-            weights, cost, env = generate(cfg, model, kwargs, seed + CROSS_SEED, backend)
+            weights, cost, env = generate_zero_shot(cfg, model, kwargs, seed + CROSS_SEED, backend)
             rng = np.random.default_rng([seed, 0x25, len(out)])
             mean, _ = score(backend, leaf_of(env), weights, rng.integers(*CONFIRM_SEEDS, CONFIRM_EPISODES))
             out[name] = {"group": group, "score": mean, "probe_steps": cost}
@@ -97,9 +109,12 @@ def main(argv: Sequence[str] | None = None) -> None:
         if path.exists():
             continue
         start = time.time()
-        model, record = train_top(cfg, seed, args.meta_steps, backend)
-        write_rows(out / f"seed{seed}.csv", record.rows)
-        model.save(out / "models" / f"seed{seed}.zip")
+        with tempfile.TemporaryDirectory() as runs:  # rein2 train's run; its CSV and top are kept
+            run = train(run_config(cfg, seed, args.meta_steps), out_dir=runs)
+            shutil.copy(run.run_dir / "meta_steps" / "progress.csv", out / f"seed{seed}.csv")
+            shutil.copy(run.run_dir / "models" / "meta.zip", out / "models" / f"seed{seed}.zip")
+            last = list(csv.DictReader((run.run_dir / "meta_steps" / "progress.csv").open()))[-1]
+        model = run.models["meta"]
         members = zero_shot(cfg, model, seed, backend)
         held = [m["score"] for m in members.values() if m["group"] == "held_out"]
         result = {
@@ -113,8 +128,8 @@ def main(argv: Sequence[str] | None = None) -> None:
                 "context": args.context,
             },
             "meta_steps": args.meta_steps,
-            "pretrain_inner_steps": record.inner_steps,
-            "train_last_mean": record.rows[-1]["mean"],
+            "pretrain_inner_steps": run.inner_steps,
+            "train_last_mean": float(last["inner/score"]),
             "held_out_mean": float(np.mean(held)),
             "held_out_solved": int(sum(s >= threshold for s in held)),
             "threshold": threshold,

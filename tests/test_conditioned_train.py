@@ -76,3 +76,28 @@ def test_a_bad_context_is_one_config_error(edit: Any, needle: str) -> None:
     edit(data)
     with pytest.raises(ConfigError, match=needle):
         build_graph(parse_config(data))
+
+
+def test_transfer_study_trains_its_top_through_rein2_train(tmp_path: Path) -> None:
+    from conftest import bench_script
+
+    study = bench_script("transfer_study")
+    study.main(
+        [str(PROBE), "--seeds", "0", "--meta-steps", "22", "--variant", "probe", "--out", str(tmp_path)]
+    )
+    out = tmp_path / "probe"
+    record = json.loads((out / "seed0.json").read_text())
+    rows = meta_rows_of(out / "seed0.csv")
+    assert [int(r["meta_step"]) for r in rows] == [11, 22] and int(rows[-1]["inner_steps"]) == record[
+        "pretrain_inner_steps"
+    ]
+    assert record["meta_steps"] == 22 and record["held_out_n"] == 8 and len(record["members"]) == 19
+    top = PPO.load(out / "models" / "seed0.zip", device="cpu")
+    assert top.num_timesteps == 22 and top.observation_space.shape == (PROBE_SIZE,)
+
+
+def meta_rows_of(path: Path) -> list[dict[str, str]]:
+    import csv
+
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))

@@ -19,8 +19,8 @@ from rein2_tiers.inner.context import context_size, descriptor, probe
 from rein2_tiers.inner.families import family_of, solve_threshold
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import conditioned_env, family, leaf_of, load_transfer, resolve, score
+from rein2_tiers.transfer.build import generate_zero_shot as generate
 from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS, _Confirmer
-from rein2_tiers.transfer.train import generate
 
 HELDOUT = ROOT / "benchmarks" / "results" / "transfer_heldout"
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"

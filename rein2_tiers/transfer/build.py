@@ -74,6 +74,42 @@ def transfer_view(run: RunConfig) -> TransferConfig:
     )
 
 
+def run_config(cfg: TransferConfig, seed: int, meta_steps: int) -> RunConfig:
+    """The run config ``rein2 train`` trains ``cfg``'s top with: the template, its meta-learner's
+    context (none for ``zeros``: the plain two-tier top on its one task), ``seed``, ``meta_steps``.
+
+    PPO's minibatch is the whole rollout (``n_steps`` x the members), as :func:`build_top` sets it.
+    """
+    data = cfg.run.model_dump()
+    (meta,) = [n for n in data["hierarchy"]["nodes"] if n["env"] is None]
+    if cfg.context != "zeros":
+        meta["context"] = {"mode": cfg.context, "probe_steps": cfg.probe_steps, "members": cfg.members}
+        if meta["learner"]["algo"] == "ppo":
+            kwargs = meta["learner"]["kwargs"]
+            kwargs["batch_size"] = int(kwargs.get("n_steps", 2048)) * len(cfg.members)
+    data["seed"] = seed
+    data["train"].update(meta_steps=meta_steps, progress_bar=False, log_formats=["csv"])
+    return RunConfig.model_validate(data)
+
+
+def generate_zero_shot(
+    cfg: TransferConfig, model: BaseAlgorithm, kwargs: Mapping[str, Any], seed: int, backend: Backend
+) -> tuple[np.ndarray, int, ContextVecEnv | OuterVecEnv]:
+    """Zero-shot: the agent the top names for task ``kwargs`` (leaf built with ``seed``).
+
+    Returns the leaf's weights, the inner steps its context cost (the probe; 0 for a descriptor)
+    and the single-task env (whose leaf scores the agent).
+    """
+    env = conditioned_env(cfg, [dict(kwargs)], seed, backend)
+    env.seed(seed)
+    obs = env.reset()
+    cost = int(env.pending.sum()) if isinstance(env, ContextVecEnv) else 0
+    if isinstance(env, ContextVecEnv):
+        env.pending[:] = 0
+    action, _ = model.predict(obs, deterministic=True)
+    return weights_for(env, action[0]), cost, env
+
+
 def leaf_env_id(run: RunConfig) -> str:
     """The template leaf's env id (it names the task family)."""
     leaves = [n for n in run.hierarchy.nodes if n.env is not None]
@@ -186,11 +222,13 @@ __all__ = [
     "build_top",
     "conditioned_env",
     "family",
+    "generate_zero_shot",
     "known_members",
     "leaf_env_id",
     "leaf_of",
     "load_transfer",
     "resolve",
+    "run_config",
     "score",
     "task_config",
     "task_envs",
