@@ -52,6 +52,9 @@ def test_rein2_train_trains_a_conditioned_top_in_a_run_directory(tmp_path: Path,
     out = tmp_path / "agent.zip"
     made = generate(run, {"force_sign": -1}, out=out, seed=1, budget=500)
     assert made.top == run.name and out.is_file() and made.inner_steps >= 10
+    assert cli.main(["export-top", str(run), "-o", str(tmp_path / "exported")]) == 0  # and export-top's
+    again = generate(tmp_path / "exported", {"force_sign": -1}, out=tmp_path / "b.zip", seed=1, budget=500)
+    assert (again.how, again.inner_steps, again.score) == (made.how, made.inner_steps, made.score)
 
 
 def test_the_converted_configs_are_run_configs_and_transfer_views() -> None:

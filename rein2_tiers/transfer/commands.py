@@ -18,10 +18,11 @@ def add_parsers(sub: Any) -> None:
         help="a prepared agent for a new task from a trained conditioned top",
         description="Probe TASK, let TOP generate an agent for it, adapt within --budget inner steps if "
         "the zero-shot agent fails its confirmation (100 fresh episodes), and save the agent as an SB3 "
-        "DQN zip. TOP: a bundled top (cartpole-family, acrobot-family), a directory written by "
-        "rein2 export-top, or a top zip of benchmarks/transfer_study.py.",
+        "DQN zip. TOP: a bundled top (cartpole-family, acrobot-family), the run directory of a "
+        "conditioned top trained by rein2 train, a directory written by rein2 export-top, or a top zip "
+        "of benchmarks/transfer_study.py.",
     )
-    p.add_argument("top", metavar="TOP")
+    p.add_argument("top", metavar="TOP", help="a bundled top's name, a run directory, a top directory or zip")
     p.add_argument(
         "--task", required=True, metavar="ENV_ID[:JSON]", help='e.g. CartPoleFamily-v0:{"length": 0.9}'
     )
@@ -32,9 +33,9 @@ def add_parsers(sub: Any) -> None:
     p = sub.add_parser(
         "export-top",
         help="write a trained conditioned top as plain files (top.json + top.npz, no pickle)",
-        description="Read a trained top (a benchmarks/transfer_study.py zip with its record, a top "
-        "directory or a bundled name) and write it as a top directory that rein2 generate loads "
-        "without unpickling.",
+        description="Read a trained top (a rein2 train run directory, a benchmarks/transfer_study.py "
+        "zip with its record, a top directory or a bundled name) and write it as a top directory "
+        "(top.json + top.npz) that rein2 generate loads without unpickling.",
     )
     p.add_argument("top", metavar="RUN_OR_ZIP")
     p.add_argument("-o", "--output", required=True, metavar="DIR")
