@@ -168,6 +168,7 @@ def test_export_top_writes_a_top_that_generate_reads(tmp_path: Path, capsys) -> 
 def test_the_bundled_acrobot_top_generates_for_its_family(tmp_path: Path) -> None:
     from stable_baselines3 import DQN
     from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
 
     from rein2_tiers.inner.acrobot_family import acrobot_heldout_members
 
@@ -178,5 +179,6 @@ def test_the_bundled_acrobot_top_generates_for_its_family(tmp_path: Path) -> Non
     assert result.env_id == "AcrobotFamily-v0" and result.threshold == -100.0
     assert result.solved == (result.score >= -100.0) and result.inner_steps <= result.budget
     model = DQN.load(tmp_path / "a.zip", device="cpu")
-    mean, _ = evaluate_policy(model, gym.make("AcrobotFamily-v0", **member), n_eval_episodes=3)
+    env = Monitor(gym.make("AcrobotFamily-v0", **member))  # evaluate_policy's own episode bookkeeping
+    mean, _ = evaluate_policy(model, env, n_eval_episodes=3)
     assert np.isfinite(mean) and model.action_space.n == 3
