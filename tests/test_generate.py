@@ -119,9 +119,18 @@ def _not_a_top(tmp_path: Path) -> str:
     return str(path)
 
 
+def _an_agent_zip(tmp_path: Path) -> str:
+    from stable_baselines3 import DQN
+
+    path = tmp_path / "dqn.zip"  # a real SB3 zip, but an agent, not a conditioned top
+    DQN("MlpPolicy", "CartPole-v1", buffer_size=1, device="cpu").save(path)
+    return str(path)
+
+
 BAD = {
     "unknown top name": (["no-such-top", "--task", "CartPoleFamily-v0"], "no top 'no-such-top'"),
     "a zip that is not a top": ([None, "--task", "CartPoleFamily-v0"], "not an SB3 model zip"),
+    "an SB3 zip that is not a top": (["<agent>", "--task", "CartPoleFamily-v0"], "is not a conditioned top"),
     "a task of another family": (
         ["cartpole-family", "--task", "AcrobotFamily-v0"],
         "generates for CartPoleFamily",
@@ -141,7 +150,9 @@ BAD = {
 @pytest.mark.parametrize("case", list(BAD))
 def test_bad_input_is_one_line_exit_2_and_nothing_written(case: str, tmp_path: Path, capsys) -> None:
     argv, needle = BAD[case]
-    argv = [_not_a_top(tmp_path) if a is None else a for a in argv]
+    argv = [
+        _not_a_top(tmp_path) if a is None else _an_agent_zip(tmp_path) if a == "<agent>" else a for a in argv
+    ]
     out = tmp_path / "agent.zip"
     before = set(tmp_path.iterdir())
     assert cli.main(["generate", *argv, "-o", str(out)]) == 2
