@@ -55,6 +55,10 @@ def test_rein2_train_trains_a_conditioned_top_in_a_run_directory(tmp_path: Path,
     assert cli.main(["export-top", str(run), "-o", str(tmp_path / "exported")]) == 0  # and export-top's
     again = generate(tmp_path / "exported", {"force_sign": -1}, out=tmp_path / "b.zip", seed=1, budget=500)
     assert (again.how, again.inner_steps, again.score) == (made.how, made.inner_steps, made.score)
+    zipped = generate(
+        run / "models" / "meta.zip", {"force_sign": -1}, out=tmp_path / "c.zip", seed=1, budget=500
+    )
+    assert (zipped.how, zipped.inner_steps, zipped.score) == (made.how, made.inner_steps, made.score)
 
 
 def test_the_converted_configs_are_run_configs_and_transfer_views() -> None:

@@ -9,6 +9,10 @@ reward is child i's score. All copies' agents are still scored in one backend ca
 A probe context is re-run whenever a copy (re)starts an outer episode, with an episode seed from
 this wrapper's own RNG; its steps are added to that copy's next ``info["inner_steps"]`` (and shown
 as ``info["probe_steps"]``), so every step the top's observations cost is charged.
+
+The wiring builds one for a meta-learner with a ``context`` (``config.context.ContextConfig``), and
+``rein2 train`` trains on it like any outer env; ``info["own_task"]`` marks the copies whose task is
+the leaf's own env, the only ones whose agents the leaf's best-agent tracker sees.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ run code. The optimizer state is kept so that a top that keeps learning on a new
 repair) continues exactly as the SB3 zip it came from would.
 
 ``read_top`` accepts the name of a bundled top (``rein2_tiers/tops/<name>/``), a top directory, the
-run directory of a conditioned top trained by ``rein2 train``, or a top zip of
+run directory of a conditioned top trained by ``rein2 train`` (or its ``models/<top>.zip``), or a top zip of
 ``benchmarks/transfer_study.py`` (``<dir>/models/seed<S>.zip``, whose record ``<dir>/seed<S>.json``
 names its config); ``write_top`` writes a top directory.
 """
@@ -88,15 +88,16 @@ def _read_dir(path: Path, name: str) -> TopFile:
     return TopFile(name, cfg, parameters, dict(meta.get("record", {})))
 
 
-def _read_run(run_dir: Path) -> TopFile:
-    """A conditioned top trained by ``rein2 train``: its run's ``config.json`` and ``models/<top>.zip``."""
+def _read_run(run_dir: Path, model: Path | None = None) -> TopFile:
+    """A conditioned top trained by ``rein2 train``: its run's ``config.json`` and ``models/<top>.zip``
+    (or ``model``, a zip of that run's models folder)."""
     from stable_baselines3.common.save_util import load_from_zip_file
 
     run = saved_config(run_dir)
-    assert run is not None  # read_top checked that config.json exists
+    assert run is not None  # the caller checked that config.json exists
     cfg = transfer_view(run)
     top = next(n.id for n in run.hierarchy.nodes if n.env is None)
-    model = run_dir / "models" / f"{top}.zip"
+    model = model or run_dir / "models" / f"{top}.zip"
     if not (run_dir / "result.json").is_file() or not model.is_file():
         raise AgentFileError(f"{run_dir} is not a finished run: no result.json or models/{top}.zip")
     read_data(model)  # an SB3 zip (plain JSON; nothing unpickled)
@@ -115,6 +116,8 @@ def _read_zip(path: Path) -> TopFile:
     from stable_baselines3.common.save_util import load_from_zip_file
 
     data = read_data(path)  # an SB3 zip (plain JSON; nothing unpickled)
+    if path.parent.name == "models" and (path.parent.parent / "config.json").is_file():
+        return _read_run(path.parent.parent, path)  # a rein2 train run's top zip
     record_path = path.parent.parent / f"{path.stem}.json"
     if not record_path.is_file():
         raise AgentFileError(
