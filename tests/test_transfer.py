@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from conftest import ROOT, bench_script
 
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.inner.context import DESCRIPTOR_SIZE, PROBE_SIZE, descriptor, probe
 from rein2_tiers.transfer.build import (
     TransferConfig,
     build_top,
@@ -22,9 +24,7 @@ from rein2_tiers.transfer.build import (
     task_envs,
     weights_for,
 )
-from rein2_tiers.transfer.context import DESCRIPTOR_SIZE, PROBE_SIZE, descriptor, probe
 from rein2_tiers.transfer.race import race_top
-from rein2_tiers.transfer.vec import ContextVecEnv
 
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 
@@ -128,7 +128,7 @@ def test_bad_members_and_configs_are_one_line(tmp_path) -> None:
     with pytest.raises(ConfigError, match="unknown member 'nope'"):
         resolve("nope")
     bad = tmp_path / "bad.yaml"
-    bad.write_text(PROBE_YAML.read_text().replace("context: probe", "context: telepathy"))
+    bad.write_text(PROBE_YAML.read_text().replace("mode: probe", "mode: telepathy"))
     with pytest.raises(ConfigError, match="context"):
         load_transfer(bad)
 

@@ -1,9 +1,11 @@
 """A conditioned top's config and its live parts: per-task outer envs, the top, generated agents.
 
-The YAML (``configs/transfer/factory_conditioned_*.yaml``) is a two-tier REIN-2 config (``run``: a
-meta-learner writing every weight of a linear Q-net, ``action_mode: absolute``) plus what makes it a
-conditioned top over a family: ``context`` (``descriptor`` or ``probe``) and the training
-``members``. Task i's outer env is the template with the leaf's env kwargs replaced by member i's.
+The YAML (``configs/transfer/factory_conditioned_*.yaml``) is an ordinary two-tier run config (a
+meta-learner writing every weight of a linear Q-net, ``action_mode: absolute``) whose meta-learner has
+a ``context`` (``descriptor`` or ``probe``, and the training ``members``): ``rein2 train`` trains it.
+:class:`TransferConfig` is the view the race and ``rein2 generate`` read: the template without the
+context, the context and the members. Task i's outer env is the template with the leaf's env kwargs
+replaced by member i's.
 """
 
 from __future__ import annotations
@@ -14,20 +16,19 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from rein2_tiers.config import RunConfig
+from rein2_tiers.config import RunConfig, load_config
 from rein2_tiers.envs.children import LeafChild
+from rein2_tiers.envs.context_vec import ContextVecEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
-from rein2_tiers.errors import ConfigError, one_line
+from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.evaluation.base import EvalJob
 from rein2_tiers.hierarchy import roots
+from rein2_tiers.inner.families import TaskFamily, family_of
 from rein2_tiers.learners.sb3 import build_model
-from rein2_tiers.transfer.families import TaskFamily, family_of
-from rein2_tiers.transfer.vec import ContextVecEnv
 from rein2_tiers.wiring import build_system, derived_seed
 
 if TYPE_CHECKING:
@@ -52,16 +53,61 @@ class TransferConfig(BaseModel):
 
 
 def load_transfer(path: str | Path) -> TransferConfig:
-    """A transfer config from YAML, every problem as one ``ConfigError`` line."""
-    try:
-        data = yaml.safe_load(Path(path).read_text())
-        return TransferConfig.model_validate(data)
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(str(path), one_line(str(err))) from None
-    except ValidationError as err:
-        first = err.errors()[0]
-        where = ".".join(str(p) for p in first["loc"])
-        raise ConfigError(where, first["msg"]) from None
+    """The conditioned top of a run config YAML (:func:`transfer_view`), every problem one ``ConfigError``."""
+    return transfer_view(load_config(path))
+
+
+def transfer_view(run: RunConfig) -> TransferConfig:
+    """A conditioned top's run config as the race reads it: the template (its meta-learner's
+    ``context`` removed), the context and the members."""
+    data = run.model_dump()
+    metas = [n for n in data["hierarchy"]["nodes"] if n["env"] is None]
+    if len(metas) != 1 or metas[0]["context"] is None:
+        raise ConfigError("hierarchy.nodes", "not a conditioned top: its one meta-learner has no context")
+    context = metas[0]["context"]
+    metas[0]["context"] = None
+    return TransferConfig(
+        run=RunConfig.model_validate(data),
+        context=context["mode"],
+        probe_steps=context["probe_steps"],
+        members=context["members"],
+    )
+
+
+def run_config(cfg: TransferConfig, seed: int, meta_steps: int) -> RunConfig:
+    """The run config ``rein2 train`` trains ``cfg``'s top with: the template, its meta-learner's
+    context (none for ``zeros``: the plain two-tier top on its one task), ``seed``, ``meta_steps``.
+
+    PPO's minibatch is the whole rollout (``n_steps`` x the members), as :func:`build_top` sets it.
+    """
+    data = cfg.run.model_dump()
+    (meta,) = [n for n in data["hierarchy"]["nodes"] if n["env"] is None]
+    if cfg.context != "zeros":
+        meta["context"] = {"mode": cfg.context, "probe_steps": cfg.probe_steps, "members": cfg.members}
+        if meta["learner"]["algo"] == "ppo":
+            kwargs = meta["learner"]["kwargs"]
+            kwargs["batch_size"] = int(kwargs.get("n_steps", 2048)) * len(cfg.members)
+    data["seed"] = seed
+    data["train"].update(meta_steps=meta_steps, progress_bar=False, log_formats=["csv"])
+    return RunConfig.model_validate(data)
+
+
+def generate_zero_shot(
+    cfg: TransferConfig, model: BaseAlgorithm, kwargs: Mapping[str, Any], seed: int, backend: Backend
+) -> tuple[np.ndarray, int, ContextVecEnv | OuterVecEnv]:
+    """Zero-shot: the agent the top names for task ``kwargs`` (leaf built with ``seed``).
+
+    Returns the leaf's weights, the inner steps its context cost (the probe; 0 for a descriptor)
+    and the single-task env (whose leaf scores the agent).
+    """
+    env = conditioned_env(cfg, [dict(kwargs)], seed, backend)
+    env.seed(seed)
+    obs = env.reset()
+    cost = int(env.pending.sum()) if isinstance(env, ContextVecEnv) else 0
+    if isinstance(env, ContextVecEnv):
+        env.pending[:] = 0
+    action, _ = model.predict(obs, deterministic=True)
+    return weights_for(env, action[0]), cost, env
 
 
 def leaf_env_id(run: RunConfig) -> str:
@@ -176,13 +222,16 @@ __all__ = [
     "build_top",
     "conditioned_env",
     "family",
+    "generate_zero_shot",
     "known_members",
     "leaf_env_id",
     "leaf_of",
     "load_transfer",
     "resolve",
+    "run_config",
     "score",
     "task_config",
     "task_envs",
+    "transfer_view",
     "weights_for",
 ]
