@@ -10,10 +10,13 @@ from __future__ import annotations
 
 import csv
 import os
+import re
 import shutil
 import subprocess
 import tempfile
+import tomllib
 from collections.abc import Sequence
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +41,30 @@ def pytest_configure(config: pytest.Config) -> None:
     os.environ["TMPDIR"] = folder
     os.environ["SB3_LOGDIR"] = os.path.join(folder, "sb3")  # SB3's configure(None) default folder
     tempfile.tempdir = folder
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    """The resolved versions of the main dependencies, first in the output (which build ran the tests)."""
+    return _dependency_versions()
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """``pytest -q`` (the README's command) shows no header: say the versions there too."""
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None and session.config.getoption("verbose") < 0:
+        reporter.write_line(_dependency_versions())
+
+
+def _dependency_versions() -> str:
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    found = []
+    for requirement in project["dependencies"]:
+        name = re.split(r"[\s<>=!~;\[(]", requirement, maxsplit=1)[0]
+        try:
+            found.append(f"{name} {version(name)}")
+        except PackageNotFoundError:
+            found.append(f"{name} (not installed)")
+    return "dependencies: " + ", ".join(found)
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:

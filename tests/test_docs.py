@@ -20,6 +20,25 @@ def test_config_reference_is_up_to_date() -> None:
     assert (ROOT / "docs" / "config.md").read_text() == render(), "run: python scripts/gen_config_docs.py"
 
 
+def test_config_reference_types_are_its_own_words() -> None:
+    """Types and bounds come from the annotations and Field() arguments, never pydantic's reprs."""
+    from rein2_tiers.config import schema
+
+    gen = runpy.run_path(str(ROOT / "scripts" / "gen_config_docs.py"))
+
+    def words(model: type, key: str) -> str:
+        field = model.model_fields[key]  # type: ignore[attr-defined]
+        return str(gen["type_words"](field.annotation, field.metadata))
+
+    assert words(schema.TrainConfig, "n_envs") == "int, in [1, 1024]"
+    assert words(schema.LearnerConfig, "net_arch") == "list of int, in [1, 16 384], or null"
+    assert words(schema.OuterConfig, "aggregate") == "one of: `mean`, `min`, `weighted`"
+    assert words(schema.ReferenceScores, "random") == "float, finite"
+    assert words(schema.StrategyConfig, "fraction") == "float, in (0, 1], or null"
+    text = gen["render"]()
+    assert not [w for w in ("Annotated", "FieldInfo", "Pydantic", "metadata=", "typing.") if w in text]
+
+
 def test_ci_runs_the_readme_test_command() -> None:
     readme = (ROOT / "README.md").read_text()
     ci = (ROOT / ".ci" / "run").read_text()
