@@ -205,7 +205,7 @@ def race_one(
         **referee.extra,
     }
     with open(path.with_suffix(".csv"), "w", newline="") as f:
-        writer = csv.writer(f)
+        writer = csv.writer(f, lineterminator="\n")
         writer.writerow(["env_steps", "score"])
         writer.writerows((s, round(m, 3)) for s, m in referee.curve)
     tmp = path.with_suffix(".json.tmp")

@@ -256,7 +256,7 @@ def race_member(
         stem = out / member / f"{algo}_seed{seed}"
         stem.parent.mkdir(parents=True, exist_ok=True)
         with open(stem.with_suffix(".csv"), "w", newline="") as f:
-            writer = csv.writer(f)
+            writer = csv.writer(f, lineterminator="\n")
             writer.writerow(["env_steps", "score"])
             writer.writerows((s, round(m, 3)) for s, m in referee.curve)
         tmp = stem.with_suffix(".json.tmp")

@@ -198,13 +198,7 @@ def _train(args: argparse.Namespace) -> int:
 def _train_run(args: argparse.Namespace) -> int:
     from rein2_tiers.run import train
 
-    if "OMP_NUM_THREADS" not in os.environ:
-        # The nets are tiny: a second torch thread gains nothing on an idle machine and, on a busy
-        # one, contends (200 meta-steps of cartpole_ppo_dqn: 15.9 s on one thread, 64.7 s on two).
-        import torch
-
-        torch.set_num_threads(1)
-
+    seed, meta_steps = args.seed, args.meta_steps  # train() applies them, as for any API call
     if args.resume is not None:
         from rein2_tiers.resume_config import resume_config
 
@@ -218,25 +212,22 @@ def _train_run(args: argparse.Namespace) -> int:
         )
         for line in changes:
             print(f"resume: {line}")
+        seed = meta_steps = None  # already in cfg, checked against the run
     elif args.config is None:
         raise ConfigError("config", "give a YAML config to train, or --resume RUN_DIR to continue a run")
     else:
         from rein2_tiers.config import load_config
         from rein2_tiers.run import with_overrides
 
-        cfg = with_overrides(
-            load_config(args.config),
-            seed=args.seed,
-            meta_steps=args.meta_steps,
-            backend=args.backend,
-            quiet=not args.verbose,
-            verbose=args.verbose,
-        )
+        cfg = with_overrides(load_config(args.config), backend=args.backend)
     from rein2_tiers.run import FinishedRunResult
 
     try:
         result = train(
             cfg,
+            seed=seed,
+            meta_steps=meta_steps,
+            verbose=args.verbose,
             out_dir=args.out,
             resume=args.resume,
             out_label="--out" if args.out else None,

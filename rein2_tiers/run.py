@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rein2_tiers.config import RunConfig, parse_config
+from rein2_tiers.config.schema import TORCH_THREADS
 from rein2_tiers.errors import (
     CheckpointError,
     ConfigError,
@@ -37,6 +38,7 @@ from rein2_tiers.rundir import (
 from rein2_tiers.training.export import RunResult
 from rein2_tiers.training.guard import api_config, checkpoint_steps, resume_dir, stopped, write_error
 from rein2_tiers.training.state import StopSignals
+from rein2_tiers.training.threads import torch_threads as threads
 
 if TYPE_CHECKING:
     from rein2_tiers.loop import Callbacks
@@ -172,6 +174,9 @@ def _save_free_keys(cfg: RunConfig, run_dir: Path) -> None:
 def train(
     config: RunConfig | Mapping[str, Any] | str | Path,
     *,
+    seed: int | None = None,
+    meta_steps: int | None = None,
+    verbose: bool = False,
     out_dir: str | Path | None = None,
     resume: str | Path | None = None,
     backend: Backend | None = None,
@@ -185,8 +190,16 @@ def train(
     gets its own directory; ``resume`` continues an unfinished one. Either way the run
     directory is locked for the duration (one writer per run directory).
 
+    ``train(config, seed=1)`` is ``rein2 train CONFIG --seed 1``: the same run directory files, byte
+    for byte, and as quiet (no SB3 tables; the progress bar as ``train.progress_bar`` says). The run
+    trains on ``config.train.torch_threads`` torch threads (default 1), the caller's count restored after.
+
     Args:
         config: a RunConfig, a mapping (validated like the YAML) or the path of a YAML file.
+        seed: overrides ``config.seed`` (``--seed``).
+        meta_steps: overrides ``config.train.meta_steps`` (``--meta-steps``).
+        verbose: also print SB3's tables on stdout at every rollout (``-v``); whatever
+            ``train.log_formats`` says about ``stdout``, this decides it.
         out_dir: parent of the run directory (default: ``config.train.out_dir``).
         resume: an existing run directory to continue from its last checkpoint (one killed before
             its first checkpoint starts afresh in it). A finished run
@@ -212,8 +225,9 @@ def train(
         >>> print(result.summary())  # doctest: +SKIP
     """
     cfg = api_config(config)
+    cfg = with_overrides(cfg, seed=seed, meta_steps=meta_steps, quiet=not verbose, verbose=verbose)
     run_dir = resume_dir(resume) if resume is not None else None
-    with StopSignals() as stop:
+    with StopSignals() as stop, threads(cfg.train.torch_threads):
         cfg = check_config(cfg)
         where = run_dir or Path(out_dir if out_dir is not None else cfg.train.out_dir) / cfg.name
         check_run_paths(where, [node.id for node in cfg.hierarchy.nodes])  # before anything is made
@@ -306,11 +320,13 @@ def evaluate_prepared(
     algo: str | None = None,
     *,
     trust: bool = False,
+    torch_threads: int = TORCH_THREADS,
 ) -> tuple[float, float]:
     """Mean and std of a saved SB3 agent's return, with SB3's own ``evaluate_policy``.
 
     The zip is loaded without unpickling anything (``rein2_tiers.prepared``) unless
-    ``trust`` is true; ``algo`` (default: read from the zip) must match the zip's.
+    ``trust`` is true; ``algo`` (default: read from the zip) must match the zip's. The agent
+    acts on ``torch_threads`` torch threads (as a run trains: ``train.torch_threads``).
 
     Raises:
         Rein2Error: a bad argument (ConfigError) or a zip that cannot be loaded (AgentFileError).
@@ -325,6 +341,8 @@ def evaluate_prepared(
         raise ConfigError("episodes", f"must be at least 1, got {episodes}")
     if seed < 0:
         raise ConfigError("seed", f"must be >= 0, got {seed}")
+    if isinstance(torch_threads, bool) or not isinstance(torch_threads, int) or torch_threads < 1:
+        raise ConfigError("torch_threads", f"must be an integer >= 1, got {torch_threads!r}")
     try:
         gym.spec(env_id)
     except gym.error.Error as err:
@@ -336,9 +354,10 @@ def evaluate_prepared(
     try:
         model = load_agent(path, env, env_id, algo, trust=trust)
         env.reset(seed=seed)
-        rewards, _ = evaluate_policy(
-            model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True
-        )
+        with threads(torch_threads):
+            rewards, _ = evaluate_policy(
+                model, env, n_eval_episodes=episodes, deterministic=True, return_episode_rewards=True
+            )
     finally:
         env.close()
     return float(np.mean(rewards)), float(np.std(rewards))

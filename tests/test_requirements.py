@@ -19,6 +19,7 @@ import re
 import sys
 import tomllib
 from collections.abc import Iterator
+from functools import cache
 from importlib.metadata import packages_distributions
 from pathlib import Path
 
@@ -29,7 +30,8 @@ LOCAL = {"rein2_tiers", "tests", "conftest"}
 
 
 def _normal(name: str) -> str:
-    """A distribution name as PEP 503 compares them (``PyYAML`` = ``pyyaml``, ``sb3_contrib`` = ``sb3-contrib``)."""
+    """A distribution name as PEP 503 compares them (``PyYAML`` = ``pyyaml``,
+    ``sb3_contrib`` = ``sb3-contrib``)."""
     return re.sub(r"[-_.]+", "-", name).lower()
 
 
@@ -65,6 +67,7 @@ def _third_party_imports(path: Path) -> Iterator[str]:
             yield top
 
 
+@cache
 def _imports() -> dict[tuple[str, str], list[str]]:
     """(folder, import name) -> the files that import it."""
     found: dict[tuple[str, str], list[str]] = {}
@@ -86,7 +89,7 @@ def test_every_import_is_declared_for_the_command_that_runs_it() -> None:
         where = f"{top} (imported by {files[0]}{' and others' if len(files) > 1 else ''})"
         dists = {_normal(d) for d in provider.get(top, [])}
         if not dists:
-            problems.append(f"{where}: no installed distribution provides it (declare it in pyproject.toml, then pip install -e '.[test]')")
+            problems.append(f"{where}: no installed distribution provides it (declare it, then reinstall)")
             continue
         if not dists & tested:
             problems.append(f"{where}: {'/'.join(sorted(dists))} is in neither dependencies nor [test]")

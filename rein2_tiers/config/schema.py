@@ -19,7 +19,12 @@ LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
 
 
 def _default_log_formats() -> list[LogFormat]:
-    return ["stdout", "csv", "tensorboard"]
+    return ["csv", "tensorboard"]
+
+
+TORCH_THREADS = 1
+"""Default ``train.torch_threads``: the nets are tiny; a second thread gains nothing on an idle
+machine and contends on a busy one (docs/performance.md)."""
 
 
 class _Frozen(BaseModel):
@@ -337,9 +342,18 @@ class TrainConfig(_Frozen):
     )
     out_dir: str = Field(default="runs", description="parent folder of run directories")
     log_formats: list[LogFormat] = Field(
-        default_factory=_default_log_formats, description="SB3 logger outputs"
+        default_factory=_default_log_formats,
+        description="SB3 logger outputs; stdout (SB3's tables at every rollout) is set by "
+        "train(verbose=True) or rein2 train -v, whatever this list says",
     )
     progress_bar: bool = Field(default=True, description="show a progress bar over meta-steps")
+    torch_threads: int = Field(
+        default=TORCH_THREADS,
+        ge=1,
+        le=1024,
+        description="torch threads while the run trains (set by train() for the run, then restored; "
+        "OMP_NUM_THREADS does not change it): part of the run, since another count gives other floats",
+    )
 
 
 class RunConfig(_Frozen):

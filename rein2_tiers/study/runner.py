@@ -4,7 +4,8 @@ Rerunning a study skips finished trials and resumes the others from their checkp
 directory whose checkpoint does not match (another config, corrupt) is moved to
 ``runs/<trial>.stale`` and the trial starts afresh. Raising ``meta_steps`` continues finished runs
 from their last checkpoint (the hash changes, the checkpoint still matches); lowering it retrains
-(a checkpoint cannot be rewound). Each trial trains with the progress bar off and CSV logs only.
+(a checkpoint cannot be rewound). Each trial trains with the progress bar off and CSV logs only, on
+its config's ``train.torch_threads`` (default 1: a worker shares the machine with the other trials).
 """
 
 from __future__ import annotations
@@ -30,13 +31,6 @@ from rein2_tiers.study.trials import Trial, git_commit, trial_lock
 
 Job = dict[str, Any]
 Done = Callable[[Job, Callable[[], dict[str, Any]]], None]
-
-
-def _limit_threads() -> None:
-    """One thread per trial: a worker shares the machine with the other trials."""
-    import torch
-
-    torch.set_num_threads(1)
 
 
 def _train_or_resume(cfg: Any, run_dir: Path, callbacks: Any = None) -> tuple[Any, int | None, str | None]:
@@ -75,7 +69,6 @@ def run_trial(job: Job, callbacks: Any = None) -> dict[str, Any]:
 
     ``callbacks`` (per node id, as for ``train``) watch the training: ``rein2 study tune``'s pruner.
     """
-    _limit_threads()
     cfg = parse_config(job["config"])
     run_dir = Path(job["run_dir"])
     start = time.time()

@@ -17,7 +17,13 @@ from typing import Any
 import networkx as nx
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat, configure
+from stable_baselines3.common.logger import (
+    CSVOutputFormat,
+    Logger,
+    TensorBoardOutputFormat,
+    configure,
+    filter_excluded_keys,
+)
 from torch.utils.tensorboard import SummaryWriter
 
 from rein2_tiers.evaluation.base import Backend
@@ -46,7 +52,7 @@ class MetaStepCSV:
         path.parent.mkdir(exist_ok=True)
         self.columns = columns
         self._file = open_new(path)  # never through a symbolic link planted in the run directory
-        self._writer = csv.DictWriter(self._file, columns)
+        self._writer = csv.DictWriter(self._file, columns, lineterminator="\n")  # csv's default is \r\n
         if restored:
             self._file.write(restored)
         else:
@@ -294,12 +300,44 @@ def _after_existing_event_files(folder: Path) -> None:
         time.sleep(0.02)
 
 
+WALL_CLOCK = ("time/fps", "time/time_elapsed")
+"""SB3's wall-clock keys: on stdout and in TensorBoard, never in a run's CSV (files must be the run's)."""
+
+
+class RunCSV(CSVOutputFormat):
+    """SB3's CSV output, written alike by every process, so one run gives one file, byte for byte.
+
+    New columns go in sorted order (SB3 adds them in set order, which ``PYTHONHASHSEED`` shuffles
+    per process) and the :data:`WALL_CLOCK` keys are left out: the API and the CLI, a resumed run
+    and an uninterrupted one write the same bytes.
+    """
+
+    def write(
+        self, key_values: dict[str, Any], key_excluded: dict[str, tuple[str, ...]], step: int = 0
+    ) -> None:
+        kept = filter_excluded_keys(key_values, key_excluded, "csv")
+        kept = {k: v for k, v in kept.items() if k not in WALL_CLOCK}
+        new = sorted(set(kept) - set(self.keys))
+        if new:  # as SB3 does: a wider header, and the earlier rows padded with empty cells
+            self.file.seek(0)
+            lines = self.file.readlines()
+            self.keys.extend(new)
+            self.file.seek(0)
+            self.file.write(",".join(self.keys) + "\n")
+            self.file.writelines(line[:-1] + self.separator * len(new) + "\n" for line in lines[1:])
+        super().write(kept, {}, step)  # no new key left: SB3 writes the row in self.keys' order
+
+
 def sb3_logger(folder: Path, formats: list[str], restored_csv: str | None, step: int) -> Logger:
     """An SB3 logger that continues a resumed run: CSV rows restored, later TensorBoard events purged.
 
     TensorBoard flushes are throttled (:class:`ThrottledFlush`): the same events, fewer waits.
     """
     logger = configure(str(folder), formats)
+    for i, fmt in enumerate(logger.output_formats):
+        if isinstance(fmt, CSVOutputFormat):
+            fmt.close()  # the same file, opened afresh by the writer that keeps it reproducible
+            logger.output_formats[i] = fmt = RunCSV(fmt.file.name)
     for fmt in logger.output_formats:
         if isinstance(fmt, CSVOutputFormat) and restored_csv:
             fmt.file.write(restored_csv)

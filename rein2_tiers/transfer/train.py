@@ -70,7 +70,7 @@ def write_rows(path: Path, rows: Sequence[Mapping[str, float]]) -> None:
     """A record as CSV (one row per vectorised step)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["meta_steps"])
+        writer = csv.DictWriter(fh, list(rows[0]) if rows else ["meta_steps"], lineterminator="\n")
         writer.writeheader()
         writer.writerows(rows)
 
