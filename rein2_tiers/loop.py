@@ -175,6 +175,8 @@ class RoundRobin:
                         log_interval=1,
                         reset_num_timesteps=False,
                     )
+                if len(ctx.models) == 1 and log.done:  # the run's end, before its last dump: a run
+                    checkpoints.final()  # extended from here writes those keys where a longer run does
                 model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
                 ctx.turn += 1  # before the checkpoint: a resumed run starts with the next block
                 if self.users[agent].stopped:  # the user's callback ended the run: finish it here

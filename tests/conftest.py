@@ -180,6 +180,34 @@ def meta_rows(run_dir: Path) -> list[dict[str, str]]:
     return read_csv(run_dir / "meta_steps" / "progress.csv")
 
 
+WALL_CLOCK_FIELD = "wall_time"
+"""The one field of a run's files that is wall-clock (``result.json``); every other byte is the run's."""
+
+
+def run_files(run_dir: Path, skip: Sequence[str] = ()) -> dict[str, bytes]:
+    """A run directory's CSVs, ``config.json`` and ``result.json`` (less its ``wall_time``), as bytes.
+
+    Two runs of one config and seed, however started (API, CLI, resumed), must give equal dicts.
+    The run directory's own path in ``result.json`` (prepared-agent paths) reads ``RUN``; ``skip``
+    names files to leave out.
+    """
+    files = {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*.csv"))}
+    files["config.json"] = (run_dir / "config.json").read_bytes()
+    result = (run_dir / "result.json").read_bytes().replace(str(run_dir).encode(), b"RUN")
+    wall = rb'\n  "' + WALL_CLOCK_FIELD.encode() + rb'": [0-9.e+-]+,'
+    files["result.json"], found = re.subn(wall, b"", result)
+    assert found == 1, f"result.json has no {WALL_CLOCK_FIELD} line to leave out"
+    return {name: data for name, data in files.items() if name not in skip}
+
+
+def assert_same_files(run: Path, expected: Path, skip: Sequence[str] = ()) -> None:
+    """``run`` wrote exactly ``expected``'s bytes (the differing files are named)."""
+    got, want = run_files(run, skip), run_files(expected, skip)
+    assert sorted(got) == sorted(want)
+    differ = [name for name in want if got[name] != want[name]]
+    assert not differ, f"{run} and {expected} differ in {differ}"
+
+
 def bench_script(name: str) -> Any:
     """Import ``benchmarks/<name>.py`` as module ``name`` (they are scripts, not a package)."""
     import importlib.util

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import yaml
-from conftest import ROOT, meta_rows, tiny_dict
+from conftest import ROOT, assert_same_files, tiny_dict
 
 import rein2_tiers
 from rein2_tiers import cli
@@ -41,7 +41,7 @@ def test_resume_needs_only_the_run_directory_and_says_each_change(tmp_path: Path
     assert json.loads((run / "config.json").read_text())["train"]["meta_steps"] == 16
     uninterrupted = ["train", str(config), "--meta-steps", "16", "--seed", "1", "--out", str(tmp_path / "b")]
     assert cli.main(uninterrupted) == 0
-    assert meta_rows(run) == meta_rows(tmp_path / "b" / "tiny")
+    assert_same_files(run, tmp_path / "b" / "tiny")
 
     (run / "result.json").unlink()  # unfinished again: status prints a command that works as printed
     capsys.readouterr()

@@ -2,7 +2,8 @@
 
 Each case runs a tiny config uninterrupted, then again in a subprocess that is stopped after a
 checkpoint (synchronised on the checkpoint file, never on a sleep), resumes it, and compares
-``meta_steps/progress.csv`` row for row and ``result.json`` field for field (wall time aside).
+every CSV, ``config.json`` and ``result.json`` byte for byte (``result.json``'s ``wall_time`` aside:
+``conftest.run_files``).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from typing import Any
 
 import pytest
 import yaml
-from conftest import CONFIGS, ROOT, meta_rows, tiny_dict
+from conftest import CONFIGS, ROOT, assert_same_files, meta_rows, tiny_dict
 
 from rein2_tiers import cli
 from rein2_tiers.config import parse_config
@@ -50,20 +51,8 @@ train(parse_config(data), out_dir=out, callbacks={a: Kill() for a in agents})
 """
 
 
-def _result(run: Path) -> dict[str, Any]:
-    text = (run / "result.json").read_text().replace(str(run), "RUN")  # prepared-agent paths
-    return {k: v for k, v in json.loads(text).items() if k != "wall_time"}
-
-
 def _env() -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": str(ROOT)}
-
-
-def _assert_same_run(resumed: Path, uninterrupted: Path) -> None:
-    rows, expected = meta_rows(resumed), meta_rows(uninterrupted)
-    equal = sum(a == b for a, b in zip(rows, expected, strict=False))
-    assert (equal, len(rows)) == (len(expected), len(expected)), f"rows equal {equal}/{len(expected)}"
-    assert _result(resumed) == _result(uninterrupted)
 
 
 def _ppo() -> dict[str, Any]:
@@ -118,7 +107,7 @@ def test_resume_after_sigkill_is_bit_identical(name: str, tmp_path: Path) -> Non
     assert after <= saved < data["train"]["meta_steps"] and not (run / "result.json").exists()
     assert int(meta_rows(run)[-1]["meta_step"]) > saved  # killed after steps the checkpoint lacks
     train(parse_config(data), resume=run)
-    _assert_same_run(run, uninterrupted)
+    assert_same_files(run, uninterrupted)
 
 
 @pytest.mark.slow
@@ -154,8 +143,7 @@ def test_stop_signal_writes_a_checkpoint_and_says_how_to_resume(sig: int, tmp_pa
     assert not (run / "result.json").exists()
     total = saved + 16
     assert cli.main(["train", str(config), "--resume", str(run), "--meta-steps", str(total)]) == 0
-    data["train"]["meta_steps"] = total
-    _assert_same_run(run, train(parse_config(data), out_dir=tmp_path / "a").run_dir)
+    assert_same_files(run, train(config, meta_steps=total, out_dir=tmp_path / "a").run_dir)
 
 
 def test_state_json_is_validated_field_by_field(tmp_path: Path) -> None:
@@ -205,13 +193,13 @@ def test_a_checkpoint_from_before_a_new_config_key_still_resumes(tmp_path: Path)
     """A key added to the schema later (at its default) must not turn old checkpoints stale."""
     data = tiny_dict()
     data["train"].update(meta_steps=16, checkpoint_every=8)
-    whole = meta_rows(train(parse_config(data), out_dir=tmp_path / "whole").run_dir)
+    whole = train(parse_config(data), out_dir=tmp_path / "whole").run_dir
     data["train"]["meta_steps"] = 8
     first = train(parse_config(data), out_dir=tmp_path / "parts")
     _as_an_earlier_version_wrote_it(first.run_dir)
     data["train"]["meta_steps"] = 16
     extended = train(parse_config(data), resume=first.run_dir)
-    assert meta_rows(extended.run_dir) == whole
+    assert_same_files(extended.run_dir, whole, skip=["config.json"])  # written as the earlier version did
 
 
 def test_an_earlier_checkpoint_of_another_config_is_still_refused(tmp_path: Path) -> None:

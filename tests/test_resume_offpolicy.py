@@ -18,7 +18,7 @@ from typing import Any
 
 import pytest
 import torch
-from conftest import meta_rows, read_csv, tiny_dict
+from conftest import assert_same_files, tiny_dict
 from test_resume import KILLER, _env
 
 from rein2_tiers.config import parse_config
@@ -35,11 +35,6 @@ def _config(algo: str) -> dict[str, Any]:
     }
     data["train"].update(meta_steps=40, checkpoint_every=8)
     return data
-
-
-def _sb3_rows(run: Path) -> list[dict[str, str]]:
-    rows = read_csv(run / "sb3" / "meta" / "progress.csv")
-    return [{k: v for k, v in row.items() if not k.startswith("time/")} for row in rows]
 
 
 def _weights(run: Path) -> dict[str, torch.Tensor]:
@@ -62,7 +57,6 @@ def test_off_policy_resume_after_sigkill_is_bit_identical(algo: str, tmp_path: P
     assert proc.returncode == -9, proc.stderr[-2000:]
     run = tmp_path / "killed" / "tiny"
     train(parse_config(data), resume=run)
-    assert meta_rows(run) == meta_rows(whole)
-    assert _sb3_rows(run) == _sb3_rows(whole)
+    assert_same_files(run, whole)
     resumed, expected = _weights(run), _weights(whole)
     assert all(torch.equal(resumed[k], expected[k]) for k in expected)

@@ -22,7 +22,7 @@ from typing import Any
 
 import pytest
 import yaml
-from conftest import ROOT, meta_rows, tiny_dict
+from conftest import ROOT, assert_same_files, tiny_dict
 
 from rein2_tiers import cli
 from rein2_tiers.config import parse_config
@@ -47,11 +47,6 @@ def _config() -> dict[str, Any]:
     data = tiny_dict()
     data["train"].update(meta_steps=16, checkpoint_every=8, progress_bar=True)
     return data
-
-
-def _result(run: Path) -> dict[str, Any]:
-    text = (run / "result.json").read_text().replace(str(run), "RUN")
-    return {k: v for k, v in json.loads(text).items() if k != "wall_time"}
 
 
 @pytest.fixture(scope="module")
@@ -116,8 +111,7 @@ def test_a_signal_at_any_file_event_continues_to_the_uninterrupted_result(
     else:
         assert not (run / "result.json").exists()
     assert cli.main(command) == 0
-    assert meta_rows(run) == meta_rows(uninterrupted)
-    assert _result(run) == _result(uninterrupted)
+    assert_same_files(run, uninterrupted)
 
 
 def test_a_stop_signal_cuts_a_long_evaluation_within_seconds(tmp_path: Path) -> None:

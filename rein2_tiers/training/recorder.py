@@ -300,15 +300,17 @@ def _after_existing_event_files(folder: Path) -> None:
         time.sleep(0.02)
 
 
-WALL_CLOCK = ("time/fps", "time/time_elapsed")
-"""SB3's wall-clock keys: on stdout and in TensorBoard, never in a run's CSV (files must be the run's)."""
+NOT_IN_CSV = ("time/fps", "time/time_elapsed", "time/iterations")
+"""SB3 keys that are not the run's, so not in its CSV (stdout and TensorBoard keep them): the
+wall clock, and ``time/iterations``, which SB3 counts per ``learn()`` call (so it restarts when a
+run resumes, and at every factory block); ``time/total_timesteps`` is the run's count."""
 
 
 class RunCSV(CSVOutputFormat):
     """SB3's CSV output, written alike by every process, so one run gives one file, byte for byte.
 
     New columns go in sorted order (SB3 adds them in set order, which ``PYTHONHASHSEED`` shuffles
-    per process) and the :data:`WALL_CLOCK` keys are left out: the API and the CLI, a resumed run
+    per process) and the :data:`NOT_IN_CSV` keys are left out: the API and the CLI, a resumed run
     and an uninterrupted one write the same bytes.
     """
 
@@ -316,7 +318,7 @@ class RunCSV(CSVOutputFormat):
         self, key_values: dict[str, Any], key_excluded: dict[str, tuple[str, ...]], step: int = 0
     ) -> None:
         kept = filter_excluded_keys(key_values, key_excluded, "csv")
-        kept = {k: v for k, v in kept.items() if k not in WALL_CLOCK}
+        kept = {k: v for k, v in kept.items() if k not in NOT_IN_CSV}
         new = sorted(set(kept) - set(self.keys))
         if new:  # as SB3 does: a wider header, and the earlier rows padded with empty cells
             self.file.seek(0)

@@ -137,11 +137,15 @@ def pending_log_state(logger: Any) -> dict[str, Any]:
     a ``train/*`` record and its dump; the resumed run must write that row as the whole run did.
     """
     values: dict[str, Any] = {}
+    dtypes: dict[str, str] = {}  # a float32 prints shorter than its float64: the row keeps its type
     for key, value in getattr(logger, "name_to_value", {}).items():
         if isinstance(value, bool | int | float | str | np.number):
             values[key] = value.item() if isinstance(value, np.number) else value
+            if isinstance(value, np.number):
+                dtypes[key] = value.dtype.name
     return {
         "values": values,
+        "dtypes": dtypes,
         "counts": {k: int(v) for k, v in getattr(logger, "name_to_count", {}).items() if k in values},
         "excluded": {
             k: list(v) if isinstance(v, tuple | list) else v
@@ -155,7 +159,10 @@ def restore_pending_log(logger: Any, state: dict[str, Any] | None) -> None:
     """Put :func:`pending_log_state` back into a fresh SB3 logger."""
     if not state:
         return
-    logger.name_to_value.update(state["values"])
+    dtypes = state.get("dtypes", {})  # absent from a checkpoint of an earlier version
+    logger.name_to_value.update(
+        {k: np.dtype(dtypes[k]).type(v) if k in dtypes else v for k, v in state["values"].items()}
+    )
     logger.name_to_count.update(state["counts"])
     for key, excluded in state["excluded"].items():
         logger.name_to_excluded[key] = tuple(excluded) if isinstance(excluded, list) else excluded
