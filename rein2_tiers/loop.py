@@ -175,16 +175,17 @@ class RoundRobin:
                         log_interval=1,
                         reset_num_timesteps=False,
                     )
-                if len(ctx.models) == 1 and log.done:  # the run's end, before its last dump: a run
-                    checkpoints.final()  # extended from here writes those keys where a longer run does
-                model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next block's
+                if len(ctx.models) > 1:
+                    model.logger.dump(model.num_timesteps)  # this block's last train/* keys, not the next's
                 ctx.turn += 1  # before the checkpoint: a resumed run starts with the next block
                 if self.users[agent].stopped:  # the user's callback ended the run: finish it here
                     break
                 checkpoints.maybe()
                 checkpoints.stop_if_requested()
             checkpoints.final()
-            checkpoints.stop_if_requested()
+            if len(ctx.models) == 1:  # one learn(): its last train/* keys, dumped after the final
+                _dump_pending(*ctx.models.values())  # checkpoint, so a run extended from it dumps them
+            checkpoints.stop_if_requested()  # where a longer run does (and one resumed at its end, here)
 
 
 @dataclass
@@ -235,6 +236,12 @@ class Simultaneous:
 
             learners[agent] = learn
         run_in_lockstep(lockstep, learners)
+
+
+def _dump_pending(model: BaseAlgorithm) -> None:
+    """Write what ``model``'s SB3 logger holds undumped (nothing: no row, not an empty one)."""
+    if model.logger.name_to_value:
+        model.logger.dump(model.num_timesteps)
 
 
 def _lockstep_env(lockstep: Lockstep, agent: str) -> Callable[[], LockstepAgentEnv]:

@@ -25,7 +25,6 @@ import yaml
 from conftest import ROOT, assert_same_files, tiny_dict
 
 from rein2_tiers import cli
-from rein2_tiers.config import parse_config
 from rein2_tiers.run import train
 from rein2_tiers.rundir import EVENTS, SIGNAL_AT
 
@@ -81,7 +80,9 @@ def killed(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], tu
 
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return train(parse_config(_config()), out_dir=tmp_path_factory.mktemp("whole")).run_dir
+    folder = tmp_path_factory.mktemp("whole")
+    (folder / "c.yaml").write_text(yaml.safe_dump(_config()))  # the killed runs' YAML: their key order
+    return train(folder / "c.yaml", out_dir=folder).run_dir
 
 
 def test_every_event_is_a_real_moment_of_a_run() -> None:
