@@ -54,7 +54,7 @@ def test_train_and_rein2_train_write_the_same_bytes(
     api_output = capfd.readouterr().out
     (tmp_path / "x" / "tiny").rename(tmp_path / "api")
 
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "2"}  # which no longer decides
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "2"}  # which decides nothing
     cli = subprocess.run(
         [*_rein2(), "train", "c.yaml", "--seed", "1", "--out", "x"],
         cwd=tmp_path,

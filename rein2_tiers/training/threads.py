@@ -4,7 +4,7 @@ torch splits a matrix product's sums over its threads, so the same seed on one t
 gives different floats, and from there a different run (other agents, another inner-step count).
 The count therefore comes from the config, and every entry point that runs SB3 (``train()``,
 ``evaluate_prepared()``, a study's trials, which call ``train()``) applies it for its own duration;
-``OMP_NUM_THREADS`` no longer decides it.
+``OMP_NUM_THREADS`` does not decide it.
 """
 
 from __future__ import annotations
