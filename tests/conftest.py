@@ -10,10 +10,13 @@ from __future__ import annotations
 
 import csv
 import os
+import re
 import shutil
 import subprocess
 import tempfile
+import tomllib
 from collections.abc import Sequence
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +41,30 @@ def pytest_configure(config: pytest.Config) -> None:
     os.environ["TMPDIR"] = folder
     os.environ["SB3_LOGDIR"] = os.path.join(folder, "sb3")  # SB3's configure(None) default folder
     tempfile.tempdir = folder
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    """The resolved versions of the main dependencies, first in the output (which build ran the tests)."""
+    return _dependency_versions()
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """``pytest -q`` (the README's command) shows no header: say the versions there too."""
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None and session.config.getoption("verbose") < 0:
+        reporter.write_line(_dependency_versions())
+
+
+def _dependency_versions() -> str:
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    found = []
+    for requirement in project["dependencies"]:
+        name = re.split(r"[\s<>=!~;\[(]", requirement, maxsplit=1)[0]
+        try:
+            found.append(f"{name} {version(name)}")
+        except PackageNotFoundError:
+            found.append(f"{name} (not installed)")
+    return "dependencies: " + ", ".join(found)
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
@@ -151,6 +178,34 @@ def read_csv(path: Path) -> list[dict[str, str]]:
 def meta_rows(run_dir: Path) -> list[dict[str, str]]:
     """The rows of a run's ``meta_steps/progress.csv``."""
     return read_csv(run_dir / "meta_steps" / "progress.csv")
+
+
+WALL_CLOCK_FIELD = "wall_time"
+"""The one field of a run's files that is wall-clock (``result.json``); every other byte is the run's."""
+
+
+def run_files(run_dir: Path, skip: Sequence[str] = ()) -> dict[str, bytes]:
+    """A run directory's CSVs, ``config.json`` and ``result.json`` (less its ``wall_time``), as bytes.
+
+    Two runs of one config and seed, however started (API, CLI, resumed), must give equal dicts.
+    The run directory's own path in ``result.json`` (prepared-agent paths) reads ``RUN``; ``skip``
+    names files to leave out.
+    """
+    files = {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*.csv"))}
+    files["config.json"] = (run_dir / "config.json").read_bytes()
+    result = (run_dir / "result.json").read_bytes().replace(str(run_dir).encode(), b"RUN")
+    wall = rb'\n  "' + WALL_CLOCK_FIELD.encode() + rb'": [0-9.e+-]+,'
+    files["result.json"], found = re.subn(wall, b"", result)
+    assert found == 1, f"result.json has no {WALL_CLOCK_FIELD} line to leave out"
+    return {name: data for name, data in files.items() if name not in skip}
+
+
+def assert_same_files(run: Path, expected: Path, skip: Sequence[str] = ()) -> None:
+    """``run`` wrote exactly ``expected``'s bytes (the differing files are named)."""
+    got, want = run_files(run, skip), run_files(expected, skip)
+    assert sorted(got) == sorted(want)
+    differ = [name for name in want if got[name] != want[name]]
+    assert not differ, f"{run} and {expected} differ in {differ}"
 
 
 def bench_script(name: str) -> Any:

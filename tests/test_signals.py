@@ -22,10 +22,9 @@ from typing import Any
 
 import pytest
 import yaml
-from conftest import ROOT, meta_rows, tiny_dict
+from conftest import ROOT, assert_same_files, tiny_dict
 
 from rein2_tiers import cli
-from rein2_tiers.config import parse_config
 from rein2_tiers.run import train
 from rein2_tiers.rundir import EVENTS, SIGNAL_AT
 
@@ -47,11 +46,6 @@ def _config() -> dict[str, Any]:
     data = tiny_dict()
     data["train"].update(meta_steps=16, checkpoint_every=8, progress_bar=True)
     return data
-
-
-def _result(run: Path) -> dict[str, Any]:
-    text = (run / "result.json").read_text().replace(str(run), "RUN")
-    return {k: v for k, v in json.loads(text).items() if k != "wall_time"}
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +80,9 @@ def killed(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], tu
 
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return train(parse_config(_config()), out_dir=tmp_path_factory.mktemp("whole")).run_dir
+    folder = tmp_path_factory.mktemp("whole")
+    (folder / "c.yaml").write_text(yaml.safe_dump(_config()))  # the killed runs' YAML: their key order
+    return train(folder / "c.yaml", out_dir=folder).run_dir
 
 
 def test_every_event_is_a_real_moment_of_a_run() -> None:
@@ -116,8 +112,7 @@ def test_a_signal_at_any_file_event_continues_to_the_uninterrupted_result(
     else:
         assert not (run / "result.json").exists()
     assert cli.main(command) == 0
-    assert meta_rows(run) == meta_rows(uninterrupted)
-    assert _result(run) == _result(uninterrupted)
+    assert_same_files(run, uninterrupted)
 
 
 def test_a_stop_signal_cuts_a_long_evaluation_within_seconds(tmp_path: Path) -> None:

@@ -38,6 +38,7 @@ ALLOWED_LINES: dict[str, re.Pattern[str]] = {
 # pattern -> the files where the word is the software's (transfer_paired.py's ``--lead`` contestant)
 ALLOWED_FILES: dict[str, re.Pattern[str]] = {
     "the lead": re.compile(r"(^|/)(transfer_paired\.py|paired\.md)$"),
+    "session": re.compile(r"^tests/conftest\.py$"),  # pytest's session hook
 }
 PROSE = re.compile(r"^(docs/|README\.md$)")  # the documentation, checked on its own
 SELF = "tests/test_wording.py"  # holds the patterns and their examples
