@@ -191,10 +191,9 @@ def test_mirror_maps_the_reversed_torque_onto_the_normal_one() -> None:
     start = np.array([0.3, -1.2, 0.8, -2.0])
     plain.state, reversed_.state = start.copy(), -start
     for action in np.random.default_rng(0).integers(0, 3, size=20):
-        plain.step(int(action))
-        reversed_.step(int(action))
+        obs = plain.step(int(action))[0]
+        mirrored = reversed_.step(int(action))[0]
         np.testing.assert_allclose(reversed_.state, -plain.state, rtol=0, atol=1e-9)
-        obs, mirrored = plain._get_ob(), reversed_._get_ob()
         np.testing.assert_allclose(mirrored, obs * np.array(MIRROR_SIGNS, np.float32), atol=1e-6)
     assert acrobot_effective_signs({}) == (1,) * 6
     assert acrobot_effective_signs({"torque_sign": -1}) == MIRROR_SIGNS

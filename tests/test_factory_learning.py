@@ -40,7 +40,7 @@ def test_simultaneous_every_agent_learns_at_every_step(tmp_path: Path) -> None:
     assert result.meta_steps == 16 and len(meta_rows(result.run_dir)) == 16
     for agent in ("top", "mid_ppo", "mid_a2c"):  # round-robin would give each a share of the steps
         assert result.models[agent].num_timesteps == 16
-        assert result.models[agent]._n_updates > 0
+        assert result.models[agent].policy.optimizer.state  # the optimizer has stepped (Adam/RMSprop state)
 
 
 def test_simultaneous_same_seed_same_numbers(tmp_path: Path) -> None:

@@ -124,7 +124,7 @@ def test_the_mean_over_seeds_stops_where_the_shortest_seed_ends(tmp_path: Path) 
         assert max(mean.get_ydata()) == pytest.approx(50.0) == min(mean.get_ydata())
         assert max(mean.get_xdata()) <= (60 if ax is fig.axes[0] else 1200)
         assert any(line.get_marker() == "|" for line in ax.get_lines())
-    assert fig._suptitle.get_text().startswith("band: min-max over seeds, mean and band where every seed")
+    assert fig.get_suptitle().startswith("band: min-max over seeds, mean and band where every seed")
 
 
 def test_paper_cells_past_a_short_run_are_named_not_drawn(tmp_path: Path) -> None:
@@ -134,7 +134,7 @@ def test_paper_cells_past_a_short_run_are_named_not_drawn(tmp_path: Path) -> Non
     assert ax.get_xlim()[1] < 200  # not stretched to the paper's 2 500
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "paper REIN-2 (PPO + DQN), CartPole-v1 (beyond this run: @ 1000, 2500)" in labels
-    assert "band" not in fig._suptitle.get_text()  # one seed: no band to speak of
+    assert "band" not in fig.get_suptitle()  # one seed: no band to speak of
 
 
 def test_solve_thresholds_are_labelled_on_a_factory_log(tmp_path: Path) -> None:
@@ -147,7 +147,7 @@ def test_solve_thresholds_are_labelled_on_a_factory_log(tmp_path: Path) -> None:
     for ax in fig.axes:
         texts = {t.get_text() for t in ax.texts}
         assert {"solved: 475 (CartPole-v1)", "solved: -100 (Acrobot-v1)"} <= texts
-    assert fig._suptitle.get_text() == "dotted: solve threshold"
+    assert fig.get_suptitle() == "dotted: solve threshold"
 
 
 def test_graph_title_is_not_clipped(tmp_path: Path) -> None:

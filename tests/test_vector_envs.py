@@ -22,6 +22,11 @@ VECTOR_ENVS: list[tuple[VectorEnvClass, str]] = [
 ]
 
 
+def acrobot_obs(state: np.ndarray) -> np.ndarray:
+    """Acrobot-v1's documented observation of a state: cos and sin of both angles, both velocities."""
+    return np.array([np.cos(state[0]), np.sin(state[0]), np.cos(state[1]), np.sin(state[1]), *state[2:]])
+
+
 def in_reset_distribution(env_id: str, obs: np.ndarray) -> bool:
     """Whether observations could come straight from ``reset`` (default bounds)."""
     if env_id == "Acrobot-v1":
@@ -123,11 +128,8 @@ def test_vector_env_first_episode_matches_single_envs(cls: VectorEnvClass, env_i
     for i, single in enumerate(singles):
         single.reset(seed=0)
         single.unwrapped.state = venv.state[:, i].copy()  # same start as the vector env's episode i
-        expected = (
-            single.unwrapped._get_ob()
-            if env_id == "Acrobot-v1"
-            else np.array(single.unwrapped.state, np.float32)
-        )
+        expected = acrobot_obs(single.unwrapped.state) if env_id == "Acrobot-v1" else single.unwrapped.state
+        expected = np.asarray(expected, np.float32)
         assert_bitwise_equal(vobs[i], expected)
     policy = make_policy(env_id, n, explore=0.3)
     running = np.ones(n, dtype=bool)
