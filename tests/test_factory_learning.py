@@ -10,13 +10,13 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from conftest import CONFIGS, meta_rows, replayed_mean, tiny_dict
 
 from rein2_tiers import train
 from rein2_tiers.config import parse_config
 from rein2_tiers.envs.lockstep import _held_reward
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.wiring import build_system
-from tests.conftest import CONFIGS, meta_rows, replayed_mean, tiny_dict
 
 TINY = yaml.safe_load((CONFIGS / "tiny_three_tier.yaml").read_text())
 
