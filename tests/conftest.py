@@ -10,12 +10,10 @@ from __future__ import annotations
 
 import csv
 import os
-import re
 import shutil
 import subprocess
 import tempfile
 from collections.abc import Sequence
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -40,21 +38,6 @@ def pytest_configure(config: pytest.Config) -> None:
     os.environ["TMPDIR"] = folder
     os.environ["SB3_LOGDIR"] = os.path.join(folder, "sb3")  # SB3's configure(None) default folder
     tempfile.tempdir = folder
-
-
-def dependency_versions() -> str:
-    """One line: the resolved version of each of the package's (non-extra) dependencies."""
-    requires = [r for r in metadata.requires("rein2_tiers") or [] if ";" not in r]
-    names = [re.split(r"[^A-Za-z0-9._-]", r, maxsplit=1)[0] for r in requires]
-    return "dependencies: " + ", ".join(f"{name} {metadata.version(name)}" for name in names)
-
-
-def pytest_sessionstart(session: pytest.Session) -> None:
-    """Print ``dependency_versions()`` first, also under ``-q`` (which hides pytest's header): a new
-    venv resolves the newest versions pyproject allows, and a failure often starts with one of them."""
-    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
-    if reporter is not None:  # None in an xdist worker: the controller prints it
-        reporter.write_line(dependency_versions())
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:

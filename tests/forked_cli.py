@@ -13,25 +13,21 @@ a fresh interpreter). The parent waits for them all and prints their exit codes 
 
 from __future__ import annotations
 
-import contextlib
-import importlib
 import json
 import os
 import runpy
 import sys
 
 # The heavy imports the children share: torch and SB3 (~3 s of CPU), and what a run's first
-# optimizer step and progress bar import after them (~2 s more: rich, and torch's compiler modules).
+# optimizer step and progress bar import after them (~2 s more: torch._dynamo, sympy, rich).
 import rich.progress  # noqa: F401
 import stable_baselines3  # noqa: F401
+import sympy  # noqa: F401
+import torch
+import torch._dynamo
 import torch.optim  # noqa: F401
 
 import rein2_tiers.run  # noqa: F401
-
-# torch's own lazy imports, warmed when this torch has them: only the time to fork depends on them.
-for _name in ("torch._dynamo", "sympy"):
-    with contextlib.suppress(ImportError):
-        importlib.import_module(_name)
 
 
 def _fork_all(jobs: list[dict[str, object]]) -> dict[str, object] | None:
