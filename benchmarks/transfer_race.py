@@ -22,13 +22,13 @@ leaf, the evaluation and confirmation episodes and the tops' fresh parts. Contes
 * ``two_tier``: REIN-2 from scratch: the same template with no context (``zeros``).
 
 Charged: the probe, every screening episode of a continuing top. Not charged (counted): the
-100-episode confirmations. Baselines (``--baselines``, default all): engineer C1's
-``benchmarks/transfer_baselines.py`` on the same member and seed: ARS, PPO, A2C, DQN from scratch
-(RL Zoo settings of ``benchmarks/race.py``) and the domain-randomised PPO of
-``benchmarks/one_agent.py`` zero-shot (``drppo_zero``) and fine-tuned (``drppo_ft``); their column
-is ``confirmed_charged_steps`` (own env steps plus every 10-episode checkpoint before the
-confirmation), the DR policy's pre-training beside it; on the probe config's family (its members,
-threshold, RL Zoo settings of its base env and DR-PPO agents).
+100-episode confirmations. Baselines (``--baselines [ALGO ...]``, bare or left out: all;
+``--no-baselines``: none): ``benchmarks/transfer_baselines.py`` on the same member and seed:
+ARS, PPO, A2C, DQN from scratch (RL Zoo settings of ``benchmarks/race.py``) and the
+domain-randomised PPO of ``benchmarks/one_agent.py`` zero-shot (``drppo_zero``) and fine-tuned
+(``drppo_ft``); their column is ``confirmed_charged_steps`` (own env steps plus every 10-episode
+checkpoint before the confirmation), the DR policy's pre-training beside it; on the probe config's
+family (its members, threshold, RL Zoo settings of its base env and DR-PPO agents).
 """
 
 from __future__ import annotations
@@ -161,6 +161,23 @@ def study(
             print(name, seed, steps, flush=True)
 
 
+BASELINES = ["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"]  # transfer_baselines.ALGOS
+
+
+class _AllIfBare(argparse.Action):
+    """``--baselines`` with no names means all of them, as the option's default does (a bare
+    ``nargs="*"`` option would otherwise parse to ``[]``, racing none)."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        setattr(namespace, self.dest, list(values) or list(BASELINES))
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, help="the new task's seed (one race)")
@@ -186,8 +203,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument(
         "--baselines",
         nargs="*",
-        default=["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"],
-        help="C1's transfer_baselines algorithms to race too (none: factory side only)",
+        choices=BASELINES,
+        default=BASELINES,
+        action=_AllIfBare,
+        metavar="ALGO",
+        help=f"transfer_baselines algorithms to race too (given bare or left out: all of {BASELINES})",
+    )
+    parser.add_argument(
+        "--no-baselines", dest="baselines", action="store_const", const=[], help="the factory side only"
     )
     parser.add_argument("--every", type=int, default=500, help="baselines: env steps between checkpoints")
     parser.add_argument(
