@@ -1,7 +1,8 @@
-"""Every command README.md and docs/ show is one that runs as written at this commit.
+"""Every command README.md and docs/ show is one that its program accepts as written at this commit.
 
-The commands come from the docs' fenced shell blocks (tests/doc_commands.py). Each is checked the
-way its program would take it, without running the work it starts:
+The commands come from the docs' fenced shell blocks (tests/shown_commands.py), all of them: also
+those too long to run in the suite (studies, benchmarks, installs). Each is checked the way its
+program would take it, without running the work it starts:
 
 * ``rein2 ...`` and ``python X.py ...`` / ``python -m MODULE ...`` parse their arguments with the
   program's own argparse (tests/parse_only.py: one interpreter, stopped right after the parse);
@@ -27,7 +28,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from doc_commands import ROOT, DocCommand, all_commands, commands
+from shown_commands import ROOT, DocCommand, all_commands, commands
 
 PARSE_ONLY = Path(__file__).with_name("parse_only.py")
 WRAPPERS = {"nice": {"-n"}, "time": set(), "env": set(), "nohup": set()}

@@ -1,4 +1,4 @@
-"""The shell commands that README.md and docs/ show, as argv lists, for tests/test_doc_commands.py.
+"""The shell commands that README.md and docs/ show, as argv lists, for tests/test_shown_commands.py.
 
 A fenced block in ``bash``, ``sh``, ``shell`` or ``console`` is read as a shell would read it, to
 the extent the docs use the shell: ``#`` comments, ``\\`` continuations, quotes over several
@@ -82,27 +82,34 @@ def _expand(text: str, variables: dict[str, str]) -> str:
     return re.sub(r"\$\{?([A-Za-z_][A-Za-z0-9_]*)\}?", lambda m: variables.get(m[1], m[0]), text)
 
 
+def _word(raw: str, variables: dict[str, str]) -> str:
+    """A raw token (quotes kept) as the shell passes it on: variables expanded, quotes removed."""
+    if not raw.startswith("'"):
+        raw = _expand(raw, variables)
+    return "".join(shlex.split(raw)) if raw.strip("'\"") else ""
+
+
 def commands(path: Path, root: Path = ROOT) -> Iterator[DocCommand]:
     """Every command of every shell block of ``path``, in order, placed by its path below ``root``."""
     name = path.relative_to(root)
     for first, lines in shell_blocks(path):
         variables: dict[str, str] = {}
         for number, line in _logical_lines(first, lines):
-            lexer = shlex.shlex(line, posix=True, punctuation_chars=";&|")
+            lexer = shlex.shlex(line, posix=False, punctuation_chars=";&|")
             lexer.whitespace_split, lexer.commenters = True, "#"
-            words: list[str] = []
+            raw: list[str] = []
             for token in [*lexer, ";"]:
                 if token not in SEPARATORS:
-                    words.append(token)
+                    raw.append(token)
                     continue
-                words = [_expand(word, variables) for word in words]  # as the shell: per command
+                words = [_word(token, variables) for token in raw]  # as the shell: per command
                 while words and _ASSIGN.match(words[0]):
                     key, value = words.pop(0).split("=", 1)
                     if not words:
                         variables[key] = value
                 if words:
                     yield DocCommand(f"{name}:{number}", tuple(words))
-                words = []
+                raw = []
 
 
 def all_commands() -> list[DocCommand]:
