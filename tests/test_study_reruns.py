@@ -1,0 +1,78 @@
+"""Every committed config study's command, ``rein2 study run STUDY``, still runs at this commit.
+
+A committed result is only as good as the command that made it: one that no longer runs cannot be
+checked or extended. Each bundled study file (``benchmarks/studies/*.yaml``, the transfer studies
+aside: tests/test_study_transfer.py) is rerun in a tiny form, through the CLI, into a temp results
+folder: the same name, keys and first variant of each trial group, on its first seed, for
+:data:`TINY_META_STEPS` meta-steps with one snapshot. The run must finish every trial and write
+its reports (``report.md``, and ``factory_report.md`` where the study asks for one).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from conftest import ROOT
+
+from rein2_tiers import cli
+from rein2_tiers.study.transfer import is_transfer
+from rein2_tiers.study.trials import project_root
+
+TINY_META_STEPS = 4
+STUDIES = sorted(p for p in (ROOT / "benchmarks" / "studies").glob("*.yaml") if not is_transfer(p))
+
+
+def tiny_study(path: Path) -> dict[str, Any]:
+    """The study of ``path`` in tiny form (see the module docstring); config paths made absolute, so
+    the copy runs from any folder."""
+    data = yaml.safe_load(path.read_text())
+    root = project_root(path)
+    groups = []
+    for group in data["trials"]:
+        variants = group.get("variants") or {"base": {}}
+        first = next(iter(variants))
+        groups.append(
+            {
+                **group,
+                "config": str((root / group["config"]).resolve()),
+                "seeds": group["seeds"][:1],
+                "variants": {first: variants[first] or {}},
+                "meta_steps": TINY_META_STEPS,
+                "snapshots": [TINY_META_STEPS],
+                "window": 2,
+            }
+        )
+    return {**data, "trials": groups}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("study", STUDIES, ids=lambda p: p.stem)
+def test_a_committed_study_reruns_in_tiny_form(
+    study: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data = tiny_study(study)
+    tiny = tmp_path / study.name
+    tiny.write_text(yaml.safe_dump(data, sort_keys=False))
+    results = tmp_path / "results"
+    code = cli.main(["study", "run", str(tiny), "--results", str(results), "--workers", "0"])
+    assert code == 0, capsys.readouterr().err[-3000:]
+    assert cli.main(["study", "status", str(tiny), "--results", str(results)]) == 0
+    states = [line.split("\t")[1] for line in capsys.readouterr().out.splitlines() if "\t" in line]
+    assert states and set(states) == {"finished"}, states
+    out = results / data["name"]
+    reports = ["report.md", *(["factory_report.md"] if data.get("factory_report") else [])]
+    assert [r for r in reports if not (out / r).is_file()] == [], sorted(p.name for p in out.iterdir())
+
+
+def test_the_tiny_form_keeps_each_groups_keys_and_shortens_it() -> None:
+    """What the reruns check is the study's own structure: only seeds, variants and lengths shrink."""
+    path = ROOT / "benchmarks" / "studies" / "factory_cartpole.yaml"
+    original, tiny = yaml.safe_load(path.read_text()), tiny_study(path)
+    assert tiny["name"] == original["name"] and tiny["factory_report"] is True
+    for before, after in zip(original["trials"], tiny["trials"], strict=True):
+        assert set(before) | {"variants", "meta_steps", "snapshots", "window"} == set(after)
+        assert Path(after["config"]).is_file() and after["seeds"] == before["seeds"][:1]
+        assert len(after["variants"]) == 1 and after["meta_steps"] == TINY_META_STEPS
