@@ -10,6 +10,7 @@ its reports (``report.md``, and ``factory_report.md`` where the study asks for o
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -76,3 +77,39 @@ def test_the_tiny_form_keeps_each_groups_keys_and_shortens_it() -> None:
         assert set(before) | {"variants", "meta_steps", "snapshots", "window"} == set(after)
         assert Path(after["config"]).is_file() and after["seeds"] == before["seeds"][:1]
         assert len(after["variants"]) == 1 and after["meta_steps"] == TINY_META_STEPS
+
+
+SEARCHES = sorted((ROOT / "benchmarks" / "searches").glob("*.yaml"))
+TINY_POINTS = 2
+
+
+def tiny_search(path: Path) -> dict[str, Any]:
+    """The search of ``path`` in tiny form: its study part as :func:`tiny_study`, its objective at
+    the one snapshot, :data:`TINY_POINTS` points, random ones (the sampler's startup) included."""
+    data = tiny_study(path)
+    search = dict(data["search"], n_trials=TINY_POINTS)
+    if "objective" in search and "snapshot" in search["objective"]:
+        search["objective"] = {**search["objective"], "snapshot": TINY_META_STEPS}
+    if "sampler" in search:
+        search["sampler"] = {**search["sampler"], "n_startup_trials": 1}
+    return {**data, "search": search}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("search", SEARCHES, ids=lambda p: p.stem)
+def test_a_committed_search_reruns_in_tiny_form(
+    search: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``rein2 study tune SEARCH`` of each bundled search, in tiny form: every point finishes (or is
+    pruned) and the report is written."""
+    pytest.importorskip("optuna")
+    data = tiny_search(search)
+    tiny = tmp_path / search.name
+    tiny.write_text(yaml.safe_dump(data, sort_keys=False))
+    results = tmp_path / "results"
+    code = cli.main(["study", "tune", str(tiny), "--results", str(results), "--workers", "0"])
+    assert code == 0, capsys.readouterr().err[-3000:]
+    out = results / data["name"]
+    points = [json.loads(p.read_text()) for p in sorted((out / "points").glob("t*.json"))]
+    assert [p["state"] in ("complete", "pruned") for p in points] == [True] * TINY_POINTS, points
+    assert (out / "report.md").is_file()
