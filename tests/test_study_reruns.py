@@ -1,11 +1,13 @@
-"""Every committed config study's command, ``rein2 study run STUDY``, still runs at this commit.
+"""Every committed study's and search's command (``rein2 study run`` / ``tune``) runs at this commit.
 
 A committed result is only as good as the command that made it: one that no longer runs cannot be
 checked or extended. Each bundled study file (``benchmarks/studies/*.yaml``, the transfer studies
 aside: tests/test_study_transfer.py) is rerun in a tiny form, through the CLI, into a temp results
 folder: the same name, keys and first variant of each trial group, on its first seed, for
 :data:`TINY_META_STEPS` meta-steps with one snapshot. The run must finish every trial and write
-its reports (``report.md``, and ``factory_report.md`` where the study asks for one).
+its reports (``report.md``, and ``factory_report.md`` where the study asks for one). Each bundled
+search (``benchmarks/searches/*.yaml``) likewise runs two points of its space through ``rein2
+study tune``.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from typing import Any
 
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, bench_script
 
 from rein2_tiers import cli
 from rein2_tiers.study.transfer import is_transfer
@@ -113,3 +115,33 @@ def test_a_committed_search_reruns_in_tiny_form(
     points = [json.loads(p.read_text()) for p in sorted((out / "points").glob("t*.json"))]
     assert [p["state"] in ("complete", "pruned") for p in points] == [True] * TINY_POINTS, points
     assert (out / "report.md").is_file()
+
+
+# --- the exploration trials (benchmarks/exploration.py run), from before rein2 study existed ------
+
+EXPLORATION = ROOT / "benchmarks" / "results" / "exploration"
+
+
+def exploration_records() -> list[dict[str, Any]]:
+    """One committed exploration record per distinct (config, overrides), from its JSON files (or
+    their fold, ``outputs.jsonl``: one ``{"file", "data"}`` line per file)."""
+    folded = EXPLORATION / "outputs.jsonl"
+    if folded.is_file():
+        records = [json.loads(line)["data"] for line in folded.read_text().splitlines() if line.strip()]
+    else:
+        records = [json.loads(p.read_text()) for p in sorted(EXPLORATION.glob("*.json"))]
+    distinct = {(r["config"], json.dumps(r["overrides"], sort_keys=True)): r for r in records}
+    return sorted(distinct.values(), key=lambda r: (r["name"], r["seed"]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("record", exploration_records(), ids=lambda r: r["name"])
+def test_a_committed_exploration_trial_reruns_in_tiny_form(record: dict[str, Any], tmp_path: Path) -> None:
+    """Its command (config, seed and overrides as recorded) for 4 meta-steps: no error, a snapshot."""
+    sets = [f"{key}={json.dumps(value)}" for key, value in record["overrides"].items()]
+    argv = [str(ROOT / record["config"]), "--seed", str(record["seed"]), "--name", record["name"]]
+    argv += ["--steps", str(TINY_META_STEPS), "--snapshots", str(TINY_META_STEPS), "--out", str(tmp_path)]
+    bench_script("exploration").explore([*argv, "--set", *sets] if sets else argv)
+    rerun = json.loads((tmp_path / f"{record['name']}-s{record['seed']}.json").read_text())
+    assert rerun["error"] is None and str(TINY_META_STEPS) in rerun["snapshots"], rerun
+    assert rerun["overrides"] == record["overrides"]
