@@ -48,6 +48,7 @@ def tiny_study(path: Path) -> dict[str, Any]:
                 "window": 2,
             }
         )
+    data.pop("record", None)  # a rerun elsewhere has no committed folder of its own
     return {**data, "trials": groups}
 
 
@@ -72,6 +73,7 @@ def test_a_committed_study_reruns_in_tiny_form(
 
 def test_the_tiny_form_keeps_each_groups_keys_and_shortens_it() -> None:
     """What the reruns check is the study's own structure: only seeds, variants and lengths shrink."""
+    assert len(STUDIES) >= 20 and len(SEARCHES) >= 2  # the reruns are parametrized by these lists
     path = ROOT / "benchmarks" / "studies" / "factory_cartpole.yaml"
     original, tiny = yaml.safe_load(path.read_text()), tiny_study(path)
     assert tiny["name"] == original["name"] and tiny["factory_report"] is True
@@ -132,6 +134,12 @@ def exploration_records() -> list[dict[str, Any]]:
         records = [json.loads(p.read_text()) for p in sorted(EXPLORATION.glob("*.json"))]
     distinct = {(r["config"], json.dumps(r["overrides"], sort_keys=True)): r for r in records}
     return sorted(distinct.values(), key=lambda r: (r["name"], r["seed"]))
+
+
+def test_the_exploration_records_are_read() -> None:
+    """The reruns below are parametrized by the records: none found would silently run none."""
+    records = exploration_records()
+    assert len(records) >= 30 and all({"config", "seed", "overrides", "name"} <= set(r) for r in records)
 
 
 @pytest.mark.slow
