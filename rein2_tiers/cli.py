@@ -1,4 +1,4 @@
-"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study. Parsing, printing.
+"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study | race. Parsing, printing.
 
 Every expected failure is one line on stderr and exit code 2: a bad argument (argparse), a
 bad config, file or run directory (``Rein2Error``). Anything else is a bug: its traceback is
@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import NoReturn
 
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
+from rein2_tiers.race.cli import add_parser as add_race_parser
+from rein2_tiers.race.cli import main as race_main
 from rein2_tiers.study.cli import add_parser as add_study_parser
 from rein2_tiers.study.cli import main as study_main
 
@@ -153,6 +155,7 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
 
     add_study_parser(sub)
+    add_race_parser(sub)
 
     p = sub.add_parser("status", help="say whether a run directory is finished, unfinished or in use")
     p.add_argument("run_dir")
@@ -341,6 +344,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "plot": _plot,
         "status": _status,
         "study": study_main,
+        "race": race_main,
     }
     try:
         return handlers[args.command](args)

@@ -29,7 +29,7 @@ LAYERS: list[set[str]] = [
     {"envs"},
     {"training"},
     {"wiring"},
-    {"run", "loop", "run_context", "resume", "resume_config", "overview", "transfer"},
+    {"run", "loop", "run_context", "resume", "resume_config", "overview", "transfer", "race"},
     {"study", "plot"},
     {"cli"},
 ]

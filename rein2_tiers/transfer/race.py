@@ -31,6 +31,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.evaluation import Backend
+from rein2_tiers.evaluation.greedy import CONFIRM_EPISODES, CONFIRM_SEEDS
 from rein2_tiers.transfer.build import TransferConfig, build_top, conditioned_env, leaf_of, score, weights_for
 from rein2_tiers.transfer.families import solve_threshold
 from rein2_tiers.transfer.vec import ContextVecEnv
@@ -40,8 +41,6 @@ if TYPE_CHECKING:
 
 THRESHOLD = 475.0
 """CartPole's solve threshold (every race reads its leaf env's own: ``_Confirmer.threshold``)."""
-CONFIRM_EPISODES = 100
-CONFIRM_SEEDS = (2**30 + 2**29, 2**31 - 1)
 
 
 @dataclass

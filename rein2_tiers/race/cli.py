@@ -1,0 +1,75 @@
+"""``rein2 race``: argv -> tasks and contestants (checked before anything runs) -> :func:`race` -> table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from rein2_tiers.errors import Rein2Error
+
+HELP = "race REIN-2 and baselines to a first confirmed solver, by env steps, under one referee"
+EPILOG = """contestants: ppo a2c dqn ars (RL Zoo settings; ars needs sb3-contrib), cmaes cmaes_linear
+(CMA-ES over the DQN Q-net REIN-2 writes; needs cma), drppo_zero drppo_ft (a saved domain-randomised
+PPO, zero-shot or fine-tuned: family members only, see --dr-model), rein2:PATH or NAME=rein2:PATH
+(REIN-2 with a two-tier config). The ars/cmaes extras: pip install 'rein2_tiers[bench]'."""
+
+
+def add_parser(sub: Any) -> None:
+    """Add ``race`` to the ``rein2`` subparsers."""
+    p = sub.add_parser("race", help=HELP, description=HELP, epilog=EPILOG)
+    p.add_argument(
+        "--env", nargs="+", default=["CartPole-v1"], metavar="ENV",
+        help="gymnasium env ids or task-family member names (mirror, acro-flip-spins, ...), or a family id with --kwargs",
+    )  # fmt: skip
+    p.add_argument("--kwargs", default=None, metavar="JSON", help="member kwargs of the family env given as --env")
+    p.add_argument("--contestants", nargs="+", default=["ppo", "a2c", "dqn"], metavar="NAME")
+    p.add_argument("--seeds", nargs="+", type=int, default=[10, 11, 12])
+    p.add_argument("--budget", type=int, default=200_000, help="env steps per run (default 200000)")
+    p.add_argument("--every", type=int, default=2500, help="env steps between checkpoints (default 2500)")
+    p.add_argument("--out", default=None, help="folder for results.csv and per-seed JSON/curves (resumable)")
+    p.add_argument("--workers", type=int, default=1, help="runs at once (at most 2)")
+    p.add_argument("--dr-model", default=None, help="drppo_*: a PPO zip, or a folder of drppo_seed<k>.zip")
+    p.add_argument("--verbose", action="store_true", help="every checkpoint's score on stderr")
+
+
+def _kwargs(text: str | None) -> dict[str, Any] | None:
+    if text is None:
+        return None
+    try:
+        value = json.loads(text)
+    except ValueError as err:
+        raise Rein2Error(f"--kwargs {text!r}: not JSON ({err})") from None
+    if not isinstance(value, dict):
+        raise Rein2Error(f"--kwargs {text!r}: want a JSON object of env kwargs")
+    return value
+
+
+def main(args: argparse.Namespace) -> int:
+    """Check every input, race, print the table; exit 0."""
+    from rein2_tiers.race.contestants import parse_contestant
+    from rein2_tiers.race.run import race
+    from rein2_tiers.race.table import table
+    from rein2_tiers.race.task import resolve_task
+
+    for name, value, low in (("--budget", args.budget, 1), ("--every", args.every, 1)):
+        if value < low:
+            raise Rein2Error(f"{name} {value}: want a positive number of env steps")
+    kwargs = _kwargs(args.kwargs)
+    tasks = [resolve_task(env, kwargs) for env in args.env]
+    contestants = [parse_contestant(c) for c in args.contestants]
+    names = [c.name for c in contestants]
+    if len(set(names)) != len(names):
+        raise Rein2Error(f"--contestants: a name twice in {names}")
+    out = Path(args.out) if args.out else None
+    dr_model = Path(args.dr_model) if args.dr_model else None
+    results = race(
+        tasks, contestants, args.seeds, args.budget, args.every, out,
+        workers=args.workers, verbose=args.verbose, dr_model=dr_model, log=lambda line: print(line, flush=True),
+    )  # fmt: skip
+    print()
+    print(table(results))
+    if out is not None:
+        print(f"\nwrote {out / 'results.csv'}")
+    return 0
