@@ -1,4 +1,4 @@
-"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study | race. Parsing, printing.
+"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study | race. Parsing.
 
 Every expected failure is one line on stderr and exit code 2: a bad argument (argparse), a
 bad config, file or run directory (``Rein2Error``). Anything else is a bug: its traceback is

@@ -11,7 +11,7 @@ from typing import Any, Literal
 
 from rein2_tiers.errors import UnknownNameError
 
-Kind = Literal["algorithm", "strategy", "backend"]
+Kind = Literal["algorithm", "strategy", "backend", "study_function"]
 
 _TABLES: dict[str, dict[str, Any]] = {
     "algorithm": {
@@ -32,6 +32,17 @@ _TABLES: dict[str, dict[str, Any]] = {
         "serial": "rein2_tiers.evaluation.serial:SerialBackend",
         "vector": "rein2_tiers.evaluation.vector:VectorBackend",
         "ray": "rein2_tiers.evaluation.ray:RayBackend",
+    },
+    # What a ``kind: transfer`` study file's ``run:`` may name: a function of one argument, a pydantic
+    # model (its annotation) that validates the file's ``args``.
+    "study_function": {
+        "race": "rein2_tiers.race.api:run_race",
+        "transfer-tops": "rein2_tiers.experiments.tops:run_tops",
+        "transfer-adapt": "rein2_tiers.experiments.adapt:run_adapt",
+        "transfer-race": "rein2_tiers.experiments.new_task:run_new_task_study",
+        "cross-seed": "rein2_tiers.experiments.cross_seed:run_cross_seed",
+        "transfer-paired": "rein2_tiers.experiments.paired:run_paired",
+        "transfer-report": "rein2_tiers.experiments.report:run_report",
     },
 }
 

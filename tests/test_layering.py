@@ -30,7 +30,7 @@ LAYERS: list[set[str]] = [
     {"training"},
     {"wiring"},
     {"run", "loop", "run_context", "resume", "resume_config", "overview", "transfer", "race"},
-    {"study", "plot"},
+    {"study", "plot", "experiments"},
     {"cli"},
 ]
 LAYER_OF = {part: i for i, parts in enumerate(LAYERS) for part in parts}

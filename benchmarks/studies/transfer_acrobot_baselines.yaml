@@ -11,8 +11,9 @@ description: >
   baselines first, all 8 members of a seed before the next seed); the paired table:
   benchmarks/transfer_paired.py --held benchmarks/results/transfer_acrobot_heldout.
 results: transfer_acrobot_heldout/baselines
-command: [benchmarks/transfer_baselines.py, --member, "{member}", --algos, "{algo}", --seeds, "{seed}",
-          --budget, "20000", --every, "500", --out, "{results}"]
+run: race
+args: {env: "{member}", contestants: ["{algo}"], seeds: ["{seed}"], budget: 20000, every: 500,
+       out: "{results}"}
 axes:
   algo: [drppo_zero, ars, dqn, ppo, a2c, drppo_ft]
   seed: [10, 11, 12, 13, 14, 15]

@@ -8,8 +8,9 @@ description: >
   one member x algorithm x seed (benchmarks/transfer_baselines.py); the paired table:
   benchmarks/transfer_paired.py.
 results: transfer_heldout/baselines
-command: [benchmarks/transfer_baselines.py, --member, "{member}", --algos, "{algo}", --seeds, "{seed}",
-          --budget, "20000", --every, "500", --out, "{results}"]
+run: race
+args: {env: "{member}", contestants: ["{algo}"], seeds: ["{seed}"], budget: 20000, every: 500,
+       out: "{results}"}
 axes:
   algo: [drppo_zero, drppo_ft, ars, ppo, a2c, dqn]
   seed: [10, 11, 12, 13, 14, 15]

@@ -27,11 +27,13 @@ def median_steps(values: Sequence[int | float | None]) -> float | None:
 
 
 def break_even(
-    cost: float, ours: Sequence[int | None], theirs: Sequence[int | None], budget: int
+    cost: float, ours: Sequence[float | None], theirs: Sequence[float | None], budget: int
 ) -> tuple[float, float]:
     """(steps saved per new task, new tasks until ``cost`` is paid back; inf if nothing is saved).
 
     ``ours`` / ``theirs``: steps to a solver on the same new tasks, unsolved counted at ``budget``.
     """
-    saved = float(np.mean([capped(v, budget) for v in theirs])) - float(np.mean([capped(v, budget) for v in ours]))
+    saved = float(np.mean([capped(v, budget) for v in theirs])) - float(
+        np.mean([capped(v, budget) for v in ours])
+    )
     return saved, cost / saved if saved > 0 else math.inf

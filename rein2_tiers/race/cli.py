@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 from typing import Any
 
 from rein2_tiers.errors import Rein2Error
@@ -21,9 +20,11 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser("race", help=HELP, description=HELP, epilog=EPILOG)
     p.add_argument(
         "--env", nargs="+", default=["CartPole-v1"], metavar="ENV",
-        help="gymnasium env ids or task-family member names (mirror, acro-flip-spins, ...), or a family id with --kwargs",
+        help="gymnasium env ids, family member names (mirror, acro-mirror, ...), or a family id + --kwargs",
     )  # fmt: skip
-    p.add_argument("--kwargs", default=None, metavar="JSON", help="member kwargs of the family env given as --env")
+    p.add_argument(
+        "--kwargs", default=None, metavar="JSON", help="member kwargs of the family env given as --env"
+    )
     p.add_argument("--contestants", nargs="+", default=["ppo", "a2c", "dqn"], metavar="NAME")
     p.add_argument("--seeds", nargs="+", type=int, default=[10, 11, 12])
     p.add_argument("--budget", type=int, default=200_000, help="env steps per run (default 200000)")
@@ -48,28 +49,20 @@ def _kwargs(text: str | None) -> dict[str, Any] | None:
 
 def main(args: argparse.Namespace) -> int:
     """Check every input, race, print the table; exit 0."""
-    from rein2_tiers.race.contestants import parse_contestant
-    from rein2_tiers.race.run import race
-    from rein2_tiers.race.table import table
-    from rein2_tiers.race.task import resolve_task
+    from pydantic import ValidationError
 
-    for name, value, low in (("--budget", args.budget, 1), ("--every", args.every, 1)):
-        if value < low:
-            raise Rein2Error(f"{name} {value}: want a positive number of env steps")
-    kwargs = _kwargs(args.kwargs)
-    tasks = [resolve_task(env, kwargs) for env in args.env]
-    contestants = [parse_contestant(c) for c in args.contestants]
-    names = [c.name for c in contestants]
-    if len(set(names)) != len(names):
-        raise Rein2Error(f"--contestants: a name twice in {names}")
-    out = Path(args.out) if args.out else None
-    dr_model = Path(args.dr_model) if args.dr_model else None
-    results = race(
-        tasks, contestants, args.seeds, args.budget, args.every, out,
-        workers=args.workers, verbose=args.verbose, dr_model=dr_model, log=lambda line: print(line, flush=True),
-    )  # fmt: skip
+    from rein2_tiers.race.api import RaceArgs, run_race
+    from rein2_tiers.race.table import table
+
+    fields = {k: v for k, v in vars(args).items() if k in RaceArgs.model_fields and v is not None}
+    try:
+        race_args = RaceArgs(**{**fields, "kwargs": _kwargs(args.kwargs)})
+    except ValidationError as err:
+        first = err.errors()[0]
+        raise Rein2Error(f"--{'-'.join(map(str, first['loc']))}: {first['msg']}") from None
+    results = run_race(race_args, log=lambda line: print(line, flush=True))
     print()
     print(table(results))
-    if out is not None:
-        print(f"\nwrote {out / 'results.csv'}")
+    if race_args.out is not None:
+        print(f"\nwrote {race_args.out / 'results.csv'}")
     return 0

@@ -65,7 +65,9 @@ def train_drppo(
     class Curve(BaseCallback):
         def _on_step(self) -> bool:
             if self.num_timesteps % curve_every < hp["n_envs"] and self.model.ep_info_buffer:
-                curve.append((self.num_timesteps, float(np.mean([e["r"] for e in self.model.ep_info_buffer]))))
+                curve.append(
+                    (self.num_timesteps, float(np.mean([e["r"] for e in self.model.ep_info_buffer])))
+                )
             return True
 
     model.learn(steps, callback=Curve())

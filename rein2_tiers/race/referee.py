@@ -54,7 +54,7 @@ class Referee:
             print(f"  {self.log} {text}", file=sys.stderr, flush=True)
 
     def check(self, steps: int, act: Policy) -> None:
-        """A checkpoint at ``steps``; a confirmation (and maybe :class:`Solved`) if it reaches the threshold."""
+        """A checkpoint at ``steps``; a confirmation (maybe :class:`Solved`) if it reaches the threshold."""
         while self.next <= steps:
             self.next += self.every
         returns, used = self.task.play(act, self.eval_rng.integers(*EVAL_SEEDS, size=EVAL_EPISODES))

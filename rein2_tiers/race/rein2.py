@@ -49,7 +49,7 @@ class CountingBackend:
 
 
 class Rein2Referee(BaseCallback):
-    """Confirms screened hits, checks the best agent every ``every`` steps, stops at a solver or the budget."""
+    """Confirms screened hits, checks the best agent every ``every`` steps, stops at a solver or budget."""
 
     def __init__(self, referee: Referee, budget: int, counter: CountingBackend) -> None:
         super().__init__()

@@ -49,9 +49,9 @@ def finished(stem: Path, budget: int) -> bool:
     return result["confirmed_env_steps"] is not None or result["budget"] >= budget
 
 
-def _play(c: Contestant, task: Task, seed: int, budget: int, referee: Referee, dr_model: Path | None) -> tuple[
-    int, dict[str, Any]
-]:
+def _play(
+    c: Contestant, task: Task, seed: int, budget: int, referee: Referee, dr_model: Path | None
+) -> tuple[int, dict[str, Any]]:
     if c.kind in SETTINGS:
         return cmaes_run(task, seed, budget, referee, SETTINGS[c.kind])
     if c.kind == "rein2":

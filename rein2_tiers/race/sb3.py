@@ -90,7 +90,9 @@ def drppo_zero_run(path: Path, task: Task, referee: Referee) -> tuple[int, dict[
     if ZOO["ppo"][task.zoo_env].get("normalize"):
         if not stats_path(path).is_file():
             raise Rein2Error(f"no VecNormalize statistics at {stats_path(path)} beside {path}")
-        stats = VecNormalize.load(str(stats_path(path)), make_vec_env(task.env_id, env_kwargs=dict(task.kwargs)))
+        stats = VecNormalize.load(
+            str(stats_path(path)), make_vec_env(task.env_id, env_kwargs=dict(task.kwargs))
+        )
         stats.training = False
     score = referee.confirm_score(greedy(model, stats))
     referee.confirmations.append({"env_steps": 0, "score_100": score})

@@ -20,7 +20,10 @@ def table(results: Sequence[dict[str, Any]]) -> str:
     for env in dict.fromkeys(r["env"] for r in results):
         rows = [r for r in results if r["env"] == env]
         first = rows[0]
-        lines = [f"{env} (threshold {first['threshold']:g}, budget {first['budget']}, checks every {first['every']})"]
+        lines = [
+            f"{env} (threshold {first['threshold']:g}, budget {first['budget']},"
+            f" checks every {first['every']})"
+        ]
         cells = [list(COLUMNS)]
         for algo in dict.fromkeys(r["algo"] for r in rows):
             mine = sorted((r for r in rows if r["algo"] == algo), key=lambda r: r["seed"])

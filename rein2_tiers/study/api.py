@@ -37,7 +37,7 @@ def open_study(path: str | Path, results: str | Path | None = None) -> OpenStudy
 
 
 def study_status(path: str | Path, results: str | Path | None = None) -> list[tuple[str, str, str]]:
-    """(trial id, status, config hash) per trial (a transfer study: its script's arguments instead)."""
+    """(trial id, status, config hash) per trial (a transfer study: its function's arguments instead)."""
     if is_transfer(path):
         from rein2_tiers.study.transfer_run import transfer_status
 
@@ -82,13 +82,13 @@ def run_study(
     from rein2_tiers.study.factory import keep_top_models
     from rein2_tiers.study.runner import run_trials
 
-    if is_transfer(study_path):  # scripts, one trial at a time (rein2_tiers.study.transfer_run)
+    if is_transfer(study_path):  # functions, one trial at a time (rein2_tiers.study.transfer_run)
         from rein2_tiers.study.transfer_run import run_transfer
 
         if ray or address:
-            raise ConfigError("--ray", "a transfer study runs its scripts here, one at a time (no Ray)")
+            raise ConfigError("--ray", "a transfer study runs its functions here, one at a time (no Ray)")
 
-        return run_transfer(study_path, only=only, results=results, in_process=workers == 0, log=log)
+        return run_transfer(study_path, only=only, results=results, log=log)
     s = open_study(study_path, results)
     outcome: dict[str, str] = {}
     if not report_only:

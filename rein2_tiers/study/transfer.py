@@ -1,40 +1,46 @@
-"""The transfer kind of study file: one experiment of issue 22, one trial per script call, resumable.
+"""The transfer kind of study file: one call of a registered package function per trial, resumable.
 
 The transfer experiments (the conditioned tops, the race on new tasks, the adaptation, the
-baselines) are scripts in ``benchmarks/`` that write one JSON per finished unit and skip finished
-ones. The package never imports them (the baselines need ``benchmarks/race.py``'s referee and the
-``[bench]`` extra); a transfer study names the script, the axes of its trials and the files each
-trial writes, and runs one trial as one call of the script, in its own process::
+baselines' race) are functions of the package, registered by name (``registry`` kind
+``study_function``); each writes one JSON per finished unit and skips finished ones. A transfer
+study names the function, its arguments (checked by the function's pydantic model before anything
+runs), the axes of its trials and the files each trial writes::
 
     kind: transfer
     name: transfer_heldout_baselines
     results: transfer_heldout/baselines      # below the results parent (benchmarks/results)
-    command: [benchmarks/transfer_baselines.py, --member, "{member}", --algos, "{algo}",
-              --seeds, "{seed}", --budget, "20000", --out, "{results}"]
+    run: race
+    args: {env: "{member}", contestants: ["{algo}"], seeds: ["{seed}"], budget: 20000,
+           every: 500, out: "{results}"}
     axes: {member: [mirror, long-heavy-pole], algo: [ars, ppo], seed: [10, 11]}
     outputs: ["{member}/{algo}_seed{seed}.json"]
     expect: {budget: 20000}                   # a result of another setting reads "changed"
     fields: {own: confirmed_env_steps}        # report columns: header -> dotted key of outputs[0]
 
-``{name}`` in ``command`` / ``outputs`` is an axis value, a variant's value or ``{results}`` (the
-results folder); a command item that is exactly ``{key}`` of a list-valued variant entry is
-replaced by that list (optional flags). ``variants`` (default one, ``base``) maps a name to such
-entries. A trial is finished when every output exists and each JSON one holds ``expect``: committed results
-count as finished, so rerunning the study retrains nothing that is committed.
+``{name}`` in ``args`` / ``outputs`` is an axis value, a variant's value or ``{results}`` (the
+results folder); an ``args`` string that is exactly ``{key}`` becomes the value itself (a number,
+a list, null), and inside a list a list value is spliced in. ``variants`` (default one, ``base``)
+maps a name to such values. Relative paths in ``args`` are the study's checkout's. A trial is
+finished when every output exists and each JSON one holds ``expect``: committed results count as
+finished, so rerunning the study retrains nothing that is committed. ``report: {run, args}`` calls
+one more registered function after the trials (the experiment's own tables).
 """
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_type_hints
 
 import yaml
-from pydantic import Field, ValidationError, field_validator
+from pydantic import BaseModel, Field, ValidationError, field_validator
 
-from rein2_tiers.errors import ConfigError
+from rein2_tiers import registry
+from rein2_tiers.errors import ConfigError, UnknownNameError
 from rein2_tiers.study.format import read_json
 from rein2_tiers.study.schema import NAME, _loc, _Strict
 from rein2_tiers.study.trials import is_locked
@@ -43,30 +49,38 @@ Value = int | float | str
 _PLACEHOLDER = re.compile(r"\{(\w+)\}")
 
 
-class TransferStudy(_Strict):
+class Call(_Strict):
+    """A registered function and its arguments (placeholders filled per trial)."""
+
+    run: str = Field(description="a registered study function (registry kind study_function)")
+    args: dict[str, Any] = Field(default_factory=dict, description="its arguments, validated by its model")
+
+    @field_validator("run")
+    @classmethod
+    def _registered(cls, value: str) -> str:
+        if not registry.is_registered("study_function", value):
+            raise ValueError(
+                f"{value!r} is no study function; known: {', '.join(registry.names('study_function'))}"
+            )
+        return value
+
+
+class TransferStudy(Call):
     """A transfer study file (``kind: transfer``)."""
 
     kind: Literal["transfer"]
     name: str = Field(pattern=NAME, description="the study's name (trial ids, the report's title)")
     description: str = Field(default="", description="shown at the top of the report")
     results: str = Field(min_length=1, description="results folder, below the results parent")
-    command: list[str] = Field(min_length=1, description="script (relative to the checkout) and its args")
     axes: dict[str, list[Value]] = Field(min_length=1, description="name -> values; trials = product")
-    variants: dict[str, dict[str, str | list[str]]] = Field(
-        default_factory=lambda: {"base": dict[str, str | list[str]]()},
-        description="name -> {placeholder: string, or list spliced as arguments}",
+    variants: dict[str, dict[str, Any]] = Field(
+        default_factory=lambda: {"base": dict[str, Any]()},
+        description="name -> {placeholder: value}",
     )
     outputs: list[str] = Field(min_length=1, description="files one trial writes, below results")
     expect: dict[str, Any] = Field(default_factory=dict, description="dotted key -> value in every output")
     fields: dict[str, str] = Field(default_factory=dict, description="report header -> dotted key")
-    report_command: list[str] | None = Field(default=None, description="a script writing the tables")
-
-    @field_validator("command")
-    @classmethod
-    def _script(cls, value: list[str]) -> list[str]:
-        if not value[0].endswith(".py"):
-            raise ValueError(f"the first item is the script to run (a .py file), got {value[0]!r}")
-        return value
+    report: Call | None = Field(default=None, description="a function writing the experiment's tables")
 
     @field_validator("axes", "variants")
     @classmethod
@@ -77,14 +91,41 @@ class TransferStudy(_Strict):
         return value
 
 
+def study_function(name: str) -> tuple[Callable[[Any], object], type[BaseModel]]:
+    """The registered function and the pydantic model of its one argument."""
+    fn = registry.resolve("study_function", name)
+    first = next(iter(inspect.signature(fn).parameters))
+    model = get_type_hints(fn).get(first)
+    if not (isinstance(model, type) and issubclass(model, BaseModel)):
+        raise UnknownNameError(f"study function {name!r} takes no pydantic model as its first argument")
+    return fn, model
+
+
+def checked_args(call: Call, values: dict[str, Any], root: Path, where: str) -> BaseModel:
+    """``call.args`` filled with ``values``, checked by the function's model; relative paths: ``root``'s."""
+    _, model = study_function(call.run)
+    filled = {k: fill_value(v, values, f"{where}.{k}") for k, v in call.args.items()}
+    try:
+        args = model.model_validate(filled)
+    except ValidationError as err:
+        first = err.errors()[0]
+        raise ConfigError(f"{where}.{_loc(first['loc'])}", first["msg"]) from None
+    paths = {k: root / v for k, v in args if isinstance(v, Path) and not v.is_absolute()}
+    return args.model_copy(update=paths) if paths else args
+
+
 @dataclass(frozen=True)
-class ScriptTrial:
-    """One call of the study's script: its id, argv (after the interpreter) and output files."""
+class FunctionTrial:
+    """One call of the study's function: its id, its checked arguments and its output files."""
 
     id: str
-    argv: tuple[str, ...]
+    args: BaseModel
     outputs: tuple[Path, ...]
     values: dict[str, Value]
+
+    def shown(self) -> str:
+        """The arguments as one line (``status``)."""
+        return " ".join(f"{k}={v}" for k, v in self.args.model_dump(exclude_defaults=True).items())
 
 
 def is_transfer(path: str | Path) -> bool:
@@ -116,25 +157,38 @@ def _fill(text: str, values: dict[str, Any], where: str) -> str:
     return _PLACEHOLDER.sub(one, text)
 
 
-def build_script_trials(study: TransferStudy, out: Path, shown: str) -> list[ScriptTrial]:
-    """Every variant x axes combination; ``shown`` is ``{results}`` as the script is given it."""
+def fill_value(value: Any, values: dict[str, Any], where: str) -> Any:
+    """Placeholders filled: an exact ``{key}`` string becomes the value; lists splice list values."""
+    if isinstance(value, str):
+        key = value[1:-1]
+        if value == f"{{{key}}}" and key in values and not isinstance(values[key], str):
+            return values[key]
+        return _fill(value, values, where)
+    if isinstance(value, list):
+        out: list[Any] = []
+        for item in value:
+            filled = fill_value(item, values, where)
+            spliced = isinstance(filled, list) and isinstance(item, str) and item.startswith("{")
+            out += filled if spliced else [filled]
+        return out
+    if isinstance(value, dict):
+        return {k: fill_value(v, values, f"{where}.{k}") for k, v in value.items()}
+    return value
+
+
+def build_function_trials(study: TransferStudy, out: Path, root: Path) -> list[FunctionTrial]:
+    """Every variant x axes combination, its arguments checked (``{results}`` is ``out``)."""
     trials = []
     names = list(study.axes)
     for variant, entries in study.variants.items():
         for combo in itertools.product(*study.axes.values()):
             values: dict[str, Any] = {**dict(zip(names, combo, strict=True)), **entries}
-            values.update(variant=variant, results=shown)
-            argv: list[str] = []
-            for item in study.command:
-                key = item[1:-1]
-                if item == f"{{{key}}}" and isinstance(values.get(key), list):
-                    argv += [str(v) for v in values[key]]
-                else:
-                    argv.append(_fill(item, values, "command"))
+            values.update(variant=variant, results=str(out))
+            args = checked_args(study, values, root, "args")
             parts = [f"s{v}" if n == "seed" else str(v) for n, v in zip(names, combo, strict=True)]
             tid = "-".join([variant, *parts]) if len(study.variants) > 1 else "-".join(parts)
             outputs = tuple(out / _fill(o, values, "outputs") for o in study.outputs)
-            trials.append(ScriptTrial(tid, tuple(argv), outputs, dict(zip(names, combo, strict=True))))
+            trials.append(FunctionTrial(tid, args, outputs, dict(zip(names, combo, strict=True))))
     return trials
 
 
@@ -150,7 +204,7 @@ def dotted(data: Any, key: str) -> Any:
     return data
 
 
-def script_trial_status(study: TransferStudy, trial: ScriptTrial, out: Path) -> str:
+def script_trial_status(study: TransferStudy, trial: FunctionTrial, out: Path) -> str:
     """finished | running (locked) | changed (an output of another setting) | partial | new."""
     present = [p for p in trial.outputs if p.is_file()]
     results = [p for p in present if p.suffix == ".json"]  # other outputs (a model zip) only exist

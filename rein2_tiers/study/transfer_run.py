@@ -1,33 +1,29 @@
-"""Run, status and report of a transfer study (:mod:`rein2_tiers.study.transfer`): scripts, one at a time.
+"""Run, status and report of a transfer study (:mod:`rein2_tiers.study.transfer`): functions, one at a time.
 
-A trial is one call of the study's script (``python SCRIPT ARGS`` in the checkout, the same
-interpreter; with ``--workers 0`` in this process), under the trial's lock, one after another: the
-scripts are single-threaded and the machines they were measured on have few cores. A finished
-trial is skipped; a ``changed`` one (its outputs were made with another setting) is left alone and
-named, never overwritten. The report (``<results>/study.md``) lists every trial with its status
-and the ``fields`` of its first output; ``report_command`` (the experiment's own tables) runs after.
+A trial is one call of the study's registered function, in this process, under the trial's lock,
+one after another (the experiments are single-threaded). A finished trial is skipped; a
+``changed`` one (its outputs were made with another setting) is left alone and named, never
+overwritten. The report (``<results>/study.md``) lists every trial with its status and the
+``fields`` of its first output; ``report`` (the experiment's own tables) is called after.
 """
 
 from __future__ import annotations
 
-import os
-import runpy
-import subprocess
-import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from rein2_tiers.errors import ConfigError
+from rein2_tiers.errors import ConfigError, Rein2Error, one_line
 from rein2_tiers.study.format import read_json
 from rein2_tiers.study.transfer import (
-    ScriptTrial,
+    FunctionTrial,
     TransferStudy,
-    _fill,
-    build_script_trials,
+    build_function_trials,
+    checked_args,
     dotted,
     load_transfer_study,
     script_trial_status,
+    study_function,
 )
 from rein2_tiers.study.trials import TrialBusy, default_results, matches, project_root, trial_lock
 
@@ -37,59 +33,35 @@ class OpenTransfer:
     """A validated transfer study, its trials, its results folder and its checkout."""
 
     study: TransferStudy
-    trials: list[ScriptTrial]
+    trials: list[FunctionTrial]
     out: Path
     root: Path
-    shown: str  # the results folder as the scripts are given it ({results})
 
 
 def open_transfer(path: str | Path, results: str | Path | None = None) -> OpenTransfer:
     """Load a transfer study; ``results`` is the parent of its folder (default: the checkout's)."""
     study = load_transfer_study(path)
     root = project_root(path)
-    out = (Path(results) if results is not None else default_results(path)) / study.results
-    shown = str(out.relative_to(root)) if out.resolve().is_relative_to(root) else str(out)
-    return OpenTransfer(study, build_script_trials(study, out, shown), out, root, shown)
+    out = ((Path(results) if results is not None else default_results(path)) / study.results).resolve()
+    return OpenTransfer(study, build_function_trials(study, out, root), out, root)
 
 
 def transfer_status(path: str | Path, results: str | Path | None = None) -> list[tuple[str, str, str]]:
-    """(trial id, status, the script's arguments) per trial."""
+    """(trial id, status, the function's arguments) per trial."""
     s = open_transfer(path, results)
-    return [(t.id, script_trial_status(s.study, t, s.out), " ".join(t.argv[1:])) for t in s.trials]
+    return [(t.id, script_trial_status(s.study, t, s.out), t.shown()) for t in s.trials]
 
 
-def _in_process(script: Path, args: Sequence[str], root: Path) -> int:
-    """The script as ``__main__`` in this process (sys.argv, sys.path[0] and the cwd as its own run)."""
-    saved_argv, saved_path, saved_cwd = sys.argv[:], sys.path[:], os.getcwd()
-    sys.argv = [str(script), *args]
-    sys.path.insert(0, str(script.parent))
-    os.chdir(root)
-    try:
-        runpy.run_path(str(script), run_name="__main__")
-        return 0
-    except SystemExit as end:
-        return end.code if isinstance(end.code, int) else (0 if end.code is None else 1)
-    finally:
-        sys.argv, sys.path[:] = saved_argv, saved_path
-        os.chdir(saved_cwd)
-
-
-def _run_one(s: OpenTransfer, trial: ScriptTrial, log: Callable[[str], None], in_process: bool) -> str:
-    script = s.root / trial.argv[0]
-    if not script.is_file():
-        raise ConfigError("command", f"no script {trial.argv[0]!r} in {s.root}")
+def _run_one(s: OpenTransfer, trial: FunctionTrial, log: Callable[[str], None]) -> str:
+    fn, _ = study_function(s.study.run)
     try:
         with trial_lock(s.out / "runs" / trial.id):
-            log(f"{trial.id}: {' '.join(trial.argv)}")
-            if in_process:
-                code = _in_process(script, trial.argv[1:], s.root)
-            else:
-                argv = [sys.executable, str(script), *trial.argv[1:]]
-                code = subprocess.run(argv, cwd=s.root, check=False).returncode
+            log(f"{trial.id}: {s.study.run} {trial.shown()}")
+            fn(trial.args)
     except TrialBusy:
         return "busy"
-    if code != 0:
-        return f"failed (exit {code})"
+    except Rein2Error as err:
+        return f"failed ({one_line(str(err))})"
     return "ok" if script_trial_status(s.study, trial, s.out) == "finished" else "failed (outputs missing)"
 
 
@@ -98,14 +70,9 @@ def run_transfer(
     *,
     only: Sequence[str] | None = None,
     results: str | Path | None = None,
-    in_process: bool = False,
     log: Callable[[str], None] = print,
 ) -> tuple[Path, dict[str, str]]:
-    """Run the unfinished trials (finished skipped, changed left alone), then report; (folder, outcomes).
-
-    ``in_process`` (``rein2 study run --workers 0``) runs each script in this process instead of its
-    own: no interpreter start and imports per trial (tests, debugging).
-    """
+    """Run the unfinished trials (finished skipped, changed left alone), then report; (folder, outcomes)."""
     s = open_transfer(path, results)
     chosen = [t for t in s.trials if matches(t.id, only)]
     if only and not chosen:
@@ -120,7 +87,7 @@ def run_transfer(
         f"study {s.study.name}: {len(s.trials)} trials, {len(outcome)} not run, {len(todo)} to run in {s.out}"
     )
     for trial in todo:
-        outcome[trial.id] = _run_one(s, trial, log, in_process)
+        outcome[trial.id] = _run_one(s, trial, log)
     for written in report_transfer(path, results):
         log(f"wrote {written}")
     return s.out, outcome
@@ -141,7 +108,7 @@ def report_transfer(path: str | Path, results: str | Path | None = None) -> list
     lines = [f"# {s.study.name}", "", s.study.description.strip(), ""] if s.study.description else []
     lines = lines or [f"# {s.study.name}", ""]
     lines += [
-        f"Written by `rein2 study report`: one trial = one call of `{s.study.command[0]}`; a trial is",
+        f"Written by `rein2 study report`: one trial = one call of `{s.study.run}`; a trial is",
         "finished when all its outputs exist" + (f" and hold {s.study.expect}." if s.study.expect else "."),
         "",
         "| trial | " + " | ".join([*axes, "status", *s.study.fields]) + " |",
@@ -160,9 +127,7 @@ def report_transfer(path: str | Path, results: str | Path | None = None) -> list
     report = s.out / "study.md"
     report.write_text("\n".join(lines) + "\n")
     written = [report]
-    if s.study.report_command:
-        cmd = [_fill(item, {"results": s.shown}, "report_command") for item in s.study.report_command]
-        done = subprocess.run([sys.executable, str(s.root / cmd[0]), *cmd[1:]], cwd=s.root, check=False)
-        if done.returncode != 0:
-            raise ConfigError("report_command", f"{' '.join(cmd)} exited with {done.returncode}")
+    if s.study.report is not None:
+        report_args = checked_args(s.study.report, {"results": str(s.out)}, s.root, "report.args")
+        study_function(s.study.report.run)[0](report_args)
     return written
