@@ -3,13 +3,13 @@ name: transfer_acrobot_baselines
 description: >
   Issue 22 items 4 and 6, the baseline side of the Acrobot race PAIRED with the factory's
   (benchmarks/results/transfer_acrobot_heldout/race*): every held-out acro-* member x seeds 10-15,
-  budget 20 000 env steps on the new member, race.py's referee at the family's -100 threshold
+  budget 20 000 env steps on the new member, the race's referee at the family's -100 threshold
   (every 500 steps 10 episodes, then 100 to confirm): ARS, PPO, A2C, DQN from scratch (RL Zoo
   Acrobot-v1 settings, VecNormalize where the zoo normalises), the domain-randomised PPO of
   benchmarks/results/one_agent_acrobot zero-shot and fine-tuned. One trial = one member x algorithm
-  x seed (benchmarks/transfer_baselines.py); the axes are in priority order (the cheap and strong
-  baselines first, all 8 members of a seed before the next seed); the paired table:
-  benchmarks/transfer_paired.py --held benchmarks/results/transfer_acrobot_heldout.
+  x seed (study function race: rein2 race); the axes are in priority order (the cheap and strong
+  baselines first, all 8 members of a seed before the next seed); the paired table: the report
+  (study function transfer-paired).
 results: transfer_acrobot_heldout/baselines
 run: race
 args: {env: "{member}", contestants: ["{algo}"], seeds: ["{seed}"], budget: 20000, every: 500,
@@ -22,5 +22,5 @@ axes:
 outputs: ["{member}/{algo}_seed{seed}.json"]
 expect: {budget: 20000, every: 500, env_id: AcrobotFamily-v0}
 fields: {own steps: confirmed_env_steps, charged steps: confirmed_charged_steps, seconds: wall_seconds}
-report_command: [benchmarks/transfer_paired.py, --held, benchmarks/results/transfer_acrobot_heldout,
-                 --baselines, "{results}", --adapt-tag, k200_sm0.5_scr2_b20000_fb_cut]
+report: {run: transfer-paired, args: {held: benchmarks/results/transfer_acrobot_heldout, baselines: "{results}",
+                                    adapt_tag: k200_sm0.5_scr2_b20000_fb_cut}}

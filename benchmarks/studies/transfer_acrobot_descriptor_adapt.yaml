@@ -6,12 +6,12 @@ description: >
   adaptation with the settings tuned for the probe top on seeds 0-2 (200 candidates from its own
   policy, std 0.5 x its own, 2 screening episodes with the exact cut, then the repair), as
   transfer_acrobot_adapt.yaml's probe_cut_sm0.5 variant (docs/factory.md section 7). The descriptor
-  costs no inner step. One trial = one member x seed (benchmarks/transfer_adapt.py).
+  costs no inner step. One trial = one member x seed (study function transfer-adapt).
 results: transfer_acrobot_heldout/race_adapt_descriptor
-command: [benchmarks/transfer_adapt.py, --config, configs/transfer/acrobot_conditioned_descriptor.yaml,
-          --tops, benchmarks/results/transfer_acrobot_heldout/descriptor, --seeds, "{seed}",
-          --members, "{member}", --sigma-mult, "0.5", --screen, "2", --budget, "20000", --fallback, --cut,
-          --out, "{results}"]
+run: transfer-adapt
+args: {config: configs/transfer/acrobot_conditioned_descriptor.yaml,
+       tops: benchmarks/results/transfer_acrobot_heldout/descriptor, seeds: ["{seed}"], members: ["{member}"],
+       sigma_mult: 0.5, screen: 2, budget: 20000, fallback: true, cut: true, out: "{results}"}
 axes:
   seed: [10, 11, 12, 13, 14, 15]
   member: [acro-flip-cos2-far-tip, acro-flip-sines-light-tip, acro-flip-spin2-light-base, acro-flip-spins, acro-mirror, acro-reversed-cos1-loose, acro-reversed-spin2, acro-short-base]

@@ -3,10 +3,11 @@ name: transfer_acrobot_tune
 description: >
   Issue 22 item 6, tuning the Acrobot conditioned probe top (seeds 0-2 only; 3 000 meta-steps),
   each scored zero-shot on every member with leaves of another seed (docs/factory.md section 7).
-  Seed 0 is committed; seeds 1-2 were stopped for time. One trial = one top (benchmarks/transfer_study.py).
+  Seed 0 is committed; seeds 1-2 were stopped for time. One trial = one top (study function transfer-tops).
 results: transfer_acrobot_tune
-command: [benchmarks/transfer_study.py, configs/transfer/acrobot_conditioned_probe.yaml,
-          --seeds, "{seed}", --meta-steps, "3000", --variant, probe_linear, --out, "{results}"]
+run: transfer-tops
+args: {config: configs/transfer/acrobot_conditioned_probe.yaml, seeds: ["{seed}"], meta_steps: 3000,
+       variant: probe_linear, out: "{results}"}
 axes:
   seed: [0, 1, 2]
 outputs: ["probe_linear/seed{seed}.json"]

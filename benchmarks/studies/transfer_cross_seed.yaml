@@ -3,10 +3,11 @@ name: transfer_cross_seed
 description: >
   Issue 22 item 1, cross-seed transfer: a two-tier top trained with seed A (0-2) generates for
   leaves built with seeds 10-15 (docs/factory.md section 1). One trial = one training seed of one
-  config (benchmarks/cross_seed.py).
+  config (study function cross-seed).
 results: cross_seed
-command: [benchmarks/cross_seed.py, "{config}", --train-seeds, "{seed}",
-          --test-seeds, "10", "11", "12", "13", "14", "15", --meta-steps, "{meta_steps}", --out, "{results}"]
+run: cross-seed
+args: {config: "{config}", train_seeds: ["{seed}"], test_seeds: [10, 11, 12, 13, 14, 15],
+       meta_steps: "{meta_steps}", out: "{results}"}
 variants:
   cartpole_ppo_dqn_linear_wide_best: {config: configs/cartpole_ppo_dqn_linear_wide_best.yaml, meta_steps: "600"}
   cartpole_ppo_dqn_best: {config: configs/cartpole_ppo_dqn_best.yaml, meta_steps: "1000"}

@@ -2,11 +2,11 @@ kind: transfer
 name: transfer_heldout_baselines
 description: >
   Issue 22 item 4, the baseline side of the race PAIRED with the factory's: every held-out member x
-  seeds 10-15 (the race's pairs), budget 20 000 env steps on the new member, race.py's referee
+  seeds 10-15 (the race's pairs), budget 20 000 env steps on the new member, the race's referee
   (every 500 steps 10 episodes, then 100 to confirm): ARS, PPO, A2C, DQN from scratch (RL Zoo
   settings), the domain-randomised PPO zero-shot and fine-tuned (docs/hard_family.md). One trial =
-  one member x algorithm x seed (benchmarks/transfer_baselines.py); the paired table:
-  benchmarks/transfer_paired.py.
+  one member x algorithm x seed (study function race: rein2 race); the paired table: the report
+  (study function transfer-paired).
 results: transfer_heldout/baselines
 run: race
 args: {env: "{member}", contestants: ["{algo}"], seeds: ["{seed}"], budget: 20000, every: 500,
@@ -19,4 +19,4 @@ axes:
 outputs: ["{member}/{algo}_seed{seed}.json"]
 expect: {budget: 20000, every: 500}
 fields: {own steps: confirmed_env_steps, charged steps: confirmed_charged_steps, seconds: wall_seconds}
-report_command: [benchmarks/transfer_paired.py, --baselines, "{results}"]
+report: {run: transfer-paired, args: {baselines: "{results}"}}

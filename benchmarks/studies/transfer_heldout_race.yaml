@@ -4,9 +4,10 @@ description: >
   Issue 22 item 4, the race on new tasks: every held-out member x seeds 10-15, budget 20 000 inner
   steps on the new task, the factory side (probe and descriptor tops of that seed, untrained top,
   two-tier from scratch; docs/factory.md section 5). One trial = one seed's 8 members
-  (benchmarks/transfer_race.py --study); it needs transfer_heldout_tops.yaml's tops of that seed.
+  (study function transfer-race); it needs transfer_heldout_tops.yaml's tops of that seed.
 results: transfer_heldout/race
-command: [benchmarks/transfer_race.py, --study, "{seed}", --budget, "20000", --out, "{results}"]
+run: transfer-race
+args: {seeds: ["{seed}"], budget: 20000, out: "{results}"}
 axes:
   seed: [10, 11, 12, 13, 14, 15]
 outputs: ["flip-angle-spin_seed{seed}.json", "flip-cart-angle-heavy_seed{seed}.json",
@@ -14,4 +15,4 @@ outputs: ["flip-angle-spin_seed{seed}.json", "flip-cart-angle-heavy_seed{seed}.j
           "mirror_seed{seed}.json", "reversed-angle-long_seed{seed}.json",
           "reversed-spin-weak_seed{seed}.json", "reversed-tiny-strong_seed{seed}.json"]
 expect: {budget: 20000}
-report_command: [benchmarks/transfer_report.py, benchmarks/results/transfer_heldout, --race, "{results}"]
+report: {run: transfer-report, args: {root: benchmarks/results/transfer_heldout, race: "{results}"}}

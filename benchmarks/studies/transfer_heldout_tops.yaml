@@ -3,14 +3,15 @@ name: transfer_heldout_tops
 description: >
   Issue 22 items 3-4, the conditioned tops on held-out seeds 10-15 (2 750 meta-steps), each scored
   zero-shot on every member with leaves of another seed (docs/factory.md section 4). One trial =
-  one top (benchmarks/transfer_study.py); its zip (models/seed<S>.zip) is what the race starts from.
+  one top (study function transfer-tops); its zip (models/seed<S>.zip) is what the race starts from.
 results: transfer_heldout
-command: [benchmarks/transfer_study.py, "configs/transfer/factory_conditioned_{variant}.yaml",
-          --seeds, "{seed}", --meta-steps, "2750", --variant, "{variant}", --out, "{results}"]
+run: transfer-tops
+args: {config: "configs/transfer/factory_conditioned_{variant}.yaml", seeds: ["{seed}"], meta_steps: 2750,
+       variant: "{variant}", out: "{results}"}
 variants: {probe: {}, descriptor: {}}
 axes:
   seed: [10, 11, 12, 13, 14, 15]
 outputs: ["{variant}/seed{seed}.json", "{variant}/models/seed{seed}.zip"]
 expect: {meta_steps: 2750}
 fields: {held-out mean: held_out_mean, held-out solved: held_out_solved, pre-training steps: pretrain_inner_steps}
-report_command: [benchmarks/transfer_report.py, "{results}", --race, "{results}/race"]
+report: {run: transfer-report, args: {root: "{results}", race: "{results}/race"}}

@@ -4,8 +4,9 @@ description: >
   Issue 22 item 5b, the tuning tops of transfer_tune.yaml's probe_linear retrained and saved (seeds
   0-2, 1 650 meta-steps): the starting points of transfer_adapt_tune.yaml. One trial = one top.
 results: transfer_tune_c3
-command: [benchmarks/transfer_study.py, configs/transfer/factory_conditioned_probe.yaml, --seeds, "{seed}",
-          --meta-steps, "1650", --top-arch, "", --variant, probe_linear, --out, "{results}"]
+run: transfer-tops
+args: {config: configs/transfer/factory_conditioned_probe.yaml, seeds: ["{seed}"], meta_steps: 1650, top_arch: "",
+       variant: probe_linear, out: "{results}"}
 axes:
   seed: [0, 1, 2]
 outputs: ["probe_linear/seed{seed}.json", "probe_linear/models/seed{seed}.zip"]
