@@ -1,4 +1,4 @@
-"""benchmarks/race.py end to end on a tiny budget: per-run files, the report, and a rerun that skips."""
+"""``rein2 race`` end to end on tiny budgets: per-seed files, results.csv, the table, a rerun that skips."""
 
 from __future__ import annotations
 
@@ -8,21 +8,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, bench_script
+import yaml
+from conftest import ROOT
+
+from rein2_tiers.cli import main as rein2
+from rein2_tiers.race.referee import Referee, Solved
+from rein2_tiers.race.task import resolve_task
 
 pytest.importorskip("sb3_contrib")
 pytest.importorskip("cma")
 
 
-def _race():
-    return bench_script("race")
-
-
 def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    race = _race()
-    argv = ["--env", "CartPole-v1", "--algos", "a2c", "cmaes", "cmaes_linear", "--seeds", "10"]
+    argv = ["race", "--env", "CartPole-v1", "--contestants", "a2c", "cmaes", "cmaes_linear", "--seeds", "10"]
     argv += ["--budget", "1000", "--every", "500", "--out", str(tmp_path)]
-    race.main(argv)
+    assert rein2(argv) == 0
+    printed = capsys.readouterr().out
+    assert "CartPole-v1 (threshold 475, budget 1000, checks every 500)" in printed
     for algo in ("a2c", "cmaes", "cmaes_linear"):
         result = json.loads((tmp_path / "CartPole-v1" / f"{algo}_seed10.json").read_text())
         assert result["budget"] == 1000 and result["algo"] == algo and result["wall_seconds"] >= 0
@@ -32,71 +34,88 @@ def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.Capt
         assert list(rows[0]) == ["env_steps", "score"]
         steps = [int(r["env_steps"]) for r in rows]
         assert steps == sorted(steps) and steps[0] >= 500
+        assert any(line.startswith(f"{algo} ") and " 1/1 " not in line for line in printed.splitlines())
     assert json.loads((tmp_path / "CartPole-v1" / "cmaes_seed10.json").read_text())["n_weights"] == 4610
     assert json.loads((tmp_path / "CartPole-v1" / "cmaes_linear_seed10.json").read_text())["n_weights"] == 10
-    report = (tmp_path / "report.md").read_text()
-    assert (
-        "## CartPole-v1" in report
-        and "| a2c |" in report
-        and "| cmaes |" in report
-        and "| cmaes_linear |" in report
-    )
-    capsys.readouterr()
+    with open(tmp_path / "results.csv") as f:
+        table = list(csv.DictReader(f))
+    assert [(r["algo"], r["seed"], r["budget"]) for r in table] == [
+        ("a2c", "10", "1000"), ("cmaes", "10", "1000"), ("cmaes_linear", "10", "1000"),
+    ]  # fmt: skip
     before = {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")}
-    race.main(argv)
-    assert "0 runs to do, 3 finished ones skipped" in capsys.readouterr().out
+    assert rein2(argv) == 0
+    assert capsys.readouterr().out.count("finished, skipped") == 3
     assert {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")} == before
-
-
-def test_numpy_forward_matches_sb3_q_net() -> None:
-    import gymnasium as gym
-    import numpy as np
-    import torch
-    from stable_baselines3 import DQN
-
-    race = _race()
-    model = DQN("MlpPolicy", gym.make("Acrobot-v1"), seed=3, device="cpu")
-    params = [p.detach().numpy() for p in model.q_net.parameters()]
-    act = race.NumpyQNet([p.shape for p in params]).policy(np.concatenate([p.ravel() for p in params]))
-    obs = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
-    expected = model.q_net(torch.as_tensor(obs)).argmax(dim=1).numpy()
-    assert (act(obs) == expected).all() and sum(p.size for p in params) == 4803
 
 
 def test_rein2_races_on_the_same_clock(tmp_path: Path) -> None:
     """REIN-2 stops at the budget of inner steps, like every baseline, and is charged every inner step
     its run plays: the screening episodes and the re-checks of new bests; the referee's steps apart."""
-    import yaml
-
-    race = _race()
-    bundled = race.rein2_config("rein2_a2c", "CartPole-v1")
-    assert bundled == ROOT / "configs" / "cartpole_a2c_dqn_linear_best.yaml"
-    variant = yaml.safe_load(bundled.read_text())
+    variant = yaml.safe_load((ROOT / "configs" / "cartpole_a2c_dqn_linear_best.yaml").read_text())
     variant["evaluation"].update(episodes=3, recheck_episodes=2)
     config = tmp_path / "n3.yaml"
     config.write_text(yaml.safe_dump(variant))
-    argv = ["--env", "CartPole-v1", "--algos", "n3", "--seeds", "10", "--budget", "3000", "--every", "1000"]
-    race.main([*argv, "--out", str(tmp_path), "--rein2-config", f"n3={config}"])
+    argv = [
+        "race",
+        "--contestants",
+        f"n3=rein2:{config}",
+        "--seeds",
+        "10",
+        "--budget",
+        "3000",
+        "--every",
+        "1000",
+    ]
+    assert rein2([*argv, "--out", str(tmp_path)]) == 0
     result = json.loads((tmp_path / "CartPole-v1" / "n3_seed10.json").read_text())
-    assert result["hyperparameters"]["config"] == str(config.resolve())
+    assert result["hyperparameters"]["config"] == str(config)
     assert 3000 <= result["env_steps_used"] < 3000 + (3 + 2) * 500  # at most one meta-step past the budget
     assert result["confirmed_env_steps"] is None and len(result["confirmations"]) == 0
     # the first agent is always re-checked (2 episodes of 8 steps or more); the rest is screening
     assert result["recheck_env_steps"] >= 2 * 8
     assert result["screen_env_steps"] + result["recheck_env_steps"] == result["env_steps_used"]
-    assert result["referee_check_steps"] >= 3 * 10 * 8 and result["referee_confirm_steps"] == 0
-    with open(tmp_path / "CartPole-v1" / "n3_seed10.csv") as f:
-        steps = [int(r["env_steps"]) for r in csv.DictReader(f)]
-    assert steps and steps == sorted(steps) and steps[0] >= 1000
-    assert "| n3 | 0/1 |" in (tmp_path / "report.md").read_text()
+    assert result["check_steps"] >= 3 * 10 * 8 and result["confirm_steps"] == 0
+
+
+def test_rein2_of_a_deep_leaf_on_a_family_member(tmp_path: Path) -> None:
+    """Any two-tier config: the paper's [64, 64] leaf, moved onto a CartPole family member."""
+    data = yaml.safe_load((ROOT / "configs" / "cartpole_ppo_dqn.yaml").read_text())
+    config = tmp_path / "deep.yaml"
+    config.write_text(yaml.safe_dump(data))
+    argv = ["race", "--env", "mirror", "--contestants", f"rein2:{config}", "--seeds", "3"]
+    assert rein2([*argv, "--budget", "1500", "--every", "500", "--out", str(tmp_path)]) == 0
+    result = json.loads((tmp_path / "mirror" / "rein2_deep_seed3.json").read_text())
+    assert result["env_id"] == "CartPoleFamily-v0" and result["member"] == "mirror"
+    assert result["env_steps_used"] >= 1500 or result["confirmed_env_steps"] is not None
+    assert result["check_steps"] >= 10 * 8  # the referee scored the best agent on the member
 
 
 def test_referee_counts_its_own_steps() -> None:
     """The referee's checkpoint and confirmation episodes are counted apart, step for step."""
-    race = _race()
-    referee = race.Referee("CartPole-v1", 0, every=100)
+    referee = Referee(resolve_task("CartPole-v1"), 0, every=100)
     referee.threshold = 0.0  # every checkpoint is a hit: a confirmation follows
-    with pytest.raises(race.Solved):
+    with pytest.raises(Solved):
         referee.check(100, lambda obs: np.zeros(len(obs), dtype=int))  # always push left: ~8-10 steps
-    assert 10 * 8 <= referee.checkpoint_steps <= 10 * 12 and 100 * 8 <= referee.confirmation_steps <= 100 * 12
+    assert 10 * 8 <= referee.check_steps <= 10 * 12 and 100 * 8 <= referee.confirm_steps <= 100 * 12
     assert referee.confirmed == 100 and referee.first_hit == 100
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["--contestants", "sarsa"], "contestant 'sarsa': choose from ppo, a2c"),
+        (["--contestants", "rein2:nope.yaml"], "no config file 'nope.yaml'"),
+        (["--env", "NoSuchEnv-v9"], "neither a gymnasium env id nor a family member"),
+        (["--env", "CartPoleFamily-v0", "--kwargs", '{"telepathy": 1}'], "no descriptor for kwargs"),
+        (["--kwargs", "[1]"], "want a JSON object"),
+        (["--budget", "0"], "--budget: Input should be greater than 0"),
+        (["--contestants", "ppo", "ppo"], "a name twice"),
+    ],
+)
+def test_bad_input_is_one_line_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], match: str
+) -> None:
+    out = tmp_path / "out"
+    assert rein2(["race", *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert match in err and len(err.strip().splitlines()) == 1 and not out.exists()
