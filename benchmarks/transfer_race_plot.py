@@ -4,7 +4,7 @@
     python benchmarks/transfer_race_plot.py --held benchmarks/results/transfer_acrobot_heldout \\
         --adapt-tag k200_sm0.5_scr2_b20000_fb_cut --out docs/img/transfer_acrobot_race.png
 
-Reads what ``transfer_paired.py`` reads (the same committed per-pair files and the same step
+Reads what the ``transfer-paired`` study function reads (the same committed per-pair files and the same step
 conventions: the factory's steps charged, the baselines' own). One curve per contestant: the
 fraction of the member x seed pairs on which it confirmed a solver within x inner steps of the new
 task, up to the budget (nothing past the budget is read). A solve at 0 steps (DR-PPO zero-shot) is
@@ -22,7 +22,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from transfer_paired import ADAPT, HELD, TARGET, Pairs, load, within_target
+
+from rein2_tiers.experiments.paired import ADAPT, HELD, TARGET, Pairs, load, within_target
 
 SHOWN = {  # contestant -> label, in drawing order; the factory's charged, the baselines' own steps
     "probe_top_adapt": "probe top + adaptation",

@@ -11,6 +11,7 @@ import pytest
 from conftest import bench_script
 
 from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID, acrobot_training_members
+from rein2_tiers.evaluation.greedy import play
 from rein2_tiers.inner.domain_random import FamilyMixtureEnv
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, hard_heldout_members, hard_training_members
 
@@ -18,8 +19,9 @@ pytest.importorskip("cma")
 
 
 def _one_agent():
-    bench_script("race")  # the sibling it imports
-    return bench_script("one_agent")
+    from rein2_tiers.experiments import one_agent
+
+    return one_agent
 
 
 def test_mixture_draws_members_per_episode_reproducibly() -> None:
@@ -44,11 +46,10 @@ def test_mixture_draws_members_per_episode_reproducibly() -> None:
 
 
 def test_member_episodes_match_gymnasium() -> None:
-    one_agent = _one_agent()
     kwargs = hard_heldout_members()["reversed-angle-long"]
     w = np.array([[0.1, -0.3, 2.0, -0.5], [-0.2, 0.4, -1.5, 0.6]])
     act = lambda obs: np.argmax(obs.astype(np.float64) @ w.T, axis=1)  # noqa: E731
-    returns, steps = one_agent.MemberEpisodes(kwargs).run(act, [3, 4, 5])
+    returns, steps = play(act, CARTPOLE_FAMILY_ID, kwargs, [3, 4, 5])
     want = []
     for seed in (3, 4, 5):
         env = gym.make(CARTPOLE_FAMILY_ID, **kwargs)
@@ -62,10 +63,10 @@ def test_member_episodes_match_gymnasium() -> None:
 
 
 def test_one_agent_writes_scores_that_its_weights_reproduce(tmp_path: Path) -> None:
-    one_agent = _one_agent()
+    one_agent, script = _one_agent(), bench_script("one_agent")
     argv = ["--family", "hard", "--seeds", "0", "--ppo-steps", "512", "--generations", "1"]
     argv += ["--fitness-episodes", "1", "--score-episodes", "3", "--out", str(tmp_path)]
-    one_agent.main(argv)
+    script.main(argv)
     for method in ("drppo", "cmaes_linear"):
         r = json.loads((tmp_path / "hard" / f"{method}_seed0.json").read_text())
         assert set(r["scores"]["train"]) == set(hard_training_members())
@@ -80,13 +81,13 @@ def test_one_agent_writes_scores_that_its_weights_reproduce(tmp_path: Path) -> N
     rescored = one_agent.score_members(act, hard_training_members(), np.random.default_rng([0, 3]), 3)
     np.testing.assert_allclose(list(rescored.values()), list(r["scores"]["train"].values()), atol=0.5)
     assert "| drppo | 0 |" in (tmp_path / "report.md").read_text()
-    one_agent.main(argv)  # finished runs are skipped: the JSON stays as it was
+    script.main(argv)  # finished runs are skipped: the JSON stays as it was
     assert json.loads((tmp_path / "hard" / "cmaes_linear_seed0.json").read_text()) == r
 
 
 def test_population_episodes_match_one_run_per_candidate_on_acrobot() -> None:
     """CMA-ES's batched fitness (every candidate's episodes in one batch) returns what one
-    ``MemberEpisodes.run`` per candidate returns; the family's mixture env draws Acrobot members."""
+    ``play`` per candidate returns; the family's mixture env draws Acrobot members."""
     one_agent = _one_agent()
     train = one_agent.family_members("acrobot")["train"]
     assert set(train) == set(acrobot_training_members())
@@ -96,7 +97,7 @@ def test_population_episodes_match_one_run_per_candidate_on_acrobot() -> None:
     seeds = rng.integers(0, 10**6, size=(3, 2))
     got, steps = one_agent.PopulationEpisodes(kwargs, ACROBOT_FAMILY_ID, (3, 6)).run(candidates, seeds)
     want = [
-        one_agent.MemberEpisodes(kwargs, ACROBOT_FAMILY_ID).run(one_agent.linear_act(x, (3, 6)), s)
+        play(one_agent.linear_act(x, (3, 6)), ACROBOT_FAMILY_ID, kwargs, s)
         for x, s in zip(candidates, seeds, strict=True)
     ]
     assert got.tolist() == [w[0].tolist() for w in want] and steps == sum(w[1] for w in want)

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, bench_script
+from conftest import ROOT
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.transfer.build import (
@@ -133,39 +132,18 @@ def test_bad_members_and_configs_are_one_line(tmp_path) -> None:
         load_transfer(bad)
 
 
-def _script(name: str):
-    for sibling in ("race", "one_agent", "transfer_baselines"):  # imported lazily by the race
-        bench_script(sibling)
-    return bench_script(name)
+def test_the_new_task_race_runs_every_factory_contestant(tmp_path) -> None:
+    """A member as kwargs, a seed, a budget; tops that are missing are left out."""
+    from rein2_tiers.experiments.new_task import PROBE_CONFIG, race
 
-
-def test_the_race_command_prints_every_contestant(tmp_path, capsys) -> None:
-    """The one command: a member as JSON, a seed, a budget; tops that are missing are left out."""
-    race = _script("transfer_race")
     missing = tmp_path / "none.zip"
-    out = tmp_path / "race.json"
-    race.main(
-        [
-            "--seed",
-            "5",
-            "--member",
-            '{"force_sign": -1, "length": 0.9}',
-            "--budget",
-            "600",
-            "--probe-top",
-            str(missing),
-            "--descriptor-top",
-            str(missing),
-            "--json",
-            str(out),
-        ]
-    )
-    printed = capsys.readouterr().out
-    assert "untrained_top" in printed and "two_tier" in printed and "probe_top" not in printed
-    results = json.loads(out.read_text())["results"]
+    member = {"force_sign": -1, "length": 0.9}
+    out = race(member, 5, 600, missing, missing, ROOT / PROBE_CONFIG, None)
+    results = out["results"]
+    assert set(results) == {"untrained_top", "two_tier"} and out["member"] == member
     assert results["untrained_top"]["zero_shot_steps"] == 10 and results["two_tier"]["zero_shot_steps"] == 0
-    with pytest.raises(SystemExit, match="unknown member"):
-        race.main(["--seed", "5", "--member", "nope"])
+    with pytest.raises(ConfigError, match="unknown member"):
+        race("nope", 5, 600, missing, missing, ROOT / PROBE_CONFIG, None)
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "configs" / "transfer").glob("*.yaml")), ids=lambda p: p.name)

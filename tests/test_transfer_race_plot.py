@@ -1,4 +1,4 @@
-"""The race picture reads the committed race as transfer_paired.py does: the same counts, drawn."""
+"""The race picture reads the committed race as the paired table does: the same counts, drawn."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import matplotlib.image
 import numpy as np
 from conftest import ROOT, bench_script
 
-bench_script("transfer_paired")  # the sibling it imports
+from rein2_tiers.experiments.paired import PairedArgs, run_paired
+
 plot = bench_script("transfer_race_plot")
 ACROBOT = ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout"
 CUT = "k200_sm0.5_scr2_b20000_fb_cut"
@@ -33,14 +34,11 @@ def test_it_draws_the_acrobot_race(tmp_path: Path) -> None:
 
 
 def test_the_paired_table_pairs_any_lead_with_the_baselines(tmp_path: Path) -> None:
-    """``--lead descriptor_top_adapt``: the descriptor top's adaptation folder, paired and named as such."""
+    """``lead: descriptor_top_adapt``: the descriptor top's adaptation folder, paired and named as such."""
     out = tmp_path / "paired.md"
-    paired = bench_script("transfer_paired")
     descriptor = ACROBOT / "race_adapt_descriptor"
-    flags = {"--held": ACROBOT, "--adapt": descriptor, "--adapt-tag": CUT, "--tops": ACROBOT / "descriptor"}
-    paired.main(
-        [*(str(x) for kv in flags.items() for x in kv), "--out", str(out), "--lead", "descriptor_top_adapt"]
-    )
+    args = PairedArgs(held=ACROBOT, adapt=descriptor, adapt_tag=CUT, tops=ACROBOT / "descriptor", out=out)
+    assert run_paired(args.model_copy(update={"lead": "descriptor_top_adapt"})) == out
     text = out.read_text()
     assert "| descriptor_top_adapt | charged | 48 | 27/48 | 31/48 |" in text
     assert "descriptor_top_adapt confirmed a solver within 2,000 on 27" in text
