@@ -13,43 +13,19 @@ rebuilds that folder's ``summary.md`` from the JSONs.
 from __future__ import annotations
 
 import argparse
-import collections
-import csv
 import json
 import sys
-import tempfile
-import time
-from pathlib import Path
 
-import numpy as np
-import torch
-import yaml
-
-from rein2_tiers.config import parse_config
-from rein2_tiers.run import train
-from rein2_tiers.study.overrides import apply_override
-
-RESULTS = Path(__file__).resolve().parent / "results" / "exploration"
-
-WINDOW = 50
+from rein2_tiers.bench.exploration import RESULTS, explore, summarize
 
 
-def snapshots(rows: list[dict[str, str]], leaf: str, points: list[int]) -> dict[int, dict[str, float]]:
-    """Mean generated-agent score over meta-steps (t - 25, t + 25], and inner steps used by t."""
-    scores = np.array([float(r[f"{leaf}/score"]) for r in rows])
-    inner = [int(r["inner_steps"]) for r in rows]
-    steps = np.array([int(r["meta_step"]) for r in rows])
-    out = {}
-    for t in points:
-        if len(steps) and steps[-1] >= t:
-            sel = (steps > t - WINDOW // 2) & (steps <= t + WINDOW // 2)
-            out[t] = {"mean": float(scores[sel].mean()), "inner_steps": inner[int(np.searchsorted(steps, t))]}
-    return out
-
-
-def explore(argv: list[str]) -> None:
-    """One trial -> ``<out>/<name>-s<seed>.json``."""
+def main(argv: list[str] | None = None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["summarize"]:
+        print(summarize())
+        return
     parser = argparse.ArgumentParser(prog="exploration.py run", description="one exploration trial")
+    parser.add_argument("run", choices=["run"])
     parser.add_argument("config")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, required=True, help="meta-steps")
@@ -57,85 +33,9 @@ def explore(argv: list[str]) -> None:
     parser.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE", help="YAML-valued overrides")
     parser.add_argument("--snapshots", type=int, nargs="*", default=[75, 1000, 2500])
     parser.add_argument("--out", default=str(RESULTS))
-    args = parser.parse_args(argv)
-    torch.set_num_threads(1)
-    data = yaml.safe_load(Path(args.config).read_text())
-    overrides = {}
-    for item in args.set:
-        key, raw = item.split("=", 1)
-        overrides[key] = yaml.safe_load(raw)
-        apply_override(data, key, overrides[key])
-    data["seed"] = args.seed
-    data["train"].update(
-        meta_steps=args.steps, progress_bar=False, log_formats=["csv"], checkpoint_every=max(args.steps, 250)
-    )
-    cfg = parse_config(data)
-    leaf = cfg.hierarchy.nodes[-1].id
-    start, error, rows, prepared, inner_steps = time.time(), None, [], None, None
-    with tempfile.TemporaryDirectory() as out:
-        try:
-            result = train(cfg, out_dir=out)
-            with open(result.run_dir / "meta_steps" / "progress.csv") as f:
-                rows = list(csv.DictReader(f))
-            prepared = {"mean": result.leaves[leaf].mean, "std": result.leaves[leaf].std}
-            inner_steps = result.inner_steps
-        except Exception as err:  # a run that dies is a result too
-            error = f"{type(err).__name__}: {err}"[:500]
-    scores = [float(r[f"{leaf}/score"]) for r in rows]
-    summary = {
-        "command": "python benchmarks/exploration.py run " + " ".join(argv),
-        "name": args.name,
-        "config": args.config,
-        "seed": args.seed,
-        "overrides": overrides,
-        "meta_steps": args.steps,
-        "wall_s": round(time.time() - start, 1),
-        "error": error,
-        "snapshots": snapshots(rows, leaf, args.snapshots),
-        "last_quarter_mean": float(np.mean(scores[-len(scores) // 4 :])) if scores else None,
-        "prepared": prepared,
-        "inner_steps": inner_steps,
-    }
-    Path(args.out).mkdir(parents=True, exist_ok=True)
-    (Path(args.out) / f"{args.name}-s{args.seed}.json").write_text(json.dumps(summary, indent=1))
-    print(json.dumps(summary))
-
-
-def summarize(folder: Path = RESULTS) -> None:
-    """Print the markdown table of the exploration trials in ``folder`` (one JSON per trial and seed).
-
-    Per trial: the mean generated-agent score in a 50-meta-step window around each snapshot, the
-    prepared agent's 100-episode score, and the error if the run died.
-    """
-    groups: dict[str, list[dict]] = collections.defaultdict(list)
-    for path in sorted(folder.glob("*.json")):
-        trial = json.loads(path.read_text())
-        groups[trial["name"]].append(trial)
-    snaps = sorted({int(s) for trials in groups.values() for t in trials for s in t["snapshots"]})
-    head = " | ".join(f"score @ {s}" for s in snaps)
-    print(f"| trial | overrides | seeds | {head} | prepared (100 ep.) | errors |")
-    print("|---|---|---|" + "---|" * len(snaps) + "---|---|")
-    for name, trials in groups.items():
-        trials.sort(key=lambda t: t["seed"])
-        cells = []
-        for snap in map(str, snaps):
-            values = [t["snapshots"][snap]["mean"] for t in trials if snap in t["snapshots"]]
-            mean = f" (**{sum(values) / len(values):.0f}**)" if values else ""
-            cells.append(" / ".join(f"{v:.0f}" for v in values) + mean)
-        prepared = " / ".join(f"{t['prepared']['mean']:.0f}" if t["prepared"] else "died" for t in trials)
-        overrides = ", ".join(f"`{k.split('.')[-1]}={v}`" for k, v in trials[0]["overrides"].items()) or "—"
-        errors = "; ".join(sorted({t["error"].split(":")[0] for t in trials if t["error"]}))
-        seeds = ",".join(str(t["seed"]) for t in trials)
-        print(f"| {name} | {overrides} | {seeds} | " + " | ".join(cells) + f" | {prepared} | {errors} |")
-
-
-def main() -> None:
-    if len(sys.argv) > 1 and sys.argv[1] == "run":
-        explore(sys.argv[2:])
-    elif sys.argv[1:] == ["summarize"]:
-        summarize()
-    else:
-        sys.exit("usage: exploration.py run CONFIG ... | exploration.py summarize")
+    a = parser.parse_args(argv)
+    command = "python benchmarks/exploration.py " + " ".join(argv)
+    print(json.dumps(explore(a.config, a.seed, a.steps, a.name, a.set, a.snapshots, a.out, command)))
 
 
 if __name__ == "__main__":

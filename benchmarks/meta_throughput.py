@@ -16,92 +16,17 @@ each. ``--extrapolate`` adds the wall/CPU time of that many meta-steps at the me
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-ROOT = Path(__file__).resolve().parents[1]
+    os.environ.setdefault(_var, "1")  # set before numpy loads: single-threaded like a study worker
 
 import argparse
 import json
-import shutil
-import tempfile
-import time
-from typing import Any
+from pathlib import Path
 
 import yaml
 
-from rein2_tiers.study.overrides import apply_override
-
-
-def measure(
-    config: str,
-    meta_steps: int,
-    n_envs: int,
-    seed: int,
-    keep: Path | None,
-    overrides: dict[str, Any] | None = None,
-    as_study: bool = False,
-) -> dict[str, Any]:
-    """Train ``config`` for ``meta_steps`` with ``train.n_envs = n_envs``; its timings and counts.
-
-    ``overrides``: dotted paths as in a study file; ``as_study``: CSV logs only, no progress bar.
-    """
-    import torch
-
-    from rein2_tiers.config import load_config
-    from rein2_tiers.config.load import parse_config
-    from rein2_tiers.run import train
-
-    torch.set_num_threads(1)
-    data = load_config(config).model_dump()
-    data["seed"] = seed
-    data["train"]["meta_steps"] = meta_steps
-    data["train"]["n_envs"] = n_envs
-    data["train"]["log_formats"] = [f for f in data["train"]["log_formats"] if f != "stdout"]
-    if as_study:
-        data["train"].update(progress_bar=False, log_formats=["csv"])
-    for dotted, value in (overrides or {}).items():
-        apply_override(data, dotted, value)
-    cfg = parse_config(data)
-    out = Path(tempfile.mkdtemp(prefix="rein2_throughput_")) if keep is None else keep
-    try:
-        wall, cpu = time.perf_counter(), time.process_time()
-        result = train(cfg, out_dir=out)
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    finally:
-        if keep is None:
-            shutil.rmtree(out, ignore_errors=True)
-    return {
-        "config": config,
-        "overrides": overrides or {},
-        "as_study": as_study,
-        "n_envs": n_envs,
-        "seed": seed,
-        "meta_steps": result.meta_steps,
-        "inner_steps": result.inner_steps,
-        "wall_s": wall,
-        "cpu_s": cpu,
-        "meta_per_s_wall": result.meta_steps / wall,
-        "meta_per_s_cpu": result.meta_steps / cpu,
-        "inner_per_s_cpu": result.inner_steps / cpu,
-    }
-
-
-def row(m: dict[str, Any], extrapolate: int) -> str:
-    text = (
-        f"{Path(m['config']).stem} n_envs={m['n_envs']} {m['overrides'] or ''} seed={m['seed']}: "
-        f"{m['meta_steps']} meta-steps, "
-        f"{m['inner_steps'] / 1e6:.2f} M inner steps in {m['wall_s']:.1f} s wall / {m['cpu_s']:.1f} s CPU = "
-        f"{m['meta_per_s_wall']:.1f} / {m['meta_per_s_cpu']:.1f} meta-steps/s, "
-        f"{m['inner_per_s_cpu'] / 1e3:.0f} k inner steps/s (CPU)"
-    )
-    if extrapolate:
-        text += (
-            f"; {extrapolate} meta-steps: {extrapolate / m['meta_per_s_wall'] / 60:.1f} min wall, "
-            f"{extrapolate / m['meta_per_s_cpu'] / 60:.1f} min CPU"
-        )
-    return text
+from rein2_tiers.bench.meta import measure, row
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -16,58 +16,9 @@ from __future__ import annotations
 
 import argparse
 
-import gymnasium as gym
-import numpy as np
+from rein2_tiers.bench.mountaincar_ceiling import boundary_agent, ceiling, scores, verify
 
-from rein2_tiers.inner.physics import mountain_car_step
-
-HORIZON = 200  # MountainCar-v0's TimeLimit
-
-
-def scores(weights: np.ndarray, bias: np.ndarray, starts: np.ndarray) -> np.ndarray:
-    """Mean return over ``starts`` of each agent ``argmax(W [x, v] + b)``; W (n, 3, 2), b (n, 3).
-
-    Steps every (agent, start) pair with the package's own ``mountain_car_step`` (the physics
-    the vector backend uses, bit-identical to gymnasium's)."""
-    x = np.tile(starts, (len(weights), 1))
-    state = np.stack([x, np.zeros_like(x)]).reshape(2, -1)
-    done = np.zeros(x.size, dtype=bool)
-    steps = np.zeros(x.size)
-    for _ in range(HORIZON):
-        obs = np.moveaxis(state.reshape(2, *x.shape), 0, -1)  # (agents, starts, [x, v])
-        q = np.einsum("nai,nmi->nma", weights, obs) + bias[:, None, :]
-        state, _, terminated = mountain_car_step(state, q.argmax(-1).ravel())
-        steps += ~done
-        done |= terminated
-        if done.all():
-            break
-    return -steps.reshape(x.shape).mean(axis=1)
-
-
-def boundary_agent(c1: float, c0: float, k: float = 1.0, noop: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Right when ``v + c1 x + c0 > 0``, else left (``Q_right - Q_left`` is k times that); never the
-    no-op, whose Q (``noop`` < 0) sits below the larger of the other two (>= 0)."""
-    half = np.array([c1, 1.0]) * k / 2
-    weights = np.stack([-half, np.zeros(2), half])
-    bias = np.array([-c0 * k / 2, noop, c0 * k / 2])
-    return weights, bias
-
-
-def verify(n: int, seed: int = 0) -> float:
-    """Largest |return difference| between the simulator and gymnasium's MountainCar-v0 over n episodes."""
-    env = gym.make("MountainCar-v0")
-    weights, bias = boundary_agent(-0.015, -0.007)
-    worst = 0.0
-    for i in range(n):
-        obs, _ = env.reset(seed=seed + i)
-        start, total, over = np.array([obs[0]], dtype=np.float64), 0.0, False
-        while not over:
-            obs, reward, terminated, truncated, _ = env.step(int(np.argmax(weights @ obs + bias)))
-            total += float(reward)
-            over = terminated or truncated
-        worst = max(worst, abs(total - scores(weights[None], bias[None], start)[0]))
-    env.close()
-    return worst
+__all__ = ["boundary_agent", "main", "scores", "verify"]
 
 
 def main() -> None:
@@ -82,37 +33,7 @@ def main() -> None:
     if args.verify:
         print(f"largest |simulator - gymnasium| return over {args.verify} episodes: {verify(args.verify)}")
         return
-    starts = np.linspace(-0.6, -0.4, args.starts)
-    push_w, push_b = boundary_agent(0.0, 0.0)
-    print(f"push with the velocity (right iff v > 0): {scores(push_w[None], push_b[None], starts)[0]:.1f}")
-
-    grid = [(c1, c0) for c1 in np.linspace(-0.05, 0.05, 21) for c0 in np.linspace(-0.02, 0.02, 41)]
-    agents = [boundary_agent(c1, c0) for c1, c0 in grid]
-    found = scores(np.stack([a[0] for a in agents]), np.stack([a[1] for a in agents]), starts)
-    order = np.argsort(found)[::-1]
-    print("best boundaries v + c1 x + c0 (grid 21 x 41):")
-    for i in order[:5]:
-        print(f"  c1 {grid[i][0]:+.4f}  c0 {grid[i][1]:+.4f}: {found[i]:.1f}")
-    c1, c0 = grid[order[0]]
-
-    # In action units: weight = a * action_scale / half-width of its input (x: 0.9, v: 0.07; bias: 1).
-    probe = gym.make("MountainCar-v0")
-    space = probe.observation_space
-    probe.close()
-    assert isinstance(space, gym.spaces.Box)
-    scale = args.action_scale / np.append((space.high - space.low) / 2, 1.0)
-    k, noop = 2 * scale[1], -scale[2]  # velocity and no-op bias actions at the clip bound
-    rng = np.random.default_rng(0)
-    print(f"mean score of {args.samples} agents drawn N(mu, sigma^2) in action units (clipped to [-1, 1]):")
-    print("  sigma | around the best boundary (solvers) | around push-with-velocity")
-    for sigma in (0.003, 0.01, 0.03, 0.1, 0.3, 1.0):
-        row = []
-        for w, b in (boundary_agent(c1, c0, k, noop), boundary_agent(0.0, 0.0, k, noop)):
-            mu = np.concatenate([w, b[:, None]], axis=1) / scale  # velocity entries at +-1
-            draw = np.clip(mu + sigma * rng.standard_normal((args.samples, 3, 3)), -1, 1) * scale
-            got = scores(draw[..., :2], draw[..., 2], starts[:: max(1, len(starts) // 100)])
-            row.append(f"{got.mean():7.1f} ({np.mean(got >= -110):.2f})")
-        print(f"  {sigma:5.3f} | {row[0]:>34} | {row[1]}")
+    print(ceiling(args.starts, args.action_scale, args.samples))
 
 
 if __name__ == "__main__":

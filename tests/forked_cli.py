@@ -6,8 +6,8 @@
 process imports what every ``rein2 train`` imports first (torch, Stable-Baselines3, the package's
 training path: ~5 s of CPU per interpreter), then forks one child per job, all at once. A child
 takes the job's environment and output files and runs the CLI exactly as ``python -m`` does
-(``runpy`` as ``__main__``; its exit, a signal it gets, an uncaught exception end it as they end
-a fresh interpreter). The parent waits for them all and prints their exit codes as a JSON list,
+(``rein2_tiers.cli.main`` with its exit code; a signal it gets, an uncaught exception end it as
+they end a fresh interpreter). The parent waits for them all and prints their exit codes as a JSON list,
 ``Popen.returncode``-style (``-9`` for a SIGKILL). tests/test_signals.py starts its ten kills so.
 """
 
@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import os
-import runpy
 import sys
 
 # The heavy imports the children share: torch and SB3 (~3 s of CPU), and what a run's first
@@ -60,4 +59,6 @@ if __name__ == "__main__":
         mine = _fork_all(json.load(f))
     if mine is not None:
         _become(mine)
-        runpy.run_module("rein2_tiers.cli", run_name="__main__", alter_sys=True)
+        from rein2_tiers.cli import main
+
+        sys.exit(main())

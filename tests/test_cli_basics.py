@@ -1,4 +1,4 @@
-"""A newcomer's first commands: resume from the run directory alone, --version, -v, validate, tune.py.
+"""A newcomer's first commands: resume from the run directory alone, --version, -v, validate, study tune.
 
 Every run is the tiny two-tier config through the real CLI (``cli.main``) and the real SB3.
 """
@@ -108,8 +108,8 @@ def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:
 
     def tune(*argv: str) -> subprocess.CompletedProcess[str]:
         script = (
-            f"import runpy, sys; sys.modules['optuna'] = None; sys.argv = ['tune.py', *{list(argv)!r}];"
-            f"runpy.run_path({str(ROOT / 'benchmarks' / 'tune.py')!r}, run_name='__main__')"
+            "import sys; sys.modules['optuna'] = None; from rein2_tiers.cli import main; "
+            f"sys.exit(main(['study', 'tune', *{list(argv)!r}]))"
         )
         return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import importlib.util
 import os
 import re
-import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -16,7 +15,11 @@ from conftest import ROOT
 
 
 def test_config_reference_is_up_to_date() -> None:
-    render = runpy.run_path(str(ROOT / "scripts" / "gen_config_docs.py"))["render"]
+    spec = importlib.util.spec_from_file_location("gen_config_docs", ROOT / "scripts" / "gen_config_docs.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    render = module.render
     assert (ROOT / "docs" / "config.md").read_text() == render(), "run: python scripts/gen_config_docs.py"
 
 

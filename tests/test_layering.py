@@ -30,7 +30,7 @@ LAYERS: list[set[str]] = [
     {"training"},
     {"wiring"},
     {"run", "loop", "run_context", "resume", "resume_config", "overview", "transfer", "race"},
-    {"study", "plot", "experiments"},
+    {"study", "plot", "experiments", "bench"},
     {"cli"},
 ]
 LAYER_OF = {part: i for i, parts in enumerate(LAYERS) for part in parts}
@@ -171,11 +171,17 @@ def test_public_names_resolve() -> None:
         rein2_tiers.nothing  # noqa: B018
 
 
+BENCHMARK_SCRIPTS, BENCHMARK_LINES = 12, 100
+
+
 def test_scripts_stay_small() -> None:
-    """The benchmark, example and helper scripts too: a big one splits into sibling modules (race.py)."""
-    scripts = [
-        p for folder in ("benchmarks", "examples", "scripts") for p in sorted((ROOT / folder).glob("*.py"))
-    ]
-    assert len(scripts) > 20, "the test reads the wrong folders"
+    """Example and helper scripts stay under the module limit; a benchmark script is thin (argparse,
+    one package call, print): at most 12 of them, each at most 100 lines, the work in the package."""
+    scripts = [p for folder in ("examples", "scripts") for p in sorted((ROOT / folder).glob("*.py"))]
+    bench = sorted((ROOT / "benchmarks").glob("*.py"))
+    assert scripts and bench, "the test reads the wrong folders"
     big = {str(p.relative_to(ROOT)): len(p.read_text().splitlines()) for p in scripts}
     assert not {n: k for n, k in big.items() if k > MAX_LINES}, f"split scripts over {MAX_LINES} lines"
+    assert len(bench) <= BENCHMARK_SCRIPTS, f"{len(bench)} benchmark scripts: move their work into the package"
+    long = {p.name: n for p in bench if (n := len(p.read_text().splitlines())) > BENCHMARK_LINES}
+    assert not long, f"benchmark scripts over {BENCHMARK_LINES} lines (move the work into the package): {long}"

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from conftest import bench_script
 
-from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID, acrobot_training_members
 from rein2_tiers.evaluation.greedy import play
+from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID, acrobot_training_members
 from rein2_tiers.inner.domain_random import FamilyMixtureEnv
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, hard_heldout_members, hard_training_members
 

@@ -1,10 +1,13 @@
-"""The transfer kind of study file: a real script trial runs, is skipped when finished, reports."""
+"""The transfer kind of study file: a registered function per trial; each one run tiny from its study file."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 import pytest
+import yaml
 from conftest import ROOT
 
 from rein2_tiers.cli import main as rein2
@@ -12,12 +15,14 @@ from rein2_tiers.errors import ConfigError
 from rein2_tiers.study import api
 from rein2_tiers.study.transfer import is_transfer
 
+STUDIES = ROOT / "benchmarks" / "studies"
 STUDY = """\
 kind: transfer
 name: tiny_baseline
 results: tiny/baselines
-command: [benchmarks/transfer_baselines.py, --member, "{member}", --algos, drppo_zero,
-          --seeds, "{seed}", --budget, "{budget}", --out, "{results}"]
+run: race
+args: {env: "{member}", contestants: [drppo_zero], seeds: ["{seed}"], budget: "{budget}", out: "{results}",
+       dr_model: benchmarks/results/one_agent/hard}
 variants: {b20000: {budget: "20000"}}
 axes: {member: [mirror], seed: [10]}
 outputs: ["{member}/drppo_zero_seed{seed}.json"]
@@ -32,11 +37,11 @@ def _study(tmp_path: Path, expect: int = 20000) -> Path:
     return path
 
 
-def test_a_transfer_study_runs_its_script_skips_it_when_finished_and_reports(
+def test_a_transfer_study_calls_its_function_skips_it_when_finished_and_reports(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """DR-PPO zero-shot on one held-out member, the real script in this process (--workers 0)."""
-    monkeypatch.chdir(ROOT)  # the study file is outside a checkout: its scripts are the cwd's
+    """DR-PPO zero-shot on one held-out member, through the registered ``race`` function."""
+    monkeypatch.chdir(ROOT)  # the study file is outside a checkout: its relative paths are the cwd's
     path, results = _study(tmp_path), str(tmp_path / "results")
     result = tmp_path / "results" / "tiny" / "baselines" / "mirror" / "drppo_zero_seed10.json"
     assert api.study_status(path, results)[0][:2] == ("mirror-s10", "new")
@@ -47,7 +52,9 @@ def test_a_transfer_study_runs_its_script_skips_it_when_finished_and_reports(
     assert "1 not run, 0 to run" in capsys.readouterr().out
     assert result.stat().st_mtime_ns == stamp
     assert rein2(["study", "status", str(path), "--results", results]) == 0
-    assert capsys.readouterr().out.startswith("mirror-s10\tfinished\t--member mirror --algos drppo_zero")
+    assert capsys.readouterr().out.startswith(
+        "mirror-s10\tfinished\tenv=['mirror'] contestants=['drppo_zero']"
+    )
     report = (result.parents[1] / "study.md").read_text()
     row = next(line for line in report.splitlines() if line.startswith("| mirror-s10 "))
     assert row.split(" | ")[1:4] == ["mirror", "10", "finished"]
@@ -59,22 +66,90 @@ def test_a_transfer_study_runs_its_script_skips_it_when_finished_and_reports(
     assert result.stat().st_mtime_ns == stamp
 
 
-def test_a_transfer_trial_runs_as_its_own_process(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The default: one interpreter per trial (here the paired table of the committed race, numpy only)."""
+def _tiny(tmp_path: Path, name: str, args: dict[str, Any], axes: dict[str, list[Any]], **keys: Any) -> Path:
+    """The bundled study ``name`` with smaller arguments and one value per axis, written to ``tmp_path``."""
+    data = yaml.safe_load((STUDIES / f"{name}.yaml").read_text())
+    data["args"].update(args)
+    data["axes"] = axes
+    data.update(keys)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def _run(path: Path, results: Path, only: list[str] | None = None) -> dict[str, str]:
+    return api.run_study(path, results=str(results), only=only, log=lambda _: None)[1]
+
+
+def test_the_race_function_from_the_baselines_study(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
-    path = tmp_path / "paired.yaml"
+    axes = {"algo": ["a2c"], "seed": [10], "member": ["acro-mirror"]}
+    path = _tiny(tmp_path, "transfer_acrobot_baselines", {"budget": 200, "every": 200}, axes, report=None)
     path.write_text(
-        "kind: transfer\nname: paired\nresults: paired\naxes: {seed: [10]}\noutputs: [paired.md]\n"
-        "command: [benchmarks/transfer_paired.py, --out, '{results}/paired.md']\n"
+        path.read_text().replace("budget: 20000", "budget: 200").replace("every: 500", "every: 200")
     )
-    assert api.run_study(path, results=str(tmp_path), log=lambda _: None)[1] == {"s10": "ok"}
-    assert "| probe_top_adapt | charged | 48 | 44/48 |" in (tmp_path / "paired" / "paired.md").read_text()
-    assert api.study_status(path, str(tmp_path))[0][1] == "finished"
+    assert _run(path, tmp_path) == {"a2c-s10-acro-mirror": "ok"}
+    r = json.loads((tmp_path / "transfer_acrobot_heldout/baselines/acro-mirror/a2c_seed10.json").read_text())
+    assert r["env_id"] == "AcrobotFamily-v0" and r["budget"] == 200 and r["env_steps_used"] >= 200
+
+
+def test_the_tops_and_report_functions_from_the_tops_study(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(ROOT)
+    path = _tiny(
+        tmp_path, "transfer_heldout_tops", {"meta_steps": 12}, {"seed": [3]}, expect={"meta_steps": 12}
+    )
+    assert _run(path, tmp_path, only=["probe-s3"]) == {"probe-s3": "ok"}
+    top = json.loads((tmp_path / "transfer_heldout" / "probe" / "seed3.json").read_text())
+    assert top["meta_steps"] == 12 and top["held_out_n"] == 8 and top["pretrain_inner_steps"] > 0
+    assert (tmp_path / "transfer_heldout" / "probe" / "models" / "seed3.zip").is_file()
+
+
+def test_the_adapt_and_paired_functions_from_the_adapt_study(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The committed probe top of seed 10 adapts to one member; the report pairs the committed race."""
+    monkeypatch.chdir(ROOT)
+    report = {"run": "transfer-paired", "args": {"out": str(tmp_path / "paired.md")}}
+    axes = {"seed": [10], "member": ["mirror"]}
+    path = _tiny(
+        tmp_path, "transfer_heldout_adapt", {"budget": 300}, axes, report=report, expect={"budget": 300}
+    )
+    path.write_text(path.read_text().replace("_b20000_fb", "_b300_fb"))  # the setting's folder
+    assert _run(path, tmp_path, only=["probe-"]) == {"probe-s10-mirror": "ok"}
+    race = json.loads(
+        (tmp_path / "transfer_heldout/race_adapt/k200_sm1_scr2_b300_fb/mirror_seed10.json").read_text()
+    )
+    assert (
+        race["budget"] == 300
+        and race["adapt"]["candidates"] == 200
+        and race["how"] in ("zero-shot", "candidate", "continued", "none")
+    )
+    assert "| probe_top_adapt | charged | 48 | 44/48 |" in (tmp_path / "paired.md").read_text()
+
+
+@pytest.mark.slow
+def test_the_new_task_race_function_from_the_race_study(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(ROOT)
+    path = _tiny(tmp_path, "transfer_heldout_race", {"budget": 100}, {"seed": [10]}, expect={"budget": 100})
+    assert _run(path, tmp_path) == {"s10": "ok"}
+    race = json.loads((tmp_path / "transfer_heldout" / "race" / "mirror_seed10.json").read_text())
+    assert race["budget"] == 100 and {"probe_top", "untrained_top", "two_tier"} <= set(race["results"])
+
+
+def test_the_cross_seed_study_checks_its_arguments(tmp_path: Path) -> None:
+    """Its trials' arguments are the ``cross-seed`` function's model (every variant's config a path)."""
+    trials = api.study_status(STUDIES / "transfer_cross_seed.yaml", tmp_path)
+    assert len(trials) == 6 and {t[2].split(" train_seeds=")[1][:3] for t in trials} == {"[0]", "[1]", "[2]"}
+    assert any("meta_steps=1000" in t[2] and "cartpole_ppo_dqn_best.yaml" in t[2] for t in trials)
 
 
 def test_the_bundled_transfer_studies_see_their_committed_results_as_finished() -> None:
-    bundled = sorted(p for p in (ROOT / "benchmarks" / "studies").glob("transfer_*.yaml") if is_transfer(p))
-    assert len(bundled) >= 6
+    bundled = sorted(p for p in STUDIES.glob("transfer_*.yaml") if is_transfer(p))
+    assert len(bundled) == 16
     for path in bundled:
         states = [state for _, state, _ in api.study_status(path)]
         assert states and "changed" not in states, path
@@ -90,9 +165,18 @@ def test_a_bad_transfer_study_is_one_clear_error(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="no Ray"):
         api.run_study(_study(tmp_path), ray=True)
     with pytest.raises(ConfigError, match="run, status and report only"):
-        api.open_study(_study(tmp_path))  # plot / rehash have no meaning for script trials
+        api.open_study(_study(tmp_path))  # plot / rehash have no meaning for function trials
     bad.write_text(STUDY.replace("EXPECT", "1").replace("axes:", "axis:"))
     with pytest.raises(ConfigError, match="axis: unknown key"):
+        api.study_status(bad)
+    bad.write_text(STUDY.replace("EXPECT", "1").replace("run: race", "run: benchmarks/race.py"))
+    with pytest.raises(ConfigError, match="no study function; known: cross-seed"):
+        api.study_status(bad)
+    bad.write_text(STUDY.replace("EXPECT", "1").replace('budget: "{budget}"', "budget: -5"))
+    with pytest.raises(ConfigError, match=r"args\.budget: Input should be greater than 0"):
+        api.study_status(bad)
+    bad.write_text(STUDY.replace("EXPECT", "1").replace("out:", "output:"))
+    with pytest.raises(ConfigError, match=r"args\.output: Extra inputs are not permitted"):
         api.study_status(bad)
 
 
@@ -108,6 +192,4 @@ def test_the_documented_transfer_study_files_are_valid(tmp_path: Path) -> None:
     for i, text in enumerate(texts):
         path = tmp_path / f"doc{i}.yaml"
         path.write_text(text)
-        assert is_transfer(path) and len(api.study_status(path, tmp_path)) == 8, (
-            text
-        )  # 2 x 2 x 2 trials, none run
+        assert is_transfer(path) and len(api.study_status(path, tmp_path)) == 8, text  # 2 x 2 x 2, none run

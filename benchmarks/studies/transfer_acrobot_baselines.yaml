@@ -13,7 +13,7 @@ description: >
 results: transfer_acrobot_heldout/baselines
 run: race
 args: {env: "{member}", contestants: ["{algo}"], seeds: ["{seed}"], budget: 20000, every: 500,
-       out: "{results}"}
+       dr_model: benchmarks/results/one_agent_acrobot/acrobot, out: "{results}"}
 axes:
   algo: [drppo_zero, ars, dqn, ppo, a2c, drppo_ft]
   seed: [10, 11, 12, 13, 14, 15]

@@ -10,7 +10,7 @@ description: >
 results: transfer_heldout/baselines
 run: race
 args: {env: "{member}", contestants: ["{algo}"], seeds: ["{seed}"], budget: 20000, every: 500,
-       out: "{results}"}
+       dr_model: benchmarks/results/one_agent/hard, out: "{results}"}
 axes:
   algo: [drppo_zero, drppo_ft, ars, ppo, a2c, dqn]
   seed: [10, 11, 12, 13, 14, 15]

@@ -1,10 +1,10 @@
-"""The report of ``eval_throughput.py``: the markdown tables and one met / MISSED line per target."""
+"""The report of :mod:`.eval_throughput`: the markdown tables and one met / MISSED line per target."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from eval_throughput_bound import Cell
+from rein2_tiers.bench.eval_bound import Cell
 
 # -- report -------------------------------------------------------------------------------
 COLUMNS = ("naive", "serial", "vector", "population", "ray")

@@ -1,4 +1,4 @@
-"""The measuring side of ``eval_throughput.py``: the grid's settings, its cells, the agents,
+"""The measuring side of :mod:`rein2_tiers.bench.eval_throughput`: the grid's settings, its cells, the agents,
 best-of timing, and the bound (env-only replay plus the bare forward pass).
 """
 

@@ -1,11 +1,10 @@
-"""The measurements of ``eval_throughput.py``: the grid of backends against the bound, the
+"""The measurements of :mod:`rein2_tiers.bench.eval_throughput`: the grid of backends against the bound, the
 vector envs against gymnasium's, peak memory, and end-to-end meta-steps per second.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import tempfile
@@ -16,7 +15,8 @@ from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
-from eval_throughput_bound import (
+
+from rein2_tiers.bench.eval_bound import (
     ENVS,
     POPULATIONS,
     Cell,
@@ -30,7 +30,6 @@ from eval_throughput_bound import (
     jobs_for,
     naive_rate,
 )
-
 from rein2_tiers.config import load_config
 from rein2_tiers.config.schema import EnvConfig, RunConfig
 from rein2_tiers.evaluation import Backend, EvalJob
@@ -41,7 +40,8 @@ from rein2_tiers.inner.vector_env import AcrobotVectorEnv, MountainCarVectorEnv
 from rein2_tiers.learners.forward import MLPSpec
 from rein2_tiers.run import train
 
-ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = Path("configs")
+"""The bundled configs the end-to-end rows train (a checkout's, relative to the working directory)."""
 
 
 # -- the grid -----------------------------------------------------------------------------
@@ -161,10 +161,7 @@ print(json.dumps({"after_imports_mib": before, "peak_mib": status("VmHWM:")}))
 
 def memory() -> dict[str, float]:
     """Peak resident memory of a fresh process that evaluates 64 [256, 256] agents x 100 episodes."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    out = subprocess.run(
-        [sys.executable, "-c", MEMORY_SCRIPT], capture_output=True, text=True, check=True, env=env
-    )
+    out = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT], capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -172,7 +169,7 @@ def e2e_config(name: str, n_envs: int, meta_steps: int) -> RunConfig:
     """The paper config for ``meta_steps``; with ``n_envs`` copies each rollout keeps its size."""
     from rein2_tiers.config import parse_config
 
-    data = load_config(ROOT / "configs" / f"{name}.yaml").model_dump(mode="json")
+    data = load_config(CONFIGS / f"{name}.yaml").model_dump(mode="json")
     data["train"].update(
         meta_steps=meta_steps,
         checkpoint_every=meta_steps,
