@@ -182,6 +182,10 @@ def test_scripts_stay_small() -> None:
     assert scripts and bench, "the test reads the wrong folders"
     big = {str(p.relative_to(ROOT)): len(p.read_text().splitlines()) for p in scripts}
     assert not {n: k for n, k in big.items() if k > MAX_LINES}, f"split scripts over {MAX_LINES} lines"
-    assert len(bench) <= BENCHMARK_SCRIPTS, f"{len(bench)} benchmark scripts: move their work into the package"
+    assert len(bench) <= BENCHMARK_SCRIPTS, (
+        f"{len(bench)} benchmark scripts: move their work into the package"
+    )
     long = {p.name: n for p in bench if (n := len(p.read_text().splitlines())) > BENCHMARK_LINES}
-    assert not long, f"benchmark scripts over {BENCHMARK_LINES} lines (move the work into the package): {long}"
+    assert not long, (
+        f"benchmark scripts over {BENCHMARK_LINES} lines (move the work into the package): {long}"
+    )
