@@ -204,7 +204,7 @@ def dotted(data: Any, key: str) -> Any:
     return data
 
 
-def script_trial_status(study: TransferStudy, trial: FunctionTrial, out: Path) -> str:
+def function_trial_status(study: TransferStudy, trial: FunctionTrial, out: Path) -> str:
     """finished | running (locked) | changed (an output of another setting) | partial | new."""
     present = [p for p in trial.outputs if p.is_file()]
     results = [p for p in present if p.suffix == ".json"]  # other outputs (a model zip) only exist

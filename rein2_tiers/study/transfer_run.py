@@ -21,8 +21,8 @@ from rein2_tiers.study.transfer import (
     build_function_trials,
     checked_args,
     dotted,
+    function_trial_status,
     load_transfer_study,
-    script_trial_status,
     study_function,
 )
 from rein2_tiers.study.trials import TrialBusy, default_results, matches, project_root, trial_lock
@@ -49,7 +49,7 @@ def open_transfer(path: str | Path, results: str | Path | None = None) -> OpenTr
 def transfer_status(path: str | Path, results: str | Path | None = None) -> list[tuple[str, str, str]]:
     """(trial id, status, the function's arguments) per trial."""
     s = open_transfer(path, results)
-    return [(t.id, script_trial_status(s.study, t, s.out), t.shown()) for t in s.trials]
+    return [(t.id, function_trial_status(s.study, t, s.out), t.shown()) for t in s.trials]
 
 
 def _run_one(s: OpenTransfer, trial: FunctionTrial, log: Callable[[str], None]) -> str:
@@ -62,7 +62,7 @@ def _run_one(s: OpenTransfer, trial: FunctionTrial, log: Callable[[str], None]) 
         return "busy"
     except Rein2Error as err:
         return f"failed ({one_line(str(err))})"
-    return "ok" if script_trial_status(s.study, trial, s.out) == "finished" else "failed (outputs missing)"
+    return "ok" if function_trial_status(s.study, trial, s.out) == "finished" else "failed (outputs missing)"
 
 
 def run_transfer(
@@ -77,7 +77,7 @@ def run_transfer(
     chosen = [t for t in s.trials if matches(t.id, only)]
     if only and not chosen:
         raise ConfigError("--only", f"no trial matches {list(only)}")
-    states = {t.id: script_trial_status(s.study, t, s.out) for t in chosen}
+    states = {t.id: function_trial_status(s.study, t, s.out) for t in chosen}
     outcome = {tid: "skipped" for tid, state in states.items() if state == "finished"}
     todo = [t for t in chosen if states[t.id] not in ("finished", "changed")]
     for tid in (tid for tid, state in states.items() if state == "changed"):
@@ -102,7 +102,7 @@ def _cell(value: object) -> str:
 
 
 def report_transfer(path: str | Path, results: str | Path | None = None) -> list[Path]:
-    """Write ``<results>/study.md`` (and run ``report_command``); the paths written."""
+    """Write ``<results>/study.md`` (then call the study's ``report`` function); the paths written."""
     s = open_transfer(path, results)
     axes = list(s.study.axes)
     lines = [f"# {s.study.name}", "", s.study.description.strip(), ""] if s.study.description else []
@@ -116,7 +116,7 @@ def report_transfer(path: str | Path, results: str | Path | None = None) -> list
     ]
     counts: dict[str, int] = {}
     for t in s.trials:
-        state = script_trial_status(s.study, t, s.out)
+        state = function_trial_status(s.study, t, s.out)
         counts[state] = counts.get(state, 0) + 1
         first = read_json(t.outputs[0]) if t.outputs[0].is_file() else {}
         cells = [t.id, *(str(t.values[a]) for a in axes), state]
