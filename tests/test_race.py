@@ -46,6 +46,10 @@ def test_race_writes_results_and_rerun_skips(tmp_path: Path, capsys: pytest.Capt
     assert rein2(argv) == 0
     assert capsys.readouterr().out.count("finished, skipped") == 3
     assert {p: p.stat().st_mtime_ns for p in tmp_path.glob("*/*.json")} == before
+    # another contestant into the same folder: its row joins the table, the others stay
+    assert rein2([*argv[:4], "dqn", *argv[7:]]) == 0
+    with open(tmp_path / "results.csv") as f:
+        assert [r["algo"] for r in csv.DictReader(f)] == ["a2c", "cmaes", "cmaes_linear", "dqn"]
 
 
 def test_rein2_races_on_the_same_clock(tmp_path: Path) -> None:

@@ -175,10 +175,19 @@ def summary_line(r: dict[str, Any]) -> str:
 
 
 def write_csv(path: Path, results: Sequence[dict[str, Any]]) -> Path:
-    """The compact per-seed table (``CSV_COLUMNS``)."""
+    """The compact per-seed table (``CSV_COLUMNS``): these rows, and the rows of other (task,
+    contestant, seed) already in the file (races run one by one into one folder, as a study's)."""
+    rows: dict[tuple[str, str, str], dict[str, Any]] = {}
+    if path.is_file():
+        with open(path, newline="") as f:
+            rows = {(r["env"], r["algo"], r["seed"]): r for r in csv.DictReader(f)}
+    for r in results:
+        rows[(str(r["env"]), str(r["algo"]), str(r["seed"]))] = r
     path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
+    tmp = path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=CSV_COLUMNS, extrasaction="ignore")
         writer.writeheader()
-        writer.writerows(results)
+        writer.writerows(rows.values())
+    tmp.replace(path)
     return path
