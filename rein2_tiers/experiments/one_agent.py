@@ -52,11 +52,12 @@ from rein2_tiers.race.dr import train_drppo
 from rein2_tiers.race.referee import FITNESS_SEEDS
 from rein2_tiers.race.sb3 import greedy
 from rein2_tiers.race.zoo import CMAES_LINEAR
+from rein2_tiers.transfer.families import solve_threshold
 
-FAMILIES: dict[str, dict[str, Any]] = {  # env id, base env (its zoo settings), solve threshold, net shape
-    "hard": {"env_id": CARTPOLE_FAMILY_ID, "base": "CartPole-v1", "threshold": 475.0, "shape": (2, 4)},
-    "easy": {"env_id": CARTPOLE_FAMILY_ID, "base": "CartPole-v1", "threshold": 475.0, "shape": (2, 4)},
-    "acrobot": {"env_id": ACROBOT_FAMILY_ID, "base": "Acrobot-v1", "threshold": -100.0, "shape": (3, 6)},
+FAMILIES: dict[str, dict[str, Any]] = {  # env id (its spec's reward_threshold solves), linear Q-net shape
+    "hard": {"env_id": CARTPOLE_FAMILY_ID, "shape": (2, 4)},
+    "easy": {"env_id": CARTPOLE_FAMILY_ID, "shape": (2, 4)},
+    "acrobot": {"env_id": ACROBOT_FAMILY_ID, "shape": (3, 6)},
 }
 SCORE_EPISODES = 100
 SCORE_SEEDS = (2**31 - 2**28, 2**31 - 1)  # inside the confirmation range; drawn with rng [seed, 3]
@@ -218,7 +219,7 @@ def run_one(family: str, method: str, seed: int, args: OneAgentArgs, out: Path) 
         split: score_members(act, kw, rng, args.score_episodes, spec["env_id"])
         for split, kw in members.items()
     }
-    threshold = spec["threshold"]
+    threshold = solve_threshold(spec["env_id"])
     result = {
         "family": family,
         "method": method,
