@@ -123,3 +123,16 @@ def test_bad_input_is_one_line_and_writes_nothing(
     assert rein2(["race", *argv, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert match in err and len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_one_break_even_and_median_for_every_report() -> None:
+    """Unsolved counts at the budget in a mean and as slowest in a median; nothing saved never pays."""
+    from rein2_tiers.evaluation.accounting import break_even, capped, median_steps
+
+    assert capped(None, 1000) == 1000 and capped(1500, 1000) == 1000 and capped(300, 1000) == 300
+    assert (
+        median_steps([None, 5, 7]) == 7 and median_steps([None, None, 5]) is None and median_steps([]) is None
+    )
+    assert break_even(1000.0, [100, None], [600, 700], budget=1000) == (100.0, 10.0)
+    saved, tasks = break_even(1000.0, [600], [100], budget=1000)
+    assert saved == -500.0 and tasks == float("inf")
