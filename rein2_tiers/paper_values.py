@@ -1,4 +1,4 @@
-"""The paper's published numbers (REIN-2, Table 1) and the envs' solve thresholds, in one place.
+"""The paper's published numbers (REIN-2, Table 1), and the envs' solve thresholds read from their specs.
 
 Table 1 reports, for 3 seeds, the mean score of the *generated* agents at three meta-step
 snapshots per env. ``PAPER_TABLE1[(env_id, algo)][meta_step]`` is that cell; ``algo`` is the
@@ -27,14 +27,17 @@ PAPER_BASELINES: dict[tuple[str, str], dict[int, float]] = {
 }
 """The paper's PPO and A2C trained alone (as reported in the paper's text)."""
 
-SOLVE_THRESHOLD: dict[str, float] = {
-    "CartPole-v1": 475.0,
-    "CartPoleFamily-v0": 475.0,  # CartPole-v1's reward threshold, registered with the family
-    "Acrobot-v1": -100.0,
-    "AcrobotFamily-v0": -100.0,  # Acrobot-v1's reward threshold, registered with the family
-    "MountainCar-v0": -110.0,
-}
-"""A prepared agent solves the env when its mean over 100 fresh episodes reaches this."""
+def solve_threshold(env_id: str) -> float | None:
+    """The env spec's ``reward_threshold`` (None: no spec, or none set): a prepared agent solves the
+    env when its mean over 100 fresh episodes reaches it. CartPole-v1 475, Acrobot-v1 -100,
+    MountainCar-v0 -110; the families registered with their base env's."""
+    import gymnasium as gym  # here, so that reading the config stays light
+
+    try:
+        threshold = gym.spec(env_id.split(":", 1)[-1]).reward_threshold
+    except gym.error.Error:
+        return None
+    return None if threshold is None else float(threshold)
 
 _ENV_ALIASES = {"cartpole": "CartPole-v1", "acrobot": "Acrobot-v1", "mountaincar": "MountainCar-v0"}
 

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.paper_values import PAPER_TABLE1, SOLVE_THRESHOLD, paper_key, paper_keys
+from rein2_tiers.paper_values import PAPER_TABLE1, paper_key, paper_keys, solve_threshold
 from rein2_tiers.study.format import leaf_envs, read_columns, read_json, trial_csvs, trial_group
 
 MAX_POINTS = 500
@@ -204,8 +204,9 @@ def _thresholds(ax: Any, envs: set[str]) -> bool:
     """A dotted line per solve threshold, labelled with its value and env(s); True if any."""
     by_value: dict[float, list[str]] = {}
     for env_id in sorted(envs):
-        if env_id in SOLVE_THRESHOLD:
-            by_value.setdefault(SOLVE_THRESHOLD[env_id], []).append(env_id)
+        threshold = solve_threshold(env_id)
+        if threshold is not None:
+            by_value.setdefault(threshold, []).append(env_id)
     for value, names in by_value.items():
         ax.axhline(value, color="grey", linestyle=":", linewidth=1)
         ax.annotate(

@@ -40,7 +40,7 @@ from rein2_tiers.inner.batch import (
     lowest_return,
     make_episode_batch,
 )
-from rein2_tiers.paper_values import SOLVE_THRESHOLD
+from rein2_tiers.paper_values import solve_threshold
 
 # benchmarks/acrobot_controller.py's linear swing-up controller for Acrobot-v1 (torque +1 when
 # w . obs + b > 0, else -1; ~ -86 over 100 episodes), with a member's effective signs or without.
@@ -107,7 +107,7 @@ def test_registered_like_acrobot_v1_with_physics_kwargs() -> None:
     for name, attr in ACROBOT_ENV_ATTRS.items():  # the defaults follow gymnasium's class constants
         assert getattr(AcrobotFamilyEnv(), attr) == getattr(AcrobotEnv, attr) == getattr(ACROBOT_V1, name)
     assert REFERENCE_SCORES[ACROBOT_FAMILY_ID] == REFERENCE_SCORES["Acrobot-v1"]
-    assert SOLVE_THRESHOLD[ACROBOT_FAMILY_ID] == -100.0
+    assert solve_threshold(ACROBOT_FAMILY_ID) == -100.0
     assert (
         lowest_return(ACROBOT_FAMILY_ID, {}) == -500
         and lowest_return(ACROBOT_FAMILY_ID, {"max_episode_steps": 9}) == -9

@@ -35,7 +35,7 @@ from rein2_tiers.inner.family import (
 )
 from rein2_tiers.inner.physics import CARTPOLE_PARAM_NAMES, CARTPOLE_V1
 from rein2_tiers.learners.forward import MLPSpec
-from rein2_tiers.paper_values import SOLVE_THRESHOLD
+from rein2_tiers.paper_values import solve_threshold
 from rein2_tiers.run import train
 
 PHYSICS = {"length": 0.8, "masspole": 0.2, "gravity": 12.0, "force_mag": 8.0}
@@ -111,7 +111,7 @@ def test_variants_are_moderate_solvable_and_keep_cartpoles_references() -> None:
     variants["long"]["length"] = 99.0
     assert cartpole_variants()["long"] == {"length": 0.75}  # a fresh copy each call
     assert REFERENCE_SCORES[CARTPOLE_FAMILY_ID] == REFERENCE_SCORES["CartPole-v1"]
-    assert SOLVE_THRESHOLD[CARTPOLE_FAMILY_ID] == SOLVE_THRESHOLD["CartPole-v1"]
+    assert solve_threshold(CARTPOLE_FAMILY_ID) == solve_threshold("CartPole-v1") == 475.0
     rng = np.random.default_rng(0)
     for name, kwargs in cartpole_variants().items():
         assert set(kwargs) <= set(CARTPOLE_PARAM_NAMES), name

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from rein2_tiers.config import parse_config
-from rein2_tiers.paper_values import SOLVE_THRESHOLD
+from rein2_tiers.paper_values import solve_threshold
 from rein2_tiers.study.format import SIDECAR, read_progress, write_trial
 from rein2_tiers.study.metrics import downsample, summarise_leaf
 from rein2_tiers.study.trials import Trial, git_commit, trial_lock
@@ -86,7 +86,7 @@ def run_trial(job: Job, callbacks: Any = None) -> dict[str, Any]:
     kind = job.get("window_kind", "centred")
     leaves: dict[str, dict[str, Any]] = {}
     for leaf, env_id in job["leaves"].items():
-        threshold = SOLVE_THRESHOLD.get(env_id)
+        threshold = solve_threshold(env_id)
         kwargs = next(n.env.kwargs for n in cfg.hierarchy.nodes if n.id == leaf and n.env is not None)
         entry = {
             "env_id": env_id,

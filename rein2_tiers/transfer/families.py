@@ -17,9 +17,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
+from rein2_tiers import paper_values
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.inner.acrobot_family import (
     ACROBOT_FAMILY_ID,
@@ -135,7 +135,7 @@ def family_of(env_id: str | None) -> TaskFamily:
 
 def solve_threshold(env_id: str) -> float:
     """The env spec's ``reward_threshold`` (the score a confirmed solver must reach)."""
-    threshold = gym.spec(bare_id(env_id)).reward_threshold
+    threshold = paper_values.solve_threshold(env_id)
     if threshold is None:
         raise ConfigError("run.hierarchy", f"env {env_id!r} has no reward_threshold to race to")
     return float(threshold)
