@@ -27,6 +27,7 @@ PAPER_BASELINES: dict[tuple[str, str], dict[int, float]] = {
 }
 """The paper's PPO and A2C trained alone (as reported in the paper's text)."""
 
+
 def solve_threshold(env_id: str) -> float | None:
     """The env spec's ``reward_threshold`` (None: no spec, or none set): a prepared agent solves the
     env when its mean over 100 fresh episodes reaches it. CartPole-v1 475, Acrobot-v1 -100,
@@ -38,6 +39,7 @@ def solve_threshold(env_id: str) -> float | None:
     except gym.error.Error:
         return None
     return None if threshold is None else float(threshold)
+
 
 _ENV_ALIASES = {"cartpole": "CartPole-v1", "acrobot": "Acrobot-v1", "mountaincar": "MountainCar-v0"}
 
