@@ -1,5 +1,5 @@
-"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study | generate |
-export-top. Parsing, printing.
+"""The ``rein2`` command: validate | train | evaluate | graph | plot | status | study | race |
+generate | export-top. Parsing, printing.
 
 Every expected failure is one line on stderr and exit code 2: a bad argument (argparse), a
 bad config, file or run directory (``Rein2Error``). Anything else is a bug: its traceback is
@@ -19,6 +19,8 @@ from pathlib import Path
 from typing import NoReturn
 
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
+from rein2_tiers.race.cli import add_parser as add_race_parser
+from rein2_tiers.race.cli import main as race_main
 from rein2_tiers.study.cli import add_parser as add_study_parser
 from rein2_tiers.study.cli import main as study_main
 from rein2_tiers.transfer.commands import add_parsers as add_transfer_parsers
@@ -157,6 +159,7 @@ def _parser() -> argparse.ArgumentParser:
 
     add_study_parser(sub)
     add_transfer_parsers(sub)
+    add_race_parser(sub)
 
     p = sub.add_parser("status", help="say whether a run directory is finished, unfinished or in use")
     p.add_argument("run_dir")
@@ -338,6 +341,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "study": study_main,
         "generate": generate_main,
         "export-top": export_top_main,
+        "race": race_main,
     }
     try:
         return handlers[args.command](args)

@@ -6,18 +6,27 @@ from __future__ import annotations
 import importlib.util
 import os
 import re
-import runpy
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
 from conftest import ROOT
 
 
+def _gen_config_docs() -> dict[str, object]:
+    """scripts/gen_config_docs.py as a module (imported by path: scripts/ is not a package)."""
+    spec = importlib.util.spec_from_file_location("gen_config_docs", ROOT / "scripts" / "gen_config_docs.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return vars(module)
+
+
 def test_config_reference_is_up_to_date() -> None:
-    render = runpy.run_path(str(ROOT / "scripts" / "gen_config_docs.py"))["render"]
+    render = _gen_config_docs()["render"]
     assert (ROOT / "docs" / "config.md").read_text() == render(), "run: python scripts/gen_config_docs.py"
 
 
@@ -25,7 +34,7 @@ def test_config_reference_types_are_its_own_words() -> None:
     """Types and bounds come from the annotations and Field() arguments, never pydantic's reprs."""
     from rein2_tiers.config import schema
 
-    gen = runpy.run_path(str(ROOT / "scripts" / "gen_config_docs.py"))
+    gen: dict[str, Any] = _gen_config_docs()
 
     def words(model: type, key: str) -> str:
         field = model.model_fields[key]  # type: ignore[attr-defined]

@@ -1,4 +1,4 @@
-"""The race picture reads the committed race as transfer_paired.py does: the same counts, drawn."""
+"""The race picture reads the committed race as the paired table does: the same counts, drawn."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from conftest import ROOT, bench_script
 
+from rein2_tiers.experiments.paired import PairedArgs, run_paired
 from rein2_tiers.study.outputs import unfold
 
-bench_script("transfer_paired")  # the sibling it imports
 plot = bench_script("transfer_race_plot")
 CUT = "k200_sm0.5_scr2_b20000_fb_cut"
 
@@ -43,14 +43,11 @@ def test_it_draws_the_acrobot_race(tmp_path: Path, acrobot: Path) -> None:
 
 
 def test_the_paired_table_pairs_any_lead_with_the_baselines(tmp_path: Path, acrobot: Path) -> None:
-    """``--lead descriptor_top_adapt``: the descriptor top's adaptation folder, paired and named as such."""
+    """``lead: descriptor_top_adapt``: the descriptor top's adaptation folder, paired and named as such."""
     out = tmp_path / "paired.md"
-    paired = bench_script("transfer_paired")
     descriptor = acrobot / "race_adapt_descriptor"
-    flags = {"--held": acrobot, "--adapt": descriptor, "--adapt-tag": CUT, "--tops": acrobot / "descriptor"}
-    paired.main(
-        [*(str(x) for kv in flags.items() for x in kv), "--out", str(out), "--lead", "descriptor_top_adapt"]
-    )
+    args = PairedArgs(held=acrobot, adapt=descriptor, adapt_tag=CUT, tops=acrobot / "descriptor", out=out)
+    assert run_paired(args.model_copy(update={"lead": "descriptor_top_adapt"})) == out
     text = out.read_text()
     assert "| descriptor_top_adapt | charged | 48 | 27/48 | 31/48 |" in text
     assert "descriptor_top_adapt confirmed a solver within 2,000 on 27" in text

@@ -53,3 +53,23 @@ def unfold(folder: Path, dest: Path) -> int:
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(md.read_text())
     return len(outputs)
+
+
+def restore_missing(folder: Path, dest: Path) -> int:
+    """Write each folded output of ``folder`` that ``dest`` lacks (never overwriting one); how many.
+
+    A transfer study's committed outputs live folded in its record; its functions read and skip
+    files, so the results folder gets the missing ones first and the committed trials read finished.
+    """
+    outputs = read_outputs(folder)
+    written = 0
+    for rel, data in outputs.items():
+        if Path(rel).is_absolute() or ".." in Path(rel).parts:
+            raise ValueError(f"{folder / OUTPUTS}: {rel!r} is not a path below the folder")
+        target = dest / rel
+        if target.exists():
+            continue
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(json.dumps(data, indent=1) + "\n")
+        written += 1
+    return written

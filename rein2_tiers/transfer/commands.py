@@ -20,7 +20,7 @@ def add_parsers(sub: Any) -> None:
         "the zero-shot agent fails its confirmation (100 fresh episodes), and save the agent as an SB3 "
         "DQN zip. TOP: a bundled top (cartpole-family, acrobot-family), the run directory of a "
         "conditioned top trained by rein2 train, a directory written by rein2 export-top, or a top zip "
-        "of benchmarks/transfer_study.py.",
+        "of the transfer-tops study function.",
     )
     p.add_argument("top", metavar="TOP", help="a bundled top's name, a run directory, a top directory or zip")
     p.add_argument(
@@ -33,7 +33,7 @@ def add_parsers(sub: Any) -> None:
     p = sub.add_parser(
         "export-top",
         help="write a trained conditioned top as plain files (top.json + top.npz, no pickle)",
-        description="Read a trained top (a rein2 train run directory, a benchmarks/transfer_study.py "
+        description="Read a trained top (a rein2 train run directory, a transfer-tops study function "
         "zip with its record, a top directory or a bundled name) and write it as a top directory "
         "(top.json + top.npz) that rein2 generate loads without unpickling.",
     )

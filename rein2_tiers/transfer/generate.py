@@ -134,7 +134,7 @@ def generate(
 
     Args:
         top: a bundled top's name (``cartpole-family``, ``acrobot-family``), a top directory
-            (``rein2 export-top``), a ``benchmarks/transfer_study.py`` top zip, or a ``TopFile``.
+            (``rein2 export-top``), a ``transfer-tops`` study-function top zip, or a ``TopFile``.
         task: ``"ENV_ID[:JSON kwargs]"`` or the kwargs of the top's family env.
         out: the agent zip to write (``.zip``, in a folder that exists).
         seed: seeds the task's leaf, its probe, screening and confirmation episodes.

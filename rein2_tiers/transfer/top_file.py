@@ -8,7 +8,7 @@ repair) continues exactly as the SB3 zip it came from would.
 
 ``read_top`` accepts the name of a bundled top (``rein2_tiers/tops/<name>/``), a top directory, the
 run directory of a conditioned top trained by ``rein2 train`` (or its ``models/<top>.zip``), or a top zip of
-``benchmarks/transfer_study.py`` (``<dir>/models/seed<S>.zip``, whose record ``<dir>/seed<S>.json``
+the ``transfer-tops`` study function (``<dir>/models/seed<S>.zip``, whose record ``<dir>/seed<S>.json``
 names its config); ``write_top`` writes a top directory.
 """
 
@@ -112,7 +112,7 @@ def _read_run(run_dir: Path, model: Path | None = None) -> TopFile:
 
 
 def _read_zip(path: Path) -> TopFile:
-    """A ``benchmarks/transfer_study.py`` top: its zip's tensors (weights only) and its record's config."""
+    """A ``transfer-tops`` top: its zip's tensors (weights only) and its record's config."""
     from stable_baselines3.common.save_util import load_from_zip_file
 
     data = read_data(path)  # an SB3 zip (plain JSON; nothing unpickled)
@@ -122,7 +122,7 @@ def _read_zip(path: Path) -> TopFile:
     if not record_path.is_file():
         raise AgentFileError(
             f"{path} is not a conditioned top: no record {record_path} beside its models folder "
-            "(benchmarks/transfer_study.py writes both)"
+            "(the transfer-tops study function writes both)"
         )
     record = json.loads(record_path.read_text())
     if "config" not in record or any(v is not None for v in record.get("overrides", {}).values()):

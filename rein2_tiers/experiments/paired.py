@@ -1,37 +1,41 @@
 """The race on new tasks, PAIRED: the factory and the baselines on the same held-out member x seed.
 
-    python benchmarks/transfer_paired.py            # -> benchmarks/results/transfer_heldout/paired.md
-    python benchmarks/transfer_paired.py --held benchmarks/results/transfer_acrobot_heldout   # Acrobot
+The study function ``transfer-paired`` (the ``report`` of ``transfer_heldout_baselines.yaml`` and
+``transfer_acrobot_baselines.yaml``; ``held: benchmarks/results/transfer_acrobot_heldout`` for Acrobot).
 
 Reads the committed per-pair JSON files of the three sides of the held-out race (budget 20 000 on
-the new task, seeds 10-15, the 8 held-out members of a family; ``--held`` is the folder holding
+the new task, seeds 10-15, the 8 held-out members of a family; ``held`` is the folder holding
 them as ``race/``, ``race_adapt/``, ``baselines/`` and the probe tops' ``probe/``, CartPole's
 ``transfer_heldout`` by default; any of the four can be given apart):
 
-* ``--race`` (``transfer_race.py --study``): probe / descriptor tops, untrained top, two-tier;
-* ``--adapt`` (``transfer_adapt.py``): the probe top + adaptation and the untrained top + adaptation;
-* ``--baselines`` (``transfer_baselines.py``): DR-PPO zero-shot and fine-tuned, ARS, PPO, A2C, DQN.
+* ``race`` (study function ``transfer-race``): probe / descriptor tops, untrained top, two-tier;
+* ``adapt`` (study function ``transfer-adapt``): the probe and the untrained top + adaptation;
+* ``baselines`` (study function ``race``): DR-PPO zero-shot and fine-tuned, ARS, PPO, A2C, DQN.
 
 Steps: the factory's are charged (probe and every screening episode); a baseline's are given twice,
-``own`` (its env steps only, race.py's convention: the count most favourable to it) and ``charged``
+``own`` (its env steps only, the race's convention: the count most favourable to it) and ``charged``
 (own + every 10-episode referee checkpoint before the confirmation). A solve past the budget is
 unsolved (nothing past the budget is read). Mean / median: unsolved counted at the budget. "Faster"
-compares the lead's charged steps (the probe top + adaptation, or ``--lead``'s) with the baseline's
+compares the lead's charged steps (the probe top + adaptation, or ``lead``'s) with the baseline's
 own steps, unsolved slower than any solve, both unsolved a tie. Only pairs present on both sides are
 compared.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-ROOT = Path(__file__).resolve().parents[1]
-HELD = ROOT / "benchmarks" / "results" / "transfer_heldout"
+from rein2_tiers.errors import Rein2Error
+from rein2_tiers.evaluation.accounting import break_even as saved_and_tasks
+from rein2_tiers.evaluation.accounting import capped
+
+HELD = Path("benchmarks/results/transfer_heldout")
 TARGET = 2_000
 ADAPT = "k200_sm1_scr2_b20000_fb"
 FACTORY = [
@@ -44,7 +48,7 @@ FACTORY = [
     "two_tier",
 ]
 BASELINES = ["drppo_zero", "drppo_ft", "ars", "ppo", "a2c", "dqn"]
-LEAD = "probe_top_adapt"
+LEAD: Literal["probe_top_adapt", "descriptor_top_adapt"] = "probe_top_adapt"
 CARTPOLE = "CartPoleFamily-v0"
 
 Pairs = dict[str, dict[tuple[str, int], int | None]]  # contestant -> (member, seed) -> steps or None
@@ -83,11 +87,11 @@ def load(
         base.setdefault(r["algo"], {})[key] = _within(r["confirmed_env_steps"], r["budget"])
         base.setdefault(f"{r['algo']}:charged", {})[key] = _within(r["confirmed_charged_steps"], r["budget"])
     if len(budgets) != 1:
-        raise SystemExit(
-            f"transfer_paired: the three sides were run with different budgets {sorted(budgets)}"
+        raise Rein2Error(
+            f"transfer-paired: the three sides were run with different budgets {sorted(budgets)}"
         )
     if len(env_ids) > 1:
-        raise SystemExit(f"transfer_paired: baselines of several families {sorted(env_ids)} in {baselines}")
+        raise Rein2Error(f"transfer-paired: baselines of several families {sorted(env_ids)} in {baselines}")
     return factory, base, budgets.pop(), env_ids.pop() if env_ids else CARTPOLE
 
 
@@ -100,7 +104,7 @@ def _stats(values: Sequence[int | None], budget: int) -> list[str]:
     n = len(values)
     within = sum(map(within_target, values))
     solved = sum(v is not None for v in values)
-    counted = [_capped(v, budget) for v in values]
+    counted = [capped(v, budget) for v in values]
     return [f"{within}/{n}", f"{solved}/{n}", f"{np.median(counted):,.0f}", f"{np.mean(counted):,.0f}"]
 
 
@@ -163,10 +167,6 @@ def slower_pairs(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
     return lines or [f"- no baseline was faster than {name} on any pair"]
 
 
-def _capped(steps: int | None, budget: int) -> int:
-    return budget if steps is None else steps
-
-
 def _shown(steps: int | None) -> str:
     return "unsolved" if steps is None else f"{steps:,}"
 
@@ -181,13 +181,13 @@ def break_even(factory: Pairs, base: Pairs, tops: Path, budget: int, name: str =
     lines = [f"Break-even: {name}'s pre-training {cost:,.0f} inner steps (mean over its {len(costs)} tops)."]
     for algo in (a for a in BASELINES if a in base):
         both = [k for k in lead if k in base[algo]]
-        saved = float(np.mean([_capped(base[algo][k], budget) - _capped(lead[k], budget) for k in both]))
+        saved, tasks = saved_and_tasks(cost, [lead[k] for k in both], [base[algo][k] for k in both], budget)
         if saved <= 0:
             lines.append(f"- vs {algo} (own steps, {len(both)} pairs): saves nothing, never breaks even")
             continue
         lines.append(
             f"- vs {algo} (own steps, {len(both)} pairs): saves {saved:,.0f} steps per new task"
-            f" -> breaks even after {cost / saved:,.0f} new tasks"
+            f" -> breaks even after {tasks:,.0f} new tasks"
         )
     return lines
 
@@ -215,24 +215,23 @@ def target_5b(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
     ]
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--held", type=Path, default=HELD, help="the held-out study folder (the defaults below)"
-    )
-    parser.add_argument("--race", type=Path, help="default: --held/race")
-    parser.add_argument("--adapt", type=Path, help="default: --held/race_adapt")
-    parser.add_argument("--baselines", type=Path, help="default: --held/baselines")
-    parser.add_argument("--tops", type=Path, help="the probe tops' JSON (cost); default: --held/probe")
-    parser.add_argument("--out", type=Path, help="default: --held/paired.md")
-    parser.add_argument("--adapt-tag", default=ADAPT, help=f"the adaptation folder (default {ADAPT})")
-    parser.add_argument(
-        "--lead",
-        default=LEAD,
-        choices=[LEAD, "descriptor_top_adapt"],
-        help="the contestant the adaptation folder holds, paired against the baselines (default %(default)s)",
-    )
-    args = parser.parse_args(argv)
+class PairedArgs(BaseModel):
+    """Where the three sides' results are, and where the paired table goes."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    held: Path = HELD
+    race: Path | None = None
+    adapt: Path | None = None
+    baselines: Path | None = None
+    tops: Path | None = None
+    out: Path | None = None
+    adapt_tag: str = ADAPT
+    lead: Literal["probe_top_adapt", "descriptor_top_adapt"] = LEAD
+
+
+def run_paired(args: PairedArgs) -> Path:
+    """Write the paired tables (``out``, default ``held/paired.md``); the path written."""
     lead = args.lead
     held = args.held
     factory, base, budget, env_id = load(
@@ -244,21 +243,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     )
     steps = next(p for p in (__doc__ or "").split("\n\n") if p.startswith("Steps:"))
     title = "# The race on new tasks, paired (held-out members x seeds)"
-    command = "python benchmarks/transfer_paired.py"
-    if env_id != CARTPOLE:  # CartPole's committed table stays as it was written
+    if env_id != CARTPOLE:
         title = f"# The race on new tasks on {env_id}, paired (held-out members x seeds)"
-        command += f" --held {_shown_path(held)}"
-    if args.adapt_tag != ADAPT:
-        command += f" --adapt-tag {args.adapt_tag}"
-    for flag, value in (("--adapt", args.adapt), ("--tops", args.tops), ("--out", args.out)):
-        if value is not None:
-            command += f" {flag} {_shown_path(value)}"
-    if lead != LEAD:
-        command += f" --lead {lead}"
     lines = [
         title,
         "",
-        f"Written by `{command}`. " + " ".join(steps.split()),
+        f"Written by the study function `transfer-paired` ({args.model_dump(exclude_defaults=True)}). "
+        + " ".join(steps.split()),
         "",
         *totals_table(factory, base, budget),
         "",
@@ -276,13 +267,4 @@ def main(argv: Sequence[str] | None = None) -> None:
     ]
     out = args.out or held / "paired.md"
     out.write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
-
-
-def _shown_path(path: Path) -> str:
-    path = path.resolve()
-    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
-
-
-if __name__ == "__main__":
-    main()
+    return out

@@ -1,27 +1,14 @@
 """The probe top's race with the cheap adaptation phase (``rein2_tiers.transfer.adapt``).
 
-For every held-out member x seed: the top trained with that seed (``--tops DIR/models/seed<S>.zip``)
+For every held-out member x seed: the top trained with that seed (``tops/models/seed<S>.zip``)
 races on the member (leaf and episodes seeded by S): zero-shot, then K candidates from its own
-policy screened one episode at a time, then (``--fallback``) the old repair. One JSON per race
-under ``--out/<tag>/`` (finished races are skipped), and a summary line per setting.
-
-    # tuning (seeds 0-2 only; tops retrained with transfer_study.py and saved)
-    python benchmarks/transfer_adapt.py --tops benchmarks/results/transfer_tune_c3/probe_linear \\
-        --seeds 0 1 2 --sigma-mult 1 --screen 3 --budget 2000 --out benchmarks/results/transfer_adapt_tune
-    # held-out seeds 10-15 (the committed tops)
-    python benchmarks/transfer_adapt.py --tops benchmarks/results/transfer_heldout/probe \\
-        --seeds 10 11 12 13 14 15 --budget 20000 --fallback \\
-        --out benchmarks/results/transfer_heldout/race_adapt
+policy screened one episode at a time, then (``fallback``) the old repair. One JSON per race
+under ``out/<tag>/`` (finished races are skipped), and a summary line per setting. The study
+function ``transfer-adapt`` (``benchmarks/studies/transfer_*adapt*.yaml``).
 """
 
 from __future__ import annotations
 
-import os
-
-for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import argparse
 import json
 import time
 from collections.abc import Sequence
@@ -30,15 +17,16 @@ from typing import Any
 
 import numpy as np
 import torch
+from pydantic import BaseModel, ConfigDict, Field
 from stable_baselines3 import PPO
 
-ROOT = Path(__file__).resolve().parents[1]
-
+from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
+from rein2_tiers.evaluation.accounting import break_even as saved_and_tasks
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import family, load_transfer
 
-CONFIG = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
+CONFIG = Path("configs/transfer/factory_conditioned_probe.yaml")
 
 
 def tag(adapt: Adapt, budget: int) -> str:
@@ -51,32 +39,34 @@ def tag(adapt: Adapt, budget: int) -> str:
     )
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tops", type=Path, help="a transfer_study variant dir (models/seed<S>.zip)")
-    parser.add_argument("--config", type=Path, default=CONFIG, help="the tops' transfer config")
-    parser.add_argument("--untrained", action="store_true", help="a fresh top per race instead (the control)")
-    parser.add_argument("--seeds", type=int, nargs="+", required=True)
-    parser.add_argument("--members", nargs="+", help="held-out member names (default: all)")
-    parser.add_argument("--candidates", type=int, default=200, help="K")
-    parser.add_argument("--sigma-mult", type=float, default=1.0, help="candidates' std = this x the policy's")
-    parser.add_argument("--sigma-abs", type=float, help="instead: a constant std (perturbations of the mean)")
-    parser.add_argument("--screen", type=int, default=2, help="screening episodes a candidate must pass")
-    parser.add_argument("--fallback", action="store_true", help="after the candidates, the old repair")
-    parser.add_argument(
-        "--cut", action="store_true", help="stop screening episodes at the family's screen_cut (exact)"
-    )
-    parser.add_argument("--budget", type=int, default=2000)
-    parser.add_argument("--target", type=int, default=2000, help="the summary's 'solved within' steps")
-    parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument(
-        "--against", type=Path, help="a transfer_race.py --study dir: break-even vs its contestants"
-    )
-    args = parser.parse_args(argv)
+class AdaptArgs(BaseModel):
+    """The tops (or ``untrained``), the races' seeds and members, the adaptation's setting, ``out``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    tops: Path | None = Field(default=None, description="a transfer-tops variant dir (models/seed<S>.zip)")
+    config: Path = CONFIG
+    untrained: bool = Field(default=False, description="a fresh top per race instead (the control)")
+    seeds: list[int] = Field(min_length=1)
+    members: list[str] | None = Field(default=None, description="held-out member names (default: all)")
+    candidates: int = Field(default=200, gt=0, description="K")
+    sigma_mult: float = Field(default=1.0, description="candidates' std = this x the policy's")
+    sigma_abs: float | None = Field(default=None, description="instead: a constant std")
+    screen: int = Field(default=2, gt=0, description="screening episodes a candidate must pass")
+    fallback: bool = Field(default=False, description="after the candidates, the old repair")
+    cut: bool = Field(default=False, description="stop screening episodes at the family's screen_cut")
+    budget: int = Field(default=2000, gt=0)
+    target: int = Field(default=2000, description="the summary's 'solved within' steps")
+    out: Path
+    against: Path | None = Field(default=None, description="a transfer-race dir: break-even vs it")
+
+
+def run_adapt(args: AdaptArgs) -> None:
+    """Every (seed, member) race of the setting under ``out/<tag>/``, then its summary."""
     torch.set_num_threads(1)
     adapt = Adapt(args.candidates, args.sigma_mult, args.sigma_abs, args.screen, args.fallback, args.cut)
     if args.tops is None and not args.untrained:
-        parser.error("give --tops DIR or --untrained")
+        raise Rein2Error("transfer-adapt: give tops (a folder) or untrained: true")
     out = args.out / (("untrained_" if args.untrained else "") + tag(adapt, args.budget))
     out.mkdir(parents=True, exist_ok=True)
     cfg = load_transfer(args.config)
@@ -85,7 +75,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     names = args.members or list(members)
     rows: list[dict[str, Any]] = []
     for seed in args.seeds:
-        model = None if args.untrained else PPO.load(args.tops / "models" / f"seed{seed}.zip", device="cpu")
+        model = None
+        if not args.untrained:
+            assert args.tops is not None
+            model = PPO.load(args.tops / "models" / f"seed{seed}.zip", device="cpu")
         for name in names:
             path = out / f"{name}_seed{seed}.json"
             if not path.exists():
@@ -128,7 +121,8 @@ def break_even(rows: Sequence[dict[str, Any]], race: Path, tops: Path, budget: i
     cost = float(
         np.mean([json.loads((tops / f"seed{s}.json").read_text())["pretrain_inner_steps"] for s in seeds])
     )
-    mine = float(np.mean([budget if r["steps"] is None else min(r["steps"], budget) for r in rows]))
+    ours = [r["steps"] for r in rows]
+    mine = float(np.mean([budget if s is None else min(s, budget) for s in ours]))
     lines = [f"pre-training {cost:,.0f} inner steps (mean over seeds {seeds}); mean steps here {mine:,.0f}"]
     for name in ("two_tier", "untrained_top"):
         theirs = []
@@ -136,13 +130,8 @@ def break_even(rows: Sequence[dict[str, Any]], race: Path, tops: Path, budget: i
             d = json.loads((race / f"{r['name']}_seed{r['seed']}.json").read_text())
             steps = d["results"][name]["steps"]
             theirs.append(d["budget"] if steps is None else min(steps, d["budget"]))
-        saved = float(np.mean(theirs)) - mine
-        tasks = cost / saved if saved > 0 else float("inf")
+        saved, tasks = saved_and_tasks(cost, ours, theirs, budget)
         lines.append(
             f"  vs {name}: saves {saved:,.0f} steps per new task -> breaks even after {tasks:,.0f} tasks"
         )
     return "\n".join(lines)
-
-
-if __name__ == "__main__":
-    main()

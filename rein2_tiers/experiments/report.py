@@ -1,25 +1,27 @@
-"""Tables of the conditioned-top study, from the committed per-trial JSON files (markdown on stdout).
+"""Tables of the conditioned-top study, from the per-trial JSON files (markdown, on stdout and ``out``).
 
-    python benchmarks/transfer_report.py benchmarks/results/transfer_tune
-    python benchmarks/transfer_report.py benchmarks/results/transfer_heldout \
-        --race benchmarks/results/transfer_heldout/race
+The study function ``transfer-report`` (the ``report`` of the ``transfer_*_tops.yaml`` and
+``transfer_*_race.yaml`` studies): ``root`` is a ``transfer-tops`` results folder, ``race`` a
+``transfer-race`` one.
 
 Zero-shot table: per variant, over its seeds, the held-out members' 100-episode scores (mean, and
 how many member x seed pairs reach the solve threshold: the trial's ``threshold``, 475 for the
-CartPole files written before it was recorded) and the training members'. Race table (``--race``: the JSON
-files of ``transfer_race.py --json``): per contestant, the share of member x seed pairs with a
+CartPole files written before it was recorded) and the training members'. Race table (``race``: the JSON
+files of ``transfer-race``): per contestant, the share of member x seed pairs with a
 confirmed solver within 2 000 inner steps and within the budget, and the median steps.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 from collections import defaultdict
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from rein2_tiers.evaluation.accounting import break_even as saved_and_tasks
+from rein2_tiers.evaluation.accounting import capped
 
 THRESHOLD = 475.0
 """CartPole's: the solve threshold of a trial that does not record its own."""
@@ -106,7 +108,7 @@ def paired_table(race: Path, top: str = "probe_top", frozen: str = "untrained_to
             r = data["results"].get(name)
             if r is not None:
                 by_seed[data["seed"]][f"{name}:score"].append(r["zero_shot_score"])
-                steps = data["budget"] if r["steps"] is None else min(r["steps"], data["budget"])
+                steps = capped(r["steps"], data["budget"])
                 by_seed[data["seed"]][f"{name}:steps"].append(steps)
     lines = [
         f"| seed | {top} zero-shot | {frozen} zero-shot | difference | {top} steps (mean)"
@@ -137,13 +139,11 @@ def break_even(root: Path, race: Path, top: str, variant: str, baseline: str) ->
     if not trials or not data:
         return ""
     cost = float(np.mean([t["pretrain_inner_steps"] for t in trials]))
-
-    def mean_steps(name: str) -> float:
-        values = [(d["results"][name]["steps"], d["budget"]) for d in data]
-        return float(np.mean([b if v is None else min(v, b) for v, b in values]))
-
-    saved = mean_steps(baseline) - mean_steps(top)
-    tasks = cost / saved if saved > 0 else float("inf")
+    budget = max(d["budget"] for d in data)
+    # each race file's steps capped at its own budget first
+    ours = [capped(d["results"][top]["steps"], d["budget"]) for d in data]
+    theirs = [capped(d["results"][baseline]["steps"], d["budget"]) for d in data]
+    saved, tasks = saved_and_tasks(cost, ours, theirs, budget)
     return (
         f"{top}: pre-training {cost:,.0f} inner steps; saves {saved:,.0f} steps per new task against"
         f" {baseline} "
@@ -151,25 +151,31 @@ def break_even(root: Path, race: Path, top: str, variant: str, baseline: str) ->
     )
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("root", type=Path)
-    parser.add_argument("--race", type=Path)
-    parser.add_argument("--members", nargs="*", default=[], help="variants to list per member")
-    args = parser.parse_args(argv)
-    print("\n".join(zero_shot_table(args.root)))
-    for variant in args.members:
-        print()
-        print("\n".join(per_member_table(args.root, variant)))
+class ReportArgs(BaseModel):
+    """A ``transfer-tops`` results folder, optionally a ``transfer-race`` one, and where to write."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    root: Path
+    race: Path | None = None
+    members: list[str] = []
+    out: Path | None = None
+
+
+def run_report(args: ReportArgs) -> str:
+    """The tables as markdown: printed, and written to ``out`` when given."""
+    parts = ["\n".join(zero_shot_table(args.root))]
+    parts += ["\n".join(per_member_table(args.root, variant)) for variant in args.members]
     if args.race:
-        print()
-        print("\n".join(race_table(args.race)))
-        print()
-        print("\n".join(paired_table(args.race)))
-        for top, variant in (("probe_top", "probe"), ("descriptor_top", "descriptor")):
-            for baseline in ("two_tier", "untrained_top"):
-                print(break_even(args.root, args.race, top, variant, baseline))
-
-
-if __name__ == "__main__":
-    main()
+        parts += ["\n".join(race_table(args.race)), "\n".join(paired_table(args.race))]
+        notes = [
+            break_even(args.root, args.race, top, variant, baseline)
+            for top, variant in (("probe_top", "probe"), ("descriptor_top", "descriptor"))
+            for baseline in ("two_tier", "untrained_top")
+        ]
+        parts.append("\n".join(notes))
+    text = "\n\n".join(parts) + "\n"
+    print(text, end="")
+    if args.out is not None:
+        args.out.write_text(text)
+    return text

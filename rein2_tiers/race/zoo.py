@@ -1,20 +1,12 @@
-"""The race's baselines: SB3 PPO / A2C / DQN and sb3-contrib ARS with RL Zoo settings, and CMA-ES.
+"""The RL Zoo settings of the race's baselines (SB3 PPO, A2C, DQN, sb3-contrib ARS) and CMA-ES's.
 
-CMA-ES searches the very Q-net REIN-2 writes (``cmaes``: SB3's DQN ``MlpPolicy`` [64, 64];
-``cmaes_linear``: the linear one), every candidate episode counted as cost. Imported through
-``benchmarks/race.py``.
+Plain data, copied from rl-baselines3-zoo ``hyperparams/{ppo,a2c,dqn,ars}.yml`` (master), keyed by
+the env whose settings they are (a family member races with its base env's: ``Task.zoo_env``).
 """
 
 from __future__ import annotations
 
-from typing import Any, cast
-
-import gymnasium as gym
-import numpy as np
-from race_referee import FITNESS_SEEDS, Episodes, NumpyQNet, Referee, RefereeCallback, Solved
-from stable_baselines3 import A2C, DQN, PPO
-from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecNormalize
+from typing import Any
 
 # RL Zoo hyperparameters, copied from rl-baselines3-zoo hyperparams/{ppo,a2c,dqn,ars}.yml (master).
 # Where the zoo uses a linear schedule (PPO CartPole-v1: learning_rate lin_0.001, clip_range lin_0.2)
@@ -134,73 +126,3 @@ CMAES: dict[str, Any] = {
 # The same CMA-ES over the linear Q-net (net_arch []) the linear REIN-2 configs write: 9-21 weights, so
 # full covariance; sigma0 0.5 (SB3's initialisation of such a layer is ~U(-0.5, 0.5)).
 CMAES_LINEAR: dict[str, Any] = {"sigma0": 0.5, "episodes": 10, "options": {}, "net_arch": []}
-# The baselines by ``--algos`` name (REIN-2's are ``race_rein2.REIN2``).
-BASELINES = ["ppo", "a2c", "dqn", "ars", "cmaes", "cmaes_linear"]
-
-
-def sb3_run(algo: str, env_id: str, seed: int, budget: int, referee: Referee) -> tuple[int, dict[str, Any]]:
-    hp = ZOO[algo][env_id]
-    venv = make_vec_env(env_id, n_envs=hp.get("n_envs", 1), seed=seed)
-    norm = hp.get("normalize")
-    if norm:
-        venv = VecNormalize(venv, gamma=hp["kwargs"].get("gamma", 0.99), **norm)
-    if algo == "ars":
-        from sb3_contrib import ARS
-
-        cls: Any = ARS
-    else:
-        cls = {"ppo": PPO, "a2c": A2C, "dqn": DQN}[algo]
-    model = cls(hp.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", **hp["kwargs"])
-
-    def act(obs: np.ndarray) -> np.ndarray:
-        if isinstance(venv, VecNormalize):
-            obs = cast(np.ndarray, venv.normalize_obs(obs))  # a Box env: never the dict form
-        return model.predict(obs, deterministic=True)[0]
-
-    try:
-        model.learn(budget, callback=RefereeCallback(referee, act))
-    except Solved:
-        pass
-    return int(model.num_timesteps), hp
-
-
-def cmaes_run(
-    env_id: str, seed: int, budget: int, referee: Referee, settings: dict[str, Any] = CMAES
-) -> tuple[int, dict[str, Any]]:
-    import cma
-
-    kwargs = {"net_arch": settings["net_arch"]}
-    model = DQN("MlpPolicy", gym.make(env_id), seed=seed, device="cpu", policy_kwargs=kwargs)  # SB3's init
-    params = [p.detach().cpu().numpy().astype(np.float64) for p in model.q_net.parameters()]
-    net = NumpyQNet([p.shape for p in params])
-    x0 = np.concatenate([p.ravel() for p in params])
-    options = {**settings["options"], "seed": 1000 + seed, "verbose": -9}
-    es = cma.CMAEvolutionStrategy(x0, settings["sigma0"], options)
-    fitness_rng = np.random.default_rng([seed, 0])
-    episodes = Episodes(env_id)
-    steps, generation = 0, 0
-    referee.extra = {"n_weights": int(x0.size), "popsize": int(es.popsize), "first_candidate_hit": None}
-    try:
-        while steps < budget:
-            candidates = es.ask()
-            fits: list[float] = []
-            for x in candidates:
-                seeds = fitness_rng.integers(*FITNESS_SEEDS, size=settings["episodes"])
-                returns, n = episodes.run(net.policy(x), seeds)
-                steps += n
-                fits.append(float(returns.mean()))
-                if fits[-1] >= referee.threshold and referee.extra["first_candidate_hit"] is None:
-                    referee.extra["first_candidate_hit"] = steps
-                if referee.due(steps):
-                    referee.check(steps, net.policy(es.mean))
-                if steps >= budget:
-                    break
-            if len(fits) < len(candidates):
-                break
-            es.tell(candidates, [-f for f in fits])
-            generation += 1
-    except Solved:
-        pass
-    referee.extra["generations"] = generation
-    hp = {k: settings[k] for k in ("sigma0", "episodes", "options", "net_arch")}
-    return steps, {**hp, "popsize": int(es.popsize)}

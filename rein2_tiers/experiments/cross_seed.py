@@ -5,49 +5,47 @@ its deterministic action then generates an agent for leaves built with seed A an
 (other initial networks, other RBV subsets), each scored on 100 fresh episodes.
 With the linear leaf written whole in absolute mode the agent is the same on every seed; with the
 paper's formulation (a random 1 % of a [64, 64] net, offsets) the same action is a different agent.
-
-    python benchmarks/cross_seed.py configs/cartpole_ppo_dqn_linear_wide_best.yaml \\
-        --train-seeds 0 1 2 --test-seeds 10 11 12 13 14 15 --meta-steps 600
+The study function ``cross-seed`` (``benchmarks/studies/transfer_cross_seed.yaml``).
 """
 
 from __future__ import annotations
 
-import os
-
-for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import argparse
 import csv
 import json
 import tempfile
 import time
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import torch
+from pydantic import BaseModel, ConfigDict, Field
 
 from rein2_tiers.config import load_config
 from rein2_tiers.evaluation import make_backend
+from rein2_tiers.evaluation.greedy import CONFIRM_EPISODES, CONFIRM_SEEDS
 from rein2_tiers.run import train
 from rein2_tiers.transfer.build import TransferConfig, generate_zero_shot, leaf_of, run_config, score
-from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("config", help="a two-tier run config (its meta-learner is the top)")
-    parser.add_argument("--train-seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--test-seeds", type=int, nargs="+", default=[10, 11, 12, 13, 14, 15])
-    parser.add_argument("--meta-steps", type=int, default=600)
-    parser.add_argument("--out", default="benchmarks/results/cross_seed")
-    args = parser.parse_args(argv)
+class CrossSeedArgs(BaseModel):
+    """A two-tier run config (its meta-learner is the top), the seeds, the top's training length."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    config: Path
+    train_seeds: list[int] = Field(default=[0, 1, 2], min_length=1)
+    test_seeds: list[int] = Field(default=[10, 11, 12, 13, 14, 15], min_length=1)
+    meta_steps: int = Field(default=600, gt=0)
+    out: Path = Path("rein2_results/cross_seed")
+
+
+def run_cross_seed(args: CrossSeedArgs) -> None:
+    """One JSON per training seed under ``out`` (finished ones are printed, not rerun)."""
     torch.set_num_threads(1)
     run_cfg = load_config(args.config)
     cfg = TransferConfig(run=run_cfg, context="zeros", members=[{}])
     backend = make_backend("vector")
-    out = Path(args.out)
+    out = args.out
     out.mkdir(parents=True, exist_ok=True)
     for a in args.train_seeds:
         path = out / f"{run_cfg.name}_train{a}.json"
@@ -57,7 +55,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         start = time.time()
         with tempfile.TemporaryDirectory() as runs:  # rein2 train's run of the config with seed A
             run = train(run_config(cfg, a, args.meta_steps), out_dir=runs)
-            last = list(csv.DictReader((run.run_dir / "meta_steps" / "progress.csv").open()))[-1]
+            with (run.run_dir / "meta_steps" / "progress.csv").open() as f:
+                last = list(csv.DictReader(f))[-1]
         model = run.models[next(n.id for n in run_cfg.hierarchy.nodes if n.env is None)]
         rows: dict[str, float] = {}
         for b in [a, *args.test_seeds]:
@@ -66,7 +65,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             mean, _ = score(backend, leaf_of(env), weights, rng.integers(*CONFIRM_SEEDS, CONFIRM_EPISODES))
             rows[str(b)] = mean
         result = {
-            "config": args.config,
+            "config": str(args.config),
             "train_seed": a,
             "meta_steps": args.meta_steps,
             "pretrain_inner_steps": run.inner_steps,
@@ -79,7 +78,3 @@ def main(argv: Sequence[str] | None = None) -> None:
         path.write_text(json.dumps(result, indent=1))
         print(json.dumps(result))
     backend.close()
-
-
-if __name__ == "__main__":
-    main()

@@ -1,42 +1,35 @@
 """Train a conditioned top on a family's training members; score it zero-shot on every member.
 
 Per seed S: the top (``configs/transfer/factory_conditioned_<context>.yaml``, optionally varied with
-``--top-arch`` / ``--log-std`` / ``--lr-k``) trains ``--meta-steps`` meta-steps (summed over the
-training members) with seed S, as ``rein2 train`` trains it (``rein2_tiers.run.train``); then, for
-each member (held-out and training), its deterministic
-action on that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
+``top_arch`` / ``log_std`` / ``lr_k``) trains ``meta_steps`` meta-steps (summed over the training
+members) with seed S, as ``rein2 train`` trains it (``rein2_tiers.run.train``); then, for each
+member (held-out and training), its deterministic action on
+that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
 cross-seed), scored on 100 fresh episodes. The family (its members, its solve threshold) is the
 template leaf's env's (``rein2_tiers.inner.families``: CartPoleFamily-v0, AcrobotFamily-v0).
-Results, per trial, under ``--out/<variant>/``:
-``seed<S>.json`` (scores, pre-training inner steps, seconds), ``seed<S>.csv`` (the training curve:
-the run's ``meta_steps/progress.csv``: meta-steps, inner steps, the generated agents' mean score)
-and ``models/seed<S>.zip`` (the top, for ``benchmarks/transfer_race.py``). A finished trial is skipped.
-
-    python benchmarks/transfer_study.py configs/transfer/factory_conditioned_probe.yaml --seeds 0 1 2 \\
-        --meta-steps 1650 --out benchmarks/results/transfer_tune
+Results, per trial, under ``out/<variant>/``: ``seed<S>.json`` (scores, pre-training inner steps,
+seconds), ``seed<S>.csv`` (the training curve: the run's ``meta_steps/progress.csv``: meta-steps,
+inner steps, the generated agents' mean score) and ``models/seed<S>.zip`` (the top, for the
+``transfer-race`` and ``transfer-adapt`` study functions). A finished trial is skipped. The study function
+``transfer-tops`` (``benchmarks/studies/transfer_*_tops.yaml``, ``transfer_*tune*.yaml``).
 """
 
 from __future__ import annotations
 
-import os
-
-for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import argparse
 import csv
 import json
 import shutil
 import tempfile
 import time
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+from pydantic import BaseModel, ConfigDict, Field
 
 from rein2_tiers.evaluation import make_backend
+from rein2_tiers.evaluation.greedy import CONFIRM_EPISODES, CONFIRM_SEEDS
 from rein2_tiers.run import train
 from rein2_tiers.transfer.build import (
     TransferConfig,
@@ -47,7 +40,6 @@ from rein2_tiers.transfer.build import (
     run_config,
     score,
 )
-from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS
 
 CROSS_SEED = 1000
 
@@ -83,24 +75,30 @@ def zero_shot(cfg: TransferConfig, model: Any, seed: int, backend: Any) -> dict[
     return out
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("config")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--meta-steps", type=int, default=2200)
-    parser.add_argument("--top-arch", help="the top's hidden layers, e.g. '64,64' or '' (linear)")
-    parser.add_argument("--log-std", type=float)
-    parser.add_argument("--lr-k", type=float)
-    parser.add_argument("--context", help="override the config's context (descriptor, probe, probe_sign)")
-    parser.add_argument("--variant", help="name of this variant (default: the config's run name)")
-    parser.add_argument("--out", default="benchmarks/results/transfer_tune")
-    args = parser.parse_args(argv)
+class TopsArgs(BaseModel):
+    """A transfer config, its seeds and training length, optional variations, the results folder."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    config: Path
+    seeds: list[int] = Field(default=[0, 1, 2], min_length=1)
+    meta_steps: int = Field(default=2200, gt=0)
+    top_arch: str | None = Field(default=None, description="the top's hidden layers: '64,64' or '' (linear)")
+    log_std: float | None = None
+    lr_k: float | None = None
+    context: str | None = Field(default=None, description="override the config's context")
+    variant: str | None = Field(default=None, description="this variant's name (default: the run name)")
+    out: Path = Path("rein2_results/transfer_tune")
+
+
+def run_tops(args: TopsArgs) -> None:
+    """Train and score one top per seed under ``out/<variant>/`` (finished seeds skipped)."""
     torch.set_num_threads(1)
     cfg = varied(load_transfer(args.config), args.top_arch, args.log_std, args.lr_k)
     if args.context:
         cfg = cfg.model_copy(update={"context": args.context})
     variant = args.variant or cfg.run.name
-    out = Path(args.out) / variant
+    out = args.out / variant
     (out / "models").mkdir(parents=True, exist_ok=True)
     backend = make_backend("vector")
     threshold = family(cfg).threshold
@@ -113,12 +111,13 @@ def main(argv: Sequence[str] | None = None) -> None:
             run = train(run_config(cfg, seed, args.meta_steps), out_dir=runs)
             shutil.copy(run.run_dir / "meta_steps" / "progress.csv", out / f"seed{seed}.csv")
             shutil.copy(run.run_dir / "models" / "meta.zip", out / "models" / f"seed{seed}.zip")
-            last = list(csv.DictReader((run.run_dir / "meta_steps" / "progress.csv").open()))[-1]
+            with (run.run_dir / "meta_steps" / "progress.csv").open() as f:
+                last = list(csv.DictReader(f))[-1]
         model = run.models["meta"]
         members = zero_shot(cfg, model, seed, backend)
         held = [m["score"] for m in members.values() if m["group"] == "held_out"]
         result = {
-            "config": args.config,
+            "config": str(args.config),
             "variant": variant,
             "seed": seed,
             "overrides": {
@@ -140,7 +139,3 @@ def main(argv: Sequence[str] | None = None) -> None:
         path.write_text(json.dumps(result, indent=1))
         print(variant, seed, result["held_out_mean"], f"{result['held_out_solved']}/{len(held)}", flush=True)
     backend.close()
-
-
-if __name__ == "__main__":
-    main()
