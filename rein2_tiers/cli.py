@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
+from rein2_tiers.config.schema import MAX_EPISODES
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
 from rein2_tiers.study.cli import add_parser as add_study_parser
 from rein2_tiers.study.cli import main as study_main
@@ -51,6 +52,13 @@ def _integer(minimum: int, maximum: int | None = None) -> Callable[[str], int]:
 
     parse.__name__ = "integer"
     return parse
+
+
+def _folder(text: str) -> str:
+    """``--out`` / ``--resume``: a folder; an empty string (``--out ""``) would mean the cwd unseen."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a folder, got an empty string")
+    return text
 
 
 def _output(suffixes: tuple[str, ...]) -> Callable[[str], str]:
@@ -103,10 +111,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", default=None, help="override evaluation.backend")
     where = p.add_mutually_exclusive_group()
     where.add_argument(
-        "--out", default=None, help="parent folder of the run directory (default: train.out_dir)"
+        "--out", type=_folder, default=None, help="parent folder of the run directory (default: train.out_dir)"
     )
     where.add_argument(
-        "--resume", default=None, metavar="RUN_DIR", help="continue the unfinished run in RUN_DIR"
+        "--resume", type=_folder, default=None, metavar="RUN_DIR", help="continue the unfinished run in RUN_DIR"
     )
     p.add_argument(
         "-v",
@@ -118,7 +126,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="score a prepared agent (an SB3 zip) with SB3's evaluate_policy")
     p.add_argument("path")
     p.add_argument("--env", required=True, help="gymnasium env id, e.g. CartPole-v1")
-    p.add_argument("--episodes", type=_integer(1), default=100)
+    p.add_argument("--episodes", type=_integer(1, MAX_EPISODES), default=100)
     p.add_argument("--seed", type=_integer(0), default=0)
     p.add_argument("--algo", default=None, help="SB3 algorithm of the zip (default: read from the zip)")
     p.add_argument(

@@ -19,7 +19,6 @@ matplotlib is imported only when a plot is drawn (Agg backend); nothing here imp
 
 from __future__ import annotations
 
-import csv
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -30,7 +29,7 @@ import numpy as np
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.paper_values import PAPER_TABLE1, SOLVE_THRESHOLD, paper_key, paper_keys
-from rein2_tiers.study.format import leaf_envs, read_columns, read_json, trial_csvs, trial_group
+from rein2_tiers.study.format import leaf_envs, read_columns, read_json, read_rows, trial_csvs, trial_group
 
 MAX_POINTS = 500
 FORMATS = (".png", ".svg", ".pdf")
@@ -220,8 +219,7 @@ def load_baseline(path: str | Path) -> dict[str, tuple[list[np.ndarray], list[np
     path = Path(path)
     if path.suffix != ".csv" or not path.is_file():
         raise ConfigError(str(path), "no such baseline CSV" if path.suffix == ".csv" else "not a .csv file")
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_rows(path)
     if not rows:
         raise ConfigError(str(path), "the baseline CSV has no rows")
     xkey = next((k for k in ("env_steps", "steps", "timesteps") if k in rows[0]), None)
@@ -229,9 +227,12 @@ def load_baseline(path: str | Path) -> dict[str, tuple[list[np.ndarray], list[np
     if xkey is None or ykey is None:
         raise ConfigError(str(path), f"a baseline CSV needs env_steps and score columns, got {list(rows[0])}")
     runs: dict[tuple[str, str], list[tuple[float, float]]] = {}
-    for r in rows:
+    for line, r in enumerate(rows, start=2):
         key = (r.get("algo") or path.stem, r.get("seed") or "0")
-        runs.setdefault(key, []).append((float(r[xkey]), float(r[ykey])))
+        try:
+            runs.setdefault(key, []).append((float(r[xkey]), float(r[ykey])))
+        except (TypeError, ValueError):
+            raise ConfigError(str(path), f"line {line}: {xkey} and {ykey} must be numbers") from None
     out: dict[str, tuple[list[np.ndarray], list[np.ndarray]]] = {}
     for (algo, _), points in runs.items():
         arr = np.array(sorted(points))

@@ -79,6 +79,8 @@ def read_data(path: Path) -> dict[str, Any]:
         raise AgentFileError(f"{path} is not an SB3 model zip (not a zip file)") from None
     except (ValueError, UnicodeDecodeError) as err:
         raise AgentFileError(f"{path} is not an SB3 model zip (its data is not JSON: {err})") from None
+    except RecursionError:
+        raise AgentFileError(f"{path} is not an SB3 model zip (its data is nested too deeply)") from None
     if not isinstance(data, dict) or not isinstance(data.get("policy_class"), dict):
         raise AgentFileError(f"{path} is not an SB3 model zip (no policy_class in its data)")
     return data

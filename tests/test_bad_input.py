@@ -249,7 +249,7 @@ CASES: dict[str, Case] = {
         ["train", "{cfg}", "--resume", "{dir}/nope"], "--resume: no run directory at", config(lambda d: None)
     ),
     "evaluate --episodes 0": Case(
-        [*EVAL[:-1], "0"], "argument --episodes: expected an integer >= 1, got 0", None
+        [*EVAL[:-1], "0"], "argument --episodes: expected an integer in [1, 100000], got 0", None
     ),
     "evaluate --env unknown": Case(
         ["evaluate", "{zip}", "--env", "NoSuchEnv-v0"], "env: unknown gymnasium env 'NoSuchEnv-v0'", None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import stat
@@ -168,8 +169,8 @@ def read_limited(path: Path, limit: int, what: str = "config") -> bytes:
     return raw
 
 
-def _read_text(path: Path) -> str:
-    raw = read_limited(path, MAX_CONFIG_BYTES)
+def _read_text(path: Path, what: str = "config") -> str:
+    raw = read_limited(path, MAX_CONFIG_BYTES, what)
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as err:
@@ -181,7 +182,13 @@ def _read_text(path: Path) -> str:
 
 def load_yaml(text: str, source: str = "<string>") -> Any:
     """Parse YAML safely: no duplicate keys, bounded aliases and depth; errors are ConfigError."""
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)  # the reader checks every character here (an ESC, DEL or NUL byte)
+    except yaml.reader.ReaderError as err:
+        line = text[: err.position].count("\n") + 1
+        raise ConfigError(
+            "", f"{source} line {line}: control character 0x{err.character:02x} is not allowed in YAML"
+        ) from None
     try:
         root = loader.get_single_node()
         if root is None:
@@ -211,3 +218,21 @@ def load_config(path: str | Path) -> RunConfig:
     path = Path(path)
     data = load_yaml(_read_text(path), str(path))
     return parse_config(data if data is not None else {})
+
+
+def load_yaml_file(path: str | Path, what: str = "file") -> Any:
+    """Any user YAML file (a study, a transfer spec) read like a config: bounded size, aliases, depth."""
+    path = Path(path)
+    return load_yaml(_read_text(path, what), str(path))
+
+
+def load_json_file(path: str | Path, what: str = "file", limit: int = MAX_CONFIG_BYTES) -> Any:
+    """A JSON file the user may have edited: bounded size, a regular file, any parse failure a ConfigError."""
+    path = Path(path)
+    raw = read_limited(path, limit, what)
+    try:
+        return json.loads(raw)
+    except (ValueError, UnicodeDecodeError) as err:
+        raise ConfigError("", f"{what} {str(path)!r} is not JSON: {err}") from None
+    except RecursionError:
+        raise ConfigError("", f"{what} {str(path)!r} is nested too deeply to read") from None

@@ -364,6 +364,9 @@ class RunConfig(_Frozen):
             raise ValueError(f"{name!r} is not a folder name (no '/', '\\', not '.' or '..')")
         if len(name.encode()) > 200:
             raise ValueError(f"{len(name.encode())} bytes is too long for a folder name (at most 200)")
+        odd = next((c for c in name if not c.isprintable()), None)  # a newline, U+202E (bidi) ...
+        if odd is not None:
+            raise ValueError(f"{name!r} holds U+{ord(odd):04X}: a run name is printable text (one line)")
         return name
 
     @model_validator(mode="after")

@@ -3,7 +3,7 @@
 pydantic checks the shape of ``learner`` (``kwargs`` is a free mapping); this module checks
 what SB3 and torch would refuse later with a traceback, or accept and misbehave on: keyword
 names against the algorithm's real constructor signature (and ``policy_kwargs`` against the
-policy's), known ranges (``gamma`` in [0, 1], ``n_steps`` >= 1, ``learning_rate`` > 0, ...),
+policy's), known ranges (``gamma`` in [0, 1], ``n_steps`` in [1, 10**6], ``learning_rate`` in (0, 1], ...),
 layer sizes, and Python objects that a YAML file cannot hold. SB3 is imported lazily, only
 when a check runs; the last line of defence is ``build_model``, which turns whatever the
 constructor still refuses into a ``ConfigError`` with the same YAML path.
@@ -60,10 +60,11 @@ def _integer(low: int, high: int | None = None, *, also: int | None = None) -> C
             return f"must be an integer, got {value!r}"
         if value == also:
             return None
-        if value < low or (high is not None and value > high):
-            bound = f">= {low}" if high is None else f"in [{low}, {high}]"
-            extra = f" (or {also})" if also is not None else ""
-            return f"must be an integer {bound}{extra}, got {value!r}"
+        extra = f" (or {also})" if also is not None else ""
+        if value < low:
+            return f"must be an integer >= {low}{extra}, got {value!r}"
+        if high is not None and value > high:
+            return f"must be an integer <= {high:,}{extra}, got {value!r}"
         return None
 
     return check
@@ -79,10 +80,10 @@ def _optional(check: Check) -> Check:
 
 def _train_freq(value: Any) -> str | None:
     if isinstance(value, list | tuple):
-        if len(value) == 2 and _integer(1)(value[0]) is None and value[1] in ("step", "episode"):
+        if len(value) == 2 and _integer(1, COUNT)(value[0]) is None and value[1] in ("step", "episode"):
             return None
-        return f"must be an integer >= 1 or [n, 'step' | 'episode'], got {value!r}"
-    return _integer(1)(value)
+        return f"must be an integer >= 1 or [n, 'step' | 'episode'] (n <= {COUNT:,}), got {value!r}"
+    return _integer(1, COUNT)(value)
 
 
 def _auto_or(check: Check) -> Check:
@@ -109,36 +110,42 @@ def _is_float(text: str) -> bool:
 
 
 _UNIT = _number(0.0, 1.0)
+COUNT = 1_000_000
+"""Upper bound of a size or count setting (``n_steps``, ``batch_size``, ``train_freq`` ...): a meta-step
+costs whole inner episodes, so real values are in the tens or thousands; this keeps a typo from
+allocating gigabytes or running for days (the run's memory is estimated as a whole besides)."""
+REPEATS = 1_000
+"""Upper bound of a per-update repetition (``n_epochs``, ``gradient_steps``, ``policy_delay``)."""
 RANGES: dict[str, Check] = {
-    "learning_rate": _number(0.0, strict_low=True),
+    "learning_rate": _number(0.0, 1.0, strict_low=True),
     "gamma": _UNIT,
     "gae_lambda": _UNIT,
     "tau": _UNIT,
     "exploration_fraction": _UNIT,
     "exploration_initial_eps": _UNIT,
     "exploration_final_eps": _UNIT,
-    "n_steps": _integer(1),
-    "batch_size": _integer(1),
-    "n_epochs": _integer(1),
-    "buffer_size": _integer(1),
-    "learning_starts": _integer(0),
-    "gradient_steps": _integer(1, also=-1),
-    "target_update_interval": _integer(1),
-    "policy_delay": _integer(1),
-    "stats_window_size": _integer(1),
-    "sde_sample_freq": _integer(1, also=-1),
+    "n_steps": _integer(1, COUNT),
+    "batch_size": _integer(1, COUNT),
+    "n_epochs": _integer(1, REPEATS),
+    "buffer_size": _integer(1, 10 * COUNT),
+    "learning_starts": _integer(0, 100 * COUNT),
+    "gradient_steps": _integer(1, REPEATS, also=-1),
+    "target_update_interval": _integer(1, 100 * COUNT),
+    "policy_delay": _integer(1, REPEATS),
+    "stats_window_size": _integer(1, COUNT),
+    "sde_sample_freq": _integer(1, COUNT, also=-1),
     "verbose": _integer(0, 2),
     "train_freq": _train_freq,
-    "clip_range": _number(0.0, strict_low=True),
-    "clip_range_vf": _optional(_number(0.0, strict_low=True)),
-    "target_kl": _optional(_number(0.0, strict_low=True)),
+    "clip_range": _number(0.0, 1e3, strict_low=True),
+    "clip_range_vf": _optional(_number(0.0, 1e3, strict_low=True)),
+    "target_kl": _optional(_number(0.0, 1e3, strict_low=True)),
     "ent_coef": _auto_or(_number(0.0, 1e3)),
-    "target_entropy": _auto_or(_number()),
+    "target_entropy": _auto_or(_number(-1e6, 1e6)),
     "vf_coef": _number(0.0, 1e3),
-    "max_grad_norm": _number(0.0, strict_low=True),
-    "target_policy_noise": _number(0.0),
-    "target_noise_clip": _number(0.0),
-    "rms_prop_eps": _number(0.0, strict_low=True),
+    "max_grad_norm": _number(0.0, 1e6, strict_low=True),
+    "target_policy_noise": _number(0.0, 1e3),
+    "target_noise_clip": _number(0.0, 1e3),
+    "rms_prop_eps": _number(0.0, 1.0, strict_low=True),
     "use_rms_prop": _boolean,
     "normalize_advantage": _boolean,
     "use_sde": _boolean,
@@ -163,8 +170,8 @@ POLICY_RANGES: dict[str, Check] = {
     "share_features_extractor": _boolean,
     "normalize_images": _boolean,
     "log_std_init": _number(-20.0, 20.0),  # a std of exp(+-20) already over/underflows float32 steps
-    "n_critics": _integer(1),
-    "n_quantiles": _integer(1),
+    "n_critics": _integer(1, 100),
+    "n_quantiles": _integer(1, 10_000),
 }
 
 

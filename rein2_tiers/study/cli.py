@@ -13,6 +13,21 @@ from typing import Any
 HELP = "run a study (configs x variants x seeds), or show, report or plot its trials"
 
 
+MAX_WORKERS = 256
+"""Most trial processes at once (a worker is a whole training process)."""
+
+
+def _workers(text: str) -> int:
+    """``--workers``: 0 (in this process) to :data:`MAX_WORKERS`; argparse turns the error into one line."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 0 <= value <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, {MAX_WORKERS}], got {text}")
+    return value
+
+
 def _study_args(p: argparse.ArgumentParser, many: bool = False) -> None:
     if many:
         p.add_argument("studies", nargs="+", metavar="study", help="study YAML file(s)")
@@ -33,7 +48,7 @@ def add_parser(sub: Any) -> None:
     )
     run = cmds.add_parser("run", help="train the study's unfinished trials (resuming them), then report")
     _study_args(run)
-    run.add_argument("--workers", type=int, default=2, help="trials at once (0: in this process)")
+    run.add_argument("--workers", type=_workers, default=2, help="trials at once (0: in this process)")
     run.add_argument("--ray", action="store_true", help="run trials as Ray tasks on a local Ray")
     run.add_argument(
         "--address", default=None, help="run trials as Ray tasks on this Ray cluster (auto, HOST:PORT)"
@@ -65,7 +80,7 @@ def add_parser(sub: Any) -> None:
         "seeds, prune the weak ones (median), write points/*.json and report.md. Resumable.",
     )
     _study_args(tune)
-    tune.add_argument("--workers", type=int, default=2, help="points at once (0: in this process)")
+    tune.add_argument("--workers", type=_workers, default=2, help="points at once (0: in this process)")
     tune.add_argument("--trials", type=int, default=None, help="total points (default: search.n_trials)")
     tune.add_argument("--ray", action="store_true", help="run points as Ray tasks on a local Ray")
     tune.add_argument(

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from rein2_tiers.config.load import read_limited
 from rein2_tiers.errors import ConfigError
 
 MAX_CSV_ROWS = 500
@@ -27,13 +28,26 @@ def _number(text: str | None) -> float:
         return np.nan
 
 
-def read_columns(path: Path, sort_by: str | None = None) -> dict[str, np.ndarray]:
-    """A CSV as float columns (blank or non-numeric cells are NaN); {} when it has no rows."""
+def read_rows(path: Path) -> list[dict[str, str]]:
+    """A CSV's rows; a file that is not a regular file, not UTF-8 or not CSV is a ``ConfigError``."""
     try:
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
+        if not path.is_file():
+            raise ConfigError(str(path), "cannot read: not a regular file")
+        with open(path, newline="", encoding="utf-8") as f:
+            return list(csv.DictReader(f))
     except OSError as err:
         raise ConfigError(str(path), f"cannot read: {err.strerror}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            str(path), f"not a CSV: not UTF-8 text (byte 0x{err.object[err.start]:02x})"
+        ) from None
+    except csv.Error as err:  # e.g. a field larger than the csv module's limit (128 kB)
+        raise ConfigError(str(path), f"not a CSV: {err}") from None
+
+
+def read_columns(path: Path, sort_by: str | None = None) -> dict[str, np.ndarray]:
+    """A CSV as float columns (blank or non-numeric cells are NaN); {} when it has no rows."""
+    rows = read_rows(path)
     if not rows:
         return {}
     cols = {k: np.array([_number(r.get(k)) for r in rows]) for k in rows[0] if k is not None}
@@ -48,11 +62,15 @@ def read_progress(path: Path) -> dict[str, np.ndarray]:
     return read_columns(path, sort_by="meta_step")
 
 
+MAX_JSON_BYTES = 64 << 20
+"""Largest trial or result JSON read (real ones are a few kB)."""
+
+
 def read_json(path: Path) -> dict[str, Any]:
-    """A JSON mapping, or {} when the file is missing, broken or not a mapping."""
+    """A JSON mapping, or {} when the file is missing, broken, not a mapping or not a regular file."""
     try:
-        data = json.loads(path.read_text())
-    except (OSError, ValueError):
+        data = json.loads(read_limited(path, MAX_JSON_BYTES, "file"))
+    except (ConfigError, ValueError, RecursionError):
         return {}
     return data if isinstance(data, dict) else {}
 

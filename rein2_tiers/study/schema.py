@@ -31,9 +31,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from rein2_tiers.config.load import load_yaml_file
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.paper_values import paper_key, paper_keys
 from rein2_tiers.study.metrics import WINDOW_KINDS, WindowKind
@@ -119,12 +119,7 @@ def _loc(loc: Sequence[Any]) -> str:
 def load_study(path: str | Path) -> StudyFile:
     """Read and validate a study file; every error is one ConfigError naming the key."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise ConfigError("", f"cannot read study {str(path)!r}: {err.strerror}") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(str(path), f"broken YAML: {err}") from None
+    data = load_yaml_file(path, "study")
     if not isinstance(data, dict):
         raise ConfigError(str(path), "a study file is a mapping with name and trials")
     try:

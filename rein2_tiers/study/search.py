@@ -36,9 +36,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
 from pydantic import Field, ValidationError, model_validator
 
+from rein2_tiers.config.load import load_yaml_file
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study.schema import StudyFile, TrialGroup, _loc, _Strict
 from rein2_tiers.study.trials import Trial, build_trials
@@ -130,12 +130,7 @@ class SearchFile(StudyFile):
 def load_search(path: str | Path) -> SearchFile:
     """Read and validate a search file; every error is one ConfigError naming the key."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise ConfigError("", f"cannot read search file {str(path)!r}: {err.strerror}") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(str(path), f"broken YAML: {err}") from None
+    data = load_yaml_file(path, "search file")
     if not isinstance(data, dict) or "search" not in data:
         raise ConfigError(str(path), "a search file is a study file with a search: section")
     try:

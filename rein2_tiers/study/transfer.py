@@ -31,9 +31,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
 from pydantic import Field, ValidationError, field_validator
 
+from rein2_tiers.config.load import load_yaml_file
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study.format import read_json
 from rein2_tiers.study.schema import NAME, _loc, _Strict
@@ -77,6 +77,27 @@ class TransferStudy(_Strict):
         return value
 
 
+CHECKOUT = Path(__file__).resolve().parents[2]
+"""The checkout this package runs from: a transfer study's scripts are its ``benchmarks/`` ones only."""
+
+
+def checked_script(item: str, where: str) -> Path:
+    """The script a study names, as a path inside this checkout's ``benchmarks/`` (symlinks resolved).
+
+    A study file is data: an absolute path, a ``..`` escape or a link out of ``benchmarks/`` would
+    let it run any program, so each is refused before anything runs or is written.
+    """
+    parts = Path(item).parts
+    if Path(item).is_absolute() or ".." in parts or not parts or parts[0] != "benchmarks":
+        raise ConfigError(where, f"{item!r} is not a script of the package's benchmarks/ folder")
+    script = (CHECKOUT / item).resolve()
+    if not script.is_relative_to((CHECKOUT / "benchmarks").resolve()):
+        raise ConfigError(where, f"{item!r} links to {str(script)!r}, outside the package's benchmarks/")
+    if not script.is_file():
+        raise ConfigError(where, f"{item!r}: no such script in {CHECKOUT / 'benchmarks'}")
+    return script
+
+
 @dataclass(frozen=True)
 class ScriptTrial:
     """One call of the study's script: its id, argv (after the interpreter) and output files."""
@@ -90,15 +111,15 @@ class ScriptTrial:
 def is_transfer(path: str | Path) -> bool:
     """Whether a study file is of the transfer kind (``kind: transfer``)."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError):
+        data = load_yaml_file(path, "study")
+    except ConfigError:
         return False  # load_study says what is wrong with it
     return isinstance(data, dict) and data.get("kind") == "transfer"
 
 
 def load_transfer_study(path: str | Path) -> TransferStudy:
     """Read and validate a transfer study; every error is one ConfigError naming the key."""
-    data = yaml.safe_load(Path(path).read_text())
+    data = load_yaml_file(path, "study")
     try:
         return TransferStudy.model_validate(data)
     except ValidationError as err:

@@ -25,6 +25,7 @@ from rein2_tiers.study.transfer import (
     TransferStudy,
     _fill,
     build_script_trials,
+    checked_script,
     dotted,
     load_transfer_study,
     script_trial_status,
@@ -46,9 +47,12 @@ class OpenTransfer:
 def open_transfer(path: str | Path, results: str | Path | None = None) -> OpenTransfer:
     """Load a transfer study; ``results`` is the parent of its folder (default: the checkout's)."""
     study = load_transfer_study(path)
+    checked_script(study.command[0], "command")
+    if study.report_command:
+        checked_script(study.report_command[0], "report_command")
     root = project_root(path)
-    out = (Path(results) if results is not None else default_results(path)) / study.results
-    shown = str(out.relative_to(root)) if out.resolve().is_relative_to(root) else str(out)
+    out = ((Path(results) if results is not None else default_results(path)) / study.results).resolve()
+    shown = str(out.relative_to(root)) if out.is_relative_to(root) else str(out)
     return OpenTransfer(study, build_script_trials(study, out, shown), out, root, shown)
 
 
@@ -75,9 +79,7 @@ def _in_process(script: Path, args: Sequence[str], root: Path) -> int:
 
 
 def _run_one(s: OpenTransfer, trial: ScriptTrial, log: Callable[[str], None], in_process: bool) -> str:
-    script = s.root / trial.argv[0]
-    if not script.is_file():
-        raise ConfigError("command", f"no script {trial.argv[0]!r} in {s.root}")
+    script = checked_script(trial.argv[0], "command")
     try:
         with trial_lock(s.out / "runs" / trial.id):
             log(f"{trial.id}: {' '.join(trial.argv)}")
@@ -162,7 +164,8 @@ def report_transfer(path: str | Path, results: str | Path | None = None) -> list
     written = [report]
     if s.study.report_command:
         cmd = [_fill(item, {"results": s.shown}, "report_command") for item in s.study.report_command]
-        done = subprocess.run([sys.executable, str(s.root / cmd[0]), *cmd[1:]], cwd=s.root, check=False)
+        script = checked_script(cmd[0], "report_command")
+        done = subprocess.run([sys.executable, str(script), *cmd[1:]], cwd=s.root, check=False)
         if done.returncode != 0:
             raise ConfigError("report_command", f"{' '.join(cmd)} exited with {done.returncode}")
     return written

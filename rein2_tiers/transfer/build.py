@@ -14,14 +14,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from rein2_tiers.config import RunConfig
+from rein2_tiers.config.load import load_yaml_file
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
-from rein2_tiers.errors import ConfigError, one_line
+from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend
 from rein2_tiers.evaluation.base import EvalJob
 from rein2_tiers.hierarchy import roots
@@ -53,11 +53,9 @@ class TransferConfig(BaseModel):
 
 def load_transfer(path: str | Path) -> TransferConfig:
     """A transfer config from YAML, every problem as one ``ConfigError`` line."""
+    data = load_yaml_file(path, "transfer config")
     try:
-        data = yaml.safe_load(Path(path).read_text())
         return TransferConfig.model_validate(data)
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(str(path), one_line(str(err))) from None
     except ValidationError as err:
         first = err.errors()[0]
         where = ".".join(str(p) for p in first["loc"])

@@ -1,0 +1,199 @@
+"""More of the bad-input table: control bytes, unbounded settings, hangs and tracebacks of a sweep.
+
+Same harness as ``test_bad_input.py`` (``bad_input.run_case``): exit code 2, one stderr line
+naming the culprit, and nothing under the case's folder changed.
+"""
+
+from __future__ import annotations
+
+import os
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from bad_input import (
+    EVAL,
+    N0,
+    N1,
+    TRAIN,
+    Case,
+    bomb,
+    config,
+    finished_run,
+    leaf_kwargs,
+    meta_kwargs,
+    run_case,
+    text,
+)
+
+from rein2_tiers.cli import main as rein2
+
+VALIDATE = ["validate", "{cfg}"]
+PLOT = ["plot", "{run}", "-o", "{dir}/x.png"]
+BINARY = bytes(range(256)) * 8
+
+
+def _file(name: str, content: bytes) -> Callable[[Path, Path], None]:
+    return lambda folder, run: (folder / name).write_bytes(content) and None
+
+
+def _progress(content: bytes) -> Callable[[Path, Path], None]:
+    return lambda folder, run: (run / "meta_steps" / "progress.csv").write_bytes(content) and None
+
+
+def _deep_zip(folder: Path, run: Path) -> None:
+    with zipfile.ZipFile(folder / "deep.zip", "w") as z:
+        z.writestr("data", "[" * 200_000 + "]" * 200_000)
+        z.writestr("policy.pth", b"x")
+
+
+TRANSFER = "kind: transfer\nname: t\nresults: t\naxes: {seed: [1]}\noutputs: [x.json]\n"
+
+
+def _study(extra: str) -> Callable[[Path, Path], None]:
+    return _file("s.yaml", (TRANSFER + extra).encode())
+
+
+def _fifo(folder: Path, run: Path) -> None:
+    os.mkfifo(folder / "s.yaml")
+
+
+STUDY = ["study", "status", "{dir}/s.yaml"]
+
+CASES: dict[str, Case] = {
+    # -- control characters in a config: a YAML reader error, once outside the loader's try ----
+    "ESC byte": Case(
+        VALIDATE, "line 2: control character 0x1b is not allowed", text(b"seed: 0\nname: a\x1bb\n")
+    ),
+    "DEL byte": Case(VALIDATE, "line 1: control character 0x7f is not allowed", text(b"name: a\x7f\n")),
+    "NUL byte": Case(TRAIN, "line 1: control character 0x00 is not allowed", text(b"seed: 0\x00\n")),
+    # -- every numeric learner setting has an upper bound --------------------------------------
+    "learning_rate 1e30": Case(
+        TRAIN, f"{N0}.kwargs.learning_rate: must be <= 1, got 1e+30", config(meta_kwargs(learning_rate=1e30))
+    ),
+    "n_epochs 10**6": Case(
+        TRAIN, f"{N0}.kwargs.n_epochs: must be an integer <= 1,000", config(meta_kwargs(n_epochs=10**6))
+    ),
+    "n_steps 10**9": Case(
+        TRAIN, f"{N0}.kwargs.n_steps: must be an integer <= 1,000,000", config(meta_kwargs(n_steps=10**9))
+    ),
+    "batch_size 10**9": Case(
+        VALIDATE,
+        f"{N0}.kwargs.batch_size: must be an integer <= 1,000,000",
+        config(meta_kwargs(batch_size=10**9)),
+    ),
+    "buffer_size 10**9": Case(
+        TRAIN,
+        f"{N1}.kwargs.buffer_size: must be an integer <= 10,000,000",
+        config(leaf_kwargs(buffer_size=10**9)),
+    ),
+    "gradient_steps 10**6": Case(
+        VALIDATE,
+        f"{N1}.kwargs.gradient_steps: must be an integer <= 1,000 (or -1)",
+        config(leaf_kwargs(gradient_steps=10**6)),
+    ),
+    "train_freq 10**9": Case(
+        VALIDATE,
+        f"{N1}.kwargs.train_freq: must be an integer <= 1,000,000",
+        config(leaf_kwargs(train_freq=10**9)),
+    ),
+    # -- files that are not what they claim: one line, not UnicodeDecodeError / csv / RecursionError --
+    "plot a binary CSV": Case(
+        ["plot", "{dir}/b.csv", "-o", "{dir}/x.png"], "b.csv: not a CSV: not UTF-8", _file("b.csv", BINARY)
+    ),
+    "plot a binary progress.csv": Case(PLOT, "progress.csv: not a CSV: not UTF-8", _progress(BINARY)),
+    "plot a binary --baseline": Case(
+        [*PLOT, "--baseline", "{dir}/b.csv"], "b.csv: not a CSV: not UTF-8", _file("b.csv", BINARY)
+    ),
+    "plot a 300 kB CSV field": Case(
+        PLOT,
+        "progress.csv: not a CSV: field larger than field limit",
+        _progress(b"meta_step,inner_steps,score\n1,2," + b"9" * 300_000 + b"\n"),
+    ),
+    "plot --baseline not numbers": Case(
+        [*PLOT, "--baseline", "{dir}/b.csv"],
+        "b.csv: line 2: env_steps and score must be numbers",
+        _file("b.csv", b"env_steps,score\n1,x\n"),
+    ),
+    "evaluate a 200 000-deep data JSON": Case(
+        ["evaluate", "{dir}/deep.zip", "--env", "CartPole-v1"], "its data is nested too deeply", _deep_zip
+    ),
+    # -- arguments without a bound, or empty ---------------------------------------------------
+    "evaluate --episodes 10**8": Case(
+        [*EVAL[:-1], "100000000"], "argument --episodes: expected an integer in [1, 100000]", None
+    ),
+    "evaluate --episodes 2**68": Case(
+        [*EVAL[:-1], str(25 * 2**64)], "argument --episodes: expected an integer in [1, 100000]", None
+    ),
+    "train --out ''": Case(
+        ["train", "{cfg}", "--out", ""], "argument --out: expected a folder, got an empty", None
+    ),
+    "train --resume ''": Case(["train", "--resume", ""], "argument --resume: expected a folder", None),
+    "study run --workers -4": Case(
+        ["study", "run", "{dir}/s.yaml", "--workers", "-4"],
+        "argument --workers: expected an integer in [0, 256]",
+        _study("command: [benchmarks/transfer_paired.py]\n"),
+    ),
+    "run name with a newline": Case(
+        TRAIN, "holds U+000A: a run name is printable", config(lambda d: d.update(name="a\nb"))
+    ),
+    "run name with U+202E": Case(
+        TRAIN, "holds U+202E: a run name is printable", config(lambda d: d.update(name="a\u202eb"))
+    ),
+    # -- study files: read bounded, and their scripts only from the package's benchmarks/ ------
+    "study status /dev/zero": Case(
+        ["study", "status", "/dev/zero"], "cannot read study '/dev/zero': not a regular file"
+    ),
+    "study status a FIFO": Case(STUDY, "s.yaml': not a regular file", _fifo),
+    "study alias bomb under expect": Case(
+        ["study", "report", "{dir}/s.yaml"],
+        "YAML nodes (aliases expanded)",
+        _study(
+            "command: [benchmarks/transfer_paired.py]\nexpect:\n"
+            + "".join("  " + line + "\n" for line in bomb().splitlines())
+        ),
+    ),
+    "study command an absolute path": Case(
+        ["study", "run", "{dir}/s.yaml"],
+        "command: '/bin/sh.py' is not a script of the package's benchmarks/",
+        _study("command: [/bin/sh.py]\n"),
+    ),
+    "study command a .. escape": Case(
+        STUDY,
+        "command: 'benchmarks/../../x.py' is not a script of the package's benchmarks/",
+        _study("command: [benchmarks/../../x.py]\n"),
+    ),
+    "study command outside benchmarks/": Case(
+        STUDY,
+        "command: 'scripts/x.py' is not a script of the package's benchmarks/",
+        _study("command: [scripts/x.py]\n"),
+    ),
+    "study report_command an absolute path": Case(
+        ["study", "report", "{dir}/s.yaml"],
+        "report_command: '/tmp/x.py' is not a script of the package's benchmarks/",
+        _study("command: [benchmarks/transfer_paired.py]\nreport_command: [/tmp/x.py]\n"),
+    ),
+}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return finished_run(tmp_path_factory)
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_sweep_input_is_one_line_exit_2_and_changes_nothing(
+    name: str, finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run_case(CASES[name], finished, tmp_path, capsys)
+
+
+def test_a_transfer_study_takes_a_relative_results_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--results rel`` is below the cwd (it was a ValueError from ``Path.relative_to``)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.yaml").write_text(TRANSFER + "command: [benchmarks/transfer_paired.py]\n")
+    assert rein2(["study", "status", "s.yaml", "--results", "rel"]) == 0
+    assert capsys.readouterr().out.startswith("s1\tnew")
