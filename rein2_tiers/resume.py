@@ -71,6 +71,39 @@ def _fingerprint(dump: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
+def flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    """Dotted key -> value; a list of mappings (nodes, edges) by index, other lists whole."""
+    if isinstance(data, dict) and data:
+        out: dict[str, Any] = {}
+        for key, value in data.items():
+            out.update(flat(value, f"{prefix}.{key}" if prefix else str(key)))
+        return out
+    if isinstance(data, list) and any(isinstance(v, dict) for v in data):
+        return {k: v for i, item in enumerate(data) for k, v in flat(item, f"{prefix}[{i}]").items()}
+    return {prefix: data}
+
+
+def config_changes(saved: dict[str, Any], cfg: RunConfig) -> list[str]:
+    """``key (old -> new)`` for every key outside ``_FREE`` where ``cfg`` differs from a saved dump."""
+    old, new = flat(saved), flat(cfg.model_dump(mode="json", fallback=python_name))
+    free = {f"{section}.{key}" for section, keys in _FREE.items() for key in keys}
+    keys = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
+    keys = [k for k in keys if not any(k == f or k.startswith(f + ".") for f in free)]
+    return [f"{k} ({old.get(k)!r} -> {new.get(k)!r})" for k in keys]
+
+
+def _different_config(folder: Path, tree: dict[str, Any], cfg: RunConfig) -> CheckpointError:
+    """The refusal of a checkpoint made with another config, naming the keys when it saved its config."""
+    saved = tree.get("config")
+    changes = config_changes(saved, cfg) if isinstance(saved, dict) else []
+    if not changes:
+        return CheckpointError(
+            f"checkpoint in {folder} was made with a different config (was config.json edited?)"
+        )
+    shown = "; ".join(changes[:5]) + (f"; and {len(changes) - 5} more" if len(changes) > 5 else "")
+    return CheckpointError(f"checkpoint in {folder} was made with a different config: {shown}")
+
+
 def made_by_an_earlier_schema(fingerprint: object, run_dir: Path, cfg: RunConfig) -> bool:
     """Whether a checkpoint whose fingerprint differs was made by this same config under an earlier
     rein2_tiers that lacked some of today's keys (each at its default now).
@@ -119,6 +152,7 @@ def save_run_checkpoint(ctx: RunContext) -> None:
     flush_tensorboard([log.logger, *(m.logger for m in models.values())])
     state = {
         "fingerprint": config_fingerprint(system.cfg),
+        "config": system.cfg.model_dump(mode="json", fallback=python_name),  # names keys on a mismatch
         "meta_steps": log.meta_steps,
         "turn": ctx.turn,
         "log": log.state(),
@@ -184,7 +218,7 @@ def _restore(ctx: RunContext) -> dict[str, Any]:
     if fingerprint != config_fingerprint(system.cfg) and not made_by_an_earlier_schema(
         fingerprint, run_dir, system.cfg
     ):
-        raise CheckpointError(f"checkpoint in {folder} was made with a different config")
+        raise _different_config(folder, tree, system.cfg)
     try:
         TrainerState.model_validate(tree)
     except ValidationError as err:

@@ -17,7 +17,7 @@ from typing import Any
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.resume import _FREE
+from rein2_tiers.resume import _FREE, flat
 from rein2_tiers.run import CONFIG_COPY, with_overrides
 from rein2_tiers.rundir import check_resumable
 
@@ -44,18 +44,6 @@ def saved_config(run_dir: Path) -> RunConfig | None:
         return parse_config(data)
     except ConfigError as err:
         raise ConfigError(str(path), f"the run's saved config is no longer valid: {err}") from None
-
-
-def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
-    """Dotted key -> value; a list of mappings (nodes, edges) by index, other lists whole."""
-    if isinstance(data, dict) and data:
-        out: dict[str, Any] = {}
-        for key, value in data.items():
-            out.update(_flat(value, f"{prefix}.{key}" if prefix else str(key)))
-        return out
-    if isinstance(data, list) and any(isinstance(v, dict) for v in data):
-        return {k: v for i, item in enumerate(data) for k, v in _flat(item, f"{prefix}[{i}]").items()}
-    return {prefix: data}
 
 
 def _shown(key: str) -> str:
@@ -93,7 +81,7 @@ def resume_config(
     )
     if saved is None:
         return cfg, []
-    old, new = _flat(saved.model_dump(mode="json")), _flat(cfg.model_dump(mode="json"))
+    old, new = flat(saved.model_dump(mode="json")), flat(cfg.model_dump(mode="json"))
     free = {f"{section}.{key}" for section, keys in _FREE.items() for key in keys}
     changed = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
     refused = [k for k in changed if not any(k == f or k.startswith(f + ".") for f in free)]

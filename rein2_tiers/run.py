@@ -239,18 +239,24 @@ def _train_in(
     summary_every: float,
 ) -> RunResult:
     """:func:`train` once the run directory exists: lock it, then start, continue or restart the run."""
-    with RunLock(run_dir):
+    with RunLock(run_dir) as lock:
         done = finished_steps(run_dir) if resume else None
         if resume:
-            _check_same_config(cfg, run_dir)
+            try:
+                _check_same_config(cfg, run_dir)
+            except Rein2Error:
+                lock.leave_as_found()
+                raise
             if done is not None and cfg.train.meta_steps <= done:
                 return FinishedRunResult.read(run_dir)  # finished: nothing to resume, nothing changed
         fresh = done is None and never_checkpointed(run_dir)  # also: killed before its first checkpoint
         if resume and fresh:
             clear_outputs(run_dir)  # what the killed start wrote; it starts afresh, in place
-        started = False
+        started = restored = False
 
         def unfinish() -> None:  # extending a finished run: unfinished again until the new result
+            nonlocal restored
+            restored = True
             if done is not None:
                 (run_dir / RESULT).unlink()
             _save_free_keys(cfg, run_dir)
@@ -291,6 +297,8 @@ def _train_in(
         except Rein2Error:
             if not resume and not has_checkpoint(run_dir):  # refused in its first steps: no run left
                 remove_unstarted_run_dir(run_dir)
+            if resume and not restored:  # a refused resume touches nothing, a stale lock file included
+                lock.leave_as_found()
             raise
         except BaseException:
             if not resume and not started:  # it could not even start: no run directory left

@@ -184,9 +184,12 @@ class RunLock:
         self.run_dir = run_dir
         self.path = run_dir / LOCK
         self._fd: int | None = None
+        self._found: bytes | None = None  # a stale lock file's bytes (its owner died), kept on refusal
+        self._leave = False
 
     def acquire(self) -> RunLock:
         while True:
+            existed = os.path.lexists(self.path)
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
             except OSError as err:
@@ -209,6 +212,7 @@ class RunLock:
             if not same:  # the previous owner removed the file between our open and flock
                 os.close(fd)
                 continue
+            self._found = os.pread(fd, 64, 0) if existed else None
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
             self._fd = fd
@@ -230,13 +234,21 @@ class RunLock:
                 "stopped (nothing is written outside it)"
             )
 
+    def leave_as_found(self) -> None:
+        """On release, put back the lock file as it was found (a refused resume touches nothing)."""
+        self._leave = True
+
     def release(self) -> None:
         if self._fd is None:
             return
         _HELD.pop(self.run_dir.resolve(), None)
         try:
             if os.stat(self.path, follow_symlinks=False).st_ino == os.fstat(self._fd).st_ino:
-                self.path.unlink()
+                if self._leave and self._found is not None:
+                    os.ftruncate(self._fd, 0)
+                    os.pwrite(self._fd, self._found, 0)
+                else:
+                    self.path.unlink()
         except OSError:
             pass  # deleted or replaced meanwhile: not ours to remove
         os.close(self._fd)

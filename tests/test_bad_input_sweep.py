@@ -6,6 +6,7 @@ naming the culprit, and nothing under the case's folder changed.
 
 from __future__ import annotations
 
+import json
 import os
 import zipfile
 from collections.abc import Callable
@@ -60,6 +61,14 @@ def _fifo(folder: Path, run: Path) -> None:
 
 
 STUDY = ["study", "status", "{dir}/s.yaml"]
+
+
+def _edited_config_and_stale_lock(folder: Path, run: Path) -> None:
+    """A run killed mid-way (its lock file left behind) whose config.json was then edited."""
+    saved = json.loads((run / "config.json").read_text())
+    saved["evaluation"]["episodes"] += 1
+    (run / "config.json").write_text(json.dumps(saved))
+    (run / ".lock").write_text("999999\n")
 
 CASES: dict[str, Case] = {
     # -- control characters in a config: a YAML reader error, once outside the loader's try ----
@@ -140,6 +149,11 @@ CASES: dict[str, Case] = {
     ),
     "run name with U+202E": Case(
         TRAIN, "holds U+202E: a run name is printable", config(lambda d: d.update(name="a\u202eb"))
+    ),
+    "resume of an edited config.json": Case(
+        ["train", "--resume", "{run}"],
+        "was made with a different config: evaluation.episodes (3 -> 4)",
+        _edited_config_and_stale_lock,
     ),
     # -- study files: read bounded, and their scripts only from the package's benchmarks/ ------
     "study status /dev/zero": Case(

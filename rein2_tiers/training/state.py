@@ -335,6 +335,7 @@ class TrainerState(_Strict):
     """Every field of the trainer's ``state.json`` (arrays are :class:`ArrayRef` into ``arrays.npz``)."""
 
     fingerprint: str = Field(pattern=r"^[0-9a-f]{64}$")
+    config: dict[str, Any] | None = None  # the run's config as dumped (absent in older checkpoints)
     meta_steps: int = Field(ge=0)
     turn: int = Field(default=0, ge=0)
     log: LogState
