@@ -111,10 +111,17 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", default=None, help="override evaluation.backend")
     where = p.add_mutually_exclusive_group()
     where.add_argument(
-        "--out", type=_folder, default=None, help="parent folder of the run directory (default: train.out_dir)"
+        "--out",
+        type=_folder,
+        default=None,
+        help="parent folder of the run directory (default: train.out_dir)",
     )
     where.add_argument(
-        "--resume", type=_folder, default=None, metavar="RUN_DIR", help="continue the unfinished run in RUN_DIR"
+        "--resume",
+        type=_folder,
+        default=None,
+        metavar="RUN_DIR",
+        help="continue the unfinished run in RUN_DIR",
     )
     p.add_argument(
         "-v",

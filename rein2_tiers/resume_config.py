@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import shlex
 from pathlib import Path
-from typing import Any
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
 from rein2_tiers.errors import ConfigError
