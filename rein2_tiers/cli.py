@@ -8,6 +8,8 @@ shown, with a line asking to report it, and the exit code is 1.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import os
 import shlex
 import signal
@@ -15,7 +17,7 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import NoReturn, TextIO
 
 from rein2_tiers.config.schema import MAX_EPISODES
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
@@ -192,6 +194,33 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Printing(io.TextIOBase):
+    """stdout for a run: a write that fails (``> /dev/full``, a closed pipe) stops the printing, not
+    the run, and is never mistaken for a full run disk; the run and its directory carry on."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self._stream: TextIO | None = stream
+
+    def write(self, text: str) -> int:
+        if self._stream is not None:
+            try:
+                self._stream.write(text)
+                self._stream.flush()
+            except (OSError, ValueError):  # ENOSPC, EPIPE, EIO; ValueError: the stream was closed
+                failed, self._stream = self._stream, None
+                if failed is sys.__stdout__:  # what it still buffers must not fail again at exit
+                    with contextlib.suppress(OSError, ValueError):
+                        os.dup2(os.open(os.devnull, os.O_WRONLY), failed.fileno())
+        return len(text)
+
+    def isatty(self) -> bool:
+        return self._stream is not None and self._stream.isatty()
+
+    @property
+    def encoding(self) -> str:  # type: ignore[override]
+        return "utf-8"
+
+
 def _before_the_run(signum: int, frame: object) -> None:
     """SIGINT / SIGTERM before ``train()`` takes over the signals (imports, config): nothing written yet."""
     raise TrainingInterrupted(signum, "", None, restart=True)
@@ -211,6 +240,11 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _train_run(args: argparse.Namespace) -> int:
+    with contextlib.redirect_stdout(_Printing(sys.stdout)):
+        return _train_printing(args)
+
+
+def _train_printing(args: argparse.Namespace) -> int:
     from rein2_tiers.run import train
 
     if "OMP_NUM_THREADS" not in os.environ:

@@ -6,8 +6,11 @@ naming the culprit, and nothing under the case's folder changed.
 
 from __future__ import annotations
 
+import errno
+import io
 import json
 import os
+import sys
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -26,6 +29,7 @@ from bad_input import (
     meta_kwargs,
     run_case,
     text,
+    write_config,
 )
 
 from rein2_tiers.cli import main as rein2
@@ -211,3 +215,22 @@ def test_a_transfer_study_takes_a_relative_results_folder(
     (tmp_path / "s.yaml").write_text(TRANSFER + "command: [benchmarks/transfer_paired.py]\n")
     assert rein2(["study", "status", "s.yaml", "--results", "rel"]) == 0
     assert capsys.readouterr().out.startswith("s1\tnew")
+
+
+class _FullDevice(io.StringIO):
+    """stdout on a full device: every write fails with ENOSPC."""
+
+    def write(self, text: str) -> int:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+
+def test_a_full_stdout_stops_the_printing_not_the_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``rein2 train ... > /dev/full``: the run finishes (it was "the disk is full" and an unfinished run)."""
+    cfg = write_config(tmp_path)
+    monkeypatch.setattr(sys, "stdout", _FullDevice())
+    assert rein2(["train", str(cfg), "--out", str(tmp_path / "out"), "-v"]) == 0
+    assert capsys.readouterr().err == ""
+    (run,) = (tmp_path / "out").iterdir()
+    assert (run / "result.json").is_file()
