@@ -74,6 +74,7 @@ def _edited_config_and_stale_lock(folder: Path, run: Path) -> None:
     (run / "config.json").write_text(json.dumps(saved))
     (run / ".lock").write_text("999999\n")
 
+
 CASES: dict[str, Case] = {
     # -- control characters in a config: a YAML reader error, once outside the loader's try ----
     "ESC byte": Case(
@@ -170,6 +171,25 @@ CASES: dict[str, Case] = {
         _study(
             "command: [benchmarks/transfer_paired.py]\nexpect:\n"
             + "".join("  " + line + "\n" for line in bomb().splitlines())
+        ),
+    ),
+    "study status of a 10**6-trial transfer grid": Case(
+        STUDY,
+        "s.yaml: axes: 1,000,000 trials; a study file holds at most 10,000",
+        _file(
+            "s.yaml",
+            b"kind: transfer\nname: t\nresults: t\noutputs: [x.json]\n"
+            + b"command: [benchmarks/transfer_paired.py]\n"
+            + b"axes: {a: %s, b: %s, c: %s}\n" % ((str(list(range(100))).encode(),) * 3),
+        ),
+    ),
+    "study status of a 10**6-trial grid": Case(
+        STUDY,
+        "s.yaml: trials: 1,000,000 trials; a study file holds at most 10,000",
+        _file(
+            "s.yaml",
+            b"name: g\ntrials:\n  - config: c.yaml\n    seeds: %s\n    variants: {%s}\n"
+            % (str(list(range(1000))).encode(), ", ".join(f"v{i}: {{}}" for i in range(1000)).encode()),
         ),
     ),
     "study command an absolute path": Case(

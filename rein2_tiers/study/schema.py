@@ -39,6 +39,15 @@ from rein2_tiers.paper_values import paper_key, paper_keys
 from rein2_tiers.study.metrics import WINDOW_KINDS, WindowKind
 
 NAME = r"^[A-Za-z0-9_.+]+$"  # no '-' and no '/': trial ids stay unambiguous file names
+MAX_TRIALS = 10_000
+"""Trials in one study file (a trial is a training run): a larger grid is a typo, refused before it is
+built (``study status`` of a million-trial grid printed nothing for minutes)."""
+
+
+def check_grid(trials: int) -> None:
+    """Refuse a grid of more than :data:`MAX_TRIALS` trials, before building it."""
+    if trials > MAX_TRIALS:
+        raise ValueError(f"{trials:,} trials; a study file holds at most {MAX_TRIALS:,} (split it)")
 
 
 class _Strict(BaseModel):
@@ -108,6 +117,12 @@ class StudyFile(_Strict):
     factory_report: bool = Field(default=False, description="also factory_report.md and the trained tops")
     trials: list[TrialGroup] = Field(min_length=1, description="configs x variants x seeds")
 
+    @field_validator("trials")
+    @classmethod
+    def _grid(cls, value: list[TrialGroup]) -> list[TrialGroup]:
+        check_grid(sum(len(group.seeds) * len(group.variants) for group in value))
+        return value
+
 
 def _loc(loc: Sequence[Any]) -> str:
     out = ""
@@ -126,7 +141,11 @@ def load_study(path: str | Path) -> StudyFile:
         return StudyFile.model_validate(data)
     except ValidationError as err:
         first = err.errors()[0]
-        msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"]
+        msg = (
+            "unknown key"
+            if first["type"] == "extra_forbidden"
+            else first["msg"].removeprefix("Value error, ")
+        )
         if first["type"].endswith("_type") and "input" in first:
             msg = f"{msg}, got {first['input']!r}"
         raise ConfigError(f"{path}: {_loc(first['loc'])}", msg) from None

@@ -26,17 +26,18 @@ count as finished, so rerunning the study retrains nothing that is committed.
 from __future__ import annotations
 
 import itertools
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError, field_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
 from rein2_tiers.config.load import load_yaml_file
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study.format import read_json
-from rein2_tiers.study.schema import NAME, _loc, _Strict
+from rein2_tiers.study.schema import NAME, _loc, _Strict, check_grid
 from rein2_tiers.study.trials import is_locked
 
 Value = int | float | str
@@ -67,6 +68,11 @@ class TransferStudy(_Strict):
         if not value[0].endswith(".py"):
             raise ValueError(f"the first item is the script to run (a .py file), got {value[0]!r}")
         return value
+
+    @model_validator(mode="after")
+    def _grid(self) -> TransferStudy:
+        check_grid(len(self.variants) * math.prod(len(values) for values in self.axes.values()))
+        return self
 
     @field_validator("axes", "variants")
     @classmethod
@@ -124,8 +130,12 @@ def load_transfer_study(path: str | Path) -> TransferStudy:
         return TransferStudy.model_validate(data)
     except ValidationError as err:
         first = sorted(err.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]  # a typo first
-        msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"]
-        raise ConfigError(f"{path}: {_loc(first['loc'])}", msg) from None
+        msg = (
+            "unknown key"
+            if first["type"] == "extra_forbidden"
+            else first["msg"].removeprefix("Value error, ")
+        )
+        raise ConfigError(f"{path}: {_loc(first['loc']) or 'axes'}", msg) from None
 
 
 def _fill(text: str, values: dict[str, Any], where: str) -> str:
