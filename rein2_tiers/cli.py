@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import io
 import os
 import shlex
 import signal
@@ -17,10 +16,11 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn, TextIO
+from typing import NoReturn
 
 from rein2_tiers.config.schema import MAX_EPISODES
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
+from rein2_tiers.stdout import StopPrintingOnFailure
 from rein2_tiers.study.cli import add_parser as add_study_parser
 from rein2_tiers.study.cli import main as study_main
 
@@ -194,33 +194,6 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
-class _Printing(io.TextIOBase):
-    """stdout for a run: a write that fails (``> /dev/full``, a closed pipe) stops the printing, not
-    the run, and is never mistaken for a full run disk; the run and its directory carry on."""
-
-    def __init__(self, stream: TextIO) -> None:
-        self._stream: TextIO | None = stream
-
-    def write(self, text: str) -> int:
-        if self._stream is not None:
-            try:
-                self._stream.write(text)
-                self._stream.flush()
-            except (OSError, ValueError):  # ENOSPC, EPIPE, EIO; ValueError: the stream was closed
-                failed, self._stream = self._stream, None
-                if failed is sys.__stdout__:  # what it still buffers must not fail again at exit
-                    with contextlib.suppress(OSError, ValueError):
-                        os.dup2(os.open(os.devnull, os.O_WRONLY), failed.fileno())
-        return len(text)
-
-    def isatty(self) -> bool:
-        return self._stream is not None and self._stream.isatty()
-
-    @property
-    def encoding(self) -> str:  # type: ignore[override]
-        return "utf-8"
-
-
 def _before_the_run(signum: int, frame: object) -> None:
     """SIGINT / SIGTERM before ``train()`` takes over the signals (imports, config): nothing written yet."""
     raise TrainingInterrupted(signum, "", None, restart=True)
@@ -240,7 +213,7 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _train_run(args: argparse.Namespace) -> int:
-    with contextlib.redirect_stdout(_Printing(sys.stdout)):
+    with contextlib.redirect_stdout(StopPrintingOnFailure(sys.stdout)):
         return _train_printing(args)
 
 

@@ -42,9 +42,12 @@ from rein2_tiers.training.state import (
     set_global_rng_state,
 )
 
-_FREE = {"train": {"meta_steps", "out_dir", "log_formats", "progress_bar"}, "evaluation": {"batch_rollouts"}}
-"""Keys a resumed run may change: the run length, logging, and ``evaluation.batch_rollouts``
-(it changes no result)."""
+_FREE = {
+    "train": {"meta_steps", "out_dir", "log_formats", "progress_bar", "memory_limit_gb"},
+    "evaluation": {"batch_rollouts"},
+}
+"""Keys a resumed run may change: the run length, logging, the memory limit and
+``evaluation.batch_rollouts`` (none changes a result)."""
 FREE_ON_RESUME = _FREE
 
 

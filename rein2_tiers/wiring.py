@@ -28,6 +28,7 @@ from rein2_tiers.evaluation import Backend, make_backend, screening_env
 from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
 from rein2_tiers.learners.sb3 import SB3Learner, build_model
+from rein2_tiers.memory import check_memory
 from rein2_tiers.strategies import EdgeSubset, edge_subsets, input_scales, make_strategy, strategy_size
 
 if TYPE_CHECKING:
@@ -81,6 +82,7 @@ def build_system(
     run with the screening episodes; the same results).
     """
     graph = build_graph(cfg)
+    check_memory(cfg, graph)  # before any learner, buffer or backend is allocated
     owned = backend is None
     backend = backend or make_system_backend(cfg)
     system = System(cfg, graph, PrefetchBackend(backend) if prefetch else backend, owns_backend=owned)

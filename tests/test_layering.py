@@ -21,14 +21,14 @@ PACKAGE = ROOT / "rein2_tiers"
 # Lowest first. A module may import from its own layer or any layer below it, never above.
 # (The package ``__init__`` is the public surface over all of them and is not in a layer.)
 LAYERS: list[set[str]] = [
-    {"errors", "types"},
+    {"errors", "types", "stdout"},
     {"config", "paper_values", "rundir"},
     {"registry"},
     {"hierarchy", "strategies", "learners", "inner", "prepared"},
     {"evaluation"},
     {"envs"},
     {"training"},
-    {"wiring"},
+    {"wiring", "memory"},
     {"run", "loop", "run_context", "resume", "resume_config", "overview", "transfer"},
     {"study", "plot"},
     {"cli"},

@@ -340,6 +340,14 @@ class TrainConfig(_Frozen):
         default_factory=_default_log_formats, description="SB3 logger outputs"
     )
     progress_bar: bool = Field(default=True, description="show a progress bar over meta-steps")
+    memory_limit_gb: float = Field(
+        default=8.0,
+        gt=0,
+        le=1e6,
+        allow_inf_nan=False,
+        description="refuse a run whose memory, estimated from the config before anything is built "
+        "(parameters, replay and rollout buffers, weight copies), is above this many GB",
+    )
 
 
 class RunConfig(_Frozen):
