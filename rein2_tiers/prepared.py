@@ -29,6 +29,9 @@ from torch import nn, optim
 
 from rein2_tiers import registry
 from rein2_tiers.errors import AgentFileError, one_line
+from rein2_tiers.learners.quiet_torch import import_dynamo_quietly
+
+import_dynamo_quietly()  # before any optimizer exists: no compile-cache folder in TMPDIR
 
 _INIT_NAME = re.compile(r"<function (\w+)\.__init__ at")
 _CLASS_REPR = re.compile(r"^<class '([\w.]+)'>$")

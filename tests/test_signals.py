@@ -150,3 +150,57 @@ def test_a_stop_signal_cuts_a_long_evaluation_within_seconds(tmp_path: Path) -> 
     assert "stopped by SIGTERM during a meta-step (an evaluation was cut short)" in err
     assert "before the first checkpoint; nothing to keep yet; start it afresh with:" in err
     assert waited < GRACE + 10, waited  # the grace, plus a loaded machine's slack
+
+
+def _wait_rows(log: Path, rows: int, proc: subprocess.Popen[str]) -> None:
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if log.is_file() and len(log.read_text().splitlines()) > rows:
+            return
+        time.sleep(0.05)
+
+
+def test_a_stop_signal_cuts_a_long_update_within_seconds(tmp_path: Path) -> None:
+    """A PPO update of 1000 epochs of 4 minibatches (tens of seconds on a busy machine) does not hold a
+    SIGTERM back past ``evaluation.stop.GRACE``: an optimizer step pre-hook cuts it."""
+    from rein2_tiers.evaluation.stop import GRACE
+
+    data = tiny_dict()
+    data["hierarchy"]["nodes"][0]["learner"]["kwargs"] = {"n_steps": 8, "batch_size": 2, "n_epochs": 1000}
+    data["train"].update(meta_steps=24, checkpoint_every=8)
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path / "out")],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_rows(tmp_path / "out" / "tiny" / "meta_steps" / "progress.csv", 8, proc)  # the rollout is done
+    time.sleep(0.5)  # inside the first update
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    waited = time.monotonic() - sent
+    assert proc.returncode == 143, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "stopped by SIGTERM during an update of a meta-learner (cut between two optimizer steps)" in err
+    assert waited < GRACE + 10, waited  # the grace, plus a loaded machine's slack
+
+
+def test_a_run_leaves_tmpdir_as_it_was(tmp_path: Path) -> None:
+    """torch's optimizers import ``torch._dynamo``, whose import made ``$TMPDIR/torchinductor_<user>``."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(tiny_dict()))
+    done = subprocess.run(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path / "out")],
+        env={**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp)},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert list(tmp.iterdir()) == []

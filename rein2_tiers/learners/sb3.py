@@ -20,6 +20,9 @@ from rein2_tiers import registry
 from rein2_tiers.config.schema import LearnerConfig
 from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.learners.forward import Activation, Head, MLPSpec
+from rein2_tiers.learners.quiet_torch import import_dynamo_quietly
+
+import_dynamo_quietly()  # before any optimizer exists: no compile-cache folder in TMPDIR
 
 _ACTIVATIONS: dict[type[nn.Module], Activation] = {
     nn.ReLU: "relu",

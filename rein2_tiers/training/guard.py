@@ -75,7 +75,10 @@ def checkpoint_steps(run_dir: Path) -> int | None:
 
 def stopped(cut: EvaluationStopped, run_dir: Path) -> TrainingInterrupted:
     """An evaluation cut short by a stop signal, as the run's one-line TrainingInterrupted."""
-    when = " during export" if cut.phase == "export" else " during a meta-step (an evaluation was cut short)"
+    when = {
+        "export": " during export",
+        "update": " during an update of a meta-learner (cut between two optimizer steps)",
+    }.get(cut.phase or "", " during a meta-step (an evaluation was cut short)")
     return TrainingInterrupted(cut.signum, str(run_dir), checkpoint_steps(run_dir), when=when, cut=True)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
+from torch.optim.optimizer import register_optimizer_step_pre_hook
 
 from rein2_tiers.evaluation import stop as evaluation_stop
 
@@ -167,6 +168,10 @@ def restore_pending_log(logger: Any, state: dict[str, Any] | None) -> None:
 class StopSignals:
     """While active, the first SIGINT or SIGTERM is only noted (``signum``); a second one stops at once.
 
+    An SB3 update that would hold the noted request past ``evaluation.stop.GRACE`` is cut at its next
+    optimizer step (a torch step pre-hook, installed while active): the run stops with its last
+    checkpoint, which the update never touched.
+
     Installed only from the main thread (Python delivers signals there); elsewhere it does nothing.
     Re-entrant: ``train()`` holds it for the whole run (from before the run directory exists to
     after the export), and the loop's own ``with`` reuses it (:meth:`active`). A noted request is
@@ -180,6 +185,7 @@ class StopSignals:
         self.signum: int | None = None
         self._previous: dict[int, Any] = {}
         self._depth = 0
+        self._update_hook: Any = None
 
     @classmethod
     def active(cls) -> StopSignals:
@@ -201,6 +207,7 @@ class StopSignals:
         self._depth += 1
         if self._depth == 1:
             evaluation_stop.clear()
+            self._update_hook = register_optimizer_step_pre_hook(evaluation_stop.check_update)
             if threading.current_thread() is threading.main_thread():
                 for sig in self.SIGNALS:
                     self._previous[sig] = signal.signal(sig, self._handle)
@@ -220,6 +227,7 @@ class StopSignals:
         self._depth -= 1
         if self._depth == 0:
             self._restore()
+            self._update_hook.remove()
             evaluation_stop.clear()
 
 
