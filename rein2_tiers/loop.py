@@ -92,6 +92,7 @@ def run_training(
     system = build_system(cfg, backend, live_children=True, prefetch=True)
     if on_built is not None:
         on_built()
+    ctx: RunContext | None = None
     try:
         agents = learning_nodes(system.graph)
         _check_callbacks(callbacks or {}, agents)
@@ -136,8 +137,22 @@ def run_training(
         finally:
             progress.close()
         return _finish(ctx)
+    except BaseException:
+        _close_logs(ctx)  # a stopped or failed run lets go of its CSVs before its lock is released
+        raise
     finally:
         system.close()
+
+
+def _close_logs(ctx: RunContext | None) -> None:
+    """Close the meta-step log and every SB3 logger of a run that ends without its result."""
+    if ctx is None:
+        return
+    if ctx.log is not None:
+        ctx.log.close()
+    for model in ctx.models.values():
+        if getattr(model, "_custom_logger", False):
+            model.logger.close()
 
 
 @dataclass

@@ -204,3 +204,67 @@ def test_a_run_leaves_tmpdir_as_it_was(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert list(tmp.iterdir()) == []
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie that nobody reaped has let go of every file)."""
+    try:
+        return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
+def test_a_stopped_study_lets_go_of_its_trial_within_seconds(tmp_path: Path) -> None:
+    """SIGTERM to ``rein2 study run``: its orphaned worker stops the trial, closes its CSVs and exits
+    (it kept them open for 30 s while a rerun could already resume the trial)."""
+    from rein2_tiers.evaluation.stop import GRACE
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=100_000, checkpoint_every=8)
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    study = tmp_path / "s.yaml"
+    study.write_text(f"name: s\ntrials:\n  - config: {tmp_path / 'c.yaml'}\n    seeds: [0]\n")
+    argv = ["study", "run", str(study), "--workers", "1", "--results", str(tmp_path / "results")]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", *argv],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline, logs = time.monotonic() + 300, []
+    while not logs and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.1)
+        logs = [p for p in (tmp_path / "results").rglob("progress.csv") if "meta_steps" in p.parts]
+    run = logs[0].parents[1]
+    time.sleep(1.0)
+    worker = int((run / ".lock").read_text())
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    while _alive(worker) and time.monotonic() - sent < 60:
+        time.sleep(0.1)
+    waited = time.monotonic() - sent
+    assert not _alive(worker), "the worker trains on as an orphan"
+    assert waited < GRACE + 15, waited
+    assert not (run / ".lock").exists() and (run / "checkpoint").is_dir()
+
+
+def test_a_stopped_run_closes_its_logs_before_it_lets_go_of_its_lock(tmp_path: Path) -> None:
+    """Nothing of a stopped run stays open: a rerun that takes the lock owns every file."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from rein2_tiers.errors import TrainingInterrupted
+
+    class SignalAt(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps == 10:
+                os.kill(os.getpid(), signal.SIGTERM)
+            return True
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=32, checkpoint_every=8)
+    with pytest.raises(TrainingInterrupted):
+        train(parse_config(data), out_dir=tmp_path, callbacks={"meta": [SignalAt()]})
+    open_files = [os.readlink(f) for f in Path("/proc/self/fd").iterdir() if f.is_symlink()]
+    assert not [f for f in open_files if f.startswith(str(tmp_path))], open_files
+    assert not (tmp_path / "tiny" / ".lock").exists()

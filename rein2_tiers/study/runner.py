@@ -243,6 +243,7 @@ def _run_processes(jobs: list[Job], workers: int, done: Done) -> None:
 
 
 _STOPPED_BY: int | None = None  # in a pool worker: the signal that stopped one of its trials
+_TRAINING = False  # in a pool worker: a trial is in training
 
 
 def in_worker(fn: Callable[[Job], dict[str, Any]], job: Job) -> dict[str, Any]:
@@ -252,22 +253,26 @@ def in_worker(fn: Callable[[Job], dict[str, Any]], job: Job) -> dict[str, Any]:
     stops with the trial it was training, not after the next one (the pool hands a worker its next
     job before the study can cancel it). The refused trials have not started: the next run does them.
     """
-    global _STOPPED_BY
+    global _STOPPED_BY, _TRAINING
     from rein2_tiers.errors import TrainingInterrupted
 
     if _STOPPED_BY is not None:
         raise TrainingInterrupted(_STOPPED_BY, job["run_dir"], None, restart=True)
+    _TRAINING = True
     try:
         return fn(job)
     except TrainingInterrupted as stop:
         _STOPPED_BY = stop.signum
         raise
+    finally:
+        _TRAINING = False
 
 
 def _stop_with_parent(parent: int) -> None:
     """Pool initializer: a worker whose study process died stops too, instead of training on as an
     orphan (and racing the next study for the same run directory). SIGTERM first, so a trial in
-    training saves its checkpoint; then, if it is still there, exit."""
+    training stops at its next safe point (an SB3 update is cut after the grace); the worker exits
+    as soon as the trial has let go of its files and lock, and after 20 s in any case."""
 
     from rein2_tiers.evaluation import stop
 
@@ -276,7 +281,9 @@ def _stop_with_parent(parent: int) -> None:
             time.sleep(1.0)
         if stop.requested_at is None and _STOPPED_BY is None:  # a second signal would stop at once
             os.kill(os.getpid(), signal.SIGTERM)
-        time.sleep(20.0)  # time to save a checkpoint
+        deadline = time.monotonic() + 20.0  # time to save a checkpoint
+        while _TRAINING and time.monotonic() < deadline:
+            time.sleep(0.1)
         os._exit(1)
 
     threading.Thread(target=watch, name="stop-with-parent", daemon=True).start()
