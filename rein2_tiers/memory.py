@@ -69,8 +69,9 @@ def _arches(cfg: LearnerConfig, name: str) -> tuple[list[int], list[int]]:
     if arch is None:
         arch = DEFAULT_ARCH.get(name, [64, 64])
     if isinstance(arch, dict):
-        actor = list(arch.get("pi", arch.get("qf", [])))
-        return actor, list(arch.get("vf", arch.get("qf", actor)))
+        actor: list[int] = list(arch["pi"] if "pi" in arch else arch.get("qf") or [])
+        critic = arch["vf"] if "vf" in arch else arch["qf"] if "qf" in arch else actor
+        return actor, list(critic)
     return list(arch), list(arch)
 
 
