@@ -22,6 +22,7 @@ from pydantic import ValidationError
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from rein2_tiers.config import RunConfig
+from rein2_tiers.config.load import load_json_file
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import CheckpointError, one_line
 from rein2_tiers.run_context import RunContext
@@ -118,7 +119,7 @@ def made_by_an_earlier_schema(fingerprint: object, run_dir: Path, cfg: RunConfig
     from rein2_tiers.config import parse_config
 
     try:
-        saved = json.loads((run_dir / "config.json").read_text())
+        saved = load_json_file(run_dir / "config.json", "saved config")
         if _fingerprint(saved) != fingerprint:
             return False
         return config_fingerprint(parse_config(saved)) == config_fingerprint(cfg)

@@ -10,11 +10,11 @@ the command that continues the run as it was started.
 
 from __future__ import annotations
 
-import json
 import shlex
 from pathlib import Path
 
 from rein2_tiers.config import RunConfig, load_config, parse_config
+from rein2_tiers.config.load import load_json_file
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.resume import _FREE, flat
 from rein2_tiers.run import CONFIG_COPY, with_overrides
@@ -36,8 +36,8 @@ def saved_config(run_dir: Path) -> RunConfig | None:
     if not path.is_file():
         return None
     try:
-        data = json.loads(path.read_text())
-    except (OSError, ValueError) as err:
+        data = load_json_file(path, "saved config")
+    except ConfigError as err:
         raise ConfigError(str(path), f"the run's saved config cannot be read ({err})") from None
     try:
         return parse_config(data)

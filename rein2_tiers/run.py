@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -10,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rein2_tiers.config import RunConfig, parse_config
+from rein2_tiers.config.load import load_json_file
 from rein2_tiers.errors import (
     CheckpointError,
     ConfigError,
@@ -136,8 +136,8 @@ def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
     if now is None or not saved_path.is_file():
         return  # the checkpoint's fingerprint still guards it
     try:
-        saved = json.loads(saved_path.read_text())
-    except (OSError, ValueError):
+        saved = load_json_file(saved_path, "saved config")
+    except ConfigError:
         return
     try:  # an earlier version's copy lacks later keys: today's schema fills in their defaults
         saved = parse_config(saved).model_dump(mode="json")
@@ -158,8 +158,8 @@ def _save_free_keys(cfg: RunConfig, run_dir: Path) -> None:
 
     path, now = run_dir / CONFIG_COPY, _config_dump(cfg)
     try:
-        saved = json.loads(path.read_text())
-    except (OSError, ValueError):
+        saved = load_json_file(path, "saved config")
+    except ConfigError:
         return
     if now is None or not isinstance(saved, dict):
         return

@@ -160,6 +160,11 @@ CASES: dict[str, Case] = {
         "was made with a different config: evaluation.episodes (3 -> 4)",
         _edited_config_and_stale_lock,
     ),
+    "resume of a 200 000-deep config.json": Case(
+        ["train", "--resume", "{run}"],
+        "the run's saved config cannot be read (saved config",
+        lambda folder, run: (run / "config.json").write_text("[" * 200_000 + "]" * 200_000) and None,
+    ),
     # -- study files: read bounded, and their scripts only from the package's benchmarks/ ------
     "study status /dev/zero": Case(
         ["study", "status", "/dev/zero"], "cannot read study '/dev/zero': not a regular file"
