@@ -112,6 +112,19 @@ CASES: dict[str, Case] = {
         f"{N1}.kwargs.train_freq: must be an integer <= 1,000,000",
         config(leaf_kwargs(train_freq=10**9)),
     ),
+    "train --meta-steps 10**10": Case(
+        [*TRAIN, "--meta-steps", str(10**10)], "train.meta_steps: Input should be less than or equal to", None
+    ),
+    "outer horizon 10**20": Case(
+        VALIDATE,
+        "hierarchy.nodes[0].outer.horizon: Input should be less than or equal to 1000000",
+        config(lambda d: d["hierarchy"]["nodes"][0]["outer"].update(horizon=10**20)),
+    ),
+    "checkpoint_every 10**12": Case(
+        TRAIN,
+        "train.checkpoint_every: Input should be less than or equal to",
+        config(lambda d: d["train"].update(checkpoint_every=10**12)),
+    ),
     # -- files that are not what they claim: one line, not UnicodeDecodeError / csv / RecursionError --
     "plot a binary CSV": Case(
         ["plot", "{dir}/b.csv", "-o", "{dir}/x.png"], "b.csv: not a CSV: not UTF-8", _file("b.csv", BINARY)

@@ -60,6 +60,8 @@ MAX_N_ENVS = 1024
 """Largest ``train.n_envs``."""
 MAX_ACTION = 1e6
 """Largest ``outer.action_scale`` / ``outer.action_bound`` (weights stay far inside float32)."""
+MAX_STEPS = 1_000_000_000
+"""Largest meta-step count (``train.meta_steps``, ``block_steps``, ``checkpoint_every``): years of a run."""
 
 
 class EnvConfig(_Frozen):
@@ -145,7 +147,9 @@ class ReferenceScores(_Frozen):
 class OuterConfig(_Frozen):
     """How a parent node acts on its children (its outer environment)."""
 
-    horizon: int = Field(default=16, ge=1, description="outer episode length in meta-steps")
+    horizon: int = Field(
+        default=16, ge=1, le=MAX_EPISODE_STEPS, description="outer episode length in meta-steps"
+    )
     action_mode: Literal["absolute", "offset"] = Field(
         default="offset",
         description="absolute: weight = scale*a; offset: weight = initial weight + scale*a",
@@ -186,6 +190,7 @@ class OuterConfig(_Frozen):
     act_every: int = Field(
         default=1,
         ge=1,
+        le=MAX_EPISODE_STEPS,
         description="train.schedule simultaneous: a factory agent chooses a new action every this many "
         "factory steps and holds it in between (e.g. over its children's whole rollout)",
     )
@@ -251,7 +256,10 @@ class StrategyConfig(_Frozen):
         description="share of the child's weights (the paper's RBV: 1 %)",
     )
     size: int | None = Field(
-        default=None, ge=1, description="exact number of weights (instead of fraction, which it overrides)"
+        default=None,
+        ge=1,
+        le=MAX_STEPS,
+        description="exact number of weights (instead of fraction, which it overrides)",
     )
 
     @model_validator(mode="after")
@@ -307,17 +315,19 @@ class EvaluationConfig(_Frozen):
         "rollout step for all of them; false = one call per rollout step per child. Same results",
     )
     address: str | None = Field(default=None, description="ray only: cluster address")
-    num_workers: int = Field(default=2, ge=1, description="ray only: number of actors")
+    num_workers: int = Field(default=2, ge=1, le=MAX_N_ENVS, description="ray only: number of actors")
 
 
 class TrainConfig(_Frozen):
     """Run length, schedule, logging and checkpoints."""
 
-    meta_steps: int = Field(default=1000, ge=1, description="meta-steps of the top learners")
+    meta_steps: int = Field(default=1000, ge=1, le=MAX_STEPS, description="meta-steps of the top learners")
     block_steps: int = Field(
-        default=64, ge=1, description="factory: meta-steps one agent trains before the next"
+        default=64, ge=1, le=MAX_STEPS, description="factory: meta-steps one agent trains before the next"
     )
-    checkpoint_every: int = Field(default=250, ge=1, description="meta-steps between checkpoints")
+    checkpoint_every: int = Field(
+        default=250, ge=1, le=MAX_STEPS, description="meta-steps between checkpoints"
+    )
     n_envs: int = Field(
         default=1,
         ge=1,
