@@ -86,6 +86,11 @@ CASES: dict[str, Case] = {
     "learning_rate 1e30": Case(
         TRAIN, f"{N0}.kwargs.learning_rate: must be <= 1, got 1e+30", config(meta_kwargs(learning_rate=1e30))
     ),
+    "learning_rate_times_k 1e30": Case(
+        TRAIN,
+        f"{N0}.learning_rate_times_k: gives learning_rate 1.66667e+29 for 6 action dimensions; at most 1",
+        config(lambda d: d["hierarchy"]["nodes"][0]["learner"].update(learning_rate_times_k=1e30)),
+    ),
     "n_epochs 10**6": Case(
         TRAIN, f"{N0}.kwargs.n_epochs: must be an integer <= 1,000", config(meta_kwargs(n_epochs=10**6))
     ),

@@ -217,6 +217,12 @@ def build_model(
         kwargs.setdefault("learning_starts", 0)
     if cfg.learning_rate_times_k is not None:
         kwargs["learning_rate"] = cfg.learning_rate_times_k / _action_dims(env)
+        if kwargs["learning_rate"] > 1:  # as kwargs.learning_rate: a larger step diverges at once
+            raise ConfigError(
+                f"{path}.learning_rate_times_k",
+                f"gives learning_rate {kwargs['learning_rate']:g} for {_action_dims(env)} action "
+                "dimensions; at most 1",
+            )
     kwargs.setdefault("verbose", 0)
     try:
         return algo_cls(
