@@ -268,3 +268,32 @@ def test_a_stopped_run_closes_its_logs_before_it_lets_go_of_its_lock(tmp_path: P
     open_files = [os.readlink(f) for f in Path("/proc/self/fd").iterdir() if f.is_symlink()]
     assert not [f for f in open_files if f.startswith(str(tmp_path))], open_files
     assert not (tmp_path / "tiny" / ".lock").exists()
+
+
+@pytest.mark.slow
+def test_a_run_cut_inside_an_update_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
+    """SIGTERM inside the second update (1000 epochs of 16 minibatches): the checkpoint from before it
+    is intact, and ``--resume`` gives the rows and result of a run that was never stopped."""
+    data = tiny_dict()
+    data["hierarchy"]["nodes"][0]["learner"]["kwargs"] = {"n_steps": 32, "batch_size": 2, "n_epochs": 1000}
+    data["train"].update(meta_steps=64, checkpoint_every=32)
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path / "cut")],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    run = tmp_path / "cut" / "tiny"
+    _wait_rows(run / "meta_steps" / "progress.csv", 64, proc)  # checkpoint at 32, second rollout done
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 143, err
+    assert "during an update of a meta-learner" in err and "last checkpoint at meta-step 32" in err, err
+    assert cli.main(["train", "--resume", str(run)]) == 0
+    whole = train(parse_config(data), out_dir=tmp_path / "whole").run_dir
+    assert meta_rows(run) == meta_rows(whole)
+    assert _result(run) == _result(whole)
