@@ -29,6 +29,9 @@ from torch import nn, optim
 
 from rein2_tiers import registry
 from rein2_tiers.errors import AgentFileError, one_line
+from rein2_tiers.learners.quiet_torch import import_dynamo_quietly
+
+import_dynamo_quietly()  # before any optimizer exists: no compile-cache folder in TMPDIR
 
 _INIT_NAME = re.compile(r"<function (\w+)\.__init__ at")
 _CLASS_REPR = re.compile(r"^<class '([\w.]+)'>$")
@@ -79,6 +82,8 @@ def read_data(path: Path) -> dict[str, Any]:
         raise AgentFileError(f"{path} is not an SB3 model zip (not a zip file)") from None
     except (ValueError, UnicodeDecodeError) as err:
         raise AgentFileError(f"{path} is not an SB3 model zip (its data is not JSON: {err})") from None
+    except RecursionError:
+        raise AgentFileError(f"{path} is not an SB3 model zip (its data is nested too deeply)") from None
     if not isinstance(data, dict) or not isinstance(data.get("policy_class"), dict):
         raise AgentFileError(f"{path} is not an SB3 model zip (no policy_class in its data)")
     return data

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -10,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rein2_tiers.config import RunConfig, parse_config
+from rein2_tiers.config.load import load_json_file
 from rein2_tiers.config.schema import TORCH_THREADS
 from rein2_tiers.errors import (
     CheckpointError,
@@ -138,8 +138,8 @@ def _check_same_config(cfg: RunConfig, run_dir: Path) -> None:
     if now is None or not saved_path.is_file():
         return  # the checkpoint's fingerprint still guards it
     try:
-        saved = json.loads(saved_path.read_text())
-    except (OSError, ValueError):
+        saved = load_json_file(saved_path, "saved config")
+    except ConfigError:
         return
     try:  # an earlier version's copy lacks later keys: today's schema fills in their defaults
         saved = parse_config(saved).model_dump(mode="json")
@@ -160,8 +160,8 @@ def _save_free_keys(cfg: RunConfig, run_dir: Path) -> None:
 
     path, now = run_dir / CONFIG_COPY, _config_dump(cfg)
     try:
-        saved = json.loads(path.read_text())
-    except (OSError, ValueError):
+        saved = load_json_file(path, "saved config")
+    except ConfigError:
         return
     if now is None or not isinstance(saved, dict):
         return
@@ -253,18 +253,24 @@ def _train_in(
     summary_every: float,
 ) -> RunResult:
     """:func:`train` once the run directory exists: lock it, then start, continue or restart the run."""
-    with RunLock(run_dir):
+    with RunLock(run_dir) as lock:
         done = finished_steps(run_dir) if resume else None
         if resume:
-            _check_same_config(cfg, run_dir)
+            try:
+                _check_same_config(cfg, run_dir)
+            except Rein2Error:
+                lock.leave_as_found()
+                raise
             if done is not None and cfg.train.meta_steps <= done:
                 return FinishedRunResult.read(run_dir)  # finished: nothing to resume, nothing changed
         fresh = done is None and never_checkpointed(run_dir)  # also: killed before its first checkpoint
         if resume and fresh:
             clear_outputs(run_dir)  # what the killed start wrote; it starts afresh, in place
-        started = False
+        started = restored = False
 
         def unfinish() -> None:  # extending a finished run: unfinished again until the new result
+            nonlocal restored
+            restored = True
             if done is not None:
                 (run_dir / RESULT).unlink()
             _save_free_keys(cfg, run_dir)
@@ -305,6 +311,8 @@ def _train_in(
         except Rein2Error:
             if not resume and not has_checkpoint(run_dir):  # refused in its first steps: no run left
                 remove_unstarted_run_dir(run_dir)
+            if resume and not restored:  # a refused resume touches nothing, a stale lock file included
+                lock.leave_as_found()
             raise
         except BaseException:
             if not resume and not started:  # it could not even start: no run directory left

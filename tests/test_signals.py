@@ -25,6 +25,7 @@ import yaml
 from conftest import ROOT, assert_same_files, tiny_dict
 
 from rein2_tiers import cli
+from rein2_tiers.config import parse_config
 from rein2_tiers.run import train
 from rein2_tiers.rundir import EVENTS, SIGNAL_AT
 
@@ -145,3 +146,149 @@ def test_a_stop_signal_cuts_a_long_evaluation_within_seconds(tmp_path: Path) -> 
     assert "stopped by SIGTERM during a meta-step (an evaluation was cut short)" in err
     assert "before the first checkpoint; nothing to keep yet; start it afresh with:" in err
     assert waited < GRACE + 10, waited  # the grace, plus a loaded machine's slack
+
+
+def _wait_rows(log: Path, rows: int, proc: subprocess.Popen[str]) -> None:
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if log.is_file() and len(log.read_text().splitlines()) > rows:
+            return
+        time.sleep(0.05)
+
+
+def test_a_stop_signal_cuts_a_long_update_within_seconds(tmp_path: Path) -> None:
+    """A PPO update of 1000 epochs of 4 minibatches (tens of seconds on a busy machine) does not hold a
+    SIGTERM back past ``evaluation.stop.GRACE``: an optimizer step pre-hook cuts it."""
+    from rein2_tiers.evaluation.stop import GRACE
+
+    data = tiny_dict()
+    data["hierarchy"]["nodes"][0]["learner"]["kwargs"] = {"n_steps": 8, "batch_size": 2, "n_epochs": 1000}
+    data["train"].update(meta_steps=24, checkpoint_every=8)
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path / "out")],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_rows(tmp_path / "out" / "tiny" / "meta_steps" / "progress.csv", 8, proc)  # the rollout is done
+    time.sleep(0.5)  # inside the first update
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    waited = time.monotonic() - sent
+    assert proc.returncode == 143, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "stopped by SIGTERM during an update of a meta-learner (cut between two optimizer steps)" in err
+    assert waited < GRACE + 10, waited  # the grace, plus a loaded machine's slack
+
+
+def test_a_run_leaves_tmpdir_as_it_was(tmp_path: Path) -> None:
+    """torch's optimizers import ``torch._dynamo``, whose import made ``$TMPDIR/torchinductor_<user>``."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(tiny_dict()))
+    done = subprocess.run(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path / "out")],
+        env={**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp)},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert list(tmp.iterdir()) == []
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie that nobody reaped has let go of every file)."""
+    try:
+        return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
+def test_a_stopped_study_lets_go_of_its_trial_within_seconds(tmp_path: Path) -> None:
+    """SIGTERM to ``rein2 study run``: its orphaned worker stops the trial, closes its CSVs and exits
+    (it kept them open for 30 s while a rerun could already resume the trial)."""
+    from rein2_tiers.evaluation.stop import GRACE
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=100_000, checkpoint_every=8)
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(data))
+    study = tmp_path / "s.yaml"
+    study.write_text(f"name: s\ntrials:\n  - config: {tmp_path / 'c.yaml'}\n    seeds: [0]\n")
+    argv = ["study", "run", str(study), "--workers", "1", "--results", str(tmp_path / "results")]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", *argv],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline, logs = time.monotonic() + 300, []
+    while not logs and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.1)
+        logs = [p for p in (tmp_path / "results").rglob("progress.csv") if "meta_steps" in p.parts]
+    run = logs[0].parents[1]
+    time.sleep(1.0)
+    worker = int((run / ".lock").read_text())
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    while _alive(worker) and time.monotonic() - sent < 60:
+        time.sleep(0.1)
+    waited = time.monotonic() - sent
+    assert not _alive(worker), "the worker trains on as an orphan"
+    assert waited < GRACE + 15, waited
+    assert not (run / ".lock").exists() and (run / "checkpoint").is_dir()
+
+
+def test_a_stopped_run_closes_its_logs_before_it_lets_go_of_its_lock(tmp_path: Path) -> None:
+    """Nothing of a stopped run stays open: a rerun that takes the lock owns every file."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from rein2_tiers.errors import TrainingInterrupted
+
+    class SignalAt(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps == 10:
+                os.kill(os.getpid(), signal.SIGTERM)
+            return True
+
+    data = tiny_dict()
+    data["train"].update(meta_steps=32, checkpoint_every=8)
+    with pytest.raises(TrainingInterrupted):
+        train(parse_config(data), out_dir=tmp_path, callbacks={"meta": [SignalAt()]})
+    open_files = [os.readlink(f) for f in Path("/proc/self/fd").iterdir() if f.is_symlink()]
+    assert not [f for f in open_files if f.startswith(str(tmp_path))], open_files
+    assert not (tmp_path / "tiny" / ".lock").exists()
+
+
+@pytest.mark.slow
+def test_a_run_cut_inside_an_update_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
+    """SIGTERM inside the second update (1000 epochs of 16 minibatches): the checkpoint from before it
+    is intact, and ``--resume`` gives the rows and result of a run that was never stopped."""
+    data = tiny_dict()
+    data["hierarchy"]["nodes"][0]["learner"]["kwargs"] = {"n_steps": 32, "batch_size": 2, "n_epochs": 1000}
+    data["train"].update(meta_steps=64, checkpoint_every=32)
+    config = tmp_path / "c.yaml"
+    config.write_text(yaml.safe_dump(data))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rein2_tiers.cli", "train", str(config), "--out", str(tmp_path / "cut")],
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    run = tmp_path / "cut" / "tiny"
+    _wait_rows(run / "meta_steps" / "progress.csv", 64, proc)  # checkpoint at 32, second rollout done
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 143, err
+    assert "during an update of a meta-learner" in err and "last checkpoint at meta-step 32" in err, err
+    assert cli.main(["train", "--resume", str(run)]) == 0
+    whole = train(parse_config(data), out_dir=tmp_path / "whole").run_dir
+    assert_same_files(run, whole)

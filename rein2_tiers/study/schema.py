@@ -34,14 +34,23 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from rein2_tiers.config.load import load_yaml_file
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.paper_values import paper_key, paper_keys
 from rein2_tiers.study.metrics import WINDOW_KINDS, WindowKind
 
 NAME = r"^[A-Za-z0-9_.+]+$"  # no '-' and no '/': trial ids stay unambiguous file names
+MAX_TRIALS = 10_000
+"""Trials in one study file (a trial is a training run): a larger grid is a typo, refused before it is
+built (``study status`` of a million-trial grid printed nothing for minutes)."""
+
+
+def check_grid(trials: int) -> None:
+    """Refuse a grid of more than :data:`MAX_TRIALS` trials, before building it."""
+    if trials > MAX_TRIALS:
+        raise ValueError(f"{trials:,} trials; a study file holds at most {MAX_TRIALS:,} (split it)")
 
 
 class _Strict(BaseModel):
@@ -114,6 +123,12 @@ class StudyFile(_Strict):
     factory_report: bool = Field(default=False, description="also factory_report.md and the trained tops")
     trials: list[TrialGroup] = Field(min_length=1, description="configs x variants x seeds")
 
+    @field_validator("trials")
+    @classmethod
+    def _grid(cls, value: list[TrialGroup]) -> list[TrialGroup]:
+        check_grid(sum(len(group.seeds) * len(group.variants) for group in value))
+        return value
+
 
 def _loc(loc: Sequence[Any]) -> str:
     out = ""
@@ -125,19 +140,18 @@ def _loc(loc: Sequence[Any]) -> str:
 def load_study(path: str | Path) -> StudyFile:
     """Read and validate a study file; every error is one ConfigError naming the key."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise ConfigError("", f"cannot read study {str(path)!r}: {err.strerror}") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(str(path), f"broken YAML: {err}") from None
+    data = load_yaml_file(path, "study")
     if not isinstance(data, dict):
         raise ConfigError(str(path), "a study file is a mapping with name and trials")
     try:
         return StudyFile.model_validate(data)
     except ValidationError as err:
         first = err.errors()[0]
-        msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"]
+        msg = (
+            "unknown key"
+            if first["type"] == "extra_forbidden"
+            else first["msg"].removeprefix("Value error, ")
+        )
         if first["type"].endswith("_type") and "input" in first:
             msg = f"{msg}, got {first['input']!r}"
         raise ConfigError(f"{path}: {_loc(first['loc'])}", msg) from None

@@ -30,19 +30,20 @@ from __future__ import annotations
 
 import inspect
 import itertools
+import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, get_type_hints
 
-import yaml
-from pydantic import BaseModel, Field, ValidationError, field_validator
+from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
 
 from rein2_tiers import registry
+from rein2_tiers.config.load import load_yaml_file
 from rein2_tiers.errors import ConfigError, UnknownNameError
 from rein2_tiers.study.format import read_json
-from rein2_tiers.study.schema import NAME, _loc, _Strict
+from rein2_tiers.study.schema import NAME, _loc, _Strict, check_grid
 from rein2_tiers.study.trials import is_locked
 
 Value = int | float | str
@@ -81,6 +82,11 @@ class TransferStudy(Call):
     expect: dict[str, Any] = Field(default_factory=dict, description="dotted key -> value in every output")
     fields: dict[str, str] = Field(default_factory=dict, description="report header -> dotted key")
     report: Call | None = Field(default=None, description="a function writing the experiment's tables")
+
+    @model_validator(mode="after")
+    def _grid(self) -> TransferStudy:
+        check_grid(len(self.variants) * math.prod(len(values) for values in self.axes.values()))
+        return self
 
     @field_validator("axes", "variants")
     @classmethod
@@ -131,21 +137,25 @@ class FunctionTrial:
 def is_transfer(path: str | Path) -> bool:
     """Whether a study file is of the transfer kind (``kind: transfer``)."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError):
+        data = load_yaml_file(path, "study")
+    except ConfigError:
         return False  # load_study says what is wrong with it
     return isinstance(data, dict) and data.get("kind") == "transfer"
 
 
 def load_transfer_study(path: str | Path) -> TransferStudy:
     """Read and validate a transfer study; every error is one ConfigError naming the key."""
-    data = yaml.safe_load(Path(path).read_text())
+    data = load_yaml_file(path, "study")
     try:
         return TransferStudy.model_validate(data)
     except ValidationError as err:
         first = sorted(err.errors(), key=lambda e: e["type"] != "extra_forbidden")[0]  # a typo first
-        msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"]
-        raise ConfigError(f"{path}: {_loc(first['loc'])}", msg) from None
+        msg = (
+            "unknown key"
+            if first["type"] == "extra_forbidden"
+            else first["msg"].removeprefix("Value error, ")
+        )
+        raise ConfigError(f"{path}: {_loc(first['loc']) or 'axes'}", msg) from None
 
 
 def _fill(text: str, values: dict[str, Any], where: str) -> str:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
+from torch.optim.optimizer import register_optimizer_step_pre_hook
 
 from rein2_tiers.evaluation import stop as evaluation_stop
 
@@ -174,6 +175,10 @@ def restore_pending_log(logger: Any, state: dict[str, Any] | None) -> None:
 class StopSignals:
     """While active, the first SIGINT or SIGTERM is only noted (``signum``); a second one stops at once.
 
+    An SB3 update that would hold the noted request past ``evaluation.stop.GRACE`` is cut at its next
+    optimizer step (a torch step pre-hook, installed while active): the run stops with its last
+    checkpoint, which the update never touched.
+
     Installed only from the main thread (Python delivers signals there); elsewhere it does nothing.
     Re-entrant: ``train()`` holds it for the whole run (from before the run directory exists to
     after the export), and the loop's own ``with`` reuses it (:meth:`active`). A noted request is
@@ -187,6 +192,7 @@ class StopSignals:
         self.signum: int | None = None
         self._previous: dict[int, Any] = {}
         self._depth = 0
+        self._update_hook: Any = None
 
     @classmethod
     def active(cls) -> StopSignals:
@@ -208,6 +214,7 @@ class StopSignals:
         self._depth += 1
         if self._depth == 1:
             evaluation_stop.clear()
+            self._update_hook = register_optimizer_step_pre_hook(evaluation_stop.check_update)
             if threading.current_thread() is threading.main_thread():
                 for sig in self.SIGNALS:
                     self._previous[sig] = signal.signal(sig, self._handle)
@@ -227,6 +234,7 @@ class StopSignals:
         self._depth -= 1
         if self._depth == 0:
             self._restore()
+            self._update_hook.remove()
             evaluation_stop.clear()
 
 
@@ -350,6 +358,7 @@ class TrainerState(_Strict):
     """Every field of the trainer's ``state.json`` (arrays are :class:`ArrayRef` into ``arrays.npz``)."""
 
     fingerprint: str = Field(pattern=r"^[0-9a-f]{64}$")
+    config: dict[str, Any] | None = None  # the run's config as dumped (absent in older checkpoints)
     meta_steps: int = Field(ge=0)
     turn: int = Field(default=0, ge=0)
     log: LogState
