@@ -88,7 +88,7 @@ def _mkdocs(root: Path, site: Path) -> subprocess.CompletedProcess[str]:
 
 @pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None, reason="mkdocs is in the [docs] extra")
 def test_the_docs_site_builds_strict_and_a_dead_link_fails_it(tmp_path: Path) -> None:
-    """How CI builds the site (``.ci/run`` runs only the test command): ``mkdocs build --strict``."""
+    """How CI builds the site (the test command in ``.ci/run``): ``mkdocs build --strict``."""
     out = _mkdocs(ROOT, tmp_path / "site")
     assert out.returncode == 0, out.stdout + out.stderr
     assert (tmp_path / "site" / "guide" / "cli" / "index.html").is_file()
