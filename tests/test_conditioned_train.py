@@ -86,12 +86,9 @@ def test_a_bad_context_is_one_config_error(edit: Any, needle: str) -> None:
 
 
 def test_transfer_study_trains_its_top_through_rein2_train(tmp_path: Path) -> None:
-    from conftest import bench_script
+    from rein2_tiers.experiments.tops import TopsArgs, run_tops
 
-    study = bench_script("transfer_study")
-    study.main(
-        [str(PROBE), "--seeds", "0", "--meta-steps", "22", "--variant", "probe", "--out", str(tmp_path)]
-    )
+    run_tops(TopsArgs(config=PROBE, seeds=[0], meta_steps=22, variant="probe", out=tmp_path))
     out = tmp_path / "probe"
     record = json.loads((out / "seed0.json").read_text())
     rows = meta_rows_of(out / "seed0.csv")

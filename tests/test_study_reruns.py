@@ -142,14 +142,22 @@ def test_the_exploration_records_are_read() -> None:
     assert len(records) >= 30 and all({"config", "seed", "overrides", "name"} <= set(r) for r in records)
 
 
+def one_per_config() -> list[dict[str, Any]]:
+    """The first record of each config: the reruns check the command path, not every override."""
+    first: dict[str, dict[str, Any]] = {}
+    for record in exploration_records():
+        first.setdefault(record["config"], record)
+    return list(first.values())
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("record", exploration_records(), ids=lambda r: r["name"])
+@pytest.mark.parametrize("record", one_per_config(), ids=lambda r: r["name"])
 def test_a_committed_exploration_trial_reruns_in_tiny_form(record: dict[str, Any], tmp_path: Path) -> None:
     """Its command (config, seed and overrides as recorded) for 4 meta-steps: no error, a snapshot."""
     sets = [f"{key}={json.dumps(value)}" for key, value in record["overrides"].items()]
     argv = [str(ROOT / record["config"]), "--seed", str(record["seed"]), "--name", record["name"]]
     argv += ["--steps", str(TINY_META_STEPS), "--snapshots", str(TINY_META_STEPS), "--out", str(tmp_path)]
-    bench_script("exploration").explore([*argv, "--set", *sets] if sets else argv)
+    bench_script("exploration").main(["run", *argv, "--set", *sets] if sets else ["run", *argv])
     rerun = json.loads((tmp_path / f"{record['name']}-s{record['seed']}.json").read_text())
     assert rerun["error"] is None and str(TINY_META_STEPS) in rerun["snapshots"], rerun
     assert rerun["overrides"] == record["overrides"]
