@@ -2,7 +2,7 @@
 
 Every tracked text file is searched (``git ls-files``) for words that describe how work was
 organised rather than what the software does. A word with a meaning of its own in the software
-(a pytest or Ray "session", ``session_seconds``, the race's ``--lead``) passes through a narrow
+(a pytest or Ray "session", ``session_seconds``, the paired race's ``lead``) passes through a narrow
 allow-list: a regular expression the line must match, or the one file it belongs to.
 """
 
@@ -35,9 +35,10 @@ ALLOWED_LINES: dict[str, re.Pattern[str]] = {
         re.I,
     ),
 }
-# pattern -> the files where the word is the software's (transfer_paired.py's ``--lead`` contestant)
+# pattern -> the files where the word is the software's (the ``lead`` contestant of the study
+# function ``transfer-paired``, rein2_tiers/experiments/paired.py)
 ALLOWED_FILES: dict[str, re.Pattern[str]] = {
-    "the lead": re.compile(r"(^|/)(transfer_paired\.py|paired\.md)$"),
+    "the lead": re.compile(r"(^|/)(paired\.py|paired\.md)$"),
     "session": re.compile(r"^tests/conftest\.py$"),  # pytest's session hook
 }
 PROSE = re.compile(r"^(docs/|README\.md$)")  # the documentation, checked on its own
