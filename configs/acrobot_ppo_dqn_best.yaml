@@ -3,7 +3,7 @@
 #   outer.observation: zeros   the paper's a_t - a_(t-1) is sampling noise fed back into the policy;
 #                              with gamma 0 the outer MDP is a bandit, so a constant input is the honest state
 #   outer.action_scale: 2.0    wider reach around the initial weights
-#   PPO n_steps 8 / batch 8, n_epochs 20, clip_range 0.3, log_std_init -0.95: an Optuna study (benchmarks/tune.py)
+#   PPO n_steps 8 / batch 8, n_epochs 20, clip_range 0.3, log_std_init -0.95: an Optuna search (rein2 study tune)
 #   outer.normalize: true      rewards in [0, 1]-ish; raw returns in the hundreds make the value loss
 #                              dominate the clipped gradient norm, shrinking the policy's step
 #   learner.learning_rate_times_k: 0.095   = 2.07e-3 x 46; scaled by 1/k, so a wider subset never diverges

@@ -172,7 +172,7 @@ def test_a_bad_transfer_study_is_one_clear_error(tmp_path: Path) -> None:
     bad.write_text(STUDY.replace("EXPECT", "1").replace("axes:", "axis:"))
     with pytest.raises(ConfigError, match="axis: unknown key"):
         api.study_status(bad)
-    bad.write_text(STUDY.replace("EXPECT", "1").replace("run: race", "run: benchmarks/race.py"))
+    bad.write_text(STUDY.replace("EXPECT", "1").replace("run: race", "run: scripts/my_race.py"))
     with pytest.raises(ConfigError, match="no study function; known: cross-seed"):
         api.study_status(bad)
     bad.write_text(STUDY.replace("EXPECT", "1").replace('budget: "{budget}"', "budget: -5"))

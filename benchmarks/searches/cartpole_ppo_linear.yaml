@@ -1,5 +1,5 @@
 # The linear-formulation Optuna search of the PPO meta-learner (docs/tuning.md), on the tuning seeds 0-2:
-# the search space of benchmarks/results/tune/cartpole_ppo_linear (made by the earlier benchmarks/tune.py with
+# the search space of benchmarks/results/tune/cartpole_ppo_linear (made by the Optuna script rein2 study tune replaced, with
 # --obs-bounds, commit b6012e5), its objective (the mean generated score over every meta-step of every seed)
 # and its pruner (after each seed, against the median of earlier points).
 #   rein2 study tune benchmarks/searches/cartpole_ppo_linear.yaml --workers 2
