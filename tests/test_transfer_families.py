@@ -63,7 +63,7 @@ def test_a_committed_cartpole_zero_shot_score_reproduces(backend) -> None:
 
 @needs_top
 def test_a_committed_cartpole_adaptation_race_reproduces(backend) -> None:
-    """transfer-adapt's (the study function) race of the seed-10 probe top: a zero-shot miss, then a solver."""
+    """transfer-adapt's (the study function) race of the seed-10 probe top: zero-shot miss, then a solver."""
     cfg = load_transfer(PROBE_YAML)
     model = PPO.load(HELDOUT / "probe" / "models" / "seed10.zip", device="cpu")
     committed = read_outputs(HELDOUT)["race_adapt/k200_sm1_scr2_b20000_fb/reversed-spin-weak_seed10.json"]
