@@ -18,6 +18,7 @@ nav:
       - CLI and run directories: guide/cli.md
       - Python API: guide/api.md
       - Generating agents for new tasks: guide/generate.md
+      - Racing baselines: guide/race.md
       - Studies: guide/studies.md
       - Hyperparameter search: guide/tuning.md
       - Running on a Ray cluster: guide/cluster.md

@@ -1,4 +1,4 @@
-"""Tutorial: from a YAML config to a prepared agent that plain SB3 loads and scores.
+"""Tutorial: from a YAML config to a prepared agent that plain SB3 loads and scores; then one for a new task.
 
 Run it from the repository's root (it reads ``configs/tiny_two_tier.yaml``) or give the config's
 path; it writes into the folder it is run from (``--out``, default ``tutorial_runs``):
@@ -8,7 +8,8 @@ path; it writes into the folder it is run from (``--out``, default ``tutorial_ru
 
 Each step below is one thing a user does with rein2_tiers, with the reason in its comments. The
 tiny config trains in seconds: a PPO meta-learner writes 5 % of a small DQN's weights on
-CartPole-v1. Swap in ``configs/cartpole_ppo_dqn.yaml`` (the paper's setting) for a real run.
+CartPole-v1. Swap in ``configs/cartpole_ppo_dqn.yaml`` (the paper's setting) for a real run. The
+last step asks a bundled conditioned top for an agent for a CartPole variant it never saw.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import gymnasium as gym
 
 # Step 1. A run is one YAML file, validated into typed objects before anything is built. The same
 # objects are the Python API: ``cfg.model_copy(update=...)`` changes a setting without editing the file.
-from rein2_tiers import load_config, train
+from rein2_tiers import generate, load_config, train
 from rein2_tiers.plot import plot
 
 HERE = Path(__file__).resolve().parent
@@ -65,7 +66,21 @@ def main() -> None:
     print(f"prepared agent {leaf.path}: {mean:.1f} +/- {std:.1f} over 5 episodes (SB3's evaluate_policy)")
     env.close()
 
-    # Next: docs/guide/generate.md
+    # Step 5. An agent for a task no run trained on. A two-tier run prepares one agent for one task; a
+    # conditioned top, trained over a family of tasks, reads a new member through a 10-step probe
+    # episode and its action is an agent for it, confirmed on 100 fresh episodes (if it fails, it
+    # adapts within ``budget`` inner steps). The bundled top ``cartpole-family`` has never seen a
+    # CartPole whose push is reversed and whose pole is 0.9 long (docs/guide/generate.md).
+    member = {"force_sign": -1, "length": 0.9}
+    made = generate("cartpole-family", member, out=args.out / "new_task_agent.zip", seed=0)
+    print(f"generated {made.path}: {made.how}, {made.inner_steps} inner steps, solver: {made.solved}")
+
+    # The zip is a plain SB3 DQN again. Score it on the member itself: gym.make with the member's
+    # kwargs (``rein2_tiers`` registers CartPoleFamily-v0 on import).
+    env = Monitor(gym.make("CartPoleFamily-v0", **member))
+    mean, std = evaluate_policy(DQN.load(made.path, env=env), env, n_eval_episodes=5, deterministic=True)
+    print(f"new-task agent {made.path}: {mean:.1f} +/- {std:.1f} over 5 episodes (SB3's evaluate_policy)")
+    env.close()
 
 
 if __name__ == "__main__":
