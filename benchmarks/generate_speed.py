@@ -1,4 +1,4 @@
-"""Wall time and peak memory of ``rein2 generate`` on CartPole-family members (targets: docs/generate.md).
+"""Wall time and peak memory of ``rein2 generate`` on CartPole-family members (docs/record/transfer.md).
 
 Each member runs as its own ``rein2 generate`` process (the command a user types: interpreter start,
 imports, probe, adaptation, confirmation, export), timed from outside; its peak resident memory is

@@ -1,4 +1,4 @@
-# The linear-formulation Optuna search of the PPO meta-learner (docs/tuning.md), on the tuning seeds 0-2:
+# The linear-formulation Optuna search of the PPO meta-learner (docs/guide/tuning.md), on the tuning seeds 0-2:
 # the search space of benchmarks/results/tune/cartpole_ppo_linear (made by the Optuna script rein2 study tune replaced, with
 # --obs-bounds, commit b6012e5), its objective (the mean generated score over every meta-step of every seed)
 # and its pruner (after each seed, against the median of earlier points).

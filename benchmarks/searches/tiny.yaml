@@ -1,4 +1,4 @@
-# A search to try `rein2 study tune` on: 6 points of the tiny two-tier config, seconds each (docs/tuning.md).
+# A search to try `rein2 study tune` on: 6 points of the tiny two-tier config, seconds each (docs/guide/tuning.md).
 #   rein2 study tune benchmarks/searches/tiny.yaml --workers 2 --results /tmp/rein2_results
 name: tune_tiny
 trials:

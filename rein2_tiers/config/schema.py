@@ -26,7 +26,7 @@ def _default_log_formats() -> list[LogFormat]:
 
 TORCH_THREADS = 1
 """Default ``train.torch_threads``: the nets are tiny; a second thread gains nothing on an idle
-machine and contends on a busy one (docs/performance.md)."""
+machine and contends on a busy one (docs/record/performance.md)."""
 
 
 class _Frozen(BaseModel):

@@ -9,7 +9,7 @@ Modules, by seam: ``schema`` (the study file), ``overrides`` (dotted paths into 
 ``trials`` (expansion, hash, lock, status), ``format`` (the trial files on disk), ``metrics``
 (snapshot windows, downsampled CSV), ``runner`` (one trial; local processes), ``cluster`` (Ray
 tasks, re-queued when a node is lost), ``report`` / ``factory`` (the markdown reports), ``api``;
-``search`` / ``tune`` (``rein2 study tune``: an Optuna search over a study's overrides, docs/tuning.md);
+``search`` / ``tune`` (``rein2 study tune``: an Optuna search over a study's overrides, docs/guide/tuning.md);
 ``transfer`` / ``transfer_run`` (``kind: transfer`` files: one call of a registered function per trial).
 Names load lazily (PEP 562), so ``rein2_tiers.study.format`` stays as light as ``rein2 plot``.
 """

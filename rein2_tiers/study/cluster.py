@@ -4,7 +4,7 @@ A worker node that dies mid-trial (killed, preempted, out of memory) loses only 
 since its last checkpoint: the driver sees the task fail with a system error (not the trial's own
 exception), re-queues it, and the next worker resumes the run directory from its checkpoint, which
 is bit-identical to an uninterrupted run. Every node must see the same study folder (a shared
-file system) and run the same rein2_tiers; see docs/studies.md.
+file system) and run the same rein2_tiers; see docs/guide/studies.md.
 """
 
 from __future__ import annotations
