@@ -3,24 +3,27 @@
     python tests/parse_only.py jobs.json
 
 ``jobs.json``: a list of ``{"script": path}`` or ``{"module": name}`` jobs, each with ``"argv"``.
-Each job runs its script or module as ``__main__`` (``runpy``, as ``python X.py`` and ``python -m``
-do) with ``argparse.ArgumentParser.parse_args`` replaced: the real parse, then a stop, so nothing
-after it runs. One interpreter reads every job, so torch and SB3 are imported once. Prints a JSON
-list, one ``{"parsed": bool, "error": str, "empty": [flags]}`` per job: ``parsed`` false with
-argparse's message when the arguments are refused (or the program ended before it parsed any);
-``empty``, the ``nargs="*"`` options the command gives bare, so that they parse to ``[]`` (a bare
-``--baselines`` means "none", not "all").
+Each job imports its script (by path) or module and calls its ``main()`` with ``sys.argv`` set as
+``python X.py`` and ``python -m`` would, with ``argparse.ArgumentParser.parse_args`` replaced: the
+real parse, then a stop, so nothing after it runs. One interpreter reads every job, so torch and
+SB3 are imported once. Prints a JSON list, one ``{"parsed": bool, "error": str, "empty": [flags]}``
+per job: ``parsed`` false with argparse's message when the arguments are refused (or the program
+ended before it parsed any); ``empty``, the ``nargs="*"`` options the command gives bare, so that
+they parse to ``[]`` (a bare ``--baselines`` means "none", not "all").
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib
+import importlib.util
+import inspect
 import io
 import json
-import runpy
 import sys
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 _parse_args = argparse.ArgumentParser.parse_args
@@ -62,21 +65,31 @@ def _bare_empty(parsed: Parsed, argv: list[str]) -> list[str]:
     return sorted(set(out))
 
 
+def _load(job: dict[str, Any]) -> ModuleType:
+    """The job's script (imported by path, under a name of its own) or module."""
+    if "module" in job:
+        return importlib.import_module(job["module"])
+    path = Path(job["script"]).resolve()
+    spec = importlib.util.spec_from_file_location(f"shown_{path.stem}", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def run(job: dict[str, Any]) -> dict[str, Any]:
     """Run one job up to its parse; see the module docstring."""
     argv = list(job["argv"])
     target = job.get("script") or job["module"]
-    saved_argv, saved_path = sys.argv[:], sys.path[:]
+    saved_argv = sys.argv[:]
     sys.argv = [target, *argv]
-    if "script" in job:
-        sys.path.insert(0, str(Path(target).resolve().parent))
     err = io.StringIO()
     try:
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-            if "script" in job:
-                runpy.run_path(target, run_name="__main__")
-            else:
-                runpy.run_module(target, run_name="__main__", alter_sys=True)
+            entry = _load(job).main
+            code = entry(argv) if inspect.signature(entry).parameters else entry()
+        if code:  # a main() that turns its SystemExit into a return code
+            raise SystemExit(code)
     except Parsed as parsed:
         return {"parsed": True, "error": "", "empty": _bare_empty(parsed, argv)}
     except SystemExit as stop:
@@ -85,7 +98,7 @@ def run(job: dict[str, Any]) -> dict[str, Any]:
     except Exception as exc:
         return {"parsed": False, "error": f"{type(exc).__name__}: {exc}", "empty": []}
     finally:
-        sys.argv, sys.path = saved_argv, saved_path
+        sys.argv = saved_argv
     return {"parsed": False, "error": "ended without parsing arguments", "empty": []}
 
 

@@ -84,11 +84,11 @@ CASES: dict[str, Case] = {
     "NUL byte": Case(TRAIN, "line 1: control character 0x00 is not allowed", text(b"seed: 0\x00\n")),
     # -- every numeric learner setting has an upper bound --------------------------------------
     "learning_rate 1e30": Case(
-        TRAIN, f"{N0}.kwargs.learning_rate: must be <= 1, got 1e+30", config(meta_kwargs(learning_rate=1e30))
+        TRAIN, f"{N0}.kwargs.learning_rate: must be <= 10, got 1e+30", config(meta_kwargs(learning_rate=1e30))
     ),
     "learning_rate_times_k 1e30": Case(
         TRAIN,
-        f"{N0}.learning_rate_times_k: gives learning_rate 1.66667e+29 for 6 action dimensions; at most 1",
+        f"{N0}.learning_rate_times_k: gives learning_rate 1.66667e+29 for 6 action dimensions; at most 10",
         config(lambda d: d["hierarchy"]["nodes"][0]["learner"].update(learning_rate_times_k=1e30)),
     ),
     "n_epochs 10**6": Case(
@@ -165,7 +165,7 @@ CASES: dict[str, Case] = {
     "study run --workers -4": Case(
         ["study", "run", "{dir}/s.yaml", "--workers", "-4"],
         "argument --workers: expected an integer in [0, 256]",
-        _study("command: [benchmarks/transfer_paired.py]\n"),
+        _study("run: transfer-paired\n"),
     ),
     "run name with a newline": Case(
         TRAIN, "holds U+000A: a run name is printable", config(lambda d: d.update(name="a\nb"))
@@ -192,8 +192,7 @@ CASES: dict[str, Case] = {
         ["study", "report", "{dir}/s.yaml"],
         "YAML nodes (aliases expanded)",
         _study(
-            "command: [benchmarks/transfer_paired.py]\nexpect:\n"
-            + "".join("  " + line + "\n" for line in bomb().splitlines())
+            "run: transfer-paired\nexpect:\n" + "".join("  " + line + "\n" for line in bomb().splitlines())
         ),
     ),
     "study status of a 10**6-trial transfer grid": Case(
@@ -202,7 +201,7 @@ CASES: dict[str, Case] = {
         _file(
             "s.yaml",
             b"kind: transfer\nname: t\nresults: t\noutputs: [x.json]\n"
-            + b"command: [benchmarks/transfer_paired.py]\n"
+            + b"run: transfer-paired\n"
             + b"axes: {a: %s, b: %s, c: %s}\n" % ((str(list(range(100))).encode(),) * 3),
         ),
     ),
@@ -215,25 +214,25 @@ CASES: dict[str, Case] = {
             % (str(list(range(1000))).encode(), ", ".join(f"v{i}: {{}}" for i in range(1000)).encode()),
         ),
     ),
-    "study command an absolute path": Case(
+    "study command: a script path is no key": Case(
         ["study", "run", "{dir}/s.yaml"],
-        "command: '/bin/sh.py' is not a script of the package's benchmarks/",
+        "command: unknown key",
         _study("command: [/bin/sh.py]\n"),
     ),
-    "study command a .. escape": Case(
+    "study run: a path is no study function": Case(
         STUDY,
-        "command: 'benchmarks/../../x.py' is not a script of the package's benchmarks/",
-        _study("command: [benchmarks/../../x.py]\n"),
+        "run: '/bin/sh' is no study function; known: ",
+        _study("run: /bin/sh\n"),
     ),
-    "study command outside benchmarks/": Case(
+    "study run: a .. escape is no study function": Case(
         STUDY,
-        "command: 'scripts/x.py' is not a script of the package's benchmarks/",
-        _study("command: [scripts/x.py]\n"),
+        "run: 'benchmarks/../../x.py' is no study function; known: ",
+        _study("run: benchmarks/../../x.py\n"),
     ),
-    "study report_command an absolute path": Case(
+    "study report.run: a path is no study function": Case(
         ["study", "report", "{dir}/s.yaml"],
-        "report_command: '/tmp/x.py' is not a script of the package's benchmarks/",
-        _study("command: [benchmarks/transfer_paired.py]\nreport_command: [/tmp/x.py]\n"),
+        "report.run: '/tmp/x.py' is no study function; known: ",
+        _study("run: transfer-paired\nreport: {run: /tmp/x.py}\n"),
     ),
 }
 
@@ -255,7 +254,7 @@ def test_a_transfer_study_takes_a_relative_results_folder(
 ) -> None:
     """``--results rel`` is below the cwd (it was a ValueError from ``Path.relative_to``)."""
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "s.yaml").write_text(TRANSFER + "command: [benchmarks/transfer_paired.py]\n")
+    (tmp_path / "s.yaml").write_text(TRANSFER + "run: transfer-paired\n")
     assert rein2(["study", "status", "s.yaml", "--results", "rel"]) == 0
     assert capsys.readouterr().out.startswith("s1\tnew")
 

@@ -2,12 +2,13 @@
 
 A committed result is only as good as the command that made it: one that no longer runs cannot be
 checked or extended. Each bundled study file (``benchmarks/studies/*.yaml``, the transfer studies
-aside: tests/test_study_transfer.py) is rerun in a tiny form, through the CLI, into a temp results
-folder: the same name, keys and first variant of each trial group, on its first seed, for
-:data:`TINY_META_STEPS` meta-steps with one snapshot. The run must finish every trial and write
-its reports (``report.md``, and ``factory_report.md`` where the study asks for one). Each bundled
-search (``benchmarks/searches/*.yaml``) likewise runs two points of its space through ``rein2
-study tune``.
+aside: tests/test_study_transfer.py; and ``factory_cartpole_transfer``, which starts from the model
+zips that ``factory_cartpole`` trains, not kept in the repository) is rerun in a tiny form, through
+the CLI, into a temp results folder: the same name, keys and first variant of each trial group, on
+its first seed, for :data:`TINY_META_STEPS` meta-steps with one snapshot. The run must finish every
+trial and write its reports (``report.md``, and ``factory_report.md`` where the study asks for one).
+Each bundled search (``benchmarks/searches/*.yaml``) likewise runs two points of its space through
+``rein2 study tune``.
 """
 
 from __future__ import annotations
@@ -25,7 +26,12 @@ from rein2_tiers.study.transfer import is_transfer
 from rein2_tiers.study.trials import project_root
 
 TINY_META_STEPS = 4
-STUDIES = sorted(p for p in (ROOT / "benchmarks" / "studies").glob("*.yaml") if not is_transfer(p))
+NEEDS_TRAINED_TOPS = {"factory_cartpole_transfer"}  # starts from factory_cartpole's model zips, not kept
+STUDIES = sorted(
+    p
+    for p in (ROOT / "benchmarks" / "studies").glob("*.yaml")
+    if not is_transfer(p) and p.stem not in NEEDS_TRAINED_TOPS
+)
 
 
 def tiny_study(path: Path) -> dict[str, Any]:

@@ -13,6 +13,7 @@ from conftest import ROOT
 from rein2_tiers.cli import main as rein2
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study import api
+from rein2_tiers.study.outputs import restore_missing
 from rein2_tiers.study.transfer import is_transfer
 
 STUDIES = ROOT / "benchmarks" / "studies"
@@ -21,17 +22,17 @@ kind: transfer
 name: tiny_baseline
 results: tiny/baselines
 run: race
-args: {env: "{member}", contestants: [drppo_zero], seeds: ["{seed}"], budget: "{budget}", out: "{results}",
-       dr_model: benchmarks/results/one_agent/hard}
-variants: {b20000: {budget: "20000"}}
+args: {env: "{member}", contestants: [a2c], seeds: ["{seed}"], budget: "{budget}", every: 300,
+       out: "{results}"}
+variants: {b300: {budget: "300"}}
 axes: {member: [mirror], seed: [10]}
-outputs: ["{member}/drppo_zero_seed{seed}.json"]
+outputs: ["{member}/a2c_seed{seed}.json"]
 expect: {budget: EXPECT}
-fields: {zero-shot score: confirmations.0.score_100}
+fields: {own steps: env_steps_used}
 """
 
 
-def _study(tmp_path: Path, expect: int = 20000) -> Path:
+def _study(tmp_path: Path, expect: int = 300) -> Path:
     path = tmp_path / "tiny.yaml"
     path.write_text(STUDY.replace("EXPECT", str(expect)))
     return path
@@ -40,10 +41,10 @@ def _study(tmp_path: Path, expect: int = 20000) -> Path:
 def test_a_transfer_study_calls_its_function_skips_it_when_finished_and_reports(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """DR-PPO zero-shot on one held-out member, through the registered ``race`` function."""
+    """A2C for 300 env steps on one held-out member, through the registered ``race`` function."""
     monkeypatch.chdir(ROOT)  # the study file is outside a checkout: its relative paths are the cwd's
     path, results = _study(tmp_path), str(tmp_path / "results")
-    result = tmp_path / "results" / "tiny" / "baselines" / "mirror" / "drppo_zero_seed10.json"
+    result = tmp_path / "results" / "tiny" / "baselines" / "mirror" / "a2c_seed10.json"
     assert api.study_status(path, results)[0][:2] == ("mirror-s10", "new")
     _, outcome = api.run_study(path, workers=0, results=results, log=lambda _: None)
     assert outcome == {"mirror-s10": "ok"} and result.is_file()
@@ -52,15 +53,13 @@ def test_a_transfer_study_calls_its_function_skips_it_when_finished_and_reports(
     assert "1 not run, 0 to run" in capsys.readouterr().out
     assert result.stat().st_mtime_ns == stamp
     assert rein2(["study", "status", str(path), "--results", results]) == 0
-    assert capsys.readouterr().out.startswith(
-        "mirror-s10\tfinished\tenv=['mirror'] contestants=['drppo_zero']"
-    )
+    assert capsys.readouterr().out.startswith("mirror-s10\tfinished\tenv=['mirror'] contestants=['a2c']")
     report = (result.parents[1] / "study.md").read_text()
     row = next(line for line in report.splitlines() if line.startswith("| mirror-s10 "))
     assert row.split(" | ")[1:4] == ["mirror", "10", "finished"]
-    assert float(row.rstrip(" |").split(" | ")[-1].replace(",", "")) < 475  # DR-PPO fails the mirror
+    assert float(row.rstrip(" |").split(" | ")[-1].replace(",", "")) >= 300  # its own env steps
     # a result of another setting is "changed": named, never overwritten, not rerun
-    changed = _study(tmp_path, expect=50000)
+    changed = _study(tmp_path, expect=500)
     assert api.study_status(changed, results)[0][1] == "changed"
     assert api.run_study(changed, results=results, log=lambda _: None)[1] == {"mirror-s10": "changed"}
     assert result.stat().st_mtime_ns == stamp
@@ -106,15 +105,31 @@ def test_the_tops_and_report_functions_from_the_tops_study(
     assert (tmp_path / "transfer_heldout" / "probe" / "models" / "seed3.zip").is_file()
 
 
+@pytest.fixture(scope="module")
+def tiny_tops(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A transfer-tops folder with a 12-meta-step probe top of seed 10 (``probe/models/seed10.zip``)."""
+    from rein2_tiers.experiments.tops import TopsArgs, run_tops
+
+    out = tmp_path_factory.mktemp("tops")
+    probe = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
+    run_tops(TopsArgs(config=probe, seeds=[10], meta_steps=12, variant="probe", out=out))
+    return out
+
+
 def test_the_adapt_and_paired_functions_from_the_adapt_study(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, tiny_tops: Path
 ) -> None:
-    """The committed probe top of seed 10 adapts to one member; the report pairs the committed race."""
+    """A tiny probe top of seed 10 adapts to one member; the report pairs the committed race."""
     monkeypatch.chdir(ROOT)
-    report = {"run": "transfer-paired", "args": {"out": str(tmp_path / "paired.md")}}
+    held = tmp_path / "transfer_heldout"  # the committed outputs, written back as files
+    restore_missing(ROOT / "benchmarks" / "results" / "transfer_heldout", held)
+    report = {"run": "transfer-paired", "args": {"held": str(held), "out": str(tmp_path / "paired.md")}}
     axes = {"seed": [10], "member": ["mirror"]}
     path = _tiny(
         tmp_path, "transfer_heldout_adapt", {"budget": 300}, axes, report=report, expect={"budget": 300}
+    )
+    path.write_text(
+        path.read_text().replace("benchmarks/results/transfer_heldout/probe", str(tiny_tops / "probe"))
     )
     path.write_text(path.read_text().replace("_b20000_fb", "_b300_fb"))  # the setting's folder
     assert _run(path, tmp_path, only=["probe-"]) == {"probe-s10-mirror": "ok"}
@@ -131,10 +146,11 @@ def test_the_adapt_and_paired_functions_from_the_adapt_study(
 
 @pytest.mark.slow
 def test_the_new_task_race_function_from_the_race_study(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, tiny_tops: Path
 ) -> None:
     monkeypatch.chdir(ROOT)
-    path = _tiny(tmp_path, "transfer_heldout_race", {"budget": 100}, {"seed": [10]}, expect={"budget": 100})
+    args = {"budget": 100, "tops": str(tiny_tops), "descriptor_config": None}
+    path = _tiny(tmp_path, "transfer_heldout_race", args, {"seed": [10]}, expect={"budget": 100}, report=None)
     assert _run(path, tmp_path) == {"s10": "ok"}
     race = json.loads((tmp_path / "transfer_heldout" / "race" / "mirror_seed10.json").read_text())
     assert race["budget"] == 100 and {"probe_top", "untrained_top", "two_tier"} <= set(race["results"])

@@ -68,9 +68,9 @@ def explore(
     cfg = parse_config(data)
     leaf = cfg.hierarchy.nodes[-1].id
     start, error, rows, prepared, inner_steps = time.time(), None, [], None, None
-    with tempfile.TemporaryDirectory() as out:
+    with tempfile.TemporaryDirectory() as runs:
         try:
-            result = train(cfg, out_dir=out)
+            result = train(cfg, out_dir=runs)
             with open(result.run_dir / "meta_steps" / "progress.csv") as f:
                 rows = list(csv.DictReader(f))
             prepared = {"mean": result.leaves[leaf].mean, "std": result.leaves[leaf].std}

@@ -9,11 +9,23 @@ from __future__ import annotations
 
 import itertools
 import math
-import re
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from rein2_tiers.config.bounds import (  # re-exported: the schema is where callers look
+    MAX_ACTION,
+    MAX_EPISODE_STEPS,
+    MAX_EPISODES,
+    MAX_HIDDEN_WEIGHTS,
+    MAX_LAYER,
+    MAX_N_ENVS,
+    MAX_STEPS,
+    TORCH_THREADS,
+    NodeId,
+)
+from rein2_tiers.config.bounds import MAX_ID_LENGTH as MAX_ID_LENGTH
+from rein2_tiers.config.bounds import check_node_id as check_node_id
 from rein2_tiers.config.context import ContextConfig
 
 LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
@@ -24,51 +36,8 @@ def _default_log_formats() -> list[LogFormat]:
     return ["csv", "tensorboard"]
 
 
-TORCH_THREADS = 1
-"""Default ``train.torch_threads``: the nets are tiny; a second thread gains nothing on an idle
-machine and contends on a busy one (docs/record/performance.md)."""
-
-
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
-
-
-MAX_ID_LENGTH = 64
-_NODE_ID = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]*")
-
-
-def check_node_id(value: str) -> str:
-    """A node id is a name, never a path: it becomes file names (``prepared/<id>.zip``) and CSV columns."""
-    if (
-        not isinstance(value, str)
-        or not _NODE_ID.fullmatch(value)
-        or ".." in value
-        or len(value) > MAX_ID_LENGTH
-    ):
-        raise ValueError(
-            f"{value!r} is not a node name: letters, digits, '_', '-' and '.' only, not starting with "
-            f"'.', no '..', at most {MAX_ID_LENGTH} characters"
-        )
-    return value
-
-
-NodeId = Annotated[str, AfterValidator(check_node_id)]
-"""A node id, checked by :func:`check_node_id`."""
-
-MAX_EPISODE_STEPS = 1_000_000
-"""Largest ``env.kwargs.max_episode_steps``: an episode must end, and a stop signal must not wait."""
-MAX_EPISODES = 100_000
-"""Largest episode count of one evaluation (the vector backend runs them all at once)."""
-MAX_LAYER = 16_384
-"""Largest hidden layer."""
-MAX_HIDDEN_WEIGHTS = 20_000_000
-"""Largest sum of hidden-to-hidden weights of one network (80 MB of float32 per copy)."""
-MAX_N_ENVS = 1024
-"""Largest ``train.n_envs``."""
-MAX_ACTION = 1e6
-"""Largest ``outer.action_scale`` / ``outer.action_bound`` (weights stay far inside float32)."""
-MAX_STEPS = 1_000_000_000
-"""Largest meta-step count (``train.meta_steps``, ``block_steps``, ``checkpoint_every``): years of a run."""
 
 
 class EnvConfig(_Frozen):

@@ -21,6 +21,7 @@ from rein2_tiers.config.schema import LearnerConfig
 from rein2_tiers.errors import ConfigError, one_line
 from rein2_tiers.learners.forward import Activation, Head, MLPSpec
 from rein2_tiers.learners.quiet_torch import import_dynamo_quietly
+from rein2_tiers.learners.validate import MAX_LEARNING_RATE
 
 import_dynamo_quietly()  # before any optimizer exists: no compile-cache folder in TMPDIR
 
@@ -217,11 +218,11 @@ def build_model(
         kwargs.setdefault("learning_starts", 0)
     if cfg.learning_rate_times_k is not None:
         kwargs["learning_rate"] = cfg.learning_rate_times_k / _action_dims(env)
-        if kwargs["learning_rate"] > 1:  # as kwargs.learning_rate: a larger step diverges at once
+        if kwargs["learning_rate"] > MAX_LEARNING_RATE:  # as kwargs.learning_rate
             raise ConfigError(
                 f"{path}.learning_rate_times_k",
                 f"gives learning_rate {kwargs['learning_rate']:g} for {_action_dims(env)} action "
-                "dimensions; at most 1",
+                f"dimensions; at most {MAX_LEARNING_RATE:g}",
             )
     kwargs.setdefault("verbose", 0)
     try:

@@ -3,7 +3,7 @@
 pydantic checks the shape of ``learner`` (``kwargs`` is a free mapping); this module checks
 what SB3 and torch would refuse later with a traceback, or accept and misbehave on: keyword
 names against the algorithm's real constructor signature (and ``policy_kwargs`` against the
-policy's), known ranges (``gamma`` in [0, 1], ``n_steps`` in [1, 10**6], ``learning_rate`` in (0, 1], ...),
+policy's), known ranges (``gamma`` in [0, 1], ``n_steps`` in [1, 10**6], ``learning_rate`` in (0, 10], ...),
 layer sizes, and Python objects that a YAML file cannot hold. SB3 is imported lazily, only
 when a check runs; the last line of defence is ``build_model``, which turns whatever the
 constructor still refuses into a ``ConfigError`` with the same YAML path.
@@ -110,6 +110,8 @@ def _is_float(text: str) -> bool:
 
 
 _UNIT = _number(0.0, 1.0)
+MAX_LEARNING_RATE = 10.0
+"""Largest learning rate: past it every optimizer step overflows float32 (1e30 crashed mid-run)."""
 COUNT = 1_000_000
 """Upper bound of a size or count setting (``n_steps``, ``batch_size``, ``train_freq`` ...): a meta-step
 costs whole inner episodes, so real values are in the tens or thousands; this keeps a typo from
@@ -117,7 +119,7 @@ allocating gigabytes or running for days (the run's memory is estimated as a who
 REPEATS = 1_000
 """Upper bound of a per-update repetition (``n_epochs``, ``gradient_steps``, ``policy_delay``)."""
 RANGES: dict[str, Check] = {
-    "learning_rate": _number(0.0, 1.0, strict_low=True),
+    "learning_rate": _number(0.0, MAX_LEARNING_RATE, strict_low=True),
     "gamma": _UNIT,
     "gae_lambda": _UNIT,
     "tau": _UNIT,

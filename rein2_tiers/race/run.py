@@ -118,7 +118,7 @@ def race_one(
 def _write(stem: Path, result: dict[str, Any], curve: list[tuple[int, float]]) -> None:
     stem.parent.mkdir(parents=True, exist_ok=True)
     with open(stem.with_suffix(".csv"), "w", newline="") as f:
-        writer = csv.writer(f)
+        writer = csv.writer(f, lineterminator="\n")
         writer.writerow(["env_steps", "score"])
         writer.writerows((s, round(m, 3)) for s, m in curve)
     tmp = stem.with_suffix(".json.tmp")
@@ -186,7 +186,7 @@ def write_csv(path: Path, results: Sequence[dict[str, Any]]) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".csv.tmp")
     with open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+        writer = csv.DictWriter(f, fieldnames=CSV_COLUMNS, extrasaction="ignore", lineterminator="\n")
         writer.writeheader()
         writer.writerows(rows.values())
     tmp.replace(path)
