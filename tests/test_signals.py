@@ -290,5 +290,5 @@ def test_a_run_cut_inside_an_update_resumes_to_the_uninterrupted_result(tmp_path
     assert proc.returncode == 143, err
     assert "during an update of a meta-learner" in err and "last checkpoint at meta-step 32" in err, err
     assert cli.main(["train", "--resume", str(run)]) == 0
-    whole = train(parse_config(data), out_dir=tmp_path / "whole").run_dir
-    assert_same_files(run, whole)
+    assert cli.main(["train", str(config), "--out", str(tmp_path / "whole")]) == 0
+    assert_same_files(run, tmp_path / "whole" / "tiny")
