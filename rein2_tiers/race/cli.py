@@ -33,6 +33,11 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--workers", type=int, default=1, help="runs at once (at most 2)")
     p.add_argument("--dr-model", default=None, help="drppo_*: a PPO zip, or a folder of drppo_seed<k>.zip")
     p.add_argument("--verbose", action="store_true", help="every checkpoint's score on stderr")
+    p.add_argument(
+        "--paired", default=None, metavar="REF",
+        help="after the race, every other contestant against REF over the same seeds: ratio of medians, "
+        "its 95%% bootstrap interval and a paired permutation test (confirmed and all-in steps)",
+    )  # fmt: skip
 
 
 def _kwargs(text: str | None) -> dict[str, Any] | None:
@@ -55,6 +60,9 @@ def main(args: argparse.Namespace) -> int:
     from rein2_tiers.race.table import table
 
     fields = {k: v for k, v in vars(args).items() if k in RaceArgs.model_fields and v is not None}
+    names = [c.split("=", 1)[0] if "=" in c else c for c in args.contestants]
+    if args.paired is not None and args.paired not in names:
+        raise Rein2Error(f"--paired {args.paired!r}: not a contestant of this race ({', '.join(names)})")
     try:
         race_args = RaceArgs(**{**fields, "kwargs": _kwargs(args.kwargs)})
     except ValidationError as err:
@@ -63,6 +71,12 @@ def main(args: argparse.Namespace) -> int:
     results = run_race(race_args, log=lambda line: print(line, flush=True))
     print()
     print(table(results))
+    if args.paired is not None:
+        from rein2_tiers.race.paired import paired
+
+        print()
+        for comparison in paired(results, args.paired):
+            print(comparison.line())
     if race_args.out is not None:
         print(f"\nwrote {race_args.out / 'results.csv'}")
     return 0
