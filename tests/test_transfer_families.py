@@ -19,21 +19,21 @@ from rein2_tiers.inner.context import context_size, descriptor, probe
 from rein2_tiers.inner.families import family_of, solve_threshold
 from rein2_tiers.study.outputs import read_outputs
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
-from rein2_tiers.transfer.build import conditioned_env, family, leaf_of, load_transfer, resolve, score
+from rein2_tiers.transfer.build import (
+    build_top,
+    conditioned_env,
+    family,
+    leaf_of,
+    load_transfer,
+    resolve,
+    score,
+)
 from rein2_tiers.transfer.build import generate_zero_shot as generate
 from rein2_tiers.transfer.race import CONFIRM_EPISODES, CONFIRM_SEEDS, _Confirmer
+from rein2_tiers.transfer.top_file import TopFile, read_top
 
 HELDOUT = ROOT / "benchmarks" / "results" / "transfer_heldout"
 ACRO_HELDOUT = ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout"
-# The trained tops are not in the checkout: rerunning transfer_heldout_tops.yaml (and the Acrobot
-# one) makes them. The committed outputs they are checked against are in outputs.jsonl.
-needs_top = pytest.mark.skipif(
-    not (HELDOUT / "probe" / "models" / "seed10.zip").is_file(), reason="needs the trained tops (a rerun)"
-)
-needs_acrobot_top = pytest.mark.skipif(
-    not (ACRO_HELDOUT / "probe" / "models" / "seed12.zip").is_file(),
-    reason="needs the trained tops (a rerun)",
-)
 PROBE_YAML = ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml"
 
 
@@ -48,26 +48,32 @@ def test_the_family_and_its_threshold_come_from_the_leaf_env() -> None:
     assert resolve("mirror") == fam.heldout()["mirror"]
 
 
-@needs_top
+def _bundled_model(name: str, seed: int, backend) -> tuple[TopFile, PPO]:
+    """A bundled top and a live PPO holding its weights (read without unpickling)."""
+    top = read_top(name)
+    env = conditioned_env(top.cfg, [next(iter(family(top.cfg).heldout().values()))], seed, backend)
+    model = build_top(top.cfg, env, seed)
+    model.set_parameters(top.parameters, exact_match=True, device="cpu")
+    return top, model
+
+
 def test_a_committed_cartpole_zero_shot_score_reproduces(backend) -> None:
-    """transfer-tops' (the study function) zero-shot score of the seed-10 probe top, first held-out member."""
-    cfg = load_transfer(PROBE_YAML)
-    model = PPO.load(HELDOUT / "probe" / "models" / "seed10.zip", device="cpu")
-    committed = read_outputs(HELDOUT)["probe/seed10.json"]["members"]
-    name, kwargs = next(iter(family(cfg).heldout().items()))
-    weights, cost, env = generate(cfg, model, kwargs, 10 + 1000, backend)
-    rng = np.random.default_rng([10, 0x25, 0])
+    """transfer-tops' zero-shot score of the seed-13 probe top (the bundled one), first held-out member."""
+    top, model = _bundled_model("cartpole-family", 13, backend)
+    committed = read_outputs(HELDOUT)["probe/seed13.json"]["members"]
+    name, kwargs = next(iter(family(top.cfg).heldout().items()))
+    weights, cost, env = generate(top.cfg, model, kwargs, 13 + 1000, backend)
+    rng = np.random.default_rng([13, 0x25, 0])
     mean, _ = score(backend, leaf_of(env), weights, rng.integers(*CONFIRM_SEEDS, CONFIRM_EPISODES))
     assert (mean, cost) == (committed[name]["score"], committed[name]["probe_steps"])
 
 
-@needs_top
 def test_a_committed_cartpole_adaptation_race_reproduces(backend) -> None:
-    """transfer-adapt's (the study function) race of the seed-10 probe top: zero-shot miss, then a solver."""
-    cfg = load_transfer(PROBE_YAML)
-    model = PPO.load(HELDOUT / "probe" / "models" / "seed10.zip", device="cpu")
-    committed = read_outputs(HELDOUT)["race_adapt/k200_sm1_scr2_b20000_fb/reversed-spin-weak_seed10.json"]
-    r = race_adaptive(cfg, model, resolve("reversed-spin-weak"), 10, 20_000, backend, Adapt(fallback=True))
+    """transfer-adapt's race of the seed-13 probe top (bundled): zero-shot miss, then a solver."""
+    top = read_top("cartpole-family")
+    committed = read_outputs(HELDOUT)["race_adapt/k200_sm1_scr2_b20000_fb/reversed-angle-long_seed13.json"]
+    member = resolve("reversed-angle-long")
+    r = race_adaptive(top.cfg, top.parameters, member, 13, 20_000, backend, Adapt(fallback=True))
     assert {k: committed[k] for k in r.as_dict()} == r.as_dict()
 
 
@@ -98,17 +104,14 @@ def test_an_acrobot_race_confirms_against_minus_100(backend) -> None:
     assert _Confirmer(backend, env, 3).threshold == -100.0
 
 
-@needs_acrobot_top
 def test_the_acrobot_screening_cut_changes_no_verdict_only_the_cost(backend) -> None:
-    """A committed Acrobot adaptation race (seed-12 top; four failed screenings, then a solver) rerun
-    with ``cut``: the same candidates fail and the same one is confirmed, each failure stopped at 101."""
-    cfg = load_transfer(ACROBOT_YAML)
-    model = PPO.load(ACRO_HELDOUT / "probe" / "models" / "seed12.zip", device="cpu")
-    committed = read_outputs(ACRO_HELDOUT)[
-        "race_adapt/k200_sm1_scr2_b20000_fb/acro-flip-sines-light-tip_seed12.json"
-    ]
-    member = resolve("acro-flip-sines-light-tip", "AcrobotFamily-v0")
-    r = race_adaptive(cfg, model, member, 12, 20_000, backend, Adapt(fallback=True, cut=True))
+    """A committed Acrobot adaptation race (the bundled seed-15 top; failed screenings, then a
+    solver) rerun with ``cut``: the same candidates fail and the same one is confirmed, each failure
+    stopped at 101."""
+    top = read_top("acrobot-family")
+    committed = read_outputs(ACRO_HELDOUT)["race_adapt/k200_sm1_scr2_b20000_fb/acro-flip-spins_seed15.json"]
+    member = resolve("acro-flip-spins", "AcrobotFamily-v0")
+    r = race_adaptive(top.cfg, top.parameters, member, 15, 20_000, backend, Adapt(fallback=True, cut=True))
     assert family_of("AcrobotFamily-v0").screen_cut == 101
     assert family_of("CartPoleFamily-v0").screen_cut is None
     assert r.how == committed["how"] == "candidate" and r.confirmations == committed["confirmations"]
