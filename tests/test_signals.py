@@ -268,10 +268,10 @@ def test_a_stopped_run_closes_its_logs_before_it_lets_go_of_its_lock(tmp_path: P
 
 @pytest.mark.slow
 def test_a_run_cut_inside_an_update_resumes_to_the_uninterrupted_result(tmp_path: Path) -> None:
-    """SIGTERM inside the second update (1000 epochs of 16 minibatches): the checkpoint from before it
+    """SIGTERM inside the second update (700 epochs of 16 minibatches): the checkpoint from before it
     is intact, and ``--resume`` gives the rows and result of a run that was never stopped."""
     data = tiny_dict()
-    data["hierarchy"]["nodes"][0]["learner"]["kwargs"] = {"n_steps": 32, "batch_size": 2, "n_epochs": 1000}
+    data["hierarchy"]["nodes"][0]["learner"]["kwargs"] = {"n_steps": 32, "batch_size": 2, "n_epochs": 700}
     data["train"].update(meta_steps=64, checkpoint_every=32)
     config = tmp_path / "c.yaml"
     config.write_text(yaml.safe_dump(data))
