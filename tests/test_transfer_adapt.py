@@ -8,12 +8,14 @@ from conftest import ROOT
 
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.inner.family import hard_heldout_members
+from rein2_tiers.paper_values import solve_threshold
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import load_transfer
-from rein2_tiers.transfer.race import THRESHOLD
 
 CFG = load_transfer(ROOT / "configs" / "transfer" / "factory_conditioned_probe.yaml")
 MEMBER = next(iter(hard_heldout_members().values()))
+
+THRESHOLD = solve_threshold("CartPoleFamily-v0")
 
 
 def test_a_screened_solver_is_charged_its_probe_and_every_screening_episode(backend) -> None:

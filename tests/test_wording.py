@@ -38,7 +38,6 @@ ALLOWED_LINES: dict[str, re.Pattern[str]] = {
 # pattern -> the files where the word is the software's (the ``lead`` contestant of the study
 # function ``transfer-paired``, rein2_tiers/experiments/paired.py)
 ALLOWED_FILES: dict[str, re.Pattern[str]] = {
-    "the lead": re.compile(r"(^|/)(paired\.py|paired\.md)$"),
     "session": re.compile(r"^tests/conftest\.py$"),  # pytest's session hook
 }
 PROSE = re.compile(r"^(docs/|README\.md$)")  # the documentation, checked on its own

@@ -16,7 +16,7 @@ Steps: the factory's are charged (probe and every screening episode); a baseline
 ``own`` (its env steps only, the race's convention: the count most favourable to it) and ``charged``
 (own + every 10-episode referee checkpoint before the confirmation). A solve past the budget is
 unsolved (nothing past the budget is read). Mean / median: unsolved counted at the budget. "Faster"
-compares the lead's charged steps (the probe top + adaptation, or ``lead``'s) with the baseline's
+compares the top's charged steps (the probe top + adaptation, or ``lead``'s) with the baseline's
 own steps, unsolved slower than any solve, both unsolved a tie. Only pairs present on both sides are
 compared.
 """
@@ -130,7 +130,7 @@ def _faster(a: int | None, b: int | None) -> int:
 
 
 def per_seed_table(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
-    """Per seed and baseline: members where the lead (the top + adaptation) is faster / tied / slower."""
+    """Per seed and baseline: members where the top (with its adaptation) is faster / tied / slower."""
     lead = factory.get(name, {})
     algos = [a for a in BASELINES if a in base]
     seeds = sorted({s for _, s in lead})
@@ -153,7 +153,7 @@ def per_seed_table(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
 
 
 def slower_pairs(factory: Pairs, base: Pairs, name: str = LEAD) -> list[str]:
-    """Every pair where a baseline (own steps) was faster than the lead."""
+    """Every pair where a baseline (own steps) was faster than the top."""
     lead = factory.get(name, {})
     lines = []
     for algo in (a for a in BASELINES if a in base):
@@ -172,7 +172,7 @@ def _shown(steps: int | None) -> str:
 
 
 def break_even(factory: Pairs, base: Pairs, tops: Path, budget: int, name: str = LEAD) -> list[str]:
-    """The lead top's pre-training cost / the steps it saves per new task against each baseline."""
+    """The compared top's pre-training cost / the steps it saves per new task against each baseline."""
     costs = [json.loads(p.read_text())["pretrain_inner_steps"] for p in sorted(tops.glob("seed*.json"))]
     lead = factory.get(name, {})
     if not costs or not lead:

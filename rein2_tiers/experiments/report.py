@@ -22,15 +22,18 @@ from pydantic import BaseModel, ConfigDict
 
 from rein2_tiers.evaluation.accounting import break_even as saved_and_tasks
 from rein2_tiers.evaluation.accounting import capped
+from rein2_tiers.paper_values import solve_threshold
 
-THRESHOLD = 475.0
-"""CartPole's: the solve threshold of a trial that does not record its own."""
 TARGET = 2_000
 
 
 def threshold_of(trial: dict) -> float:
     """A trial's solve threshold (its family's ``reward_threshold``)."""
-    return float(trial.get("threshold", THRESHOLD))
+    if "threshold" in trial:
+        return float(trial["threshold"])
+    cartpole = solve_threshold("CartPole-v1")  # the records made before thresholds were recorded
+    assert cartpole is not None
+    return cartpole
 
 
 def zero_shot_table(root: Path) -> list[str]:

@@ -39,9 +39,6 @@ from rein2_tiers.transfer.build import TransferConfig, build_top, conditioned_en
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
 
-THRESHOLD = 475.0
-"""CartPole's solve threshold (every race reads its leaf env's own: ``_Confirmer.threshold``)."""
-
 
 @dataclass
 class RaceResult:
