@@ -14,11 +14,13 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from rein2_tiers.config import parse_config
+from rein2_tiers.config.schema import EnvConfig
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation.base import EvalJob, EvalResult
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.evaluation.vector import VectorBackend
+from rein2_tiers.learners.forward import MLPSpec
 from rein2_tiers.run import train
 from rein2_tiers.training.tracker import BestTracker
 from rein2_tiers.wiring import build_system
@@ -177,3 +179,17 @@ def test_n_envs_needs_a_two_tier_hierarchy(tmp_path) -> None:  # type: ignore[no
     data["hierarchy"]["edges"].append({"parent": "top", "child": "meta", "strategy": {"size": 4}})
     with pytest.raises(ConfigError, match="n_envs"):
         train(parse_config(data), out_dir=tmp_path)
+
+
+@pytest.mark.parametrize("recheck", [0, 2])
+def test_best_tracker_rechecks_a_new_best_unless_told_not_to(recheck: int) -> None:
+    """``recheck_episodes: 0`` keeps the best screened agent as it is, and plays no episode for it."""
+    backend = CountingBackend()
+    spec = MLPSpec(layers=((4, 2),), activation="identity", head="argmax")
+    env = EnvConfig(id="CartPole-v1")
+    tracker = BestTracker("inner", env, spec, recheck, np.random.default_rng(0))
+    weights = np.zeros(sum(spec.tensor_sizes), dtype=np.float32)
+    assert tracker.offer(backend, weights, screen=42.0)
+    assert tracker.rechecks == (1 if recheck else 0) and len(backend.calls) == tracker.rechecks
+    assert (tracker.best_score == 42.0) == (recheck == 0)
+    assert not tracker.offer(backend, weights, screen=41.0)  # below the best screen: never re-checked

@@ -81,6 +81,23 @@ def test_rein2_races_on_the_same_clock(tmp_path: Path) -> None:
     assert result["check_steps"] >= 3 * 10 * 8 and result["confirm_steps"] == 0
 
 
+def test_rein2_without_recheck_and_with_a_handover_screen(tmp_path: Path) -> None:
+    """``recheck_episodes: 0`` charges no re-check; once the referee has turned a hand-over down, a hit
+    first plays ``handover_episodes`` fresh episodes of REIN-2's own, charged to it."""
+    variant = yaml.safe_load((ROOT / "configs" / "cartpole_a2c_dqn_linear_race_norecheck.yaml").read_text())
+    assert variant["evaluation"]["recheck_episodes"] == 0
+    variant["evaluation"]["handover_episodes"] = 4
+    config = tmp_path / "h4.yaml"
+    config.write_text(yaml.safe_dump(variant))
+    argv = ["race", "--contestants", f"h4=rein2:{config}", "--seeds", "0", "--budget", "6000", "--every", "500"]
+    assert rein2([*argv, "--out", str(tmp_path)]) == 0
+    result = json.loads((tmp_path / "CartPole-v1" / "h4_seed0.json").read_text())
+    assert result["recheck_env_steps"] == 0
+    assert result["confirmations"] and result["confirmations"][0]["score_100"] < 475  # turned down
+    assert result["handover_env_steps"] >= 4 * 8 and result["withheld_hits"] >= 1
+    assert result["screen_env_steps"] + result["handover_env_steps"] == result["env_steps_used"]
+
+
 def test_rein2_of_a_deep_leaf_on_a_family_member(tmp_path: Path) -> None:
     """Any two-tier config: the paper's [64, 64] leaf, moved onto a CartPole family member."""
     data = yaml.safe_load((ROOT / "configs" / "cartpole_ppo_dqn.yaml").read_text())

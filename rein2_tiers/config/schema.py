@@ -275,10 +275,22 @@ class EvaluationConfig(_Frozen):
         default=10, ge=1, le=MAX_EPISODES, description="N: greedy episodes per generated agent"
     )
     recheck_episodes: int = Field(
-        default=20, ge=1, le=MAX_EPISODES, description="fresh episodes that confirm a new best agent"
+        default=20,
+        ge=0,
+        le=MAX_EPISODES,
+        description="fresh episodes that confirm a new best agent (0: none, the best agent is the best "
+        "screened one)",
     )
     final_episodes: int = Field(
         default=100, ge=1, le=MAX_EPISODES, description="fresh episodes that score the best agent at the end"
+    )
+    handover_episodes: int = Field(
+        default=0,
+        ge=0,
+        le=MAX_EPISODES,
+        description="rein2 race only: fresh episodes, charged to REIN-2, that a screened hit must each "
+        "reach the threshold on before it is handed to the referee; the first one below stops it. "
+        "0: every screened hit is handed over",
     )
     screen_max_steps: int | None = Field(
         default=None,

@@ -23,6 +23,8 @@ EVAL_EPISODES = 10
 # Disjoint episode-seed ranges (training envs use the small run seeds themselves).
 FITNESS_SEEDS = (2**20, 2**30)
 EVAL_SEEDS = (2**30, 2**30 + 2**29)
+HANDOVER_SEEDS = (2**31, 2**32 - 1)
+"""A contestant's own hand-over screens (REIN-2's ``evaluation.handover_episodes``)."""
 
 
 class Solved(Exception):

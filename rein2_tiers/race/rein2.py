@@ -2,7 +2,10 @@
 
 Charged: every inner step the run's evaluation backend plays (a :class:`CountingBackend` under
 it): the generated agents' screening episodes and the training loop's re-checks of new bests. A
-generated agent whose own screening mean reaches the threshold plays the referee's 100
+generated agent whose own screening mean reaches the threshold is a hit. With
+``evaluation.handover_episodes`` K > 0 a hit first plays up to K fresh episodes of its own (charged
+too) and is handed over only if each reaches the threshold, so a lucky agent costs REIN-2 a few
+short episodes instead of a referee's confirmation. A hit handed over plays the referee's 100
 confirmation episodes, like a baseline's checkpoint hit; every ``every`` inner steps the referee
 also scores the best screened agent so far on 10 episodes, for the curve. On a family member the
 config's leaf env becomes the member (its own kwargs, e.g. a screening cap, kept).
@@ -25,7 +28,8 @@ from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, EvalJob, EvalResult, make_backend
 from rein2_tiers.learners.forward import MLPSpec
 from rein2_tiers.race.cmaes import q_policy
-from rein2_tiers.race.referee import Referee, Solved
+from rein2_tiers.evaluation.greedy import Policy
+from rein2_tiers.race.referee import HANDOVER_SEEDS, Referee, Solved
 from rein2_tiers.race.task import Task
 from rein2_tiers.run import train
 
@@ -51,17 +55,34 @@ class CountingBackend:
 class Rein2Referee(BaseCallback):
     """Confirms screened hits, checks the best agent every ``every`` steps, stops at a solver or budget."""
 
-    def __init__(self, referee: Referee, budget: int, counter: CountingBackend) -> None:
+    def __init__(
+        self, referee: Referee, budget: int, counter: CountingBackend, handover: int = 0, seed: int = 0
+    ) -> None:
         super().__init__()
         self.referee, self.budget, self.counter = referee, budget, counter
         self.screen_steps, self.best = 0, -math.inf
         self.best_flat: np.ndarray | None = None
         self.solved, self.charged = False, 0
+        self.handover, self.handover_steps, self.withheld = handover, 0, 0
+        self.handover_rng = np.random.default_rng([seed, 3])  # apart from the referee's [seed, 1|2]
 
     @property
     def steps(self) -> int:
-        """Every inner step played so far (the recorder's re-checks of this step included)."""
-        return self.counter.steps
+        """Every inner step played so far (the recorder's re-checks and the hand-over screens included)."""
+        return self.counter.steps + self.handover_steps
+
+    def passes_handover(self, act: Policy) -> bool:
+        """True at once until the referee has turned down a hand-over; then True only if the mean of
+        ``handover`` fresh episodes reaches the threshold."""
+        if not self.handover or not self.referee.confirmations:
+            return True
+        seeds = self.handover_rng.integers(*HANDOVER_SEEDS, size=self.handover)
+        returns, used = self.referee.task.play(act, seeds)
+        self.handover_steps += used
+        if float(returns.mean()) < self.referee.threshold:
+            self.withheld += 1
+            return False
+        return True
 
     def _on_step(self) -> bool:
         assert self.counter.spec is not None  # the step's screening went through the counter
@@ -74,7 +95,9 @@ class Rein2Referee(BaseCallback):
                 if score > self.best:
                     self.best, self.best_flat = float(score), np.array(flat, dtype=np.float32)
                 if score >= self.referee.threshold:
-                    self.referee.confirm(self.steps, q_policy(spec, flat), score)
+                    act = q_policy(spec, flat)
+                    if self.passes_handover(act):
+                        self.referee.confirm(self.steps, act, score)
             if self.referee.due(self.steps) and self.best_flat is not None:
                 self.referee.check(self.steps, q_policy(spec, self.best_flat))
         except Solved:
@@ -108,7 +131,8 @@ def rein2_run(path: Path, task: Task, seed: int, budget: int, referee: Referee) 
     """REIN-2 with the config at ``path`` on the task until solved or ``budget`` inner steps."""
     data = race_config(path, task, seed, budget)
     counter = CountingBackend(make_backend(data["evaluation"].get("backend", "vector")))
-    callback = Rein2Referee(referee, budget, counter)
+    handover = int(data["evaluation"].get("handover_episodes", 0))
+    callback = Rein2Referee(referee, budget, counter, handover, seed)
     (meta,) = [n["id"] for n in data["hierarchy"]["nodes"] if n.get("env") is None]
     try:
         with tempfile.TemporaryDirectory() as out:
@@ -116,5 +140,7 @@ def rein2_run(path: Path, task: Task, seed: int, budget: int, referee: Referee) 
     finally:
         counter.close()
     referee.extra["screen_env_steps"] = callback.screen_steps
-    referee.extra["recheck_env_steps"] = callback.charged - callback.screen_steps
+    referee.extra["recheck_env_steps"] = callback.charged - callback.screen_steps - callback.handover_steps
+    referee.extra["handover_env_steps"] = callback.handover_steps
+    referee.extra["withheld_hits"] = callback.withheld
     return callback.charged, {"config": str(path), "best_screen": callback.best}

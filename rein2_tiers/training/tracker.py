@@ -2,7 +2,8 @@
 
 A 10-episode score is optimistic for the luckiest of thousands of agents, so a candidate
 that matches or beats the best screening score is re-scored on ``recheck`` fresh episodes,
-and the best is the agent with the highest re-checked score.
+and the best is the agent with the highest re-checked score (``recheck`` 0: the best screening
+score, as the paper keeps it).
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ class BestTracker:
         Later ones assume every earlier agent is re-checked too (a wrong guess only costs time:
         :class:`~rein2_tiers.evaluation.prefetch.PrefetchBackend` serves exact matches only).
         """
-        if self.best_screen > self.floor:
+        if self.best_screen > self.floor or self.recheck == 0:
             return []
         peek = np.random.Generator(type(self.rng.bit_generator)())
         peek.bit_generator.state = self.rng.bit_generator.state
@@ -67,8 +68,11 @@ class BestTracker:
         """Consider a generated agent; return True when it becomes the new best."""
         if screen < self.best_screen:
             return False
-        self.rechecks += 1
-        confirmed = self.score(backend, weights, self.recheck)[0].mean
+        if self.recheck:
+            self.rechecks += 1
+            confirmed = self.score(backend, weights, self.recheck)[0].mean
+        else:  # no re-check: the best agent is the best screened one
+            confirmed = screen
         self.best_screen = max(self.best_screen, screen)
         if confirmed <= self.best_score:
             return False
