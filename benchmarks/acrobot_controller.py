@@ -1,6 +1,6 @@
 """The Acrobot family's reference controller: every member solvable, one agent not enough.
 
-    python benchmarks/acrobot_controller.py            # the members table of docs/hard_family.md
+    python benchmarks/acrobot_controller.py            # the members table (family: docs/record/transfer.md)
     python benchmarks/acrobot_controller.py --fit      # refit the controller (how BASE was found)
 
 ``BASE`` is a linear swing-up controller for Acrobot-v1: torque +1 (action 2) when

@@ -1,6 +1,6 @@
 """What a linear-argmax agent can score on MountainCar-v0, and what exploration noise costs it.
 
-    python benchmarks/mountaincar_ceiling.py              # the table in docs/reproduction.md
+    python benchmarks/mountaincar_ceiling.py              # the ceiling in docs/record/table1.md
     python benchmarks/mountaincar_ceiling.py --verify 20  # first: the simulator against gymnasium
 
 MountainCar is deterministic once its start position (uniform in [-0.6, -0.4], velocity 0) is

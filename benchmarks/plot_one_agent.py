@@ -1,4 +1,4 @@
-"""Bar chart of benchmarks/one_agent.py's per-member scores (mean over seeds) for docs/hard_family.md.
+"""Bar chart of benchmarks/one_agent.py's per-member scores (mean over seeds) for docs/record/transfer.md.
 
     python benchmarks/plot_one_agent.py benchmarks/results/one_agent/ --family hard \
         -o docs/img/hard_family_one_agent.png

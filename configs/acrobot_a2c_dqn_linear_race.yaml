@@ -1,4 +1,4 @@
-# REIN-2 for the race by inner-env steps (docs/reproduction.md, "REIN-2 first in the race"): A2C
+# REIN-2 for the race by inner-env steps (docs/record/race.md, "What we tried"): A2C
 # meta-learner -> linear DQN inner agent on Acrobot-v1. configs/acrobot_a2c_dqn_linear_best.yaml with the
 # four changes of configs/cartpole_a2c_dqn_linear_race.yaml (picked on CartPole seeds 0-2), measured on
 # Acrobot's tuning seeds 0-2 (benchmarks/results/race_tune/report.md, acro_a2c_n1_r1_std0_ns4):

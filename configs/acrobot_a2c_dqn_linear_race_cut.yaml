@@ -1,4 +1,4 @@
-# REIN-2 for the race by inner-env steps on Acrobot-v1 (docs/reproduction.md, "REIN-2 first in the race"):
+# REIN-2 for the race by inner-env steps on Acrobot-v1 (docs/record/race.md, "What we tried"):
 # configs/acrobot_a2c_dqn_linear_race.yaml with its screening episodes cut at 120 steps. A failing Acrobot
 # agent's episode runs the full 500 steps; an episode still running after 101 steps can no longer score
 # -100, so the cut costs the screen nothing it could pass and saves up to 380 steps per failing agent. It

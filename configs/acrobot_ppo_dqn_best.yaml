@@ -1,4 +1,4 @@
-# REIN-2, our best formulation (docs/reproduction.md): PPO meta-learner -> DQN inner-learner on Acrobot-v1.
+# REIN-2, our best formulation (docs/record/table1.md): PPO meta-learner -> DQN inner-learner on Acrobot-v1.
 # Differences from acrobot_ppo_dqn.yaml (the paper's formulation), each measured on the tuning seeds 0-2:
 #   outer.observation: zeros   the paper's a_t - a_(t-1) is sampling noise fed back into the policy;
 #                              with gamma 0 the outer MDP is a bandit, so a constant input is the honest state

@@ -1,4 +1,4 @@
-# REIN-2, our best formulation (docs/reproduction.md, "A linear inner agent"): A2C meta-learner ->
+# REIN-2, our best formulation (docs/record/table1.md, "What we tried"): A2C meta-learner ->
 # DQN inner-learner on CartPole-v1. Differences from cartpole_a2c_dqn.yaml (the paper's formulation),
 # each measured on the tuning seeds 0-2 (benchmarks/studies/linear_explore.yaml):
 #   inner net_arch []          a linear Q-network (SB3 DQN with no hidden layer: Q = W obs + b, 4 x 2 + 2 = 10 weights)

@@ -1,4 +1,4 @@
-# REIN-2 for the race by inner-env steps (docs/reproduction.md, "The fair race"): A2C meta-learner ->
+# REIN-2 for the race by inner-env steps (docs/record/race.md, "What we tried"): A2C meta-learner ->
 # linear DQN inner agent on CartPole-v1. configs/cartpole_a2c_dqn_linear_best.yaml with four changes,
 # each measured on the tuning seeds 0-2 only (benchmarks/results/race_tune/report.md):
 #   evaluation.episodes 1          N = 1 screening episode per generated agent (the best: 10); a lucky

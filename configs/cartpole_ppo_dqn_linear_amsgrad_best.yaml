@@ -1,6 +1,6 @@
 # REIN-2 on CartPole-v1, PPO meta-learner: cartpole_ppo_dqn_linear_recheck100_best.yaml (the +-1 action Box,
-# 100-episode re-checks) with PPO's Adam switched to AMSGrad (docs/reproduction.md, "PPO's first step after
-# a silence, and AMSGrad"). Once every sampled agent solves, every reward is equal and the gradients are 0 for
+# 100-episode re-checks) with PPO's Adam switched to AMSGrad (docs/record/table1.md, "Fresh seeds
+# 20-32 and 40-47"). Once every sampled agent solves, every reward is equal and the gradients are 0 for
 # hundreds of meta-steps; Adam's second-moment estimate decays meanwhile, so the first non-zero gradient
 # moves every weight by up to ~3 x lr at once (approx_kl up to 306 on one update), before target_kl is
 # measured, and the generated agents can collapse. AMSGrad keeps the largest second moment seen. It changes

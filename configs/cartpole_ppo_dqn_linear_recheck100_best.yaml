@@ -1,8 +1,8 @@
 # REIN-2 on CartPole-v1, PPO meta-learner: cartpole_ppo_dqn_linear_best.yaml (the +-1 action Box) with one
-# change, the best-agent tracker's re-check on 100 episodes instead of 20 (docs/reproduction.md, "Fresh seeds
-# 20-32"). Selection only: the generated agents are the same. With 20, a seed can keep an early agent that
-# scored 500 on its 20 episodes and 370.8 on 100 fresh ones (fresh seed 26). On the fresh seeds 20-32
-# (benchmarks/studies/cp_box_seeds.yaml, nothing tuned): 284.8 / 490.3 / 500.0 at 75 / 1 000 / 2 500 and
+# change, the best-agent tracker's re-check on 100 episodes instead of 20 (docs/record/table1.md, "Fresh seeds
+# 20-32 and 40-47"). Selection only: the generated agents are the same. With 20, a seed can keep an early
+# agent that scored 500 on its 20 episodes and 370.8 on 100 fresh ones (fresh seed 26). On the fresh seeds
+# 20-32 (benchmarks/studies/cp_box_seeds.yaml, nothing tuned): 284.8 / 490.3 / 500.0 at 75 / 1 000 / 2 500 and
 # 13 solvers in 13; on the held-out seeds 10-12: 271.4 / 478.7 / 479.1, prepared 423.2, 500.0, 500.0
 # (seed 10 generated no solver). It is the study variant recheck100 of benchmarks/studies/table1_cartpole.yaml
 # and cp_box_seeds.yaml (tests/test_study.py checks that they are the same config).

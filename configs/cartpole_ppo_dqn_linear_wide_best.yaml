@@ -1,5 +1,5 @@
-# REIN-2 on CartPole-v1, PPO meta-learner, a wider action Box (docs/reproduction.md, "CartPole: a Box of
-# +-2"): cartpole_ppo_dqn_linear_best.yaml with two changes, measured on the tuning seeds 0-2
+# REIN-2 on CartPole-v1, PPO meta-learner, a wider action Box (docs/record/table1.md, "What we tried"):
+# cartpole_ppo_dqn_linear_best.yaml with two changes, measured on the tuning seeds 0-2
 # (benchmarks/studies/cp_robust_explore.yaml):
 #   outer.action_bound 2       the action Box is +-2, not +-1. At the start (std 1.29) 12 % of the weights
 #                              clip instead of 44 %, so fewer early agents are corner (bang-bang) ones.

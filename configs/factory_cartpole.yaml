@@ -1,5 +1,5 @@
 # A three-tier factory over a family of CartPole tasks, built to learn at every tier
-# (docs/factory.md). top writes one shared vector into every middle node: the output bias of
+# (docs/record/factory.md). top writes one shared vector into every middle node: the output bias of
 # its acting network, i.e. a common offset of the generated DQN weights; each middle node is
 # the best two-tier meta-learner (configs/cartpole_ppo_dqn_best.yaml) and learns from its own
 # leaf at every factory step (train.schedule: simultaneous); the top acts once per middle rollout.
@@ -22,7 +22,7 @@ hierarchy:
         learning_rate_times_k: 0.095
         # A quiet top: its exploration noise moves every middle node's policy, and a middle's
         # PPO update is only sound for the policy that collected its rollout. With the
-        # two-tier std (log_std -0.95) and scale 1 the leaves learned 3x slower (docs/factory.md).
+        # two-tier std (log_std -0.95) and scale 1 the leaves learned 3x slower (docs/record/factory.md).
         kwargs: {n_steps: 8, batch_size: 8, n_epochs: 20, clip_range: 0.3, gamma: 0.0,
                  ent_coef: 0.0, policy_kwargs: {log_std_init: -2.5}}
       outer:
@@ -49,7 +49,7 @@ hierarchy:
     - {<<: *mid, id: mid_b}
     - {<<: *mid, id: mid_c}
     # Three members of the CartPole family (rein2_tiers.inner.family.cartpole_variants());
-    # short, weak and heavy are held out for the transfer experiment (docs/factory.md).
+    # short, weak and heavy are held out for the transfer experiment (docs/record/factory.md).
     - {id: leaf_a, seed_name: leaf, learner: {algo: dqn}, env: {id: CartPoleFamily-v0, kwargs: {length: 0.75}}}
     - {id: leaf_b, seed_name: leaf, learner: {algo: dqn}, env: {id: CartPoleFamily-v0, kwargs: {force_mag: 14.0}}}
     - {id: leaf_c, seed_name: leaf, learner: {algo: dqn}, env: {id: CartPoleFamily-v0, kwargs: {gravity: 14.0}}}

@@ -1,4 +1,4 @@
-# Carrying a factory to a task it never saw (docs/factory.md, "Transfer"): a new middle node on a
+# Carrying a factory to a task it never saw (docs/record/factory.md): a new middle node on a
 # held-out member of the CartPole family, under a top that a factory run trained
 # (configs/factory_cartpole.yaml). The top is frozen: it writes its learned vector (the output bias
 # of the middle's acting network) into the new middle node, which learns from there as any

@@ -1,5 +1,5 @@
-# REIN-2 on MountainCar with an A2C meta-learner and a wide action Box (docs/reproduction.md, "MountainCar: a
-# wide action Box, off the corner"): mountaincar_a2c_dqn_linear_best.yaml with two changes, measured on the
+# REIN-2 on MountainCar with an A2C meta-learner and a wide action Box (docs/record/table1.md,
+# "What we tried"): mountaincar_a2c_dqn_linear_best.yaml with two changes, measured on the
 # tuning seeds 0-2 (benchmarks/studies/mc_bound_explore.yaml):
 #   outer.action_bound 100     the action Box is +-100, not +-1: no clip corner where every sample becomes one
 #                              agent ("push with the velocity", -129.9); generated agents -114.2 +- 0.7 at 5 000

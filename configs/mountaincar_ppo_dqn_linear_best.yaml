@@ -1,4 +1,4 @@
-# REIN-2, our best formulation (docs/reproduction.md, "A linear inner agent"): PPO meta-learner ->
+# REIN-2, our best formulation (docs/record/table1.md, "What we tried"): PPO meta-learner ->
 # DQN inner-learner on MountainCar-v0. Differences from mountaincar_ppo_dqn.yaml (the paper's formulation),
 # each measured on the tuning seeds 0-2 (benchmarks/studies/linear_explore.yaml):
 #   inner net_arch []          a linear Q-network (SB3 DQN with no hidden layer: Q = W obs + b, 2 x 3 + 3 = 9 weights)

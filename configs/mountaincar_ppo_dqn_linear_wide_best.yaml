@@ -1,5 +1,5 @@
-# REIN-2, our best MountainCar formulation for prepared agents (docs/reproduction.md, "MountainCar: a wide
-# action Box, off the corner"): mountaincar_ppo_dqn_linear_best.yaml with three changes, each measured on the
+# REIN-2, our best MountainCar formulation for prepared agents (docs/record/table1.md, "What we tried"):
+# mountaincar_ppo_dqn_linear_best.yaml with three changes, each measured on the
 # tuning seeds 0-2 (benchmarks/studies/mc_bound_explore.yaml, mc_bound_early.yaml, mc_bound_std.yaml):
 #   outer.action_bound 100     the action Box is +-100, not +-1. SB3 clips samples to the Box, and with +-1 the
 #                              meta-policy's means ran past it: every sample became "push with the velocity"

@@ -10,7 +10,7 @@
 # node's network. Training is round-robin (train.block_steps meta-steps per agent in turn).
 #
 # This factory mixes algorithms and unrelated tasks under round-robin training, and its tiers do not
-# learn at these budgets (docs/factory.md says why). configs/factory_cartpole.yaml is the factory
+# learn at these budgets (docs/record/factory.md says why). configs/factory_cartpole.yaml is the factory
 # that learns: a family of CartPole tasks, every agent learning at every step.
 #
 # Cost: one factory meta-step scores every leaf once on N = evaluation.episodes episodes,

@@ -2,7 +2,7 @@
 # config, tuning seeds 0-2, the paper's 10 000 meta-steps: does it cost Acrobot anything?
 #   rein2 study run benchmarks/studies/acrobot_adam_silence.yaml --workers 2
 name: acrobot_adam_silence
-record: ../results/acrobot_adam_silence   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/acrobot_adam_silence   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: Acrobot PPO linear with AMSGrad; seeds 0-2, 10 000 meta-steps.
 trials:
   - config: configs/acrobot_ppo_dqn_linear_best.yaml

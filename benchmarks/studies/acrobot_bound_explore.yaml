@@ -1,9 +1,9 @@
 # The wide action Box of the MountainCar wide configs (mc_bound_explore.yaml) on the Acrobot linear configs.
 # Tuning seeds 0-2, 700 meta-steps (the paper's first Acrobot snapshot). The bound-1 rows on the same seeds and
-# budget are in docs/reproduction.md ("A linear inner agent"; linear_explore_cross / linear_explore_perenv).
+# budget are in docs/record/table1.md ("What we tried"; linear_explore_cross / linear_explore_perenv).
 #   rein2 study run benchmarks/studies/acrobot_bound_explore.yaml --workers 2
 name: acrobot_bound_explore
-record: ../results/acrobot_bound_explore   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/acrobot_bound_explore   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: The Acrobot linear configs with outer.action_bound 100; tuning seeds 0-2, 700 meta-steps.
 trials:
   - config: configs/acrobot_ppo_dqn_linear_best.yaml

@@ -3,7 +3,7 @@
 # 10-12). Paper budgets and snapshots, as in the table1_<env> studies. MountainCar first: the long pole.
 #   rein2 study run benchmarks/studies/confirm_fresh_seeds.yaml --workers 2
 name: confirm_fresh_seeds
-record: ../results/confirm_fresh_seeds   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/confirm_fresh_seeds   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: The goal-meeting configs (CartPole PPO wide, Acrobot PPO linear, MountainCar A2C wide) on fresh seeds 20-22.
 trials:
   - config: configs/mountaincar_a2c_dqn_linear_wide_best.yaml

@@ -3,7 +3,7 @@
 # (linear_explore_cross tried log_std 0.19, n_steps 16 and lr x3: all slower). Tuning seeds 0-2, 1 000 meta-steps.
 #   rein2 study run benchmarks/studies/cp_a2c_early.yaml --workers 2
 name: cp_a2c_early
-record: ../results/cp_a2c_early   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/cp_a2c_early   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: CartPole A2C linear, the first 1 000 meta-steps; n_steps, log_std and lr; seeds 0-2.
 trials:
   - config: configs/cartpole_a2c_dqn_linear_best.yaml

@@ -1,15 +1,15 @@
-# PPO's first step after a long silence (docs/reproduction.md, "Fresh seeds 20-32"): once every sampled
-# agent solves, every reward is equal and PPO's gradients are exactly 0 for hundreds of meta-steps. Adam's
-# second-moment estimate decays meanwhile (to ~2 % over 3 750 zero-gradient steps), so the first non-zero
-# gradient is divided by a shrunken sqrt(v): a step of up to ~3 x lr in every weight at once, taken before
-# target_kl is measured. AMSGrad keeps the largest second moment seen, so that step stays small.
+# PPO's first step after a long silence (docs/record/table1.md, "Fresh seeds 20-32 and 40-47"): once every
+# sampled agent solves, every reward is equal and PPO's gradients are exactly 0 for hundreds of meta-steps.
+# Adam's second-moment estimate decays meanwhile (to ~2 % over 3 750 zero-gradient steps), so the first
+# non-zero gradient is divided by a shrunken sqrt(v): a step of up to ~3 x lr in every weight at once, taken
+# before target_kl is measured. AMSGrad keeps the largest second moment seen, so that step stays small.
 # Tuning seeds 0-2 first, at the paper's 2 500 meta-steps, on both bundled CartPole PPO linear configs.
-# Outcome (docs/reproduction.md, "PPO's first step after a silence, and AMSGrad"): no cost on the tuning seeds;
+# Outcome (docs/record/table1.md, "Fresh seeds 20-32 and 40-47"): no cost on the tuning seeds;
 # on the fresh seeds 40-47 no collapse with AMSGrad, 2 of 8 without; bundled as
 # configs/cartpole_ppo_dqn_linear_amsgrad_best.yaml.
 #   rein2 study run benchmarks/studies/cp_adam_silence.yaml --workers 2
 name: cp_adam_silence
-record: ../results/cp_adam_silence   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/cp_adam_silence   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: CartPole PPO linear (+-1 recheck100, +-2) with AMSGrad, against the post-silence collapse; seeds 0-2.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_recheck100_best.yaml

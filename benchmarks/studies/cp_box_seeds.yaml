@@ -3,7 +3,7 @@
 # was tuned: the configs are the bundled ones as they are.
 #   rein2 study run benchmarks/studies/cp_box_seeds.yaml --workers 2
 name: cp_box_seeds
-record: ../results/cp_box_seeds   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/cp_box_seeds   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: CartPole PPO linear, action Box +-1 vs +-2 (the bundled configs), ten fresh seeds 23-32.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_best.yaml

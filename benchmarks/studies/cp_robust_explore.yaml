@@ -7,11 +7,11 @@
 #    size: the source of the post-convergence collapse that target_kl was added to bound).
 #  - A2C n_steps 4 slipped at 2 500 (seed 11: 500 -> 368): a wider Box, and RMSprop's eps raised so
 #    that the tiny gradients left after convergence stay tiny steps instead of lr-sized ones.
-# Outcome (docs/reproduction.md, "CartPole: a Box of +-2"): bound2_recheck100 carried to the held-out seeds;
+# Outcome (docs/record/table1.md, "What we tried"): bound2_recheck100 carried to the held-out seeds;
 # without advantage normalisation PPO collapsed anyway; the larger RMSprop eps slowed A2C's start.
 #   rein2 study run benchmarks/studies/cp_robust_explore.yaml --workers 2
 name: cp_robust_explore
-record: ../results/cp_robust_explore   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/cp_robust_explore   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: CartPole linear PPO / A2C (n_steps 4) at 2 500 meta-steps; Box width, advantage normalisation, RMSprop eps; seeds 0-2.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_best.yaml

@@ -1,14 +1,15 @@
-# The factory study (docs/factory.md) on held-out seeds 10-15 (seeds 0-2 were for tuning; 13-15 added to tell the learning top from the frozen one):
-# does each tier add to the one below, at equal inner-env steps per leaf?
+# The factory study (docs/record/factory.md) on held-out seeds 10-15 (seeds 0-2 were for tuning; 13-15 added
+# to tell the learning top from the frozen one): does each tier add to the one below, at equal inner-env steps
+# per leaf?
 #   rein2 study run benchmarks/studies/factory_cartpole.yaml --workers 2
 # (a) the three-tier factory (configs/factory_cartpole.yaml: learning top, trainable middles)
 # (b) the same middle meta-learners as independent two-tier runs, one per task
 # (c) the factory with its top frozen at its initial weights
 # (d) middle nodes trainable: false (only the top learns; each middle node is rolled out for its
 #     horizon, here 1 step, so a top step costs what a factory step costs)
-# plus the tops tried on the way (docs/factory.md: every configuration tried)
+# plus the tops tried on the way (docs/record/factory.md, "The comparison at equal inner steps")
 name: factory_cartpole
-record: ../results/factory_cartpole   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/factory_cartpole   # the committed trials.csv and report.md (docs/guide/studies.md)
 factory_report: true
 description: Three-tier CartPole-family factory vs independent two-tier runs, frozen top and frozen middles; seeds 10-15, 1 000 meta-steps.
 trials:

@@ -1,4 +1,4 @@
-# Carrying the factory to tasks it never saw (docs/factory.md, "Transfer"), seeds 10-12.
+# Carrying the factory to tasks it never saw (docs/record/factory.md), seeds 10-12.
 # Needs the trained tops of benchmarks/studies/factory_cartpole.yaml (its factory_study run keeps
 # them in benchmarks/results/factory_cartpole/models/); run from the repository root:
 #   rein2 study run benchmarks/studies/factory_cartpole_transfer.yaml --workers 2
@@ -8,7 +8,7 @@
 #   untrained_top  the same, under a top at its initial weights ("a middle node with untrained weights")
 #   two_tier       a fresh two-tier run on the variant (same initial networks: seed_name mid / leaf)
 name: factory_cartpole_transfer
-record: ../results/factory_cartpole_transfer   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/factory_cartpole_transfer   # the committed trials.csv and report.md (docs/guide/studies.md)
 factory_report: true
 description: A new middle node on a held-out CartPole variant under the factory's trained top, vs an untrained top and a fresh two-tier run; seeds 10-12, 600 meta-steps.
 trials:

@@ -1,9 +1,9 @@
-# How the factory's top was tuned (docs/factory.md), seeds 0-2 only, 600 meta-steps: every top tried,
-# against the frozen top and independent two-tier runs. The overrides restate each earlier top on
-# today's configs/factory_cartpole.yaml (whose top is the one chosen: quiet, act_every 8, improvement).
+# How the factory's top was tuned (docs/record/factory.md, "What we tried"), seeds 0-2 only, 600 meta-steps:
+# every top tried, against the frozen top and independent two-tier runs. The overrides restate each earlier
+# top on today's configs/factory_cartpole.yaml (whose top is the one chosen: quiet, act_every 8, improvement).
 #   rein2 study run benchmarks/studies/factory_tune.yaml --workers 2
 name: factory_tune
-record: ../results/factory_tune   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/factory_tune   # the committed trials.csv and report.md (docs/guide/studies.md)
 factory_report: true
 description: Tuning the factory's top on seeds 0-2 (600 meta-steps); the held-out study is factory_cartpole.yaml.
 trials:

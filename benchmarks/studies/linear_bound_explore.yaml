@@ -5,7 +5,7 @@
 # A2C config). Acrobot was not tried.
 #   rein2 study run benchmarks/studies/linear_bound_explore.yaml --workers 2
 name: linear_bound_explore
-record: ../results/linear_bound_explore   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_bound_explore   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: The CartPole linear configs with outer.action_bound 100; tuning seeds 0-2.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_best.yaml

@@ -1,5 +1,5 @@
 name: linear_explore_cp_lin
-record: ../results/linear_explore_cp_lin   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_cp_lin   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: linear fully-written inner net, CartPole, tuning seeds; knobs
 trials:
   - config: configs/cartpole_ppo_dqn_best.yaml

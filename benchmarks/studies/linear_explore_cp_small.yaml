@@ -1,5 +1,5 @@
 name: linear_explore_cp_small
-record: ../results/linear_explore_cp_small   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_cp_small   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: small fully-written inner nets, CartPole, tuning seeds
 trials:
   - config: configs/cartpole_ppo_dqn_best.yaml

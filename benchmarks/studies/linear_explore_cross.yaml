@@ -1,5 +1,5 @@
 name: linear_explore_cross
-record: ../results/linear_explore_cross   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_cross   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: the CartPole-tuned linear candidates on Acrobot and MountainCar, seeds 0-2
 trials:
   - config: configs/acrobot_ppo_dqn_best.yaml

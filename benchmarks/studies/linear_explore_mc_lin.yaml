@@ -1,5 +1,5 @@
 name: linear_explore_mc_lin
-record: ../results/linear_explore_mc_lin   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_mc_lin   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: MountainCar linear full, inputs scaled by obs bounds
 trials:
   - config: configs/mountaincar_ppo_dqn_best.yaml

@@ -3,7 +3,7 @@
 # stayed there (every reward equal: no gradient). Candidates with bounded updates.
 #   rein2 study run benchmarks/studies/linear_explore_mc_stability.yaml --workers 2
 name: linear_explore_mc_stability
-record: ../results/linear_explore_mc_stability   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_mc_stability   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: MountainCar linear meta-learners at 5 000 meta-steps on seeds 0-2; which ones stay off the -200 floor.
 trials:
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml

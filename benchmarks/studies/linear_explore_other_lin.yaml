@@ -1,5 +1,5 @@
 name: linear_explore_other_lin
-record: ../results/linear_explore_other_lin   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_other_lin   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: linear fully-written inner net, Acrobot and MountainCar, tuning seeds
 trials:
   - config: configs/acrobot_ppo_dqn_best.yaml

@@ -1,5 +1,5 @@
 name: linear_explore_perenv
-record: ../results/linear_explore_perenv   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_perenv   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: per-env outer settings for the linear formulation, seeds 0-2
 trials:
   - config: configs/mountaincar_ppo_dqn_best.yaml

@@ -4,7 +4,7 @@
 # no gradient ever again). Variants that bound PPO's step.
 #   rein2 study run benchmarks/studies/linear_explore_stability.yaml --workers 2
 name: linear_explore_stability
-record: ../results/linear_explore_stability   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/linear_explore_stability   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: CartPole linear PPO at 2 500 meta-steps on seeds 0-2; bounding the update after convergence.
 trials:
   - config: configs/cartpole_ppo_dqn_linear_best.yaml

@@ -3,7 +3,7 @@
 # Box. Which Box width, or which starting exploration, keeps the early speed? Tuning seeds 0-2, 1 000 meta-steps.
 #   rein2 study run benchmarks/studies/mc_bound_early.yaml --workers 2
 name: mc_bound_early
-record: ../results/mc_bound_early   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/mc_bound_early   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: MountainCar PPO linear, the first 1 000 meta-steps, action Box widths and starting log_std; seeds 0-2.
 trials:
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml

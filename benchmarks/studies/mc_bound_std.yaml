@@ -4,7 +4,7 @@
 # seed 11 prepared a lucky agent (-112.4) with 20.
 #   rein2 study run benchmarks/studies/mc_bound_std.yaml --workers 2
 name: mc_bound_std
-record: ../results/mc_bound_std   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/mc_bound_std   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: MountainCar PPO linear, action_bound 100, log_std_init 1.2, 20 000 meta-steps; seeds 0-2.
 trials:
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml

@@ -1,6 +1,6 @@
 # Why MountainCar's linear agents plateau at about -130, and what lifts their prepared agents past -110.
 # MountainCar is deterministic given its start position, so a policy's expected score can be computed on a
-# grid of starts (docs/reproduction.md, "MountainCar: the -130 plateau"): "push with the velocity" scores
+# grid of starts (docs/record/table1.md, "What we tried"): "push with the velocity" scores
 # -129.9, and the best linear-argmax agent found by a grid search scores -107.8, but agents drawn around it
 # with noise sigma 0.03 (in action units) average -117.8 and with 0.1 -131.9. The peak is narrow, and the
 # tracker's 20-episode re-check picks lucky agents (winner's curse). Variants on the tuning seeds 0-2:
@@ -9,7 +9,7 @@
 #                 sigma around a mean near 0 still draws every direction; near the clip bound it is local)
 #   rein2 study run benchmarks/studies/mc_solve_explore.yaml --workers 2
 name: mc_solve_explore
-record: ../results/mc_solve_explore   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/mc_solve_explore   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: MountainCar linear agents past the -130 plateau; tuning seeds 0-2, 20 000 meta-steps.
 trials:
   - config: configs/mountaincar_ppo_dqn_linear_best.yaml

@@ -3,7 +3,7 @@
 # Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
 #   rein2 study run benchmarks/studies/table1_acrobot.yaml --workers 2
 name: table1_acrobot
-record: ../results/table1_acrobot   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/table1_acrobot   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: Acrobot-v1 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 12.
 trials:
   - config: configs/acrobot_ppo_dqn.yaml
@@ -36,7 +36,7 @@ trials:
     variants:
       base: {}
       unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)
-  - config: configs/acrobot_ppo_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+  - config: configs/acrobot_ppo_dqn_linear_best.yaml   # the linear formulation (docs/record/table1.md)
     seeds: [10, 11, 12]
     meta_steps: 10000
     snapshots: [700, 3500, 10000]
@@ -50,7 +50,7 @@ trials:
       bound100_recheck100: {nodes.meta.outer.action_bound: 100.0, evaluation.recheck_episodes: 100}
       # AMSGrad: no large first step after a silence (cp_adam_silence.yaml, acrobot_adam_silence.yaml)
       amsgrad: {nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
-  - config: configs/acrobot_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+  - config: configs/acrobot_a2c_dqn_linear_best.yaml   # the linear formulation (docs/record/table1.md)
     seeds: [10, 11, 12]
     meta_steps: 10000
     snapshots: [700, 3500, 10000]

@@ -1,8 +1,8 @@
 # Table 1, CartPole-v1, at the paper's budget (2 500 meta-steps), on seeds never used for tuning.
-# The paper-faithful configs beside our best formulation (docs/reproduction.md).
+# The paper-faithful configs beside our best formulation (docs/record/table1.md).
 #   rein2 study run benchmarks/studies/table1_cartpole.yaml --workers 2
 name: table1_cartpole
-record: ../results/table1_cartpole   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/table1_cartpole   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: CartPole-v1 REIN-2 at 2 500 meta-steps; paper-faithful vs best; held-out seeds 10, 11, 12.
 trials:
   - config: configs/cartpole_ppo_dqn.yaml
@@ -31,7 +31,7 @@ trials:
     variants:
       base: {}
       unnormalized: {nodes.meta.outer.normalize: false}   # our first best (before reward normalisation)
-  - config: configs/cartpole_ppo_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+  - config: configs/cartpole_ppo_dqn_linear_best.yaml   # the linear formulation (docs/record/table1.md)
     seeds: [10, 11, 12]
     meta_steps: 2500
     snapshots: [75, 1000, 2500]
@@ -47,7 +47,7 @@ trials:
       # recheck100 with AMSGrad: no large first step after a silence (cp_adam_silence.yaml)
       recheck100_amsgrad: {evaluation.recheck_episodes: 100,
                            nodes.meta.learner.kwargs.policy_kwargs.optimizer_kwargs: {amsgrad: true, eps: 1.0e-5}}
-  - config: configs/cartpole_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+  - config: configs/cartpole_a2c_dqn_linear_best.yaml   # the linear formulation (docs/record/table1.md)
     seeds: [10, 11, 12]
     meta_steps: 2500
     snapshots: [75, 1000, 2500]

@@ -2,7 +2,7 @@
 # Raise meta_steps/snapshots to the paper's later snapshots to continue the finished runs from their checkpoints.
 #   rein2 study run benchmarks/studies/table1_mountaincar.yaml --workers 2
 name: table1_mountaincar
-record: ../results/table1_mountaincar   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/table1_mountaincar   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: MountainCar-v0 REIN-2, paper-faithful vs best, held-out seeds 10, 11, 12.
 trials:
   - config: configs/mountaincar_ppo_dqn.yaml

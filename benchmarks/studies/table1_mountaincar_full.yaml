@@ -1,5 +1,5 @@
 # Table 1, MountainCar-v0, the paper's later snapshots (70 000 and 150 000 meta-steps), held-out seeds 10, 11, 12.
-# Sized by benchmarks/meta_throughput.py (docs/reproduction.md, "MountainCar: making a run fit"): one trial of
+# Sized by benchmarks/meta_throughput.py: one trial of
 # 70 000 meta-steps takes ~9-15 min of one core, 150 000 ~20-32 min, while every agent still fails (a better
 # agent ends its episodes earlier, so a run only gets faster). 18 trials: ~3.2 h of one core at 70 000, ~6.4 h
 # at 150 000 (half that with --workers 2 on an idle machine).
@@ -8,7 +8,7 @@
 # Now at 70 000; raise meta_steps to 150000 and add 150000 to snapshots to continue every finished run from its
 # checkpoint (the study runner resumes them).
 name: table1_mountaincar_full
-record: ../results/table1_mountaincar_full   # the committed trials.csv and report.md (docs/studies.md)
+record: ../results/table1_mountaincar_full   # the committed trials.csv and report.md (docs/guide/studies.md)
 description: >-
   MountainCar-v0 REIN-2 at the paper's 70 000 / 150 000 meta-steps, paper-faithful vs best, held-out seeds 10, 11, 12.
   Variant population: train.n_envs 8 with n_steps 1 (8 agents scored per SB3 step, in one backend call). With
@@ -41,7 +41,7 @@ trials:
     variants:
       base: {}
       population: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1}
-  - config: configs/mountaincar_ppo_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+  - config: configs/mountaincar_ppo_dqn_linear_best.yaml   # the linear formulation (docs/record/table1.md)
     seeds: [10, 11, 12]
     meta_steps: 150000
     snapshots: [250, 70000, 150000]
@@ -59,7 +59,7 @@ trials:
       # again, -135.2): a Box the means never reach in a run
       bound1000_std12_recheck100: {nodes.meta.outer.action_bound: 1000.0, evaluation.recheck_episodes: 100,
                                    nodes.meta.learner.kwargs.policy_kwargs.log_std_init: 1.2}
-  - config: configs/mountaincar_a2c_dqn_linear_best.yaml   # the linear formulation (docs/reproduction.md)
+  - config: configs/mountaincar_a2c_dqn_linear_best.yaml   # the linear formulation (docs/record/table1.md)
     seeds: [10, 11, 12]
     meta_steps: 150000
     snapshots: [250, 70000, 150000]

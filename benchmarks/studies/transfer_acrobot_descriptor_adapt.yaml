@@ -1,12 +1,12 @@
 kind: transfer
 name: transfer_acrobot_descriptor_adapt
 description: >
-  The privileged descriptor top of transfer_acrobot_descriptor_tops.yaml in
-  the race on every held-out Acrobot member x seeds 10-15, budget 20 000: zero-shot, then the
-  adaptation with the settings tuned for the probe top on seeds 0-2 (200 candidates from its own
-  policy, std 0.5 x its own, 2 screening episodes with the exact cut, then the repair), as
-  transfer_acrobot_adapt.yaml's probe_cut_sm0.5 variant (docs/factory.md section 7). The descriptor
-  costs no inner step. One trial = one member x seed (study function transfer-adapt).
+  The privileged descriptor top of transfer_acrobot_descriptor_tops.yaml in the race on every held-out
+  Acrobot member x seeds 10-15, budget 20 000: zero-shot, then the adaptation with the settings tuned
+  for the probe top on seeds 0-2 (200 candidates from its own policy, std 0.5 x its own, 2 screening
+  episodes with the exact cut, then the repair), as transfer_acrobot_adapt.yaml's probe_cut_sm0.5
+  variant (docs/record/transfer.md, "The Acrobot family"). The descriptor costs no inner step. One
+  trial = one member x seed (study function transfer-adapt).
 results: transfer_acrobot_heldout/race_adapt_descriptor
 run: transfer-adapt
 args: {config: configs/transfer/acrobot_conditioned_descriptor.yaml,

@@ -1,9 +1,9 @@
 kind: transfer
 name: transfer_acrobot_tune
 description: >
-  Tuning the Acrobot conditioned probe top (seeds 0-2 only; 3 000 meta-steps),
-  each scored zero-shot on every member with leaves of another seed (docs/factory.md section 7).
-  Seed 0 is committed; seeds 1-2 were stopped for time. One trial = one top (study function transfer-tops).
+  Tuning the Acrobot conditioned probe top (seeds 0-2 only; 3 000 meta-steps), each scored zero-shot
+  on every member with leaves of another seed (docs/record/transfer.md, "The Acrobot family"). Seed 0
+  is committed; seeds 1-2 were stopped for time. One trial = one top (study function transfer-tops).
 results: transfer_acrobot_tune
 run: transfer-tops
 args: {config: configs/transfer/acrobot_conditioned_probe.yaml, seeds: ["{seed}"], meta_steps: 3000,

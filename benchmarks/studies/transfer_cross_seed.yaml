@@ -1,9 +1,9 @@
 kind: transfer
 name: transfer_cross_seed
 description: >
-  Cross-seed transfer: a two-tier top trained with seed A (0-2) generates for
-  leaves built with seeds 10-15 (docs/factory.md section 1). One trial = one training seed of one
-  config (study function cross-seed).
+  Cross-seed transfer: a two-tier top trained with seed A (0-2) generates for leaves built with seeds
+  10-15 (docs/record/transfer.md, "A top whose action names an agent on every seed"). One trial = one
+  training seed of one config (study function cross-seed).
 results: cross_seed
 run: cross-seed
 args: {config: "{config}", train_seeds: ["{seed}"], test_seeds: [10, 11, 12, 13, 14, 15],

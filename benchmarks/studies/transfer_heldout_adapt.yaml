@@ -1,10 +1,10 @@
 kind: transfer
 name: transfer_heldout_adapt
 description: >
-  The probe top with the cheap adaptation on every held-out member x seeds
-  10-15 (200 candidates from its own policy, std = 1 x its own, 2 screening episodes, then the
-  repair), budget 20 000; and the same with an untrained top (the control; docs/factory.md 5b).
-  One trial = one member x seed (study function transfer-adapt).
+  The probe top with the cheap adaptation on every held-out member x seeds 10-15 (200 candidates from
+  its own policy, std = 1 x its own, 2 screening episodes, then the repair), budget 20 000; and the
+  same with an untrained top (the control; docs/record/transfer.md, "The race on new tasks (CartPole),
+  paired"). One trial = one member x seed (study function transfer-adapt).
 results: transfer_heldout/race_adapt
 run: transfer-adapt
 args: {tops: "{tops}", untrained: "{untrained}", seeds: ["{seed}"], members: ["{member}"], sigma_mult: 1,

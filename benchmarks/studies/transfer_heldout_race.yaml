@@ -1,10 +1,11 @@
 kind: transfer
 name: transfer_heldout_race
 description: >
-  The race on new tasks: every held-out member x seeds 10-15, budget 20 000 inner
-  steps on the new task, the factory side (probe and descriptor tops of that seed, untrained top,
-  two-tier from scratch; docs/factory.md section 5). One trial = one seed's 8 members
-  (study function transfer-race); it needs transfer_heldout_tops.yaml's tops of that seed.
+  The race on new tasks: every held-out member x seeds 10-15, budget 20 000 inner steps on the new
+  task, the factory side (probe and descriptor tops of that seed, untrained top, two-tier from
+  scratch; docs/record/transfer.md, "The race on new tasks (CartPole), paired"). One trial = one
+  seed's 8 members (study function transfer-race); it needs transfer_heldout_tops.yaml's tops of that
+  seed.
 results: transfer_heldout/race
 run: transfer-race
 args: {seeds: ["{seed}"], budget: 20000, out: "{results}"}

@@ -1,9 +1,10 @@
 kind: transfer
 name: transfer_heldout_tops
 description: >
-  The conditioned tops on held-out seeds 10-15 (2 750 meta-steps), each scored
-  zero-shot on every member with leaves of another seed (docs/factory.md section 4). One trial =
-  one top (study function transfer-tops); its zip (models/seed<S>.zip) is what the race starts from.
+  The conditioned tops on held-out seeds 10-15 (2 750 meta-steps), each scored zero-shot on every
+  member with leaves of another seed (docs/record/transfer.md, "Zero-shot generation, held-out seeds
+  10-15 (CartPole)"). One trial = one top (study function transfer-tops); its zip (models/seed<S>.zip)
+  is what the race starts from.
 results: transfer_heldout
 run: transfer-tops
 args: {config: "configs/transfer/factory_conditioned_{variant}.yaml", seeds: ["{seed}"], meta_steps: 2750,

@@ -1,8 +1,8 @@
 kind: transfer
 name: transfer_tune
 description: >
-  Tuning of the conditioned tops on seeds 0-2 only (1 650 meta-steps = 150 per
-  training member; docs/factory.md section 3). One trial = one top (study function transfer-tops).
+  Tuning of the conditioned tops on seeds 0-2 only (1 650 meta-steps = 150 per training member;
+  docs/record/transfer.md, "What we tried"). One trial = one top (study function transfer-tops).
   probe_mlp was stopped after 2 seeds and probe_sign_linear after 1: their other trials read "new".
 results: transfer_tune
 run: transfer-tops

@@ -1,6 +1,6 @@
 # The base of the A2C linear-formulation Optuna study (its search file samples the meta-learner and outer knobs):
 # the PPO study's base (cartpole_ppo_linear.yaml) with an A2C meta-learner. Tuning seeds 0-2.
-#   rein2 study tune benchmarks/searches/cartpole_a2c_linear.yaml --workers 2   (the search: docs/tuning.md)
+#   rein2 study tune benchmarks/searches/cartpole_a2c_linear.yaml --workers 2   (docs/guide/tuning.md)
 name: cartpole_a2c_dqn_linear_tune
 seed: 0
 hierarchy:

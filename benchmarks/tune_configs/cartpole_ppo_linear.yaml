@@ -1,7 +1,7 @@
 # The base of the linear-formulation Optuna study (its search file samples the meta-learner and outer knobs):
 # the paper-faithful cartpole_ppo_dqn.yaml with a linear DQN Q-net whose 10 weights are all written,
 # and rewards normalised (measured helpful on the RBV formulation).
-#   rein2 study tune benchmarks/searches/cartpole_ppo_linear.yaml --workers 2   (the search: docs/tuning.md)
+#   rein2 study tune benchmarks/searches/cartpole_ppo_linear.yaml --workers 2   (docs/guide/tuning.md)
 name: cartpole_ppo_dqn_linear_tune
 seed: 0
 hierarchy:

@@ -1,4 +1,4 @@
-# A top conditioned on the task, privileged, on the Acrobot family (docs/factory.md section 7): it reads the
+# A top conditioned on the task, privileged, on the Acrobot family (docs/record/transfer.md): it reads the
 # task's descriptor (rein2_tiers.inner.acrobot_family.acrobot_descriptor: torque_sign, the six obs_signs and
 # the log ratios of the six link constants to Acrobot-v1's; 13 numbers), as hypernetwork zero-shot work does;
 # nothing is charged for it. Everything else is configs/transfer/acrobot_conditioned_probe.yaml, except the

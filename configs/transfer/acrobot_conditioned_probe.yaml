@@ -1,11 +1,12 @@
-# A top conditioned on the task, no descriptor, on the Acrobot family (docs/factory.md section 7).
+# A top conditioned on the task, no descriptor, on the Acrobot family
+# (docs/record/transfer.md, "The Acrobot family").
 # The two-tier template of configs/acrobot_ppo_dqn_linear_best.yaml (its PPO meta-learner: trial 34's
 # settings, target_kl 0.05) made seed-independent as the CartPole conditioned tops are: the top writes every
 # weight of a linear Q-net (net_arch [], strategy full: 6 x 3 + 3 = 21 weights) in action_mode absolute, so
 # its action names one agent on every seed (the template's offset mode would be an offset to each seed's own
 # initial net). action_scale 0.5 / action_bound 2 as the CartPole conditioned configs (for a linear argmax
 # agent whose every weight is written the scale is moot); no scale_by_obs_bounds (on Acrobot it shrinks the
-# angular-velocity weights: docs/reproduction.md). The top itself is linear (net_arch []): on the sign
+# angular-velocity weights: docs/record/table1.md). The top itself is linear (net_arch []): on the sign
 # transforms the probe's feature i is effective_sign_i times a magnitude, and the ideal weights are
 # W * effective_signs, linear in the features.
 # context probe: one open-loop probe episode on the child's env (torque +1 for 5 steps, then -1 for 5: 10

@@ -1,4 +1,4 @@
-# A top conditioned on the task, no descriptor (docs/factory.md, "Tasks never seen: a conditioned top").
+# A top conditioned on the task, no descriptor (docs/guide/generate.md, "What a conditioned top is").
 # The two-tier template: the top (PPO, the settings of cartpole_ppo_dqn_linear_wide_best.yaml)
 # writes every weight of a linear Q-net (net_arch [], strategy full, action_mode absolute), so its
 # action names one agent on every seed. context probe: the top's observation of a child is a fixed

@@ -1,4 +1,4 @@
-"""The exploration trials of docs/reproduction.md: one config, dotted overrides and a seed per JSON.
+"""The exploration trials of docs/record/table1.md: one config, dotted overrides and a seed per JSON.
 
 The tuning-seed ablations were run with this before ``rein2 study`` existed; their JSONs, in
 ``benchmarks/results/exploration/``, record the command that made each (under this script's old

@@ -4,7 +4,7 @@ A meta-learner with ``context`` trains on one copy of its outer env per member o
 one leaf child's env, with that member's kwargs); it observes each copy through the task's context
 (``descriptor``: the task's kwargs as numbers, or ``probe``: a short open-loop episode on the task,
 whose inner steps are charged) instead of its outer env's observation, so its one policy maps a
-task to an agent for it (``rein2_tiers.envs.context_vec``, docs/factory.md).
+task to an agent for it (``rein2_tiers.envs.context_vec``, docs/guide/generate.md).
 """
 
 from __future__ import annotations

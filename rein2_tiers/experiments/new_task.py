@@ -86,7 +86,9 @@ def race(
         result = race_top(cfg, model, kwargs, seed, budget, backend).as_dict()
         result.update(pretrain_inner_steps=cost, seconds=round(time.time() - start, 1))
         out["results"][name] = result
-        if name == "probe_top":  # the same top with the cheap adaptation (docs/factory.md 5b)
+        # probe_top: the same top with the cheap adaptation (docs/record/transfer.md,
+        # "The race on new tasks (CartPole), paired")
+        if name == "probe_top":
             start = time.time()
             adapt = Adapt(fallback=True, cut=cut)
             result = race_adaptive(cfg, model, kwargs, seed, budget, backend, adapt).as_dict()

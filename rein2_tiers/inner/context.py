@@ -1,6 +1,6 @@
 """What a conditioned top observes of one child's task: its descriptor, or a probe of its env.
 
-Two settings (docs/factory.md, "Tasks never seen"); the family (``inner.families``, looked up
+Two settings (docs/guide/generate.md, "What a conditioned top is"); the family (``inner.families``, looked up
 by the leaf's env id) supplies the descriptor and the probe's scales:
 
 - ``descriptor`` (privileged, as hypernetwork zero-shot work): the task's env kwargs as a

@@ -1,6 +1,6 @@
 """Turn a meta-learner whose SB3 update blew up into one clear error instead of a torch traceback.
 
-Why it happens (measured in docs/reproduction.md): PPO's probability ratio is the product of
+Why it happens (measured in docs/record/table1.md): PPO's probability ratio is the product of
 k per-dimension ratios. Adam moves each of the k action means by about ``learning_rate`` per
 step whatever k is, so the log-ratio grows with k and, for k in the thousands, ``exp`` overflows
 float32 in one or two steps; the clipped objective then takes ``-inf * advantage``, the

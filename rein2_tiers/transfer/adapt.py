@@ -38,7 +38,8 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Adapt:
-    """The adaptation's settings; the defaults are the tuning's choice (seeds 0-2, docs/factory.md 5b)."""
+    """The adaptation's settings; the defaults are the tuning's choice (seeds 0-2,
+    docs/record/transfer.md, "What we tried")."""
 
     candidates: int = 200
     sigma_mult: float = 1.0

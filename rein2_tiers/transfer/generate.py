@@ -34,7 +34,7 @@ from rein2_tiers.transfer.top_file import TopFile, read_top
 from rein2_tiers.wiring import build_system
 
 DEFAULT_BUDGET = 20_000
-"""Inner steps on the task (the held-out race study's budget, docs/factory.md)."""
+"""Inner steps on the task (the held-out race study's budget, docs/record/transfer.md)."""
 
 
 @dataclass
