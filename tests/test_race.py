@@ -89,7 +89,17 @@ def test_rein2_without_recheck_and_with_a_handover_screen(tmp_path: Path) -> Non
     variant["evaluation"]["handover_episodes"] = 4
     config = tmp_path / "h4.yaml"
     config.write_text(yaml.safe_dump(variant))
-    argv = ["race", "--contestants", f"h4=rein2:{config}", "--seeds", "0", "--budget", "6000", "--every", "500"]
+    argv = [
+        "race",
+        "--contestants",
+        f"h4=rein2:{config}",
+        "--seeds",
+        "0",
+        "--budget",
+        "6000",
+        "--every",
+        "500",
+    ]
     assert rein2([*argv, "--out", str(tmp_path)]) == 0
     result = json.loads((tmp_path / "CartPole-v1" / "h4_seed0.json").read_text())
     assert result["recheck_env_steps"] == 0

@@ -26,9 +26,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 from rein2_tiers.config import parse_config
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation import Backend, EvalJob, EvalResult, make_backend
+from rein2_tiers.evaluation.greedy import Policy
 from rein2_tiers.learners.forward import MLPSpec
 from rein2_tiers.race.cmaes import q_policy
-from rein2_tiers.evaluation.greedy import Policy
 from rein2_tiers.race.referee import HANDOVER_SEEDS, Referee, Solved
 from rein2_tiers.race.task import Task
 from rein2_tiers.run import train
