@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -215,3 +216,14 @@ def test_the_documented_transfer_study_files_are_valid(tmp_path: Path) -> None:
         path = tmp_path / f"doc{i}.yaml"
         path.write_text(text)
         assert is_transfer(path) and len(api.study_status(path, tmp_path)) == 8, text  # 2 x 2 x 2, none run
+
+
+def test_the_acrobot_tops_report_builds_without_a_descriptor_top_in_its_race(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Its race raced the probe top only: the descriptor top's break-even line is left out, not a crash."""
+    record = tmp_path / "record"
+    shutil.copytree(ROOT / "benchmarks" / "results" / "transfer_acrobot_heldout", record)
+    api.report_study(STUDIES / "transfer_acrobot_tops.yaml", record)
+    printed = capsys.readouterr().out
+    assert "probe_top: pre-training" in printed and "descriptor_top: pre-training" not in printed

@@ -139,8 +139,8 @@ def break_even(root: Path, race: Path, top: str, variant: str, baseline: str) ->
     """Pre-training cost / (baseline's mean steps - the top's), unsolved races counted at the budget."""
     trials = [json.loads(p.read_text()) for p in (root / variant).glob("seed*.json")]
     data = [json.loads(p.read_text()) for p in race.glob("*.json")]
-    if not trials or not data:
-        return ""
+    if not trials or not data or any(top not in d["results"] or baseline not in d["results"] for d in data):
+        return ""  # that top or baseline did not race here
     cost = float(np.mean([t["pretrain_inner_steps"] for t in trials]))
     budget = max(d["budget"] for d in data)
     # each race file's steps capped at its own budget first
@@ -176,7 +176,7 @@ def run_report(args: ReportArgs) -> str:
             for top, variant in (("probe_top", "probe"), ("descriptor_top", "descriptor"))
             for baseline in ("two_tier", "untrained_top")
         ]
-        parts.append("\n".join(notes))
+        parts.append("\n".join(note for note in notes if note))
     text = "\n\n".join(parts) + "\n"
     print(text, end="")
     if args.out is not None:
