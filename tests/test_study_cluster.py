@@ -44,6 +44,21 @@ def _free_ports(n: int) -> list[int]:
     return ports
 
 
+WORKER_PORTS = 40
+"""A node's worker ports: its seventh port and the next ``WORKER_PORTS``."""
+
+
+def _cluster_ports() -> list[int]:
+    """Free ports for the cluster (GCS, client server, then seven per node: ``_node_args``), none of
+    them inside a node's worker ports (Ray refuses to start a node whose components share a port)."""
+    while True:
+        ports = _free_ports(16)
+        windows = [range(p, p + WORKER_PORTS + 1) for p in (ports[8], ports[15])]
+        shared = [p for w in windows for p in ports if p in w and p != w.start]
+        if not shared and not set(windows[0]) & set(windows[1]):
+            return ports
+
+
 def _children() -> dict[int, list[int]]:
     """ppid -> pids, from /proc."""
     out: dict[int, list[int]] = {}
@@ -118,7 +133,7 @@ def _node_args(ports: list[int]) -> list[str]:
         f"--metrics-export-port={ports[4]}",
         f"--runtime-env-agent-port={ports[5]}",
         f"--min-worker-port={ports[6]}",
-        f"--max-worker-port={ports[6] + 40}",
+        f"--max-worker-port={ports[6] + WORKER_PORTS}",
     ]
 
 
@@ -139,7 +154,7 @@ def test_a_killed_worker_node_costs_only_the_work_since_the_checkpoint(tmp_path:
     runs = results / "cluster" / "runs"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     env.update(RAY_USAGE_STATS_ENABLED="0", RAY_health_check_period_ms="500")
-    gcs, client, *ports = _free_ports(16)
+    gcs, client, *ports = _cluster_ports()
     procs: list[subprocess.Popen[bytes]] = []
     driver = None
     try:
