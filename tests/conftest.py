@@ -4,6 +4,11 @@ The whole session's temporary files (pytest's ``tmp_path`` folders, SB3 logger f
 models that ``learn`` without a logger, Ray session folders, torch's inductor cache, and
 those of subprocesses, via ``TMPDIR``) go in one folder, removed when the session ends:
 the suite leaves nothing in ``/tmp``.
+
+The suite runs on two pytest-xdist workers (``-n 2 --dist loadgroup`` in pyproject's ``addopts``;
+``-n 0`` runs it in this one process, as ``--pdb`` needs). Each worker's folder lies in the
+controller's, which removes them all. What may not run on both workers at once, or costs twice when
+it does, is kept on one worker (``pytest_collection_modifyitems``).
 """
 
 from __future__ import annotations
@@ -35,8 +40,15 @@ def session_tmp() -> str:
     return _SESSION_TMP[0]
 
 
+def _worker() -> str | None:
+    """This process's pytest-xdist worker id (``gw0``, ``gw1``), None in the controller or a ``-n 0`` run."""
+    return os.environ.get("PYTEST_XDIST_WORKER")
+
+
 def pytest_configure(config: pytest.Config) -> None:
-    folder = tempfile.mkdtemp(prefix="r2t-")  # short: Ray's socket paths live below it
+    # short: Ray's socket paths live below it. A worker inherits the controller's TMPDIR, so its
+    # folder lies in the controller's and goes with it, even when the worker itself dies.
+    folder = tempfile.mkdtemp(prefix=f"{_worker()}-" if _worker() else "r2t-")
     _SESSION_TMP.append(folder)
     os.environ["TMPDIR"] = folder
     os.environ["SB3_LOGDIR"] = os.path.join(folder, "sb3")  # SB3's configure(None) default folder
@@ -68,11 +80,35 @@ def _dependency_versions() -> str:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Start the subprocess of every collected ``@pytest.mark.early(argv)`` test now, in the background."""
+    """In one process: start the subprocess of every collected ``@pytest.mark.early(argv)`` test now,
+    in the background, so it runs on the other core while the suite runs.
+
+    In an xdist worker (each worker collects every test; the controller hands each test to one):
+    start nothing (a test's subprocess starts when it runs, ``early_run``, on its worker's core);
+    the ``ray`` tests form one group, run by one worker one after another (each starts a real Ray
+    of two CPUs); the tests of a module that share a module-scoped fixture form the module's group,
+    so the fixture is built once; the early, then the slow tests come first, so the workers end
+    together instead of one waiting for the other's last long test. Every worker sorts alike.
+    """
+    if _worker() is None:
+        for item in items:
+            marker = item.get_closest_marker("early")
+            if marker is not None and tuple(marker.args[0]) not in _EARLY:
+                _EARLY[tuple(marker.args[0])] = _start(marker.args[0])
+        return
     for item in items:
-        marker = item.get_closest_marker("early")
-        if marker is not None and tuple(marker.args[0]) not in _EARLY:
-            _EARLY[tuple(marker.args[0])] = _start(marker.args[0])
+        if item.get_closest_marker("ray") is not None:
+            item.add_marker(pytest.mark.xdist_group("ray"))
+        elif _uses_a_module_fixture(item):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+    items.sort(key=lambda i: (i.get_closest_marker("early") is None, i.get_closest_marker("slow") is None))
+
+
+def _uses_a_module_fixture(item: pytest.Item) -> bool:
+    fixtures = getattr(item, "_fixtureinfo", None)
+    if fixtures is None:
+        return False
+    return any(d.scope == "module" for defs in fixtures.name2fixturedefs.values() for d in defs)
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
