@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 import shlex
 import signal
@@ -17,7 +18,7 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from rein2_tiers.config.schema import MAX_EPISODES
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
@@ -140,6 +141,12 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="score a prepared agent (an SB3 zip) with SB3's evaluate_policy")
     p.add_argument("path")
     p.add_argument("--env", required=True, help="gymnasium env id, e.g. CartPole-v1")
+    p.add_argument(
+        "--kwargs",
+        default=None,
+        metavar="JSON",
+        help='the env\'s kwargs as a JSON object, e.g. a family member\'s: \'{"force_sign": -1}\'',
+    )
     p.add_argument("--episodes", type=_integer(1, MAX_EPISODES), default=100)
     p.add_argument("--seed", type=_integer(0), default=0)
     p.add_argument("--algo", default=None, help="SB3 algorithm of the zip (default: read from the zip)")
@@ -303,15 +310,32 @@ def resume_command(args: argparse.Namespace, run_dir: str) -> str:
     return continue_command(run_dir, verbose=args.verbose)
 
 
+def _json_object(flag: str, text: str | None) -> dict[str, Any]:
+    """A flag's JSON object ({} when not given); a ConfigError naming the flag otherwise."""
+    if text is None:
+        return {}
+    try:
+        value = json.loads(text)
+    except ValueError as err:
+        raise ConfigError(flag, f"not JSON: {text!r} ({err})") from None
+    if not isinstance(value, dict):
+        raise ConfigError(flag, f"want a JSON object of env kwargs, got {text!r}")
+    return value
+
+
 def _evaluate(args: argparse.Namespace) -> int:
     from rein2_tiers.run import evaluate_prepared
     from rein2_tiers.rundir import unfinished_note
 
-    mean, std = evaluate_prepared(args.path, args.env, args.episodes, args.seed, args.algo, trust=args.trust)
+    kwargs = _json_object("--kwargs", args.kwargs)
+    mean, std = evaluate_prepared(
+        args.path, args.env, args.episodes, args.seed, args.algo, trust=args.trust, env_kwargs=kwargs
+    )
     note = unfinished_note(Path(args.path))
     if note:
         print(f"rein2 evaluate: note: {note}", file=sys.stderr)
-    print(f"{args.path} on {args.env}: {mean:.2f} ± {std:.2f} over {args.episodes} episodes")
+    env = f"{args.env} {json.dumps(kwargs, sort_keys=True)}" if kwargs else args.env
+    print(f"{args.path} on {env}: {mean:.2f} ± {std:.2f} over {args.episodes} episodes")
     return 0
 
 

@@ -329,8 +329,11 @@ def evaluate_prepared(
     *,
     trust: bool = False,
     torch_threads: int = TORCH_THREADS,
+    env_kwargs: Mapping[str, Any] | None = None,
 ) -> tuple[float, float]:
     """Mean and std of a saved SB3 agent's return, with SB3's own ``evaluate_policy``.
+
+    ``env_kwargs`` go to ``gymnasium.make`` (a family member's physics, e.g. ``{"force_sign": -1}``).
 
     The zip is loaded without unpickling anything (``rein2_tiers.prepared``) unless
     ``trust`` is true; ``algo`` (default: read from the zip) must match the zip's. The agent
@@ -344,6 +347,7 @@ def evaluate_prepared(
     from stable_baselines3.common.monitor import Monitor
 
     from rein2_tiers.prepared import load_agent
+    from rein2_tiers.transfer.families import FAMILIES, bare_id, family_of
 
     if episodes < 1:
         raise ConfigError("episodes", f"must be at least 1, got {episodes}")
@@ -355,10 +359,17 @@ def evaluate_prepared(
         gym.spec(env_id)
     except gym.error.Error as err:
         raise ConfigError("env", f"unknown gymnasium env {env_id!r} ({err})") from None
-    try:
-        env = Monitor(gym.make(env_id))  # SB3's evaluate_policy wants it for true episode returns
-    except (gym.error.Error, ImportError) as err:
-        raise ConfigError("env", one_line(f"gymnasium cannot make {env_id!r}: {err}")) from None
+    kwargs = dict(env_kwargs or {})
+    if bare_id(env_id) in FAMILIES:
+        names = family_of(env_id).kwarg_names
+        if set(kwargs) - names:
+            unknown = sorted(set(kwargs) - names)
+            raise ConfigError("env_kwargs", f"{env_id} takes no kwargs {unknown}; it takes {sorted(names)}")
+    try:  # Monitor: SB3's evaluate_policy wants it for true episode returns
+        env = Monitor(gym.make(env_id, **kwargs))
+    except (gym.error.Error, ImportError, TypeError, ValueError) as err:
+        shown = f"{env_id!r} with kwargs {kwargs}" if kwargs else repr(env_id)
+        raise ConfigError("env", one_line(f"gymnasium cannot make {shown}: {err}")) from None
     try:
         model = load_agent(path, env, env_id, algo, trust=trust)
         env.reset(seed=seed)

@@ -188,3 +188,26 @@ def test_the_bundled_acrobot_top_generates_for_its_family(tmp_path: Path) -> Non
     env = Monitor(gym.make("AcrobotFamily-v0", **member))  # evaluate_policy's own episode bookkeeping
     mean, _ = evaluate_policy(model, env, n_eval_episodes=3)
     assert np.isfinite(mean) and model.action_space.n == 3
+
+
+def test_evaluate_scores_a_generated_agent_on_the_member_it_was_made_for(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``rein2 evaluate --kwargs``: the member's physics, not the family's default member."""
+    agent = tmp_path / "agent.zip"
+    task = 'CartPoleFamily-v0:{"force_sign": -1}'
+    assert cli.main(["generate", "cartpole-family", "--task", task, "-o", str(agent)]) == 0
+    base = ["evaluate", str(agent), "--env", "CartPoleFamily-v0", "--episodes", "10"]
+    capsys.readouterr()
+    assert cli.main([*base, "--kwargs", '{"force_sign": -1}']) == 0
+    assert 'CartPoleFamily-v0 {"force_sign": -1}: 500.00 ± 0.00 over 10 episodes' in capsys.readouterr().out
+    assert cli.main(base) == 0  # the default member pushes the other way: the agent falls at once
+    assert float(capsys.readouterr().out.split(": ")[-1].split(" ±")[0]) < 50
+    for kwargs, problem in [
+        ('{"bogus": 1}', "CartPoleFamily-v0 takes no kwargs ['bogus']"),
+        ("[1]", "--kwargs: want a JSON object"),
+        ("{", "--kwargs: not JSON"),
+    ]:
+        assert cli.main([*base, "--kwargs", kwargs]) == 2
+        err = capsys.readouterr().err
+        assert problem in err and len(err.strip().splitlines()) == 1
