@@ -3,9 +3,10 @@
 Charged: every inner step the run's evaluation backend plays (a :class:`CountingBackend` under
 it): the generated agents' screening episodes and the training loop's re-checks of new bests. A
 generated agent whose own screening mean reaches the threshold is a hit. With
-``evaluation.handover_episodes`` K > 0 a hit first plays up to K fresh episodes of its own (charged
-too) and is handed over only if each reaches the threshold, so a lucky agent costs REIN-2 a few
-short episodes instead of a referee's confirmation. A hit handed over plays the referee's 100
+``evaluation.handover_episodes`` K > 0, once the referee has turned a hand-over down, a hit first
+plays K fresh episodes of REIN-2's own (charged too) and is handed over only if their mean reaches
+the threshold, so a lucky agent can cost K episodes instead of a referee's confirmation (on
+CartPole's tuning seeds it did not pay: docs/record/race.md). A hit handed over plays the referee's 100
 confirmation episodes, like a baseline's checkpoint hit; every ``every`` inner steps the referee
 also scores the best screened agent so far on 10 episodes, for the curve. On a family member the
 config's leaf env becomes the member (its own kwargs, e.g. a screening cap, kept).
