@@ -18,11 +18,12 @@ import sys
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import NoReturn
 
 from rein2_tiers.config.schema import MAX_EPISODES
 from rein2_tiers.errors import ConfigError, Rein2Error, TrainingInterrupted, one_line
 from rein2_tiers.race.cli import add_parser as add_race_parser
+from rein2_tiers.race.cli import env_kwargs
 from rein2_tiers.race.cli import main as race_main
 from rein2_tiers.stdout import StopPrintingOnFailure
 from rein2_tiers.study.cli import add_parser as add_study_parser
@@ -145,7 +146,7 @@ def _parser() -> argparse.ArgumentParser:
         "--kwargs",
         default=None,
         metavar="JSON",
-        help='the env\'s kwargs as a JSON object, e.g. a family member\'s: \'{"force_sign": -1}\'',
+        help="the env's kwargs as a JSON object, e.g. a family member's: '{\"force_sign\": -1}'",
     )
     p.add_argument("--episodes", type=_integer(1, MAX_EPISODES), default=100)
     p.add_argument("--seed", type=_integer(0), default=0)
@@ -310,24 +311,11 @@ def resume_command(args: argparse.Namespace, run_dir: str) -> str:
     return continue_command(run_dir, verbose=args.verbose)
 
 
-def _json_object(flag: str, text: str | None) -> dict[str, Any]:
-    """A flag's JSON object ({} when not given); a ConfigError naming the flag otherwise."""
-    if text is None:
-        return {}
-    try:
-        value = json.loads(text)
-    except ValueError as err:
-        raise ConfigError(flag, f"not JSON: {text!r} ({err})") from None
-    if not isinstance(value, dict):
-        raise ConfigError(flag, f"want a JSON object of env kwargs, got {text!r}")
-    return value
-
-
 def _evaluate(args: argparse.Namespace) -> int:
     from rein2_tiers.run import evaluate_prepared
     from rein2_tiers.rundir import unfinished_note
 
-    kwargs = _json_object("--kwargs", args.kwargs)
+    kwargs = env_kwargs(args.kwargs) or {}
     mean, std = evaluate_prepared(
         args.path, args.env, args.episodes, args.seed, args.algo, trust=args.trust, env_kwargs=kwargs
     )

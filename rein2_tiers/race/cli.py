@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from rein2_tiers.errors import Rein2Error
+from rein2_tiers.errors import ConfigError, Rein2Error
 
 HELP = "race REIN-2 and baselines to a first confirmed solver, by env steps, under one referee"
 EPILOG = """contestants: ppo a2c dqn ars (RL Zoo settings; ars needs sb3-contrib), cmaes cmaes_linear
@@ -40,15 +40,16 @@ def add_parser(sub: Any) -> None:
     )  # fmt: skip
 
 
-def _kwargs(text: str | None) -> dict[str, Any] | None:
+def env_kwargs(text: str | None) -> dict[str, Any] | None:
+    """``--kwargs JSON``: a JSON object of env kwargs, None when not given; a ConfigError otherwise."""
     if text is None:
         return None
     try:
         value = json.loads(text)
     except ValueError as err:
-        raise Rein2Error(f"--kwargs {text!r}: not JSON ({err})") from None
+        raise ConfigError("--kwargs", f"not JSON: {text!r} ({err})") from None
     if not isinstance(value, dict):
-        raise Rein2Error(f"--kwargs {text!r}: want a JSON object of env kwargs")
+        raise ConfigError("--kwargs", f"want a JSON object of env kwargs, got {text!r}")
     return value
 
 
@@ -64,7 +65,7 @@ def main(args: argparse.Namespace) -> int:
     if args.paired is not None and args.paired not in names:
         raise Rein2Error(f"--paired {args.paired!r}: not a contestant of this race ({', '.join(names)})")
     try:
-        race_args = RaceArgs(**{**fields, "kwargs": _kwargs(args.kwargs)})
+        race_args = RaceArgs(**{**fields, "kwargs": env_kwargs(args.kwargs)})
     except ValidationError as err:
         first = err.errors()[0]
         raise Rein2Error(f"--{'-'.join(map(str, first['loc']))}: {first['msg']}") from None
