@@ -7,7 +7,8 @@ builds the outer environment of a config's top meta-learner, and ``CartPoleFamil
 CartPole-v1 with its physics as kwargs, ``gymnasium.make("rein2_tiers:CartPoleFamily-v0",
 length=0.8, masspole=0.2, gravity=12.0, force_mag=8.0)`` (:mod:`rein2_tiers.inner.family`), and
 ``AcrobotFamily-v0``, Acrobot-v1 with its physics and signs as kwargs
-(:mod:`rein2_tiers.inner.acrobot_family`).
+(:mod:`rein2_tiers.inner.acrobot_family`), and ``MountainCarFamily-v0``, MountainCar-v0 with its
+physics and signs as kwargs (:mod:`rein2_tiers.inner.mountaincar_family`).
 
 PettingZoo surface, as a PettingZoo env module has it: ``rein2_tiers.parallel_env(config)``
 (a ``ParallelEnv``) and ``rein2_tiers.env(config)`` (its AEC form), ``config`` being a YAML
@@ -65,6 +66,14 @@ if "AcrobotFamily-v0" not in _env_registry:  # = inner.acrobot_family.ACROBOT_FA
         entry_point="rein2_tiers.inner.acrobot_family:AcrobotFamilyEnv",
         max_episode_steps=500,
         reward_threshold=-100.0,
+    )
+
+if "MountainCarFamily-v0" not in _env_registry:  # = inner.mountaincar_family.MOUNTAINCAR_FAMILY_ID
+    _register_env(  # MountainCar-v0's limits
+        id="MountainCarFamily-v0",
+        entry_point="rein2_tiers.inner.mountaincar_family:MountainCarFamilyEnv",
+        max_episode_steps=200,
+        reward_threshold=-110.0,
     )
 
 # Public name -> the module that defines it, imported on first access (PEP 562).

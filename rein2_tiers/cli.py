@@ -145,7 +145,7 @@ def _parser() -> argparse.ArgumentParser:
         "--kwargs",
         default=None,
         metavar="JSON",
-        help='the env\'s kwargs as a JSON object, e.g. a family member\'s: \'{"force_sign": -1}\'',
+        help="the env's kwargs as a JSON object, e.g. a family member's: '{\"force_sign\": -1}'",
     )
     p.add_argument("--episodes", type=_integer(1, MAX_EPISODES), default=100)
     p.add_argument("--seed", type=_integer(0), default=0)

@@ -13,6 +13,9 @@ REFERENCE_SCORES: dict[str, ReferenceScores] = {
     # Acrobot's family (inner.acrobot_family) shares Acrobot-v1's: a random policy stays near -500.
     "AcrobotFamily-v0": ReferenceScores(random=-500.0, solved=-100.0),
     "MountainCar-v0": ReferenceScores(random=-200.0, solved=-110.0),
+    # MountainCar's family (inner.mountaincar_family) shares MountainCar-v0's: a random policy never
+    # reaches the goal in 200 steps on any member.
+    "MountainCarFamily-v0": ReferenceScores(random=-200.0, solved=-110.0),
 }
 """Built-in (random policy, solved) scores; a leaf's ``reference:`` overrides them."""
 

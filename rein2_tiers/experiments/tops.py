@@ -6,7 +6,8 @@ members) with seed S, as ``rein2 train`` trains it (``rein2_tiers.run.train``); 
 member (held-out and training), its deterministic action on
 that member's context generates one agent for a leaf built with ANOTHER seed (S + 1000:
 cross-seed), scored on 100 fresh episodes. The family (its members, its solve threshold) is the
-template leaf's env's (``rein2_tiers.inner.families``: CartPoleFamily-v0, AcrobotFamily-v0).
+template leaf's env's (``rein2_tiers.inner.families``: CartPoleFamily-v0, AcrobotFamily-v0,
+MountainCarFamily-v0).
 Results, per trial, under ``out/<variant>/``: ``seed<S>.json`` (scores, pre-training inner steps,
 seconds), ``seed<S>.csv`` (the training curve: the run's ``meta_steps/progress.csv``: meta-steps,
 inner steps, the generated agents' mean score) and ``models/seed<S>.zip`` (the top, for the

@@ -2,8 +2,8 @@
 
 :class:`EpisodeBatch` implementations run n episodes side by side; finished ones drop out
 (no autoreset); episode ``i`` starts exactly like ``gymnasium.make(env_id).reset(seed=seeds[i])``.
-CartPole and Acrobot (also their families, ``CartPoleFamily-v0`` and ``AcrobotFamily-v0``) and
-MountainCar have numpy implementations over :mod:`rein2_tiers.inner.physics` (and
+CartPole, Acrobot and MountainCar (also their families, ``CartPoleFamily-v0``, ``AcrobotFamily-v0``
+and ``MountainCarFamily-v0``) have numpy implementations over :mod:`rein2_tiers.inner.physics` (and
 :mod:`~rein2_tiers.inner.acrobot_physics`); any other env id falls back to a list of gymnasium
 envs (:class:`GymEpisodeBatch`).
 """
@@ -22,8 +22,14 @@ from gymnasium.utils import seeding
 from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID, ACROBOT_TRANSFORM_NAMES, check_acrobot_signs
 from rein2_tiers.inner.acrobot_physics import ACROBOT_PARAM_NAMES, AcrobotParams, acrobot_dynamics
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, TRANSFORM_NAMES, check_signs
+from rein2_tiers.inner.mountaincar_family import (
+    MOUNTAINCAR_FAMILY_ID,
+    MOUNTAINCAR_TRANSFORM_NAMES,
+    check_mountaincar_signs,
+)
 from rein2_tiers.inner.physics import (
     CARTPOLE_PARAM_NAMES,
+    MOUNTAINCAR_PARAM_NAMES,
     BoolArray,
     CartPoleParams,
     Dynamics,
@@ -31,6 +37,7 @@ from rein2_tiers.inner.physics import (
     Float64Array,
     IntArray,
     MountainCarInPlace,
+    MountainCarParams,
     StateArray,
     cartpole_dynamics,
     mountain_car_dynamics,
@@ -284,6 +291,34 @@ class MountainCarEpisodeBatch(NativeEpisodeBatch):
         return state, reward, terminated
 
 
+class MountainCarFamilyEpisodeBatch(MountainCarEpisodeBatch):
+    """Batched ``MountainCarFamily-v0`` episodes: MountainCar-v0 with its physics and signs as keywords."""
+
+    supported_kwargs = frozenset(
+        {"max_episode_steps", *MOUNTAINCAR_PARAM_NAMES, *MOUNTAINCAR_TRANSFORM_NAMES}
+    )
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        max_episode_steps: int | None = None,
+        action_sign: int = 1,
+        obs_signs: Sequence[int] = (1, 1),
+        **physics: float,
+    ) -> None:
+        params = MountainCarParams(
+            **physics
+        )  # rejects unknown names (TypeError) and bad values as the env does
+        self.action_sign, self.obs_signs = check_mountaincar_signs(action_sign, obs_signs)
+        dynamics = mountain_car_dynamics(
+            params=params, action_sign=self.action_sign, obs_signs=self.obs_signs
+        )
+        NativeEpisodeBatch.__init__(self, dynamics, MOUNTAINCAR_FAMILY_ID, num_envs, max_episode_steps)
+        self._in_place = MountainCarInPlace(self.num_envs, params=params, action_sign=self.action_sign)
+        self.params = params
+
+
 class GymEpisodeBatch:
     """:class:`EpisodeBatch` over n ``gymnasium.make`` envs, for anything without a native batch.
 
@@ -349,10 +384,16 @@ NATIVE_BATCHES: dict[str, NativeBatchClass] = {
     "Acrobot-v1": AcrobotEpisodeBatch,
     ACROBOT_FAMILY_ID: AcrobotFamilyEpisodeBatch,
     "MountainCar-v0": MountainCarEpisodeBatch,
+    MOUNTAINCAR_FAMILY_ID: MountainCarFamilyEpisodeBatch,
 }
 
 
-LOWEST_REWARD: dict[str, float] = {"MountainCar-v0": -1.0, "Acrobot-v1": -1.0, ACROBOT_FAMILY_ID: -1.0}
+LOWEST_REWARD: dict[str, float] = {
+    "MountainCar-v0": -1.0,
+    MOUNTAINCAR_FAMILY_ID: -1.0,
+    "Acrobot-v1": -1.0,
+    ACROBOT_FAMILY_ID: -1.0,
+}
 """Envs whose every step's reward is at least this (so a return is at least this x the step limit)."""
 
 

@@ -2,8 +2,8 @@
 
 One :class:`TaskFamily` per family env: its named members (training, held-out, and extra names
 that ``resolve`` accepts), its privileged descriptor, the probe's per-feature scales, and the
-solve threshold (the env spec's ``reward_threshold``: CartPole 475, Acrobot -100). Nothing in
-``rein2_tiers.transfer`` assumes CartPole beyond this table.
+solve threshold (the env spec's ``reward_threshold``: CartPole 475, Acrobot -100, MountainCar
+-110). Nothing in ``rein2_tiers.transfer`` assumes CartPole beyond this table.
 
 The probe's scales (``probe_scale``) are each feature's typical magnitude on the family's default
 member (``k`` = 5 pushes per direction, averaged over seeds), so the default task's features read
@@ -38,7 +38,15 @@ from rein2_tiers.inner.family import (
     hard_training_members,
     task_descriptor,
 )
-from rein2_tiers.inner.physics import CARTPOLE_PARAM_NAMES
+from rein2_tiers.inner.mountaincar_family import (
+    MOUNTAINCAR_FAMILY_ID,
+    MOUNTAINCAR_TRANSFORM_NAMES,
+    mountaincar_descriptor,
+    mountaincar_heldout_members,
+    mountaincar_signs,
+    mountaincar_training_members,
+)
+from rein2_tiers.inner.physics import CARTPOLE_PARAM_NAMES, MOUNTAINCAR_PARAM_NAMES
 
 Members = Callable[[], dict[str, dict[str, Any]]]
 
@@ -116,7 +124,31 @@ ACROBOT = TaskFamily(
     screen_cut=101,
 )
 
-FAMILIES: dict[str, TaskFamily] = {CARTPOLE.env_id: CARTPOLE, ACROBOT.env_id: ACROBOT}
+# MountainCar-v0's observation change over each probe phase (k = 5; push right then left), magnitudes
+# averaged over reset seeds 0-199 on MountainCarFamily-v0's default member (= MountainCar-v0):
+# (position, velocity) for the first phase, then the second.
+MOUNTAINCAR_PROBE_SCALE = np.array([0.011, 0.0037, 0.014, 0.0067], np.float64)
+
+MOUNTAINCAR = TaskFamily(
+    env_id=MOUNTAINCAR_FAMILY_ID,
+    training=mountaincar_training_members,
+    heldout=mountaincar_heldout_members,
+    descriptor=mountaincar_descriptor,
+    descriptor_size=1 + 2 + len(MOUNTAINCAR_PARAM_NAMES),
+    kwarg_names=frozenset({*MOUNTAINCAR_PARAM_NAMES, *MOUNTAINCAR_TRANSFORM_NAMES, "max_episode_steps"}),
+    probe_scale=MOUNTAINCAR_PROBE_SCALE,
+    signs=mountaincar_signs,
+    # MountainCar pays -1 per step, the goal step included: an episode that reaches the goal at step L
+    # returns -L, one still running after 110 steps returns <= -111 < -110 whatever follows (and one
+    # cut at 111 steps returns -111, below the threshold too).
+    screen_cut=111,
+)
+
+FAMILIES: dict[str, TaskFamily] = {
+    CARTPOLE.env_id: CARTPOLE,
+    ACROBOT.env_id: ACROBOT,
+    MOUNTAINCAR.env_id: MOUNTAINCAR,
+}
 
 
 def bare_id(env_id: str) -> str:
@@ -168,6 +200,7 @@ __all__ = [
     "ACROBOT",
     "CARTPOLE",
     "FAMILIES",
+    "MOUNTAINCAR",
     "TaskFamily",
     "bare_id",
     "check_kwargs",

@@ -1,10 +1,11 @@
 """Numpy classic-control physics that reproduces gymnasium 1.4's single envs.
 
 The physics of CartPole-v1 (with any :class:`CartPoleParams`: the ``CartPoleFamily-v0``
-variants), MountainCar-v0 and, in :mod:`rein2_tiers.inner.acrobot_physics`, Acrobot-v1 (with
-any ``AcrobotParams``) is written once as pure array functions (a :class:`Dynamics`) and shared
-by two front ends: the episode batches of :mod:`rein2_tiers.inner.batch` (what evaluation steps)
-and the gymnasium ``VectorEnv`` s of :mod:`rein2_tiers.inner.vector_env`.
+variants), MountainCar-v0 (with any :class:`MountainCarParams` and signs: ``MountainCarFamily-v0``)
+and, in :mod:`rein2_tiers.inner.acrobot_physics`, Acrobot-v1 (with any ``AcrobotParams``) is
+written once as pure array functions (a :class:`Dynamics`) and shared by two front ends: the
+episode batches of :mod:`rein2_tiers.inner.batch` (what evaluation steps) and the gymnasium
+``VectorEnv`` s of :mod:`rein2_tiers.inner.vector_env`.
 
 The arithmetic copies gymnasium's operation order so trajectories are bit-identical to the
 single envs (checked in ``tests/test_batched_envs.py``). States are kept as ``(state_dim, n)``
@@ -214,6 +215,7 @@ _MC_MAX_SPEED = 0.07
 _MC_GOAL_POSITION = 0.5
 _MC_FORCE = 0.001
 _MC_GRAVITY = 0.0025
+_MC_DEFAULTS = {"force": _MC_FORCE, "gravity": _MC_GRAVITY}
 
 
 def mountain_car_sample_state(rng: np.random.Generator, n: int, low: float, high: float) -> Float64Array:
@@ -221,16 +223,96 @@ def mountain_car_sample_state(rng: np.random.Generator, n: int, low: float, high
     return np.stack((rng.uniform(low=low, high=high, size=n), np.zeros(n)))
 
 
-def mountain_car_step(state: StateArray, actions: IntArray, *, goal_velocity: float = 0) -> StepResult:
-    """``MountainCarEnv.step``: clip velocity, then position, then stop at the wall."""
+@dataclass(frozen=True, slots=True)
+class MountainCarParams:
+    """MountainCar's two physical constants (defaults = MountainCar-v0's), as ``MountainCarEnv`` names them.
+
+    Each must be positive, finite and within a factor :data:`MC_PARAM_FACTOR` of MountainCar-v0's
+    (outside, the car either cannot climb at all or leaves the valley in a step or two); the track,
+    the speed limit and the goal are MountainCar-v0's whatever the constants.
+
+    Attributes:
+        force: The push of actions 0 and 2 (``(action - 1) * force`` per step).
+        gravity: The pull of the slope (``cos(3 * position) * -gravity`` per step).
+    """
+
+    force: float = _MC_FORCE
+    gravity: float = _MC_GRAVITY
+
+    def __post_init__(self) -> None:
+        for name in MOUNTAINCAR_PARAM_NAMES:
+            value = positive_constant(getattr(self, name), f"MountainCar {name}")
+            default = _MC_DEFAULTS[name]
+            if not default / MC_PARAM_FACTOR <= value <= default * MC_PARAM_FACTOR:
+                raise ValueError(
+                    f"MountainCar {name} must lie in [{default / MC_PARAM_FACTOR:g}, "
+                    f"{default * MC_PARAM_FACTOR:g}] (a factor {MC_PARAM_FACTOR:g} of MountainCar-v0's "
+                    f"{default:g}), got {value!r}"
+                )
+            object.__setattr__(self, name, value)
+
+
+MC_PARAM_FACTOR = 10.0
+"""How far (as a factor either way) a MountainCar constant may be from MountainCar-v0's."""
+
+MOUNTAINCAR_PARAM_NAMES: tuple[str, ...] = ("force", "gravity")
+"""The physics keyword arguments of the MountainCar family (fields of :class:`MountainCarParams`)."""
+
+MOUNTAINCAR_V0 = MountainCarParams()
+"""MountainCar-v0's own constants."""
+
+MC_POSITION_MIRROR = -1.0
+"""A flipped position observation is ``MC_POSITION_MIRROR - position``: the mirror image about -0.5."""
+
+
+def mountain_car_step(
+    state: StateArray,
+    actions: IntArray,
+    *,
+    goal_velocity: float = 0,
+    params: MountainCarParams = MOUNTAINCAR_V0,
+    action_sign: int = 1,
+) -> StepResult:
+    """``MountainCarEnv.step``: clip velocity, then position, then stop at the wall.
+
+    ``action_sign=-1`` plays action ``2 - a`` (pushes swapped), as ``MountainCarFamilyEnv`` does.
+    """
     position, velocity = state
-    velocity = velocity + ((actions - 1) * _MC_FORCE + np.cos(3 * position) * (-_MC_GRAVITY))
+    actions = actions if action_sign > 0 else 2 - actions
+    velocity = velocity + ((actions - 1) * params.force + np.cos(3 * position) * (-params.gravity))
     new = np.empty_like(state, dtype=np.float64)
     np.clip(velocity, -_MC_MAX_SPEED, _MC_MAX_SPEED, out=new[1])
     np.clip(position + new[1], _MC_MIN_POSITION, _MC_MAX_POSITION, out=new[0])
     new[1, (new[0] == _MC_MIN_POSITION) & (new[1] < 0)] = 0.0
     terminated = (new[0] >= _MC_GOAL_POSITION) & (new[1] >= goal_velocity)
     return new, np.full(terminated.shape, -1.0), terminated
+
+
+def mountain_car_observe(obs_signs: tuple[int, ...], state: StateArray) -> Float32Array:
+    """``(n, 2)`` float32 observations of ``(2, n)`` states, with the family's flips.
+
+    A flipped velocity is ``-velocity``; a flipped position is ``-1 - position`` (the mirror image
+    about -0.5, the centre of the start range), so the observation stays a position on a track of
+    the same length: ``[-1.6, 0.2]`` instead of ``[-1.2, 0.6]``. Computed in float64, then cast,
+    as ``MountainCarFamilyEnv`` does for its single state.
+    """
+    position, velocity = state
+    if obs_signs[0] < 0:
+        position = MC_POSITION_MIRROR - position
+    if obs_signs[1] < 0:
+        velocity = -velocity
+    return np.stack((position, velocity), axis=1).astype(np.float32)
+
+
+def mountain_car_observation_space(obs_signs: tuple[int, ...] = (1, 1)) -> spaces.Box:
+    """The Box every observation of a member with ``obs_signs`` lies in (MountainCar-v0's when unflipped).
+
+    The flipped bounds are the flipped track ends through the very operations of
+    :func:`mountain_car_observe`, so rounding (monotone) keeps every observation inside.
+    """
+    ends = np.array([[_MC_MIN_POSITION, _MC_MAX_POSITION], [-_MC_MAX_SPEED, _MC_MAX_SPEED]])
+    low, high = mountain_car_observe(obs_signs, ends)
+    return spaces.Box(np.minimum(low, high), np.maximum(low, high), dtype=np.float32)
 
 
 class MountainCarInPlace:
@@ -243,9 +325,18 @@ class MountainCarInPlace:
     terminated flags.
     """
 
-    def __init__(self, n: int, *, goal_velocity: float = 0) -> None:
+    def __init__(
+        self,
+        n: int,
+        *,
+        goal_velocity: float = 0,
+        params: MountainCarParams = MOUNTAINCAR_V0,
+        action_sign: int = 1,
+    ) -> None:
         self.goal_velocity = goal_velocity
-        self._force = (np.arange(3) - 1) * _MC_FORCE  # (action - 1) * force, per action
+        self._gravity = -params.gravity
+        force = (np.arange(3) - 1) * params.force  # (action - 1) * force, per action
+        self._force = force if action_sign > 0 else force[::-1].copy()  # action a plays 2 - a
         self._tmp = np.empty(n)
         self._flag = np.empty(n, dtype=np.bool_)
         self._reward = np.full(n, -1.0)
@@ -257,7 +348,7 @@ class MountainCarInPlace:
         tmp = self._tmp[:m]
         np.multiply(position, 3, out=tmp)
         np.cos(tmp, out=tmp)
-        np.multiply(tmp, -_MC_GRAVITY, out=tmp)
+        np.multiply(tmp, self._gravity, out=tmp)
         np.add(self._force.take(actions), tmp, out=tmp)
         np.add(velocity, tmp, out=velocity)
         _clip(velocity, -_MC_MAX_SPEED, _MC_MAX_SPEED, out=velocity)
@@ -276,15 +367,22 @@ _clip = np.clip if not hasattr(np, "_core") else np._core.umath.clip
 """The ufunc behind ``np.clip`` (same results, without its Python wrapper)."""
 
 
-def mountain_car_dynamics(*, goal_velocity: float = 0) -> Dynamics:
-    """Fresh MountainCar-v0 dynamics (new space objects, so their RNGs are not shared)."""
-    low = np.array([_MC_MIN_POSITION, -_MC_MAX_SPEED], dtype=np.float32)
-    high = np.array([_MC_MAX_POSITION, _MC_MAX_SPEED], dtype=np.float32)
+def mountain_car_dynamics(
+    *,
+    goal_velocity: float = 0,
+    params: MountainCarParams = MOUNTAINCAR_V0,
+    action_sign: int = 1,
+    obs_signs: tuple[int, ...] = (1, 1),
+) -> Dynamics:
+    """Fresh MountainCar-v0 dynamics (new space objects, so their RNGs are not shared), with the
+    family's physics and signs (``MountainCarFamily-v0``; the defaults are MountainCar-v0's)."""
     return Dynamics(
-        observation_space=spaces.Box(low, high, dtype=np.float32),
+        observation_space=mountain_car_observation_space(obs_signs),
         action_space=spaces.Discrete(3),
         reset_bounds=(-0.6, -0.4),
         sample_state=mountain_car_sample_state,
-        step=partial(mountain_car_step, goal_velocity=goal_velocity),
-        observe=_transposed_float32,
+        step=partial(mountain_car_step, goal_velocity=goal_velocity, params=params, action_sign=action_sign),
+        observe=_transposed_float32
+        if all(s > 0 for s in obs_signs)
+        else partial(mountain_car_observe, tuple(obs_signs)),
     )

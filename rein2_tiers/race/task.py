@@ -1,10 +1,10 @@
 """What a race runs on: a plain gymnasium env or one member of a task family, with its threshold.
 
 A task is named like ``--env`` reads it: a gymnasium id (``CartPole-v1``), a named member of a
-family (``mirror``, ``acro-flip-spins``) or a family id with member kwargs. Its solve threshold is
-the env spec's ``reward_threshold`` (a family's is its base env's); its baselines use the RL Zoo
-settings of its ``zoo_env``: the env itself, or the family's base env (``CartPole-v1``,
-``Acrobot-v1``: the physics of the family's default member).
+family (``mirror``, ``acro-flip-spins``, ``mc-flip-both``) or a family id with member kwargs. Its
+solve threshold is the env spec's ``reward_threshold`` (a family's is its base env's); its
+baselines use the RL Zoo settings of its ``zoo_env``: the env itself, or the family's base env
+(``CartPole-v1``, ``Acrobot-v1``, ``MountainCar-v0``: the physics of the family's default member).
 """
 
 from __future__ import annotations
@@ -22,9 +22,14 @@ from rein2_tiers.errors import ConfigError, Rein2Error
 from rein2_tiers.evaluation.greedy import Policy, play
 from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID
+from rein2_tiers.inner.mountaincar_family import MOUNTAINCAR_FAMILY_ID
 from rein2_tiers.transfer.families import FAMILIES, bare_id, check_kwargs, family_of, solve_threshold
 
-BASE_ENV = {CARTPOLE_FAMILY_ID: "CartPole-v1", ACROBOT_FAMILY_ID: "Acrobot-v1"}
+BASE_ENV = {
+    CARTPOLE_FAMILY_ID: "CartPole-v1",
+    ACROBOT_FAMILY_ID: "Acrobot-v1",
+    MOUNTAINCAR_FAMILY_ID: "MountainCar-v0",
+}
 """Family env id -> the env whose RL Zoo settings its baselines use."""
 
 
