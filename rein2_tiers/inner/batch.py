@@ -9,18 +9,24 @@ envs (:class:`GymEpisodeBatch`).
 """
 
 import math
-import operator
 from collections.abc import Sequence
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
 import numpy.typing as npt
 from gymnasium import spaces
-from gymnasium.utils import seeding
 
 from rein2_tiers.inner.acrobot_family import ACROBOT_FAMILY_ID, ACROBOT_TRANSFORM_NAMES, check_acrobot_signs
 from rein2_tiers.inner.acrobot_physics import ACROBOT_PARAM_NAMES, AcrobotParams, acrobot_dynamics
+from rein2_tiers.inner.batch_base import (
+    EpisodeBatch,
+    NativeEpisodeBatch,
+    check_can_step,
+    check_num_envs,
+    check_seeds,
+    resolve_max_episode_steps,
+)
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, TRANSFORM_NAMES, check_signs
 from rein2_tiers.inner.mountaincar_family import (
     MOUNTAINCAR_FAMILY_ID,
@@ -32,7 +38,6 @@ from rein2_tiers.inner.physics import (
     MOUNTAINCAR_PARAM_NAMES,
     BoolArray,
     CartPoleParams,
-    Dynamics,
     Float32Array,
     Float64Array,
     IntArray,
@@ -42,149 +47,6 @@ from rein2_tiers.inner.physics import (
     cartpole_dynamics,
     mountain_car_dynamics,
 )
-
-
-@runtime_checkable
-class EpisodeBatch(Protocol):
-    """n seeded episodes stepped together; finished ones drop out (no autoreset).
-
-    Attributes:
-        num_envs: n, fixed at construction.
-        active: Ascending int64 indices (into ``0..n-1``) of running episodes.
-        observation_space: The single-env observation space.
-        action_space: The single-env action space.
-    """
-
-    num_envs: int
-    active: IntArray
-
-    # Read-only, so implementations may narrow them (e.g. to ``spaces.Discrete``).
-    @property
-    def observation_space(self) -> gym.Space[Any]: ...
-
-    @property
-    def action_space(self) -> gym.Space[Any]: ...
-
-    def reset(self, seeds: Sequence[int]) -> Float32Array:
-        """Start episode i like ``env.reset(seed=seeds[i])``; returns ``(n, obs_dim)``."""
-        ...
-
-    def step(self, actions: npt.ArrayLike) -> tuple[Float32Array, Float64Array, BoolArray]:
-        """Step every active episode, with actions in ``active`` order.
-
-        Returns:
-            Observations of the episodes still active afterwards (new ``active``
-            order), and the rewards and done (terminated or truncated) flags of
-            all episodes that were stepped (old ``active`` order).
-        """
-        ...
-
-    def close(self) -> None:
-        """Release the episodes' resources."""
-        ...
-
-
-def check_num_envs(num_envs: int) -> int:
-    """Reject empty or non-integer batch sizes early, not at the first reset."""
-    num_envs = operator.index(num_envs)
-    if num_envs < 1:
-        raise ValueError(f"num_envs must be positive, got {num_envs}")
-    return num_envs
-
-
-def _check_seeds(seeds: Sequence[int], num_envs: int) -> list[int]:
-    """Plain ints, because gymnasium's seeding rejects numpy integers."""
-    if len(seeds) != num_envs:
-        raise ValueError(f"expected {num_envs} seeds, got {len(seeds)}")
-    return [operator.index(seed) for seed in seeds]
-
-
-def _check_can_step(active: IntArray, actions: np.ndarray) -> None:
-    """Fail loudly rather than silently misalign actions with episodes."""
-    if active.size == 0:
-        raise RuntimeError("no active episodes: call reset() first")
-    if actions.ndim == 0 or len(actions) != active.size:
-        raise ValueError(f"expected {active.size} actions (one per active episode), got {actions.shape}")
-
-
-def _resolve_max_episode_steps(env_id: str, max_episode_steps: int | None) -> int | None:
-    """The episode limit ``gymnasium.make`` would apply (``None`` = unlimited)."""
-    if max_episode_steps is None:
-        return gym.spec(env_id).max_episode_steps
-    if max_episode_steps == -1:
-        return None
-    if not isinstance(max_episode_steps, int) or max_episode_steps <= 0:
-        raise ValueError(f"max_episode_steps must be a positive int or -1, got {max_episode_steps!r}")
-    return max_episode_steps
-
-
-class NativeEpisodeBatch:
-    """:class:`EpisodeBatch` over a :class:`Dynamics`, with state compacted to the active set.
-
-    All episodes start together, so one step counter serves for truncation.
-
-    Attributes:
-        state: ``(state_dim, len(active))`` physics state of the active episodes
-            (the single env's ``unwrapped.state``, column per episode).
-    """
-
-    supported_kwargs: ClassVar[frozenset[str]] = frozenset({"max_episode_steps"})
-
-    def __init__(self, dynamics: Dynamics, env_id: str, num_envs: int, max_episode_steps: int | None) -> None:
-        self.num_envs = check_num_envs(num_envs)
-        self.active: IntArray = np.empty(0, dtype=np.int64)
-        self.observation_space = dynamics.observation_space
-        self.action_space = dynamics.action_space
-        self._dynamics = dynamics
-        self._max_episode_steps = _resolve_max_episode_steps(env_id, max_episode_steps)
-        self.state: StateArray = np.empty((0, 0))
-        self._elapsed_steps = 0
-
-    def reset(self, seeds: Sequence[int]) -> Float32Array:
-        """Each episode gets its own generator, as a single env seeded with its seed."""
-        low, high = self._dynamics.reset_bounds
-        self.state = np.concatenate(
-            [
-                self._dynamics.sample_state(seeding.np_random(seed)[0], 1, low, high)
-                for seed in _check_seeds(seeds, self.num_envs)
-            ],
-            axis=1,
-        )
-        self._elapsed_steps = 0
-        self.active = np.arange(self.num_envs, dtype=np.int64)
-        return self._dynamics.observe(self.state)
-
-    def step(self, actions: npt.ArrayLike) -> tuple[Float32Array, Float64Array, BoolArray]:
-        """Advance the active episodes and drop those that ended."""
-        actions = self._checked_actions(actions)
-        state, reward, done = self._advance(self.state, actions)
-        self._elapsed_steps += 1
-        if self._max_episode_steps is not None and self._elapsed_steps >= self._max_episode_steps:
-            done = np.ones_like(done)
-        if np.count_nonzero(done):  # not .any(): this runs once per step of every episode batch
-            keep = ~done
-            state = state[:, keep]
-            self.active = self.active[keep]
-        self.state = state
-        return self._dynamics.observe(state), reward, done
-
-    def close(self) -> None:
-        """Nothing to release; present for the :class:`EpisodeBatch` protocol."""
-
-    def _advance(self, state: StateArray, actions: IntArray) -> tuple[StateArray, Float64Array, BoolArray]:
-        """The next state of the active episodes (``Dynamics.step``; subclasses may step in place)."""
-        return self._dynamics.step(state, actions)
-
-    def _checked_actions(self, actions: npt.ArrayLike) -> IntArray:
-        """Integer actions in the discrete space, as the single envs require."""
-        actions = np.asarray(actions)
-        _check_can_step(self.active, actions)
-        if actions.ndim != 1 or actions.dtype.kind not in "iu":
-            raise TypeError(f"expected a 1-D integer action array, got {actions.dtype} {actions.shape}")
-        # One comparison for both bounds: a negative action is a huge unsigned one.
-        if np.count_nonzero(actions.astype(np.int64, copy=False).view(np.uint64) >= self.action_space.n):
-            raise ValueError(f"actions must lie in {self.action_space}")
-        return actions
 
 
 class CartPoleEpisodeBatch(NativeEpisodeBatch):
@@ -337,7 +199,7 @@ class GymEpisodeBatch:
 
     def reset(self, seeds: Sequence[int]) -> Float32Array:
         """Reset env i with ``seeds[i]``."""
-        seeds = _check_seeds(seeds, self.num_envs)
+        seeds = check_seeds(seeds, self.num_envs)
         observations = [env.reset(seed=seed)[0] for env, seed in zip(self._envs, seeds, strict=True)]
         self.active = np.arange(self.num_envs, dtype=np.int64)
         return self._stack(observations)
@@ -345,7 +207,7 @@ class GymEpisodeBatch:
     def step(self, actions: npt.ArrayLike) -> tuple[Float32Array, Float64Array, BoolArray]:
         """Step the active envs one by one and drop those that ended."""
         actions = np.asarray(actions)
-        _check_can_step(self.active, actions)
+        check_can_step(self.active, actions)
         results = [
             self._envs[i].step(action.item() if self._discrete else action)
             for i, action in zip(self.active, actions, strict=True)
@@ -402,7 +264,7 @@ def lowest_return(env_id: str, env_kwargs: dict[str, Any]) -> float:
     reward = LOWEST_REWARD.get(env_id)
     if reward is None:
         return -math.inf
-    limit = _resolve_max_episode_steps(env_id, env_kwargs.get("max_episode_steps"))
+    limit = resolve_max_episode_steps(env_id, env_kwargs.get("max_episode_steps"))
     return -math.inf if limit is None else reward * limit
 
 
