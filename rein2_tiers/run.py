@@ -347,7 +347,7 @@ def evaluate_prepared(
     from stable_baselines3.common.monitor import Monitor
 
     from rein2_tiers.prepared import load_agent
-    from rein2_tiers.transfer.families import FAMILIES, bare_id, family_of
+    from rein2_tiers.transfer.families import FAMILIES, bare_id, check_kwargs, family_of
 
     if episodes < 1:
         raise ConfigError("episodes", f"must be at least 1, got {episodes}")
@@ -361,10 +361,7 @@ def evaluate_prepared(
         raise ConfigError("env", f"unknown gymnasium env {env_id!r} ({err})") from None
     kwargs = dict(env_kwargs or {})
     if bare_id(env_id) in FAMILIES:
-        names = family_of(env_id).kwarg_names
-        if set(kwargs) - names:
-            unknown = sorted(set(kwargs) - names)
-            raise ConfigError("env_kwargs", f"{env_id} takes no kwargs {unknown}; it takes {sorted(names)}")
+        check_kwargs(family_of(env_id), kwargs)
     try:  # Monitor: SB3's evaluate_policy wants it for true episode returns
         env = Monitor(gym.make(env_id, **kwargs))
     except (gym.error.Error, ImportError, TypeError, ValueError) as err:

@@ -169,9 +169,7 @@ class MountainCarFamilyEpisodeBatch(MountainCarEpisodeBatch):
         obs_signs: Sequence[int] = (1, 1),
         **physics: float,
     ) -> None:
-        params = MountainCarParams(
-            **physics
-        )  # rejects unknown names (TypeError) and bad values as the env does
+        params = MountainCarParams(**physics)  # unknown names (TypeError) and bad values, as the env
         self.action_sign, self.obs_signs = check_mountaincar_signs(action_sign, obs_signs)
         dynamics = mountain_car_dynamics(
             params=params, action_sign=self.action_sign, obs_signs=self.obs_signs

@@ -193,7 +193,11 @@ def check_kwargs(family: TaskFamily, kwargs: Mapping[str, Any]) -> None:
     """A ``ConfigError`` for kwargs the family's descriptor cannot describe."""
     unknown = set(kwargs) - family.kwarg_names
     if unknown:
-        raise ConfigError("kwargs", f"no descriptor for kwargs {sorted(unknown)}")
+        raise ConfigError(
+            "kwargs",
+            f"{family.env_id} takes no kwargs {sorted(unknown)} (no descriptor for kwargs of those names); "
+            f"it takes {sorted(family.kwarg_names)}",
+        )
 
 
 __all__ = [
