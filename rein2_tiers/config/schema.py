@@ -87,6 +87,17 @@ class LearnerConfig(_Frozen):
         "kwargs.learning_rate)",
     )
 
+    learning_rate_decay_to: float | None = Field(
+        default=None,
+        ge=0,
+        le=1,
+        allow_inf_nan=False,
+        description="meta-learners: the learning rate falls linearly from its value to this fraction "
+        "of it by the run's last meta-step (SB3's LinearSchedule), so late updates settle instead of "
+        "drifting; null = constant. Needs a learning rate set here (kwargs.learning_rate or "
+        "learning_rate_times_k) and one learning meta-learner in the run",
+    )
+
     init_from: str | None = Field(
         default=None,
         description="an SB3 zip (e.g. a finished run's models/<node>.zip) whose network weights this "
@@ -97,6 +108,14 @@ class LearnerConfig(_Frozen):
     def _one_learning_rate(self) -> LearnerConfig:
         if self.learning_rate_times_k is not None and "learning_rate" in self.kwargs:
             raise ValueError("give either learning_rate_times_k or kwargs.learning_rate, not both")
+        rate_here = self.learning_rate_times_k is not None or isinstance(
+            self.kwargs.get("learning_rate"), int | float
+        )
+        if self.learning_rate_decay_to is not None and not rate_here:
+            raise ValueError(
+                "learning_rate_decay_to decays a learning rate given here: set kwargs.learning_rate "
+                "(a number) or learning_rate_times_k"
+            )
         sizes = self.net_arch or []
         hidden = sum(a * b for a, b in itertools.pairwise(sizes))
         if hidden > MAX_HIDDEN_WEIGHTS:
@@ -388,6 +407,20 @@ class RunConfig(_Frozen):
         if odd is not None:
             raise ValueError(f"{name!r} holds U+{ord(odd):04X}: a run name is printable text (one line)")
         return name
+
+    @model_validator(mode="after")
+    def _one_decaying_learner(self) -> RunConfig:
+        """A decay follows SB3's progress through one ``learn()``; factory blocks would restart it."""
+        decaying = [n.id for n in self.hierarchy.nodes if n.learner.learning_rate_decay_to is not None]
+        if leaves := [n.id for n in self.hierarchy.nodes if n.env is not None and n.id in decaying]:
+            raise ValueError(f"learning_rate_decay_to on leaf {leaves[0]!r}: leaves are written, not trained")
+        metas = [n for n in self.hierarchy.nodes if n.env is None]
+        if decaying and len(metas) > 1:
+            raise ValueError(
+                f"learning_rate_decay_to on {decaying[0]!r}: a factory of {len(metas)} meta-learners learns "
+                "in blocks, and each block would restart the decay; use it in a two-tier run"
+            )
+        return self
 
     @model_validator(mode="after")
     def _population(self) -> RunConfig:

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.type_aliases import GymEnv
+from stable_baselines3.common.utils import LinearSchedule
 from torch import nn
 
 from rein2_tiers import registry
@@ -224,6 +225,9 @@ def build_model(
                 f"gives learning_rate {kwargs['learning_rate']:g} for {_action_dims(env)} action "
                 f"dimensions; at most {MAX_LEARNING_RATE:g}",
             )
+    if cfg.learning_rate_decay_to is not None:  # falls linearly over the run's one learn()
+        start = float(kwargs["learning_rate"])
+        kwargs["learning_rate"] = LinearSchedule(start, start * cfg.learning_rate_decay_to, 1.0)
     kwargs.setdefault("verbose", 0)
     try:
         return algo_cls(
