@@ -30,3 +30,15 @@ trials:
       pop_std12_decay0: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1,
                          nodes.meta.learner.kwargs.policy_kwargs.log_std_init: 1.2,
                          nodes.meta.learner.learning_rate_decay_to: 0.0}
+  # after the runs above: A2C's seed 0 was still at -135.3 at 70 000; twice the learning rate, the same decay
+  - config: configs/mountaincar_a2c_dqn_linear_wide_best.yaml
+    seeds: [0, 1, 2]
+    meta_steps: 150000
+    snapshots: [250, 70000, 150000]
+    window: 50
+    window_kind: trailing
+    variants:
+      pop_std12_lr2_decay0: {train.n_envs: 8, nodes.meta.learner.kwargs.n_steps: 1,
+                             nodes.meta.learner.kwargs.policy_kwargs.log_std_init: 1.2,
+                             nodes.meta.learner.learning_rate_times_k: 0.08,
+                             nodes.meta.learner.learning_rate_decay_to: 0.0}

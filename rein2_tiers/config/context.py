@@ -19,9 +19,11 @@ class ContextConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
-    mode: Literal["descriptor", "probe", "probe_sign"] = Field(
+    mode: Literal["descriptor", "probe", "probe_sign", "probe_equivariant"] = Field(
         description="descriptor (privileged: the task's kwargs), probe (a 2 x probe_steps open-loop "
-        "episode on the task, charged), probe_sign (only the signs of the probe's features)"
+        "episode on the task, charged), probe_sign (only the signs of the probe's features), "
+        "probe_equivariant (the probe's magnitudes; the task's signs, read from the same episode, "
+        "multiply the leaf's input weights: CartPole and Acrobot families, a leaf written whole)"
     )
     probe_steps: int = Field(default=5, ge=1, le=100, description="probe: pushes per direction")
     members: list[str | dict[str, Any]] = Field(

@@ -32,6 +32,10 @@ class LeafChild:
     weights: np.ndarray
     subset: EdgeSubset
     reference: ReferenceScores | None = None
+    input_signs: np.ndarray | None = None
+    """Set by a ``probe_equivariant`` context: the task's sign per observation dimension. Each write
+    then multiplies the first layer's input weights by it: the agent written for the unflipped task,
+    seen through the flips. Only for a parent that writes every weight (each write starts afresh)."""
 
     @property
     def env_id(self) -> str | None:
@@ -43,6 +47,15 @@ class LeafChild:
 
     def write(self, values: np.ndarray) -> None:
         self.subset.write(self.weights, values)
+        if self.input_signs is not None:
+            n_in, n_out = self.spec.layers[0]  # torch layout: (out, in) row-major, then the bias
+            self.weights[: n_in * n_out].reshape(n_out, n_in)[:] *= self.input_signs
+
+    def agent(self, values: np.ndarray) -> np.ndarray:
+        """The full weight vector that writing ``values`` gives, the child left as it is."""
+        other = self.copy()
+        other.write(values)
+        return other.weights
 
     def job(self, seeds: Sequence[int] | npt.NDArray[np.integer[Any]]) -> EvalJob:
         return EvalJob(self.env, self.spec, self.weights.copy(), tuple(int(s) for s in seeds), self.node)

@@ -25,9 +25,12 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
+from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.envs.outer_vec import OuterVecEnv
+from rein2_tiers.errors import ConfigError
 from rein2_tiers.evaluation.base import SEED_HIGH
-from rein2_tiers.inner.context import CONTEXT_BOUND, context_size, descriptor, probe
+from rein2_tiers.inner.context import CONTEXT_BOUND, context_size, descriptor, probe, probe_signs
+from rein2_tiers.inner.families import family_of
 
 
 class ContextVecEnv(VecEnvWrapper):
@@ -55,6 +58,21 @@ class ContextVecEnv(VecEnvWrapper):
         self.contexts = np.zeros((self.num_envs, size), np.float32)
         self.pending = np.zeros(self.num_envs, np.int64)  # probe steps not yet charged
         self.rng = np.random.default_rng()
+        self.outer = venv
+        if mode == "probe_equivariant":
+            self._check_equivariant()
+
+    def _check_equivariant(self) -> None:
+        """The signs go into the leaf's first layer at each write: the parent must write it whole."""
+        if family_of(self.env_id).read_signs is None:
+            raise ConfigError("context.mode", f"probe_equivariant: {self.env_id} has no sign reading")
+        leaf = self._leaf(0)
+        if leaf.subset.mode != "absolute" or leaf.subset.size != leaf.spec.n_weights:
+            raise ConfigError(
+                "context.mode",
+                "probe_equivariant multiplies the leaf's input weights by the task's signs at each write, so "
+                "its parent writes every weight in absolute mode (strategy full, outer.action_mode absolute)",
+            )
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
         self.rng = np.random.default_rng(seed)
@@ -64,24 +82,37 @@ class ContextVecEnv(VecEnvWrapper):
         """Task i's context now (a probe runs and its steps wait to be charged)."""
         if self.mode == "descriptor":
             return descriptor(self.tasks[i], self.env_id)
-        features, steps = probe(
-            self.env_id, self.tasks[i], int(self.rng.integers(SEED_HIGH)), self.probe_steps
-        )
+        seed = int(self.rng.integers(SEED_HIGH))
+        if self.mode == "probe_equivariant":
+            features, signs, steps = probe_signs(self.env_id, self.tasks[i], seed, self.probe_steps)
+            self._leaf(i).input_signs = signs
+        else:
+            features, steps = probe(self.env_id, self.tasks[i], seed, self.probe_steps)
         self.pending[i] += steps
         return np.sign(features) if self.mode == "probe_sign" else features
 
+    def _leaf(self, i: int) -> LeafChild:
+        child = self.outer.envs[i].children[0]
+        assert isinstance(child, LeafChild)
+        return child
+
     def get_state(self) -> dict[str, Any]:
         """What a checkpoint needs besides the copies' own states: the probe RNG, contexts, pending steps."""
-        return {
+        state: dict[str, Any] = {
             "rng": self.rng.bit_generator.state,
             "contexts": self.contexts.copy(),
             "pending": self.pending.copy(),
         }
+        if self.mode == "probe_equivariant":
+            state["signs"] = [self._leaf(i).input_signs for i in range(self.num_envs)]
+        return state
 
     def set_state(self, state: Mapping[str, Any]) -> None:
         self.rng.bit_generator.state = state["rng"]
         self.contexts[:] = state["contexts"]
         self.pending[:] = state["pending"]
+        for i, signs in enumerate(state.get("signs", [])):
+            self._leaf(i).input_signs = None if signs is None else np.asarray(signs, np.float32)
 
     def reset(self) -> np.ndarray:
         self.venv.reset()

@@ -184,3 +184,28 @@ def acrobot_descriptor(kwargs: dict[str, Any]) -> np.ndarray:
     physics = AcrobotParams(**{k: v for k, v in kwargs.items() if k in ACROBOT_PARAM_NAMES})
     logs = [np.log(getattr(physics, n) / getattr(ACROBOT_V1, n)) for n in ACROBOT_PARAM_NAMES]
     return np.array([sign, *obs, *logs], dtype=np.float32)
+
+
+def acrobot_probe_signs(obs: np.ndarray, k: int) -> np.ndarray:
+    """A member's effective signs (:func:`acrobot_effective_signs`) read from a probe episode.
+
+    ``obs``: the probe's observations, (2k + 1, 6): the reset one, then k steps of torque +1 and k of
+    torque -1. Each sign comes from a relation the physics cannot change: both links start within
+    0.1 rad of hanging down, so each cosine reads about +1 unflipped; joint 2 turns with the torque in
+    the first phase, and link 1 answers the reversal of the torque in the second phase; a velocity is
+    the rate of its angle, so ``d(sin) = cos * velocity * dt`` fixes its sign relative to the sine's.
+    """
+    cos1, sin1, cos2, sin2, vel1, vel2 = np.asarray(obs, np.float64).T
+    signs = np.ones(6)
+    signs[0], signs[2] = _sign(cos1[0]), _sign(cos2[0])
+    signs[3] = _sign(sin2[k] - sin2[0])
+    signs[1] = _sign((sin1[2 * k] - sin1[k]) - (sin1[k] - sin1[0]))
+    for v, (vel, sin, cos, s, c) in {4: (vel1, sin1, cos1, 1, 0), 5: (vel2, sin2, cos2, 3, 2)}.items():
+        rate = np.diff(sin) * (cos[:-1] + cos[1:]) * (vel[:-1] + vel[1:])  # its sign: sin's * cos's * vel's
+        signs[v] = _sign(rate.sum()) * signs[s] * signs[c]
+    return signs.astype(np.float32)
+
+
+def _sign(x: float) -> float:
+    """+1 or -1 (a probe that did not move reads as unflipped)."""
+    return -1.0 if x < 0 else 1.0

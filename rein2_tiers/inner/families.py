@@ -27,6 +27,7 @@ from rein2_tiers.inner.acrobot_family import (
     acrobot_descriptor,
     acrobot_effective_signs,
     acrobot_heldout_members,
+    acrobot_probe_signs,
     acrobot_training_members,
 )
 from rein2_tiers.inner.acrobot_physics import ACROBOT_PARAM_NAMES
@@ -72,6 +73,9 @@ class TaskFamily:
     """Further named members ``resolve`` accepts (not in the study's held-out/training groups)."""
     signs: Callable[[dict[str, Any]], tuple[int, ...]] | None = None
     """A member's sign pattern for the tables (``None``: the family has no such notion)."""
+    read_signs: Callable[[np.ndarray, int], np.ndarray] | None = None
+    """Reads a member's effective sign per observation dimension from a probe episode's observations
+    ((2k + 1, dims), then k); ``None``: the family's task changes are not pure sign flips."""
     screen_cut: int | None = None
     """Episode steps after which an episode can no longer score >= the threshold, whatever follows
     (``None``: no such bound, e.g. CartPole, whose return grows with length). Screening may stop an
@@ -91,6 +95,17 @@ class TaskFamily:
 # magnitudes: (x, x_dot, theta, theta_dot) for the first phase, then the second.
 CARTPOLE_PROBE_SCALE = np.array([0.045, 0.98, 0.06, 1.5, 0.07, 0.97, 0.1, 1.3], np.float64)
 
+# Pushing right for k steps moves the cart right and tips the pole left on every CartPole physics.
+CARTPOLE_PUSH_SIGNS = np.array([1.0, 1.0, -1.0, -1.0])
+
+
+def cartpole_probe_signs(obs: np.ndarray, k: int) -> np.ndarray:
+    """A member's effective signs (``effective_signs``) from a probe episode: the first phase's change
+    of each observation, against the direction CartPole-v1's changes take."""
+    change = np.asarray(obs, np.float64)[k] - np.asarray(obs, np.float64)[0]
+    return np.where(change * CARTPOLE_PUSH_SIGNS < 0, -1.0, 1.0).astype(np.float32)
+
+
 CARTPOLE = TaskFamily(
     env_id="CartPoleFamily-v0",
     training=hard_training_members,
@@ -101,6 +116,7 @@ CARTPOLE = TaskFamily(
     probe_scale=CARTPOLE_PROBE_SCALE,
     extra=cartpole_variants,
     signs=effective_signs,
+    read_signs=cartpole_probe_signs,
 )
 
 # Acrobot-v1's observation change over each probe phase (k = 5; torque +1 then -1), magnitudes averaged
@@ -119,6 +135,7 @@ ACROBOT = TaskFamily(
     kwarg_names=frozenset({*ACROBOT_PARAM_NAMES, *ACROBOT_TRANSFORM_NAMES, "max_episode_steps"}),
     probe_scale=ACROBOT_PROBE_SCALE,
     signs=acrobot_effective_signs,
+    read_signs=acrobot_probe_signs,
     # Acrobot pays -1 per step and 0 for the goal step: an episode that reaches the goal at step L
     # returns -(L - 1), one still running after 101 steps returns <= -101 < -100 whatever follows.
     screen_cut=101,
