@@ -341,6 +341,16 @@ def test_a_stopped_study_starts_none_of_its_queued_trials(tmp_path: Path) -> Non
             "mountaincar_a2c_dqn_linear_best-bound100_recheck100-s10",
         ),
         (
+            "mc_settle_tune",
+            "mountaincar_ppo_dqn_linear_wide_settle",
+            "mountaincar_ppo_dqn_linear_wide_best-pop_decay0-s0",
+        ),
+        (
+            "mc_settle_tune",
+            "mountaincar_a2c_dqn_linear_wide_settle",
+            "mountaincar_a2c_dqn_linear_wide_best-pop_std12_decay0-s0",
+        ),
+        (
             "table1_cartpole",
             "cartpole_ppo_dqn_linear_wide_best",
             "cartpole_ppo_dqn_linear_best-bound2_recheck100-s10",
