@@ -121,3 +121,16 @@ def test_a_trained_equivariant_top_names_one_agent_per_physics_and_generate_save
         assert np.allclose(first, spins[:18].reshape(3, 6))
     else:
         assert first.shape == (3, 6) and result.solved == (result.score >= -100.0)
+
+
+def test_the_best_linear_rule_reaches_a_solver_on_a_wide_subset_not_on_the_papers_one(tmp_path) -> None:
+    """cross-seed-reach: per-seed least squares solves seed 11's leaf with 20 % of its net, not with 1 %."""
+    import json
+
+    from rein2_tiers.experiments.cross_seed_reach import CrossSeedReachArgs, run_cross_seed_reach
+
+    args = CrossSeedReachArgs(seeds=[11], fractions=[0.01, 0.2], kappas=[0.3], out=tmp_path)
+    run_cross_seed_reach(args)
+    narrow, wide = (json.loads((tmp_path / f"fraction{f}.json").read_text()) for f in ("0.01", "0.2"))
+    assert (narrow["subset_size"], wide["subset_size"]) == (46, 922)
+    assert narrow["scores"]["0.3"]["11"] < 100 and wide["scores"]["0.3"]["11"] == 500.0
