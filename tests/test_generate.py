@@ -22,7 +22,7 @@ TASK = {"force_sign": -1, "length": 0.9}
 
 
 def test_the_bundled_tops_are_small_plain_files() -> None:
-    assert bundled_names() == ["acrobot-family", "cartpole-family"]
+    assert bundled_names() == ["acrobot-equivariant", "acrobot-family", "cartpole-family"]
     files = [f for name in bundled_names() for f in (BUNDLED / name).iterdir()]
     assert sum(f.stat().st_size for f in files) <= 2 * 2**20
     for name in bundled_names():
@@ -188,6 +188,18 @@ def test_the_bundled_acrobot_top_generates_for_its_family(tmp_path: Path) -> Non
     env = Monitor(gym.make("AcrobotFamily-v0", **member))  # evaluate_policy's own episode bookkeeping
     mean, _ = evaluate_policy(model, env, n_eval_episodes=3)
     assert np.isfinite(mean) and model.action_space.n == 3
+
+
+def test_the_bundled_equivariant_top_solves_an_unseen_sign_pattern_zero_shot(tmp_path: Path) -> None:
+    """acro-reversed-cos1-loose: a sign pattern no training member has; the probe's 10 steps only."""
+    from rein2_tiers.inner.acrobot_family import acrobot_heldout_members
+
+    top = read_top("acrobot-equivariant")
+    assert top.cfg.context == "probe_equivariant" and top.record["seed"] == 702
+    member = acrobot_heldout_members()["acro-reversed-cos1-loose"]
+    result = generate("acrobot-equivariant", member, out=tmp_path / "a.zip", seed=3)
+    assert (result.how, result.inner_steps, result.solved) == ("zero-shot", 10, True)
+    assert result.score > -90.0
 
 
 def test_evaluate_scores_a_generated_agent_on_the_member_it_was_made_for(
