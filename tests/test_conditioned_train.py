@@ -64,7 +64,7 @@ def test_rein2_train_trains_a_conditioned_top_in_a_run_directory(tmp_path: Path,
 def test_the_converted_configs_are_run_configs_and_transfer_views() -> None:
     for path in sorted((CONFIGS / "transfer").glob("*.yaml")):
         view = load_transfer(path)
-        assert view.context in ("probe", "descriptor") and len(view.members) >= 11
+        assert view.context in ("probe", "descriptor", "probe_equivariant") and len(view.members) >= 11
         assert all(n.context is None for n in view.run.hierarchy.nodes)  # the template has no context
 
 

@@ -7,18 +7,15 @@ string ``'1e-3'``) is an error that names its path instead of a silent string.
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from rein2_tiers.config.bounds import (  # re-exported: the schema is where callers look
     MAX_ACTION,
     MAX_EPISODE_STEPS,
     MAX_EPISODES,
-    MAX_HIDDEN_WEIGHTS,
-    MAX_LAYER,
     MAX_N_ENVS,
     MAX_STEPS,
     TORCH_THREADS,
@@ -27,6 +24,8 @@ from rein2_tiers.config.bounds import (  # re-exported: the schema is where call
 from rein2_tiers.config.bounds import MAX_ID_LENGTH as MAX_ID_LENGTH
 from rein2_tiers.config.bounds import check_node_id as check_node_id
 from rein2_tiers.config.context import ContextConfig
+from rein2_tiers.config.learner import Frozen as _Frozen
+from rein2_tiers.config.learner import LearnerConfig as LearnerConfig  # re-exported
 
 LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
 """An SB3 logger output format."""
@@ -34,10 +33,6 @@ LogFormat = Literal["stdout", "csv", "tensorboard", "log", "json"]
 
 def _default_log_formats() -> list[LogFormat]:
     return ["csv", "tensorboard"]
-
-
-class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
 
 class EnvConfig(_Frozen):
@@ -67,63 +62,6 @@ class EnvConfig(_Frozen):
                 f"render_mode {kwargs['render_mode']!r}: rein2 evaluates agents without rendering; drop it"
             )
         return kwargs
-
-
-class LearnerConfig(_Frozen):
-    """One node's SB3 algorithm."""
-
-    algo: str = Field(description="registered algorithm: dqn, ppo, a2c, sac, td3, ddpg")
-    policy: str = Field(default="MlpPolicy", description="SB3 policy name")
-    net_arch: list[Annotated[int, Field(ge=1, le=MAX_LAYER)]] | None = Field(
-        default=None, description="hidden layer sizes of the acting network; null = SB3's default"
-    )
-    kwargs: dict[str, Any] = Field(default_factory=dict, description="passed straight to the SB3 constructor")
-    learning_rate_times_k: float | None = Field(
-        default=None,
-        gt=0,
-        allow_inf_nan=False,
-        description="meta-learners: learning rate x k (k = the node's action dimensions); SB3 gets "
-        "learning_rate = this / k, which keeps PPO's per-update change bounded for any k (instead of "
-        "kwargs.learning_rate)",
-    )
-
-    learning_rate_decay_to: float | None = Field(
-        default=None,
-        ge=0,
-        le=1,
-        allow_inf_nan=False,
-        description="meta-learners: the learning rate falls linearly from its value to this fraction "
-        "of it by the run's last meta-step (SB3's LinearSchedule), so late updates settle instead of "
-        "drifting; null = constant. Needs a learning rate set here (kwargs.learning_rate or "
-        "learning_rate_times_k) and one learning meta-learner in the run",
-    )
-
-    init_from: str | None = Field(
-        default=None,
-        description="an SB3 zip (e.g. a finished run's models/<node>.zip) whose network weights this "
-        "node starts from (weights only, nothing unpickled); same algorithm and spaces",
-    )
-
-    @model_validator(mode="after")
-    def _one_learning_rate(self) -> LearnerConfig:
-        if self.learning_rate_times_k is not None and "learning_rate" in self.kwargs:
-            raise ValueError("give either learning_rate_times_k or kwargs.learning_rate, not both")
-        rate_here = self.learning_rate_times_k is not None or isinstance(
-            self.kwargs.get("learning_rate"), int | float
-        )
-        if self.learning_rate_decay_to is not None and not rate_here:
-            raise ValueError(
-                "learning_rate_decay_to decays a learning rate given here: set kwargs.learning_rate "
-                "(a number) or learning_rate_times_k"
-            )
-        sizes = self.net_arch or []
-        hidden = sum(a * b for a, b in itertools.pairwise(sizes))
-        if hidden > MAX_HIDDEN_WEIGHTS:
-            raise ValueError(
-                f"net_arch {sizes} has {hidden:,} weights between its hidden layers "
-                f"({hidden * 4 / 1e9:.1f} GB of float32 per copy); at most {MAX_HIDDEN_WEIGHTS:,}"
-            )
-        return self
 
 
 class ReferenceScores(_Frozen):
