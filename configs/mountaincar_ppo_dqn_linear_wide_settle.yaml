@@ -3,7 +3,7 @@
 # seeds 0-2 (benchmarks/studies/mc_settle_tune.yaml):
 #   learning_rate_decay_to 0   the learning rate falls linearly to 0 by the last meta-step: on fresh seeds the
 #                              wide config's generated agents drifted back after 70 000 meta-steps (two seeds
-#                              fell to -200 after single large-KL updates); seeds 0-2: -108.9 at 70 000,
+#                              fell to -200, one right after a single large-KL update); seeds 0-2: -108.9 at 70 000,
 #                              -107.4 at 150 000
 #   train.n_envs 8, n_steps 1  8 agents scored per SB3 step, in one backend call: the same update (8 samples of
 #                              one policy, the same epochs and minibatch) as n_steps 8 on one env, 2.7x faster

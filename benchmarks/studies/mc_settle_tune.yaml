@@ -1,6 +1,6 @@
 # MountainCar-v0 at the paper's 150 000 meta-steps, tuning seeds 0-2: can the wide-Box configs keep their
 # generated agents near -110 to the end? On fresh seeds 100-109 the PPO wide config's agents drifted back after
-# 70 000 meta-steps (two seeds to -200, after single updates with a large KL) and half the A2C wide runs sat at
+# 70 000 meta-steps (two seeds to -200, one right after a single update with a large KL) and half the A2C runs sat at
 # -200 from the start (docs/record/table1.md). Each variant is fixed before any run:
 #   pop             8 agents scored per SB3 step (train.n_envs 8, n_steps 1): the same update as n_steps 8 on
 #                   one env, 2.7x the meta-steps per second (one backend call for the 8 agents)
