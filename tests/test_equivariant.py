@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rein2_tiers.config import load_config
+from rein2_tiers.config import RunConfig, load_config
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.inner.context import probe, probe_signs
@@ -37,7 +37,7 @@ def _equivariant(mode: str = "probe_equivariant", **outer: object):
     meta = data["hierarchy"]["nodes"][0]
     meta["context"]["mode"] = mode
     meta["outer"].update(outer)
-    return transfer_view(type(load_config("configs/tiny_two_tier.yaml")).model_validate(data))
+    return transfer_view(RunConfig.model_validate(data))
 
 
 def _solver_action(leaf) -> np.ndarray:

@@ -13,6 +13,7 @@ The study function ``cross-seed-reach`` (``benchmarks/studies/transfer_cross_see
 
 from __future__ import annotations
 
+import copy
 import json
 from pathlib import Path
 
@@ -20,7 +21,7 @@ import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
-from rein2_tiers.config import load_config
+from rein2_tiers.config import RunConfig, load_config
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.evaluation.greedy import CONFIRM_EPISODES, CONFIRM_SEEDS
@@ -28,6 +29,8 @@ from rein2_tiers.transfer.build import TransferConfig, leaf_of, score, task_envs
 
 CONTROLLER = (0.05, 0.2, 1.0, 0.5)
 """theta: push right when theta . (x, x_dot, angle, angle_dot) > 0 (a CartPole-v1 solver)."""
+SOLVED = 475.0
+"""CartPole-v1's solve threshold (the controller is CartPole's)."""
 STATE_SCALE = (0.5, 0.5, 0.05, 0.5)
 """The probe states' std per dimension (about a balancing run's spread)."""
 
@@ -67,9 +70,14 @@ def _q_difference(leaf: LeafChild, states: np.ndarray) -> tuple[np.ndarray, np.n
     return q_diff(start).detach().numpy(), jac
 
 
-def fitted_agent(leaf: LeafChild, states: np.ndarray, kappa: float, ridge: float) -> np.ndarray:
-    """The leaf's weights with the clipped least-squares offsets toward ``kappa * theta . s``."""
-    q0, jac = _q_difference(leaf, states)
+def fitted_agent(
+    leaf: LeafChild, fit: tuple[np.ndarray, np.ndarray], states: np.ndarray, kappa: float, ridge: float
+) -> np.ndarray:
+    """The leaf's weights with the clipped least-squares offsets toward ``kappa * theta . s``.
+
+    ``fit``: ``_q_difference(leaf, states)``, computed once per leaf for every ``kappa``.
+    """
+    q0, jac = fit
     target = kappa * states @ np.array(CONTROLLER) - q0
     offsets = np.linalg.solve(jac.T @ jac + ridge * np.eye(jac.shape[1]), jac.T @ target)
     bound = leaf.subset.bound * leaf.subset.max_scale
@@ -88,27 +96,23 @@ def run_cross_seed_reach(args: CrossSeedReachArgs) -> None:
         if path.exists():
             print(path.read_text())
             continue
-        data = json.loads(json.dumps(base))
+        data = copy.deepcopy(base)
         data["hierarchy"]["edges"][0]["strategy"]["fraction"] = fraction
-        cfg = TransferConfig(
-            run=type(load_config(args.config)).model_validate(data), context="zeros", members=[{}]
-        )
-        scores: dict[str, dict[str, float]] = {}
-        for kappa in args.kappas:
-            row: dict[str, float] = {}
-            for seed in args.seeds:
-                leaf = leaf_of(task_envs(cfg, [{}], seed, backend))
-                weights = fitted_agent(leaf, states, kappa, args.ridge)
-                episodes = np.random.default_rng([seed, 0xC5]).integers(*CONFIRM_SEEDS, CONFIRM_EPISODES)
-                row[str(seed)] = score(backend, leaf, weights, episodes)[0]
-            scores[f"{kappa:g}"] = row
-        n = leaf.subset.size
+        cfg = TransferConfig(run=RunConfig.model_validate(data), context="zeros", members=[{}])
+        scores: dict[str, dict[str, float]] = {f"{kappa:g}": {} for kappa in args.kappas}
+        for seed in args.seeds:
+            leaf = leaf_of(task_envs(cfg, [{}], seed, backend))
+            fit = _q_difference(leaf, states)
+            episodes = np.random.default_rng([seed, 0xC5]).integers(*CONFIRM_SEEDS, CONFIRM_EPISODES)
+            for kappa in args.kappas:
+                weights = fitted_agent(leaf, fit, states, kappa, args.ridge)
+                scores[f"{kappa:g}"][str(seed)] = score(backend, leaf, weights, episodes)[0]
         result = {
             "config": str(args.config),
             "fraction": fraction,
-            "subset_size": n,
+            "subset_size": leaf.subset.size,
             "scores": scores,
-            "solved": {k: sum(v >= 475 for v in r.values()) for k, r in scores.items()},
+            "solved": {k: sum(v >= SOLVED for v in r.values()) for k, r in scores.items()},
         }
         path.write_text(json.dumps(result, indent=1))
         print(json.dumps(result))
