@@ -29,6 +29,7 @@ nav:
       - The race: record/race.md
       - The factory: record/factory.md
       - Transfer: record/transfer.md
+      - Transfer, more families: record/families.md
       - Performance: record/performance.md
 validation:
   nav:

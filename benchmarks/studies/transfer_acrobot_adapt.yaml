@@ -4,7 +4,7 @@ description: >
   The probe top with the cheap adaptation (the CartPole study's settings: 200 candidates from its own
   policy, std = 1 x its own, 2 screening episodes, then the repair) on every held-out Acrobot member x
   seeds 10-15, budget 20 000; and the same with an untrained top (the control;
-  docs/record/transfer.md, "The Acrobot family"); then with the exact screening cut. One trial = one
+  docs/record/families.md, "The Acrobot family"); then with the exact screening cut. One trial = one
   member x seed (study function transfer-adapt).
 results: transfer_acrobot_heldout/race_adapt
 run: transfer-adapt

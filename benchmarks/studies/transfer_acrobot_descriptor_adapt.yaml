@@ -5,7 +5,7 @@ description: >
   Acrobot member x seeds 10-15, budget 20 000: zero-shot, then the adaptation with the settings tuned
   for the probe top on seeds 0-2 (200 candidates from its own policy, std 0.5 x its own, 2 screening
   episodes with the exact cut, then the repair), as transfer_acrobot_adapt.yaml's probe_cut_sm0.5
-  variant (docs/record/transfer.md, "The Acrobot family"). The descriptor costs no inner step. One
+  variant (docs/record/families.md, "The Acrobot family"). The descriptor costs no inner step. One
   trial = one member x seed (study function transfer-adapt).
 results: transfer_acrobot_heldout/race_adapt_descriptor
 run: transfer-adapt

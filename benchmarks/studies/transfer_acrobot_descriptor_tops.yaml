@@ -5,7 +5,7 @@ description: >
   (configs/transfer/acrobot_conditioned_descriptor.yaml, the CartPole descriptor top's design, not
   tuned on Acrobot), held-out seeds 10-15, 3 000 meta-steps as the probe tops of
   transfer_acrobot_tops.yaml, each scored zero-shot on every member with leaves of another seed
-  (docs/record/transfer.md, "The Acrobot family"). One trial = one top (study function transfer-tops).
+  (docs/record/families.md, "The Acrobot family"). One trial = one top (study function transfer-tops).
 results: transfer_acrobot_heldout
 run: transfer-tops
 args: {config: configs/transfer/acrobot_conditioned_descriptor.yaml, seeds: ["{seed}"], meta_steps: 3000,

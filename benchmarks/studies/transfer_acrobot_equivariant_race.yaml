@@ -5,7 +5,7 @@ description: >
   x seed, budget 20 000 inner steps on the new task, to a first agent confirmed >= -100 on 100 fresh
   episodes; zero-shot (the probe's 10 steps), then the cheap adaptation with the exact screening cut, the
   Acrobot probe top's best setting (200 candidates, std 0.5 x the policy's, 2 screening episodes, the
-  repair as fallback; docs/record/transfer.md, "The Acrobot family"). One trial = one member x seed
+  repair as fallback; docs/record/families.md, "The Acrobot family"). One trial = one member x seed
   (study function transfer-adapt); it needs that seed's top, from the tops study under the same --results.
   rein2 study run benchmarks/studies/transfer_acrobot_equivariant_race.yaml --results benchmarks/results --workers 2
 results: transfer_acrobot_equivariant/race

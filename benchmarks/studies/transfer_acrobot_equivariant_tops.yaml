@@ -5,7 +5,7 @@ description: >
   probe top whose read signs multiply the leaf's input weights, the top seeing only the probe's magnitudes),
   3 000 meta-steps on the 12 training members as the probe tops of transfer_acrobot_tops.yaml, each scored
   zero-shot on every member with leaves of another seed
-  (docs/record/transfer.md, "The Acrobot family"). Seeds 0-2 look for faults before any fresh run (nothing
+  (docs/record/families.md, "The Acrobot family"). Seeds 0-2 look for faults before any fresh run (nothing
   is tuned); seeds 700-705 were never used before. One trial = one top (study function transfer-tops); its
   zip (<variant>/models/seed<S>.zip) is what the race starts from.
   rein2 study run benchmarks/studies/transfer_acrobot_equivariant_tops.yaml --results benchmarks/results --workers 2

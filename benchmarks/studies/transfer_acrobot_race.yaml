@@ -3,7 +3,7 @@ name: transfer_acrobot_race
 description: >
   The race on new Acrobot tasks: every held-out member x seeds 10-15, budget 20 000 inner steps on the
   new task, to a first agent confirmed >= -100 on 100 fresh episodes: the probe top of that seed, the
-  untrained top, two-tier REIN-2 from scratch (docs/record/transfer.md, "The Acrobot family"). One
+  untrained top, two-tier REIN-2 from scratch (docs/record/families.md, "The Acrobot family"). One
   trial = one seed's 8 members (study function transfer-race); it needs transfer_acrobot_tops.yaml's
   top of that seed.
 results: transfer_acrobot_heldout/race

@@ -3,7 +3,7 @@ name: transfer_acrobot_tops
 description: >
   The conditioned probe top on the Acrobot family (AcrobotFamily-v0, 12 training
   members), held-out seeds 10-15 (3 000 meta-steps), each scored zero-shot on every member with
-  leaves of another seed (docs/record/transfer.md, "The Acrobot family"). One trial = one top
+  leaves of another seed (docs/record/families.md, "The Acrobot family"). One trial = one top
   (study function transfer-tops); its zip (probe/models/seed<S>.zip) is what the race starts from.
 results: transfer_acrobot_heldout
 run: transfer-tops

@@ -2,7 +2,7 @@ kind: transfer
 name: transfer_acrobot_tune
 description: >
   Tuning the Acrobot conditioned probe top (seeds 0-2 only; 3 000 meta-steps), each scored zero-shot
-  on every member with leaves of another seed (docs/record/transfer.md, "The Acrobot family"). Seed 0
+  on every member with leaves of another seed (docs/record/families.md, "The Acrobot family"). Seed 0
   is committed; seeds 1-2 were stopped for time. One trial = one top (study function transfer-tops).
 results: transfer_acrobot_tune
 run: transfer-tops

@@ -4,7 +4,7 @@ description: >
   The race on new CartPole tasks for the tops of transfer_cartpole_equivariant_tops.yaml: every held-out
   member of the hard family x seed, budget 20 000 inner steps on the new task, to a first agent confirmed
   >= 475 on 100 fresh episodes; zero-shot (the probe's 10 steps), then the CartPole probe top's adaptation
-  (200 candidates, std 1 x the policy's, 2 screening episodes, the repair as fallback; docs/record/transfer.md).
+  (200 candidates, std 1 x the policy's, 2 screening episodes, the repair as fallback; docs/record/families.md).
   One trial = one member x seed (study function transfer-adapt); it needs that seed's top, from the tops
   study under the same --results.
   rein2 study run benchmarks/studies/transfer_cartpole_equivariant_race.yaml --results benchmarks/results --workers 2

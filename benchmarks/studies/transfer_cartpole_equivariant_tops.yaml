@@ -4,7 +4,7 @@ description: >
   The equivariant probe top on the hard CartPole family (configs/transfer/factory_conditioned_equivariant.yaml:
   the probe top whose read signs multiply the leaf's input weights), 2 750 meta-steps on the 11 training
   members as the probe tops of transfer_heldout_tops.yaml, each scored zero-shot on every member with leaves
-  of another seed (docs/record/transfer.md). Fresh seeds 700-705 (never used before; nothing is tuned).
+  of another seed (docs/record/families.md). Fresh seeds 700-705 (never used before; nothing is tuned).
   One trial = one top (study function transfer-tops), about a minute of one core.
   rein2 study run benchmarks/studies/transfer_cartpole_equivariant_tops.yaml --results benchmarks/results --workers 2
 results: transfer_cartpole_equivariant

@@ -3,7 +3,7 @@ name: transfer_mountaincar_tops
 description: >
   The probe top on the MountainCar family (configs/transfer/mountaincar_conditioned_probe.yaml), trained on
   the 11 training members, each top scored zero-shot on every member with leaves of another seed
-  (docs/record/transfer.md, "The MountainCar family"). Fresh seeds 700-705 (never used before;
+  (docs/record/families.md, "The MountainCar family"). Fresh seeds 700-705 (never used before;
   the length, 3 000 meta-steps, was chosen on seeds 0-2 in transfer_mountaincar_tune.yaml). One trial = one top (study function transfer-tops),
   15-60 s of one core.
   rein2 study run benchmarks/studies/transfer_mountaincar_tops.yaml --results benchmarks/results --workers 2

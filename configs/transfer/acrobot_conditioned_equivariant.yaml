@@ -1,4 +1,4 @@
-# The Acrobot probe top made equivariant to the family's sign flips (docs/record/transfer.md, "The Acrobot
+# The Acrobot probe top made equivariant to the family's sign flips (docs/record/families.md, "The Acrobot
 # family"): configs/transfer/acrobot_conditioned_probe.yaml with one change, context.mode probe_equivariant.
 # The same probe episode (torque +1 for 5 steps, then -1 for 5: 10 inner steps, charged) is read twice: the
 # family's sign reader (rein2_tiers.inner.acrobot_family.acrobot_probe_signs) names the task's effective sign

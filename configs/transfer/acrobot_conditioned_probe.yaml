@@ -1,5 +1,5 @@
 # A top conditioned on the task, no descriptor, on the Acrobot family
-# (docs/record/transfer.md, "The Acrobot family").
+# (docs/record/families.md, "The Acrobot family").
 # The two-tier template of configs/acrobot_ppo_dqn_linear_best.yaml (its PPO meta-learner: trial 34's
 # settings, target_kl 0.05) made seed-independent as the CartPole conditioned tops are: the top writes every
 # weight of a linear Q-net (net_arch [], strategy full: 6 x 3 + 3 = 21 weights) in action_mode absolute, so

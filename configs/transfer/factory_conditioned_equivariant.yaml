@@ -1,4 +1,4 @@
-# The CartPole probe top made equivariant to the hard family's sign flips (docs/record/transfer.md): the top
+# The CartPole probe top made equivariant to the hard family's sign flips (docs/record/families.md): the top
 # of configs/transfer/factory_conditioned_probe.yaml with one change, context.mode probe_equivariant. The
 # probe episode (5 pushes right, 5 left: 10 inner steps, charged) is read twice: the first phase's change of
 # each observation against CartPole-v1's direction (rein2_tiers.inner.families.cartpole_probe_signs) names

@@ -1,4 +1,4 @@
-# A top conditioned on the task through the probe only, on the MountainCar family (docs/record/transfer.md,
+# A top conditioned on the task through the probe only, on the MountainCar family (docs/record/families.md,
 # "The MountainCar family"): the MountainCar descriptor config with the probe context (5 pushes right, then 5
 # left: 10 inner steps, charged; 4 features), a linear top (as the CartPole and Acrobot probe tops), and the
 # single-task MountainCar lesson of a wide action Box with inputs scaled by their bounds (action_bound 100,

@@ -138,7 +138,7 @@ def acrobot_training_members() -> dict[str, dict[str, Any]]:
     Each is Acrobot-v1 with at most ONE change of sign (the torque reversed, or one observation
     dimension flipped) and physics inside :data:`ACROBOT_TRAINING_RANGE`. The swing-up policies
     differ: the default member's solver never reaches the goal (-500) on "acro-reversed" and
-    "acro-flip-spin2" (``docs/record/transfer.md``, "The Acrobot family").
+    "acro-flip-spin2" (``docs/record/families.md``, "The Acrobot family").
     """
     return copy_members(_TRAINING)
 
