@@ -146,7 +146,7 @@ def test_ctrl_c_then_the_same_command_continues_the_search(tmp_path: Path, unint
     while proc.poll() is None and time.time() < deadline:
         if log.is_file() and len(log.read_text().splitlines()) >= 11:
             break
-        time.sleep(0.05)
+        time.sleep(0.01)  # a tiny point runs in a few hundred ms: look often
     assert proc.poll() is None, f"the search ended before {trial} passed its meta-step-8 checkpoint"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
