@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import signal
 import socket
 import subprocess
@@ -154,6 +155,9 @@ def test_a_killed_worker_node_costs_only_the_work_since_the_checkpoint(tmp_path:
     runs = results / "cluster" / "runs"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     env.update(RAY_USAGE_STATS_ENABLED="0", RAY_health_check_period_ms="500")
+    # Ray >= 2.61 authenticates every cluster by a token the nodes and the driver share; set one
+    # explicitly (older Ray ignores both), so no node looks for ~/.ray/auth_token
+    env.update(RAY_AUTH_MODE="token", RAY_AUTH_TOKEN=secrets.token_hex(32))
     gcs, client, *ports = _cluster_ports()
     procs: list[subprocess.Popen[bytes]] = []
     driver = None
