@@ -42,6 +42,7 @@ _TABLES: dict[str, dict[str, Any]] = {
         "transfer-race": "rein2_tiers.experiments.new_task:run_new_task_study",
         "cross-seed": "rein2_tiers.experiments.cross_seed:run_cross_seed",
         "cross-seed-reach": "rein2_tiers.experiments.cross_seed_reach:run_cross_seed_reach",
+        "cross-seed-writer": "rein2_tiers.experiments.cross_seed_writer:run_cross_seed_writer",
         "one-agent": "rein2_tiers.experiments.one_agent:run_one_agent",
         "transfer-paired": "rein2_tiers.experiments.paired:run_paired",
         "transfer-report": "rein2_tiers.experiments.report:run_report",

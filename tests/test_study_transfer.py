@@ -167,7 +167,7 @@ def test_the_cross_seed_study_checks_its_arguments(tmp_path: Path) -> None:
 def test_the_bundled_transfer_studies_see_their_committed_results_as_finished(tmp_path: Path) -> None:
     """Their committed outputs (each record's outputs.jsonl) count as finished in any results folder."""
     bundled = sorted(p for p in STUDIES.glob("transfer_*.yaml") if is_transfer(p))
-    assert len(bundled) == 24
+    assert len(bundled) == 26
     for path in bundled:
         states = [state for _, state, _ in api.study_status(path, tmp_path)]
         assert states and "changed" not in states, path
@@ -227,3 +227,15 @@ def test_the_acrobot_tops_report_builds_without_a_descriptor_top_in_its_race(
     api.report_study(STUDIES / "transfer_acrobot_tops.yaml", record)
     printed = capsys.readouterr().out
     assert "probe_top: pre-training" in printed and "descriptor_top: pre-training" not in printed
+
+
+def test_the_cross_seed_writer_function_from_its_study(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(ROOT)
+    args = {"meta_steps": 8, "test_seeds": [800, 801]}
+    path = _tiny(tmp_path, "transfer_cross_seed_writer", args, {"fraction": [0.05], "top_seed": [0]})
+    assert _run(path, tmp_path) == {"0.05-0": "ok"}
+    result = json.loads((tmp_path / "cross_seed_writer" / "fraction0.05_top0.json").read_text())
+    assert result["meta_steps"] == 8 and result["train_seeds"] == [0, 1, 2] and len(result["rows"]) == 2
+    assert [row["transplant_from"] for row in result["rows"]] == [801, 800]
