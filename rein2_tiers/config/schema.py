@@ -245,9 +245,9 @@ class EvaluationConfig(_Frozen):
         default=0,
         ge=0,
         le=MAX_EPISODES,
-        description="rein2 race only: fresh episodes, charged to REIN-2, that a screened hit must each "
-        "reach the threshold on before it is handed to the referee; the first one below stops it. "
-        "0: every screened hit is handed over",
+        description="rein2 race only: once the referee has turned a hand-over down, fresh episodes, "
+        "charged to REIN-2, whose mean a screened hit must bring to the threshold before it is handed "
+        "over. 0: every screened hit is handed over",
     )
     screen_max_steps: int | None = Field(
         default=None,
