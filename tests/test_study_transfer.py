@@ -167,7 +167,7 @@ def test_the_cross_seed_study_checks_its_arguments(tmp_path: Path) -> None:
 def test_the_bundled_transfer_studies_see_their_committed_results_as_finished(tmp_path: Path) -> None:
     """Their committed outputs (each record's outputs.jsonl) count as finished in any results folder."""
     bundled = sorted(p for p in STUDIES.glob("transfer_*.yaml") if is_transfer(p))
-    assert len(bundled) == 26
+    assert len(bundled) == 27
     for path in bundled:
         states = [state for _, state, _ in api.study_status(path, tmp_path)]
         assert states and "changed" not in states, path

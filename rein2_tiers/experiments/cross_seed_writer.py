@@ -34,6 +34,8 @@ from rein2_tiers.transfer.writer import WriterSettings, write_behaviour, written
 
 SOLVED = 475.0
 """CartPole-v1's solve threshold."""
+PERFECT = 500.0
+"""CartPole-v1's most: every one of the 100 episodes balanced to the time limit."""
 
 
 class CrossSeedWriterArgs(BaseModel):
@@ -151,6 +153,7 @@ def run_cross_seed_writer(args: CrossSeedWriterArgs) -> None:
         "behaviour": [round(float(x), 6) for x in action],
         "rows": rows,
         "solved": sum(r["score"] >= SOLVED for r in rows),
+        "perfect": sum(r["score"] >= PERFECT for r in rows),
         "transplant_solved": sum(r["transplant"] >= SOLVED for r in rows),
         "offset_norm": [round(float(np.linalg.norm(f)), 4) for f in full],
         "pairwise_offset_distance": {"min": float(distance.min()), "median": float(np.median(distance))},
@@ -158,5 +161,10 @@ def run_cross_seed_writer(args: CrossSeedWriterArgs) -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(result, indent=1))
     print(
-        json.dumps({k: result[k] for k in ("solved", "transplant_solved", "train_inner_steps", "behaviour")})
+        json.dumps(
+            {
+                k: result[k]
+                for k in ("solved", "perfect", "transplant_solved", "train_inner_steps", "behaviour")
+            }
+        )
     )
