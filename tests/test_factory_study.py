@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -61,3 +62,17 @@ def test_task_names_carry_physics() -> None:
 def test_mean_within_a_step_budget() -> None:
     steps = np.array([10.0, 20.0, 30.0])
     assert factory_study.mean_within(steps, np.array([1.0, 2.0, 9.0]), 20) == 1.5
+
+
+def test_the_factory_report_pairs_the_learning_top_with_the_frozen_one(tmp_path: Path) -> None:
+    """From the committed factory_cartpole table alone: learning minus frozen, paired by seed and task."""
+    dst = tmp_path / "factory_cartpole"
+    dst.mkdir()
+    shutil.copy(ROOT / "benchmarks/results/factory_cartpole/trials.csv", dst)
+    study = ROOT / "benchmarks/studies/factory_cartpole.yaml"
+    assert rein2(["study", "report", str(study), "--results", str(tmp_path)]) == 0
+    report = (dst / "factory_report.md").read_text()
+    assert (
+        "| factory/learning_top - factory/frozen_top | 18 | -7.8 ± 33.8 | -7.2 ± 7.4 | -0.9 ± 27.6 | 3/6 |"
+        in report
+    )

@@ -109,6 +109,63 @@ def _seeds(rows: list[dict[str, Any]]) -> str:
     return text if len(rows) == len(seeds) else f"{text} ({len(rows)} leaves)"
 
 
+def _difference(a: Sequence[float | None], b: Sequence[float | None]) -> str:
+    """Mean of the paired differences with its standard error (pairs where both exist)."""
+    d = np.array([x - y for x, y in zip(a, b, strict=True) if x is not None and y is not None])
+    if d.size < 2:
+        return "-"
+    return f"{d.mean():+.1f} ± {d.std(ddof=1) / np.sqrt(d.size):.1f}"
+
+
+def _paired_lines(records: list[dict[str, Any]], budgets: dict[str, float]) -> list[str]:
+    """Each entry's first variant against each other one, paired by seed and task (their differences)."""
+    conditions = list(dict.fromkeys(r["condition"] for r in records))
+    groups: dict[str, list[str]] = {}
+    for cond in conditions:
+        if "/" in cond:
+            groups.setdefault(cond.split("/")[0], []).append(cond)
+    lines: list[str] = []
+    for members in groups.values():
+        first = members[0]
+        for other in members[1:]:
+            mine = {(r["seed"], r["task"]): r for r in records if r["condition"] == first}
+            theirs = {(r["seed"], r["task"]): r for r in records if r["condition"] == other}
+            keys = sorted(set(mine) & set(theirs))
+            if len(keys) < 2:
+                continue
+            a, b = [mine[k] for k in keys], [theirs[k] for k in keys]
+            seeds = sorted({k[0] for k in keys})
+            per_seed = [
+                np.mean(
+                    [
+                        x["last_quarter"] - y["last_quarter"]
+                        for x, y in zip(a, b, strict=True)
+                        if x["seed"] == s
+                    ]
+                )
+                for s in seeds
+            ]
+            within_b = [_within(y, budgets[y["task"]]) for y in b]
+            if not lines:
+                lines += [
+                    "",
+                    "Paired by seed and task: the first condition minus the other (mean ± standard error "
+                    "over the pairs); seeds ahead: seeds whose mean last-quarter difference over their "
+                    "tasks is > 0.",
+                    "",
+                    "| first - other | pairs | last quarter | @ S | prepared | seeds ahead |",
+                    "|---|---|---|---|---|---|",
+                ]
+            lines.append(
+                f"| {first} - {other} | {len(keys)} | "
+                f"{_difference([x['last_quarter'] for x in a], [y['last_quarter'] for y in b])} | "
+                f"{_difference([_within(x, budgets[x['task']]) for x in a], within_b)} | "
+                f"{_difference([x['prepared'] for x in a], [y['prepared'] for y in b])} | "
+                f"{sum(d > 0 for d in per_seed)}/{len(seeds)} |"
+            )
+    return lines
+
+
 def make_factory_report(records: list[dict[str, Any]], title: str) -> str:
     lines = [f"# Factory study {title}", ""]
     if not records:
@@ -163,6 +220,7 @@ def make_factory_report(records: list[dict[str, Any]], title: str) -> str:
             f"| {cond} | {_fmt([r['last_quarter'] for r in rows])} | {_fmt(within)} | "
             f"{_fmt([r['prepared'] for r in rows])} | {sum(bool(r['solved']) for r in rows)}/{len(rows)} |"
         )
+    lines += _paired_lines(records, budgets)
     lines += ["", "Meta-learners: mean reward over the first / last 50 meta-steps (mean over seeds).", ""]
     lines += ["| condition | node | reward start | reward end |", "|---|---|---|---|"]
     for cond in conditions:
