@@ -97,3 +97,9 @@ def test_an_acrobot_member_is_refereed_at_its_threshold_on_its_physics(tmp_path:
 def test_drppo_needs_a_member_and_a_model(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert rein2(["race", "--contestants", "drppo_zero", "--dr-model", str(tmp_path / "none.zip")]) == 2
     assert "no DR-PPO model at" in capsys.readouterr().err
+    assert rein2(["race", "--contestants", "drppo_zero", "--env", "CartPole-v1", "--out", str(tmp_path)]) == 2
+    assert "drppo contestants race on family members; 'CartPole-v1' is not one" in capsys.readouterr().err
+    argv = ["race", "--contestants", "drppo_zero", "--env", "mc-flip-both", "--out", str(tmp_path)]
+    assert rein2(argv) == 2
+    assert "no default DR-PPO model for MountainCarFamily-v0" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # nothing written

@@ -33,6 +33,11 @@ def dr_model_path(task: Task, seed: int, dr_model: Path | None = None) -> Path:
     from a folder, training seed ``seed % 3``'s model."""
     folder = dr_model if dr_model is not None else DR_MODELS.get(bare_id(task.env_id))
     if folder is None:
+        if task.member or bare_id(task.env_id) in BASE_ENV:
+            raise Rein2Error(
+                f"no default DR-PPO model for {bare_id(task.env_id)} (defaults: {', '.join(DR_MODELS)}); "
+                "give one with --dr-model (rein2_tiers.race.dr.train_drppo trains it)"
+            )
         raise Rein2Error(f"drppo contestants race on family members; {task.name!r} is not one")
     path = folder if folder.suffix == ".zip" else folder / f"drppo_seed{seed % 3}.zip"
     if not path.is_file():
