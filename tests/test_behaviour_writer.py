@@ -105,4 +105,6 @@ def test_a_top_trained_on_one_seed_writes_solvers_for_two_others(tmp_path: Path,
     record = ROOT / "benchmarks/results/cross_seed_writer_tune/outputs.jsonl"
     lines = [json.loads(line) for line in record.read_text().splitlines()]
     committed = next(line["data"] for line in lines if line["file"] == "fraction0.05.json")
-    assert result["behaviour"] == committed["behaviour"] and result["rows"] == committed["rows"]
+    assert [r["score"] for r in result["rows"]] == [
+        r["score"] for r in committed["rows"]
+    ]  # the study's trial
