@@ -284,3 +284,28 @@ def test_a_tiny_race_on_a_heldout_member(tmp_path: Path) -> None:
     assert result["env_id"] == MOUNTAINCAR_FAMILY_ID and result["member"] == "mc-flip-both"
     assert result["threshold"] == -110.0 and result["kwargs"] == HELDOUT["mc-flip-both"]
     assert result["env_steps_used"] >= 2000 or result["confirmed_env_steps"] is not None
+
+
+def test_the_two_missed_members_probe_like_single_flips_from_farthest_away() -> None:
+    """docs/record/families.md: each held-out member has a training member's probe signs; the two the
+    probe top misses lie farthest (seeds 700-705, mean |feature difference|)."""
+    from rein2_tiers.inner.context import probe
+    from rein2_tiers.inner.mountaincar_family import mountaincar_heldout_members, mountaincar_training_members
+
+    env, seeds = "MountainCarFamily-v0", range(700, 706)
+    training, heldout = mountaincar_training_members(), mountaincar_heldout_members()
+    features = {
+        n: np.array([probe(env, kw, s, 5)[0] for s in seeds]) for n, kw in {**training, **heldout}.items()
+    }
+    nearest = {}
+    for name in heldout:
+        distance = {t: float(np.abs(features[name] - features[t]).mean()) for t in training}
+        closest = min(distance, key=distance.__getitem__)
+        assert np.array_equal(
+            np.sign(features[name][:, :2]), np.sign(features[closest][:, :2])
+        )  # the pushes right
+        nearest[name] = (closest, round(distance[closest], 3))
+    assert nearest["mc-flip-both"] == ("mc-reversed", 0.792)
+    assert nearest["mc-reversed-flip-velocity"] == ("mc-flip-position", 0.792)
+    solved = [d for n, (_, d) in nearest.items() if n not in ("mc-flip-both", "mc-reversed-flip-velocity")]
+    assert min(solved) == 0.201 and max(solved) == 0.676

@@ -4,8 +4,9 @@
 # single-task MountainCar lesson of a wide action Box with inputs scaled by their bounds (action_bound 100,
 # scale_by_obs_bounds; docs/record/table1.md). Seeds 0-2 (benchmarks/studies/transfer_mountaincar_tops.yaml):
 # 5/7 held-out members solved zero-shot on each seed at 3 000 meta-steps, the same at 12 000.
-# No probe_equivariant here: the position flip is a mirror about -0.5, which a 10-step probe from the start
-# range (itself symmetric about -0.5) cannot tell apart from the unflipped task.
+# No probe_equivariant here: flipping both observations moves the car as reversing the action does (the
+# position flip is a mirror about -0.5), so signs read from the probe's directions cannot tell those apart,
+# though the two tasks need different agents (docs/record/families.md, "The MountainCar family").
 name: mountaincar_conditioned_probe
 seed: 0
 hierarchy:
