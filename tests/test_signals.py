@@ -230,7 +230,8 @@ def test_a_stopped_study_lets_go_of_its_trial_within_seconds(tmp_path: Path) -> 
     deadline, logs = time.monotonic() + 300, []
     while not logs and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.1)
-        logs = [p for p in (tmp_path / "results").rglob("progress.csv") if "meta_steps" in p.parts]
+        # a glob of the one path, not rglob: the run renames its checkpoint folders while this looks
+        logs = list((tmp_path / "results").glob("s/runs/*/meta_steps/progress.csv"))
     run = logs[0].parents[1]
     time.sleep(1.0)
     worker = int((run / ".lock").read_text())
