@@ -31,15 +31,6 @@ def _leaf(seed: int, fraction: float = 0.05, **outer: object):
     return leaf_of(task_envs(cfg, [{}], seed, backend)), backend
 
 
-def _greedy_right(leaf, weights: np.ndarray, states: np.ndarray) -> np.ndarray:
-    x, pos = states, 0
-    for n, (i, o) in enumerate(leaf.spec.layers):
-        x = x @ weights[pos : pos + i * o].reshape(o, i).T + weights[pos + i * o : pos + i * o + o]
-        pos += i * o + o
-        x = np.maximum(x, 0) if n < len(leaf.spec.layers) - 1 else x
-    return x[:, 1] > x[:, 0]
-
-
 def test_the_written_leaf_follows_the_rule_within_the_bound_and_solves_cartpole() -> None:
     leaf, backend = _leaf(1)
     settings = WriterSettings()
@@ -50,10 +41,9 @@ def test_the_written_leaf_follows_the_rule_within_the_bound_and_solves_cartpole(
     changed = np.flatnonzero(weights != leaf.weights)
     assert set(changed) <= set(leaf.subset.indices)  # only the leaf's own subset moves
     states = probe_states(settings)
-    agree = _greedy_right(leaf, weights.astype(np.float64), states) == (states @ np.array(CONTROLLER) > 0)
-    untouched = _greedy_right(leaf, leaf.weights.astype(np.float64), states) == (
-        states @ np.array(CONTROLLER) > 0
-    )
+    rule = states @ np.array(CONTROLLER) > 0
+    agree = (leaf.spec.act(weights, states) == 1) == rule
+    untouched = (leaf.spec.act(leaf.weights, states) == 1) == rule
     assert agree.mean() > 0.95 > untouched.mean()
     assert score(backend, leaf, weights, range(5))[0] == 500.0
     backend.close()

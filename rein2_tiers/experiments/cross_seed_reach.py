@@ -13,7 +13,6 @@ The study function ``cross-seed-reach`` (``benchmarks/studies/transfer_cross_see
 
 from __future__ import annotations
 
-import copy
 import json
 from pathlib import Path
 
@@ -21,11 +20,11 @@ import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
-from rein2_tiers.config import RunConfig, load_config
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.evaluation.greedy import CONFIRM_EPISODES, CONFIRM_SEEDS
-from rein2_tiers.transfer.build import TransferConfig, leaf_of, score, task_envs
+from rein2_tiers.transfer.build import score, seed_leaves
+from rein2_tiers.transfer.writer import q_values
 
 CONTROLLER = (0.05, 0.2, 1.0, 0.5)
 """theta: push right when theta . (x, x_dot, angle, angle_dot) > 0 (a CartPole-v1 solver)."""
@@ -56,13 +55,7 @@ def _q_difference(leaf: LeafChild, states: np.ndarray) -> tuple[np.ndarray, np.n
     obs = torch.as_tensor(states)
 
     def q_diff(sub: torch.Tensor) -> torch.Tensor:
-        full = flat.clone()
-        full[idx] = sub
-        x, pos = obs, 0
-        for n, (i, o) in enumerate(leaf.spec.layers):
-            x = x @ full[pos : pos + i * o].reshape(o, i).T + full[pos + i * o : pos + i * o + o]
-            pos += i * o + o
-            x = torch.relu(x) if n < len(leaf.spec.layers) - 1 else x
+        x = q_values(leaf.spec, flat.index_put((idx,), sub), obs)
         return x[:, 1] - x[:, 0]
 
     start = flat[idx].clone()
@@ -87,7 +80,6 @@ def fitted_agent(
 def run_cross_seed_reach(args: CrossSeedReachArgs) -> None:
     """One JSON per fraction under ``out``: each kappa's 100-episode score per leaf seed."""
     torch.set_num_threads(1)
-    base = load_config(args.config).model_dump()
     states = np.random.default_rng(0).standard_normal((args.probe_states, 4)) * np.array(STATE_SCALE)
     backend = make_backend("vector")
     args.out.mkdir(parents=True, exist_ok=True)
@@ -96,12 +88,9 @@ def run_cross_seed_reach(args: CrossSeedReachArgs) -> None:
         if path.exists():
             print(path.read_text())
             continue
-        data = copy.deepcopy(base)
-        data["hierarchy"]["edges"][0]["strategy"]["fraction"] = fraction
-        cfg = TransferConfig(run=RunConfig.model_validate(data), context="zeros", members=[{}])
+        leaves = seed_leaves(args.config, args.seeds, backend, fraction)
         scores: dict[str, dict[str, float]] = {f"{kappa:g}": {} for kappa in args.kappas}
-        for seed in args.seeds:
-            leaf = leaf_of(task_envs(cfg, [{}], seed, backend))
+        for seed, leaf in zip(args.seeds, leaves, strict=True):
             fit = _q_difference(leaf, states)
             episodes = np.random.default_rng([seed, 0xC5]).integers(*CONFIRM_SEEDS, CONFIRM_EPISODES)
             for kappa in args.kappas:
@@ -110,7 +99,7 @@ def run_cross_seed_reach(args: CrossSeedReachArgs) -> None:
         result = {
             "config": str(args.config),
             "fraction": fraction,
-            "subset_size": leaf.subset.size,
+            "subset_size": leaves[0].subset.size,
             "scores": scores,
             "solved": {k: sum(v >= SOLVED for v in r.values()) for k, r in scores.items()},
         }

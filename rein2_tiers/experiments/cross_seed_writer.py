@@ -13,7 +13,6 @@ The study function ``cross-seed-writer`` (``benchmarks/studies/transfer_cross_se
 
 from __future__ import annotations
 
-import copy
 import json
 from pathlib import Path
 from typing import Any
@@ -23,13 +22,13 @@ import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
-from rein2_tiers.config import RunConfig, load_config
+from rein2_tiers.config import load_config
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.evaluation.base import Backend
 from rein2_tiers.evaluation.greedy import CONFIRM_EPISODES, CONFIRM_SEEDS
 from rein2_tiers.learners.sb3 import build_model
-from rein2_tiers.transfer.build import TransferConfig, leaf_of, score, task_envs
+from rein2_tiers.transfer.build import score, seed_leaves
 from rein2_tiers.transfer.writer import WriterSettings, write_behaviour, written_agent
 
 SOLVED = 475.0
@@ -95,17 +94,9 @@ def behaviour_of(action: np.ndarray, writer: WriterSettings) -> tuple[list[float
     return list(a[:-1] / np.asarray(writer.state_scale)), float(a[-1])
 
 
-def _leaves(args: CrossSeedWriterArgs, seeds: list[int], backend: Backend) -> list[LeafChild]:
-    data = copy.deepcopy(load_config(args.config).model_dump())
-    if args.fraction is not None:
-        data["hierarchy"]["edges"][0]["strategy"]["fraction"] = args.fraction
-    cfg = TransferConfig(run=RunConfig.model_validate(data), context="zeros", members=[{}])
-    return [leaf_of(task_envs(cfg, [{}], seed, backend)) for seed in seeds]
-
-
 def _trained_behaviour(args: CrossSeedWriterArgs, backend: Backend) -> tuple[np.ndarray, int]:
     """The top's deterministic behaviour after ``meta_steps`` and the inner steps its training cost."""
-    env = BehaviourEnv(_leaves(args, args.train_seeds, backend), backend, args)
+    env = BehaviourEnv(seed_leaves(args.config, args.train_seeds, backend, args.fraction), backend, args)
     meta = next(n for n in load_config(args.config).hierarchy.nodes if n.env is None)
     model = build_model(meta.learner, env, args.top_seed, path="cross-seed-writer")
     if args.meta_steps:
@@ -127,7 +118,7 @@ def run_cross_seed_writer(args: CrossSeedWriterArgs) -> None:
     else:
         action, train_steps = _trained_behaviour(args, backend)
     theta, bias = behaviour_of(action, args.writer)
-    leaves = _leaves(args, args.test_seeds, backend)
+    leaves = seed_leaves(args.config, args.test_seeds, backend, args.fraction)
     offsets = [write_behaviour(leaf, theta, bias, args.writer) for leaf in leaves]
     rows = []
     for i, (seed, leaf) in enumerate(zip(args.test_seeds, leaves, strict=True)):

@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.errors import ConfigError
+from rein2_tiers.learners.forward import MLPSpec
 
 
 class WriterSettings(BaseModel):
@@ -40,12 +41,13 @@ def probe_states(settings: WriterSettings) -> np.ndarray:
     return np.random.default_rng(0).standard_normal((settings.probe_states, scale.size)) * scale
 
 
-def _q_values(leaf: LeafChild, weights: torch.Tensor, states: torch.Tensor) -> torch.Tensor:
+def q_values(spec: MLPSpec, weights: torch.Tensor, states: torch.Tensor) -> torch.Tensor:
+    """A relu Q-network's outputs at ``states`` for a flat ``weights`` tensor, differentiable in it."""
     x, pos = states, 0
-    for n, (i, o) in enumerate(leaf.spec.layers):
+    for n, (i, o) in enumerate(spec.layers):
         x = x @ weights[pos : pos + i * o].reshape(o, i).T + weights[pos + i * o : pos + i * o + o]
         pos += i * o + o
-        x = torch.relu(x) if n < len(leaf.spec.layers) - 1 else x
+        x = torch.relu(x) if n < len(spec.layers) - 1 else x
     return x
 
 
@@ -87,7 +89,7 @@ def write_behaviour(
     optimiser = torch.optim.Adam([action], lr=settings.learning_rate)
     for _ in range(settings.iterations):
         weights = initial.index_put((idx,), initial[idx] + scale * action.clamp(-bound, bound))
-        q = _q_values(leaf, weights, states)
+        q = q_values(leaf.spec, weights, states)
         loss = torch.nn.functional.binary_cross_entropy_with_logits(
             settings.temperature * (q[:, 1] - q[:, 0]), labels
         )
@@ -103,4 +105,4 @@ def written_agent(leaf: LeafChild, action: np.ndarray) -> np.ndarray:
     return leaf.agent(values.astype(np.float32))
 
 
-__all__ = ["WriterSettings", "probe_states", "write_behaviour", "written_agent"]
+__all__ = ["WriterSettings", "probe_states", "q_values", "write_behaviour", "written_agent"]
