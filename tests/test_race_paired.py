@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from rein2_tiers.cli import main as rein2
 from rein2_tiers.race.paired import compare, paired
@@ -58,3 +59,46 @@ def test_paired_names_a_contestant_of_the_race(tmp_path: Path, capsys: pytest.Ca
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--paired 'ars': not a contestant" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_from_results_reprints_a_committed_race_and_pools_seed_sets(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """``--from-results`` races nothing: from one seed set's committed results.csv it prints the very
+    paired lines of that race's report; given two sets it pools their seeds."""
+    folder = ROOT / "benchmarks" / "results"
+    first = folder / "race_norecheck_cartpole_300"
+    report = [line for line in (first / "report.md").read_text().splitlines() if " / ars = " in line]
+    assert len(report) == 2
+    assert rein2(["race", "--from-results", str(first / "results.csv"), "--paired", "ars"]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert [line for line in printed if " / ars = " in line] == report
+    both = [str(folder / f"race_norecheck_cartpole_{s}" / "results.csv") for s in (300, 400)]
+    assert rein2(["race", "--from-results", *both, "--paired", "ars"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if " / ars = " in line]
+    assert len(lines) == 2 and all(", 40 seeds, paired p = " in line for line in lines)
+
+
+def test_from_results_reads_back_what_a_race_wrote(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["race", "--contestants", "a2c", "ppo", "--seeds", "1", "--budget", "500", "--every", "250"]
+    assert rein2([*argv, "--out", str(tmp_path)]) == 0
+    raced = capsys.readouterr().out.split("\n\n")[1]  # the table, after the per-run lines
+    assert rein2(["race", "--from-results", str(tmp_path / "results.csv")]) == 0
+    assert capsys.readouterr().out.strip() == raced.strip()
+
+
+def test_from_results_refuses_a_seed_twice_a_missing_file_and_a_stranger(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    csv_path = str(ROOT / "benchmarks" / "results" / "race_norecheck_cartpole_300" / "results.csv")
+    assert rein2(["race", "--from-results", csv_path, csv_path]) == 2
+    assert "CartPole-v1 rein2_a2c_race_norecheck seed 300 is in" in capsys.readouterr().err
+    assert rein2(["race", "--from-results", str(tmp_path / "none.csv")]) == 2
+    assert "none.csv: cannot read it" in capsys.readouterr().err
+    (tmp_path / "other.csv").write_text("a,b\n1,2\n")
+    assert rein2(["race", "--from-results", str(tmp_path / "other.csv")]) == 2
+    assert "other.csv: not a race's results.csv" in capsys.readouterr().err
+    assert rein2(["race", "--from-results", csv_path, "--paired", "ppo"]) == 2
+    assert "--paired 'ppo': no such contestant" in capsys.readouterr().err

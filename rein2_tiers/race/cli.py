@@ -34,6 +34,14 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--dr-model", default=None, help="drppo_*: a PPO zip, or a folder of drppo_seed<k>.zip")
     p.add_argument("--verbose", action="store_true", help="every checkpoint's score on stderr")
     p.add_argument(
+        "--from-results",
+        nargs="+",
+        default=None,
+        metavar="CSV",
+        help="race nothing: read these results.csv files (seed sets of earlier races, pooled) and print "
+        "their table and the --paired lines",
+    )
+    p.add_argument(
         "--paired", default=None, metavar="REF",
         help="after the race, every other contestant against REF over the same seeds: ratio of medians, "
         "its 95%% bootstrap interval and a paired permutation test (confirmed and all-in steps)",
@@ -60,6 +68,8 @@ def main(args: argparse.Namespace) -> int:
     from rein2_tiers.race.api import RaceArgs, run_race
     from rein2_tiers.race.table import table
 
+    if args.from_results:
+        return pooled(args)
     fields = {k: v for k, v in vars(args).items() if k in RaceArgs.model_fields and v is not None}
     names = [c.split("=", 1)[0] if "=" in c else c for c in args.contestants]
     if args.paired is not None and args.paired not in names:
@@ -80,4 +90,26 @@ def main(args: argparse.Namespace) -> int:
             print(comparison.line())
     if race_args.out is not None:
         print(f"\nwrote {race_args.out / 'results.csv'}")
+    return 0
+
+
+def pooled(args: argparse.Namespace) -> int:
+    """``--from-results``: the table and paired lines of earlier races' results, nothing run."""
+    from pathlib import Path
+
+    from rein2_tiers.race.paired import paired
+    from rein2_tiers.race.run import read_csv
+    from rein2_tiers.race.table import table
+
+    results = read_csv([Path(p) for p in args.from_results])
+    if not results:
+        raise Rein2Error(f"--from-results: no rows in {', '.join(args.from_results)}")
+    print(table(results))
+    if args.paired is not None:
+        if args.paired not in {r["algo"] for r in results}:
+            files = ", ".join(args.from_results)
+            raise Rein2Error(f"--paired {args.paired!r}: no such contestant in {files}")
+        print()
+        for comparison in paired(results, args.paired):
+            print(comparison.line())
     return 0

@@ -20,6 +20,7 @@ from typing import Any
 
 import torch
 
+from rein2_tiers.errors import Rein2Error
 from rein2_tiers.race.cmaes import SETTINGS, cmaes_run
 from rein2_tiers.race.contestants import Contestant
 from rein2_tiers.race.dr import dr_model_path
@@ -172,6 +173,49 @@ def summary_line(r: dict[str, Any]) -> str:
         f"{r['env']} {r['algo']} seed {r['seed']}: confirmed {r['confirmed_env_steps']}, charged "
         f"{r['confirmed_charged_steps']}, {r['env_steps_used']} steps, {r['wall_seconds']} s"
     )
+
+
+INT_COLUMNS = frozenset(
+    ("seed", "budget", "every", "confirmed_env_steps", "confirmed_charged_steps", "all_in_env_steps",
+     "first_hit_env_steps", "env_steps_used", "check_steps", "confirm_steps")
+)  # fmt: skip
+FLOAT_COLUMNS = frozenset(("threshold", "final_score_10", "wall_seconds"))
+
+
+def read_csv(paths: Sequence[Path]) -> list[dict[str, Any]]:
+    """The rows of one or more ``results.csv`` files, typed as :func:`race` returns them (an empty cell is
+    ``None``): several seed sets pooled. A (task, contestant, seed) in two files is an error, not a
+    double count."""
+    rows: list[dict[str, Any]] = []
+    seen: dict[tuple[str, str, int], Path] = {}
+    for path in paths:
+        try:
+            with open(path, newline="") as f:
+                raw = list(csv.DictReader(f))
+        except OSError as err:
+            raise Rein2Error(f"{path}: cannot read it ({err.strerror or err})") from None
+        missing = sorted(set(CSV_COLUMNS) - set(raw[0] if raw else ()))
+        if missing:
+            raise Rein2Error(f"{path}: not a race's results.csv (no {', '.join(missing)})")
+        for r in raw:
+            try:
+                row = {k: _typed(k, r[k]) for k in CSV_COLUMNS}
+            except ValueError as err:
+                raise Rein2Error(f"{path}: a bad number in {r['algo']} seed {r['seed']} ({err})") from None
+            key = (row["env"], row["algo"], row["seed"])
+            if key in seen:
+                raise Rein2Error(f"{path}: {key[0]} {key[1]} seed {key[2]} is in {seen[key]} too")
+            seen[key] = path
+            rows.append(row)
+    return rows
+
+
+def _typed(column: str, text: str) -> Any:
+    if column in INT_COLUMNS:
+        return None if text == "" else int(text)
+    if column in FLOAT_COLUMNS:
+        return None if text == "" else float(text)
+    return text
 
 
 def write_csv(path: Path, results: Sequence[dict[str, Any]]) -> Path:
