@@ -44,6 +44,8 @@ _TABLES: dict[str, dict[str, Any]] = {
         "cross-seed-reach": "rein2_tiers.experiments.cross_seed_reach:run_cross_seed_reach",
         "cross-seed-writer": "rein2_tiers.experiments.cross_seed_writer:run_cross_seed_writer",
         "one-agent": "rein2_tiers.experiments.one_agent:run_one_agent",
+        "three-tier-families": "rein2_tiers.experiments.three_tier:run_three_tier",
+        "three-tier-report": "rein2_tiers.experiments.three_tier:run_three_tier_report",
         "transfer-paired": "rein2_tiers.experiments.paired:run_paired",
         "transfer-report": "rein2_tiers.experiments.report:run_report",
     },

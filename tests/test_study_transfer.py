@@ -15,7 +15,7 @@ from rein2_tiers.cli import main as rein2
 from rein2_tiers.errors import ConfigError
 from rein2_tiers.study import api
 from rein2_tiers.study.outputs import restore_missing
-from rein2_tiers.study.transfer import is_transfer
+from rein2_tiers.study.transfer import build_function_trials, is_transfer, load_transfer_study
 
 STUDIES = ROOT / "benchmarks" / "studies"
 STUDY = """\
@@ -167,7 +167,7 @@ def test_the_cross_seed_study_checks_its_arguments(tmp_path: Path) -> None:
 def test_the_bundled_transfer_studies_see_their_committed_results_as_finished(tmp_path: Path) -> None:
     """Their committed outputs (each record's outputs.jsonl) count as finished in any results folder."""
     bundled = sorted(p for p in STUDIES.glob("transfer_*.yaml") if is_transfer(p))
-    assert len(bundled) == 27
+    assert len(bundled) == 29
     for path in bundled:
         states = [state for _, state, _ in api.study_status(path, tmp_path)]
         assert states and "changed" not in states, path
@@ -239,3 +239,13 @@ def test_the_cross_seed_writer_function_from_its_study(
     result = json.loads((tmp_path / "cross_seed_writer" / "fraction0.05_top0.json").read_text())
     assert result["meta_steps"] == 8 and result["train_seeds"] == [0, 1, 2] and len(result["rows"]) == 2
     assert [row["transplant_from"] for row in result["rows"]] == [801, 800]
+
+
+def test_relative_paths_inside_lists_and_nested_args_are_the_checkout_s(tmp_path: Path) -> None:
+    """The three-tier study names its middles' configs in a list of nested entries: each is resolved
+    against the checkout, not the cwd, as a top-level path is."""
+    study = load_transfer_study(STUDIES / "transfer_three_tier_tune.yaml")
+    (first, *_) = build_function_trials(study, tmp_path / "out", ROOT)
+    configs = [m.config for m in first.args.middles]  # type: ignore[attr-defined]
+    assert configs and all(c.is_absolute() and c.is_file() for c in configs)
+    assert all(str(m.tops).startswith(str(tmp_path)) for m in first.args.middles)  # type: ignore[attr-defined]

@@ -116,8 +116,22 @@ def checked_args(call: Call, values: dict[str, Any], root: Path, where: str) -> 
     except ValidationError as err:
         first = err.errors()[0]
         raise ConfigError(f"{where}.{_loc(first['loc'])}", first["msg"]) from None
-    paths = {k: root / v for k, v in args if isinstance(v, Path) and not v.is_absolute()}
-    return args.model_copy(update=paths) if paths else args
+    rooted = _rooted(args, root)
+    assert isinstance(rooted, BaseModel)
+    return rooted
+
+
+def _rooted(value: Any, root: Path) -> Any:
+    """``value`` with every relative path in it (in lists and nested models too) made ``root``'s."""
+    if isinstance(value, Path):
+        return value if value.is_absolute() else root / value
+    if isinstance(value, list):
+        return [_rooted(v, root) for v in value]
+    if isinstance(value, BaseModel):
+        update = {k: _rooted(v, root) for k, v in value}
+        changed = {k: v for k, v in update.items() if v is not getattr(value, k)}
+        return value.model_copy(update=changed) if changed else value
+    return value
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,42 @@
+kind: transfer
+name: transfer_three_tier_tune
+description: >
+  A third tier over the family tops (study function three-tier-families, docs/record/factory.md,
+  "Three tiers over the task families"): a PPO top whose action is one offset per output of each family's
+  two-tier conditioned top (the middles: the CartPole and Acrobot equivariant tops, the MountainCar probe
+  top), added to that middle's output bias in units of its policy std; rewarded with the mean over families
+  of the training members' normalised scores (3 episodes each). Then every held-out member races
+  (budget 20 000, each family's own adaptation setting) under the middle alone and under the middle with
+  the top's offsets. Tuning, seeds 0-2: the offsets' scale (0.5 or 1 std) and the top's exploration (std
+  e^-1 or 1), 256 top meta-steps. It needs the middles of seeds 0-2 under the same --results (the tops studies
+  transfer_cartpole_equivariant_tops.yaml, transfer_acrobot_equivariant_tops.yaml and
+  transfer_mountaincar_tune.yaml). One trial = one seed, 2-10 min of one core.
+  rein2 study run benchmarks/studies/transfer_three_tier_tune.yaml --results benchmarks/results --workers 2
+results: transfer_three_tier_tune
+run: three-tier-families
+args:
+  middles:
+    - {config: configs/transfer/factory_conditioned_equivariant.yaml,
+       tops: "{results}/../transfer_cartpole_equivariant/equivariant",
+       adapt: {candidates: 200, sigma_mult: 1.0, screen_episodes: 2, fallback: true}}
+    - {config: configs/transfer/acrobot_conditioned_equivariant.yaml,
+       tops: "{results}/../transfer_acrobot_equivariant/equivariant",
+       adapt: {candidates: 200, sigma_mult: 0.5, screen_episodes: 2, fallback: true, cut: true}}
+    - {config: configs/transfer/mountaincar_conditioned_probe.yaml,
+       tops: "{results}/../transfer_mountaincar_tune/probe",
+       adapt: {candidates: 200, sigma_mult: 0.5, screen_episodes: 2, fallback: true, cut: true}}
+  seed: "{seed}"
+  top_steps: "{steps}"
+  scale: "{scale}"
+  log_std: "{log_std}"
+  variant: "{variant}"
+  out: "{results}"
+variants:
+  scale0.5_256: {steps: 256, scale: 0.5, log_std: -1.0}
+  scale1_256: {steps: 256, scale: 1.0, log_std: -1.0}
+  loud_256: {steps: 256, scale: 1.0, log_std: 0.0}
+axes:
+  seed: [0, 1, 2]
+outputs: ["{variant}/seed{seed}.json"]
+fields: {two tiers: within.two_tier, three tiers: within.three_tier, top's inner steps: top_inner_steps}
+report: {run: three-tier-report, args: {root: "{results}", variants: [scale0.5_256, scale1_256, loud_256]}}
