@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -27,6 +26,7 @@ from rein2_tiers.envs.children import LeafChild
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.evaluation.base import Backend
 from rein2_tiers.evaluation.greedy import CONFIRM_EPISODES, CONFIRM_SEEDS
+from rein2_tiers.experiments.one_step import NOTHING, OneStepEnv
 from rein2_tiers.learners.sb3 import build_model
 from rein2_tiers.transfer.build import score, seed_leaves
 from rein2_tiers.transfer.writer import WriterSettings, write_behaviour, written_agent
@@ -59,23 +59,16 @@ class CrossSeedWriterArgs(BaseModel):
     out: Path = Path("rein2_results/cross_seed_writer")
 
 
-class BehaviourEnv(gym.Env[np.ndarray, np.ndarray]):
+class BehaviourEnv(OneStepEnv):
     """One-step episodes: the action is a behaviour, written into the next training leaf and scored."""
 
     def __init__(self, leaves: list[LeafChild], backend: Backend, args: CrossSeedWriterArgs) -> None:
         self.leaves, self.backend, self.args = leaves, backend, args
         n_in = leaves[0].spec.layers[0][0]
-        self.observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n_in + 1,), np.float32)
         self.writes = 0
         self.inner_steps = 0
         self.episode_rng = np.random.default_rng([args.top_seed, 0xB7])
-
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict]:
-        super().reset(seed=seed)
-        return np.zeros(1, np.float32), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         leaf = self.leaves[self.writes % len(self.leaves)]
@@ -85,7 +78,7 @@ class BehaviourEnv(gym.Env[np.ndarray, np.ndarray]):
         seeds = self.episode_rng.integers(0, 2**31 - 1, self.args.episodes)
         mean, steps = score(self.backend, leaf, written_agent(leaf, offsets), seeds)
         self.inner_steps += steps
-        return np.zeros(1, np.float32), float(mean), True, False, {"inner_steps": steps}
+        return NOTHING.copy(), float(mean), True, False, {"inner_steps": steps}
 
 
 def behaviour_of(action: np.ndarray, writer: WriterSettings) -> tuple[list[float], float]:
@@ -101,7 +94,7 @@ def _trained_behaviour(args: CrossSeedWriterArgs, backend: Backend) -> tuple[np.
     model = build_model(meta.learner, env, args.top_seed, path="cross-seed-writer")
     if args.meta_steps:
         model.learn(args.meta_steps)
-    action, _ = model.predict(np.zeros(1, np.float32), deterministic=True)
+    action, _ = model.predict(NOTHING, deterministic=True)
     return np.asarray(action, np.float64), env.inner_steps
 
 

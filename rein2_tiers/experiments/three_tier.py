@@ -33,6 +33,7 @@ from rein2_tiers.config.references import normalize
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
 from rein2_tiers.evaluation.base import Backend
+from rein2_tiers.experiments.one_step import NOTHING, OneStepEnv
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import (
     conditioned_env,
@@ -126,13 +127,12 @@ class _Family:
         return self.model
 
 
-class _TopEnv(gym.Env[np.ndarray, np.ndarray]):
+class _TopEnv(OneStepEnv):
     """One top step = one write of every middle: a one-step episode, the reward its families' mean."""
 
     def __init__(self, families: list[_Family], args: ThreeTierArgs, backend: Backend) -> None:
         self.families, self.args, self.backend = families, args, backend
         size = sum(f.size for f in families)
-        self.observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.action_space = gym.spaces.Box(-5.0, 5.0, (size,), np.float32)
         self.rng = np.random.default_rng([args.seed, 0x3713])
         self.steps, self.rewards = 0, []  # type: ignore[var-annotated]
@@ -144,12 +144,6 @@ class _TopEnv(gym.Env[np.ndarray, np.ndarray]):
             start += f.size
         return out
 
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict]:
-        super().reset(seed=seed)
-        return np.zeros(1, np.float32), {}
-
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         values = []
         for f, offset in zip(self.families, self.offsets(action), strict=True):
@@ -158,7 +152,7 @@ class _TopEnv(gym.Env[np.ndarray, np.ndarray]):
             self.steps += used
         reward = float(np.mean(values))
         self.rewards.append(reward)
-        return np.zeros(1, np.float32), reward, True, False, {"families": values}
+        return NOTHING.copy(), reward, True, False, {"families": values}
 
 
 def _race(
@@ -188,7 +182,7 @@ def run_three_tier(args: ThreeTierArgs) -> None:
     )  # fmt: skip
     if args.top_steps:
         top.learn(total_timesteps=args.top_steps)
-    action, _ = top.predict(np.zeros((1, 1), np.float32), deterministic=True)
+    action, _ = top.predict(NOTHING[None], deterministic=True)
     offsets = env.offsets(np.asarray(action[0]))
     result: dict[str, Any] = {
         "seed": args.seed,
