@@ -67,7 +67,9 @@ def test_an_untrained_top_changes_nothing_and_a_trained_one_is_charged(middles: 
     run_three_tier_report(ThreeTierReportArgs(root=tmp_path, variants=["untrained", "trained"]))
     report = (tmp_path / "three_tier_report.md").read_text()
     assert "## untrained" in report and "## trained" in report and report.count("| 3 | ") == 2
-    assert "Three minus two, per seed: +0.00 pairs [+0.00, +0.00]" in report  # untrained: nothing moved
+    untrained_part = report.split("## trained")[0]  # untrained: nothing moved
+    assert "Three minus two, per seed: +0.00 pairs [+0.00, +0.00]" in untrained_part
+    assert "three tiers faster on 0 pairs, slower on 0" in untrained_part
 
 
 def test_a_missing_middle_is_named(tmp_path: Path) -> None:

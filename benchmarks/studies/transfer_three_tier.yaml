@@ -7,10 +7,12 @@ description: >
   top), added to that middle's output bias in units of its policy std; rewarded with the mean over families
   of the training members' normalised scores (3 episodes each). Then every held-out member races
   (budget 20 000, each family's own adaptation setting) under the middle alone and under the middle with
-  the top's offsets. Tuning, seeds 0-2: the offsets' scale (0.5 or 1 std) and the top's exploration (std
-  e^-1 or 1), 256 top meta-steps. It needs the middles of seeds 0-2 under the same --results (the tops studies
-  transfer_cartpole_equivariant_tops.yaml, transfer_acrobot_equivariant_tops.yaml and
-  transfer_mountaincar_tune.yaml). One trial = one seed, 2-10 min of one core.
+  the top's offsets, paired. Fresh seeds 700-705 with the setting chosen on seeds 0-2
+  (transfer_three_tier_tune.yaml: the loud top, std 1 and offsets of 1 std, tied with the quietest at 64 of
+  69 pairs and chosen as the one whose offsets move most; the tie rule was set before these seeds ran).
+  It needs the middles of seeds 700-705 under the same --results (transfer_cartpole_equivariant_tops.yaml,
+  transfer_acrobot_equivariant_tops.yaml, transfer_mountaincar_tops.yaml). One trial = one seed, 3-5 min
+  of one core.
   rein2 study run benchmarks/studies/transfer_three_tier.yaml --results benchmarks/results --workers 2
 results: transfer_three_tier
 run: three-tier-families
@@ -32,11 +34,9 @@ args:
   variant: "{variant}"
   out: "{results}"
 variants:
-  scale0.5_256: {steps: 256, scale: 0.5, log_std: -1.0}
-  scale1_256: {steps: 256, scale: 1.0, log_std: -1.0}
   loud_256: {steps: 256, scale: 1.0, log_std: 0.0}
 axes:
   seed: [700, 701, 702, 703, 704, 705]
 outputs: ["{variant}/seed{seed}.json"]
-fields: {two tiers: within.two_tier, three tiers: within.three_tier, top's inner steps: top_inner_steps}
-report: {run: three-tier-report, args: {root: "{results}", variants: [scale0.5_256, scale1_256, loud_256]}}
+fields: {MountainCar two: within.two_tier.MountainCarFamily-v0, MountainCar three: within.three_tier.MountainCarFamily-v0, top's inner steps: top_inner_steps}
+report: {run: three-tier-report, args: {root: "{results}", variants: [loud_256]}}

@@ -38,5 +38,5 @@ variants:
 axes:
   seed: [0, 1, 2]
 outputs: ["{variant}/seed{seed}.json"]
-fields: {two tiers: within.two_tier, three tiers: within.three_tier, top's inner steps: top_inner_steps}
+fields: {MountainCar two: within.two_tier.MountainCarFamily-v0, MountainCar three: within.three_tier.MountainCarFamily-v0, top's inner steps: top_inner_steps}
 report: {run: three-tier-report, args: {root: "{results}", variants: [scale0.5_256, scale1_256, loud_256]}}

@@ -262,6 +262,7 @@ def variant_lines(folder: Path) -> list[str]:
         lines.append(
             f"| {r['seed']} | {cells} | {two_all[-1]} / {three_all[-1]} | {r['top_inner_steps']:,} |"
         )
+    faster, slower = _faster_slower(runs)
     members = sum(len(runs[0]["families"][n]["two_tier"]) for n in names)
     mean, low, high = paired_difference(np.array(two_all), np.array(three_all))
     middles = {n: int(np.mean([r["families"][n]["middle_inner_steps"] for r in runs])) for n in names}
@@ -273,11 +274,27 @@ def variant_lines(folder: Path) -> list[str]:
         f"{members * len(runs)} pairs ({len(runs)} seeds x {members} held-out members).",
         f"- Three minus two, per seed: {mean:+.2f} pairs [{low:+.2f}, {high:+.2f}] "
         "(95 % bootstrap over seeds).",
+        f"- Inner steps to a solver (unsolved = the budget): three tiers faster on {faster} pairs, "
+        f"slower on {slower}, the same on the rest.",
         "- Pre-training inner steps per seed (mean): the middles "
         + ", ".join(f"{n} {v:,}" for n, v in middles.items())
         + f"; the third tier adds {top:,}.",
         "",
     ]
+
+
+def _faster_slower(runs: list[dict[str, Any]]) -> tuple[int, int]:
+    """Pairs whose race took fewer / more inner steps under three tiers than under two."""
+    faster = slower = 0
+    for r in runs:
+        for f in r["families"].values():
+            for name, two in f["two_tier"].items():
+                budget = r["args"]["budget"]
+                a = budget if two["steps"] is None else two["steps"]
+                b = f["three_tier"][name]["steps"]
+                b = budget if b is None else b
+                faster, slower = faster + (b < a), slower + (b > a)
+    return faster, slower
 
 
 def run_three_tier_report(args: ThreeTierReportArgs) -> None:
