@@ -32,17 +32,18 @@ from stable_baselines3 import PPO
 from rein2_tiers.config.references import normalize
 from rein2_tiers.errors import Rein2Error
 from rein2_tiers.evaluation import make_backend
+from rein2_tiers.evaluation.accounting import capped
 from rein2_tiers.evaluation.base import Backend
 from rein2_tiers.experiments.one_step import NOTHING, OneStepEnv
 from rein2_tiers.transfer.adapt import Adapt, race_adaptive
 from rein2_tiers.transfer.build import (
-    conditioned_env,
     family,
     leaf_env_id,
     leaf_of,
     load_transfer,
     resolve,
     score,
+    task_context,
     weights_for,
 )
 
@@ -96,9 +97,7 @@ class _Family:
         self.env_id = leaf_env_id(self.cfg.run)
         self.members = []
         for kwargs in (resolve(m, self.env_id) for m in self.cfg.members):
-            env = conditioned_env(self.cfg, [kwargs], seed, backend)  # as the race builds a new task's
-            env.seed(seed)
-            obs = env.reset()
+            env, obs, _cost = task_context(self.cfg, kwargs, seed, backend)
             mean, _ = self.model.predict(obs, deterministic=True)
             self.members.append((env, np.asarray(mean[0], np.float64)))
         space = self.model.action_space
@@ -135,7 +134,8 @@ class _TopEnv(OneStepEnv):
         size = sum(f.size for f in families)
         self.action_space = gym.spaces.Box(-5.0, 5.0, (size,), np.float32)
         self.rng = np.random.default_rng([args.seed, 0x3713])
-        self.steps, self.rewards = 0, []  # type: ignore[var-annotated]
+        self.steps = 0
+        self.rewards: list[float] = []
 
     def offsets(self, action: np.ndarray) -> list[np.ndarray]:
         out, start = [], 0
@@ -287,12 +287,10 @@ def _faster_slower(runs: list[dict[str, Any]]) -> tuple[int, int]:
     """Pairs whose race took fewer / more inner steps under three tiers than under two."""
     faster = slower = 0
     for r in runs:
+        budget = r["args"]["budget"]
         for f in r["families"].values():
             for name, two in f["two_tier"].items():
-                budget = r["args"]["budget"]
-                a = budget if two["steps"] is None else two["steps"]
-                b = f["three_tier"][name]["steps"]
-                b = budget if b is None else b
+                a, b = capped(two["steps"], budget), capped(f["three_tier"][name]["steps"], budget)
                 faster, slower = faster + (b < a), slower + (b > a)
     return faster, slower
 

@@ -93,6 +93,20 @@ def run_config(cfg: TransferConfig, seed: int, meta_steps: int) -> RunConfig:
     return RunConfig.model_validate(data)
 
 
+def task_context(
+    cfg: TransferConfig, kwargs: Mapping[str, Any], seed: int, backend: Backend
+) -> tuple[ContextVecEnv | OuterVecEnv, np.ndarray, int]:
+    """The single-task env of task ``kwargs`` (leaf built with ``seed``), the top's observation of
+    it and the inner steps that observation cost (the probe; 0 for a descriptor), taken off the env."""
+    env = conditioned_env(cfg, [dict(kwargs)], seed, backend)
+    env.seed(seed)
+    obs = env.reset()
+    cost = int(env.pending.sum()) if isinstance(env, ContextVecEnv) else 0
+    if isinstance(env, ContextVecEnv):
+        env.pending[:] = 0
+    return env, obs, cost
+
+
 def generate_zero_shot(
     cfg: TransferConfig, model: BaseAlgorithm, kwargs: Mapping[str, Any], seed: int, backend: Backend
 ) -> tuple[np.ndarray, int, ContextVecEnv | OuterVecEnv]:
@@ -101,12 +115,7 @@ def generate_zero_shot(
     Returns the leaf's weights, the inner steps its context cost (the probe; 0 for a descriptor)
     and the single-task env (whose leaf scores the agent).
     """
-    env = conditioned_env(cfg, [dict(kwargs)], seed, backend)
-    env.seed(seed)
-    obs = env.reset()
-    cost = int(env.pending.sum()) if isinstance(env, ContextVecEnv) else 0
-    if isinstance(env, ContextVecEnv):
-        env.pending[:] = 0
+    env, obs, cost = task_context(cfg, kwargs, seed, backend)
     action, _ = model.predict(obs, deterministic=True)
     return weights_for(env, action[0]), cost, env
 
@@ -241,6 +250,7 @@ __all__ = [
     "score",
     "seed_leaves",
     "task_config",
+    "task_context",
     "task_envs",
     "transfer_view",
     "weights_for",
