@@ -92,9 +92,9 @@ def test_a_top_trained_on_one_seed_writes_solvers_for_two_others(tmp_path: Path,
     assert result["subset_size"] == 230 and result["solved"] == 2 and result["transplant_solved"] == 0
     assert 0 < result["train_inner_steps"] <= 256 * 3 * 500
     assert result["pairwise_offset_distance"]["min"] > 1.0  # the two written agents differ
-    record = ROOT / "benchmarks/results/cross_seed_writer_tune/outputs.jsonl"
+    record = ROOT / "benchmarks/results/cross_seed/outputs.jsonl"
     lines = [json.loads(line) for line in record.read_text().splitlines()]
-    committed = next(line["data"] for line in lines if line["file"] == "fraction0.05.json")
+    committed = next(line["data"] for line in lines if line["file"] == "writer_tune/fraction0.05.json")
     assert [r["score"] for r in result["rows"]] == [
         r["score"] for r in committed["rows"]
     ]  # the study's trial

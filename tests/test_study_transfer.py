@@ -236,7 +236,7 @@ def test_the_cross_seed_writer_function_from_its_study(
     args = {"meta_steps": 8, "test_seeds": [800, 801]}
     path = _tiny(tmp_path, "transfer_cross_seed_writer", args, {"fraction": [0.05], "top_seed": [0]})
     assert _run(path, tmp_path) == {"0.05-0": "ok"}
-    result = json.loads((tmp_path / "cross_seed_writer" / "fraction0.05_top0.json").read_text())
+    result = json.loads((tmp_path / "cross_seed" / "writer" / "fraction0.05_top0.json").read_text())
     assert result["meta_steps"] == 8 and result["train_seeds"] == [0, 1, 2] and len(result["rows"]) == 2
     assert [row["transplant_from"] for row in result["rows"]] == [801, 800]
 

@@ -7,7 +7,7 @@ description: >
   (transfer_cross_seed_writer_tune.yaml; study function cross-seed-writer; docs/record/transfer.md, "A top
   that writes a behaviour"). Each test leaf also gets the previous test seed's offsets (the transplant).
   rein2 study run benchmarks/studies/transfer_cross_seed_writer.yaml --results benchmarks/results --workers 2
-results: cross_seed_writer
+results: cross_seed/writer
 run: cross-seed-writer
 args: {config: configs/cartpole_ppo_dqn.yaml, fraction: "{fraction}", train_seeds: [0, 1, 2],
        test_seeds: [800, 801, 802, 803, 804, 805, 806, 807, 808, 809, 810, 811, 812, 813, 814, 815, 816, 817],

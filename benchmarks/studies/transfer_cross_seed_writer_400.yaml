@@ -8,7 +8,7 @@ description: >
   0-2 first, then 3-5 (study function cross-seed-writer; docs/record/transfer.md, "A top that writes a
   behaviour").
   rein2 study run benchmarks/studies/transfer_cross_seed_writer_400.yaml --results benchmarks/results --workers 2
-results: cross_seed_writer_400
+results: cross_seed/writer_400
 run: cross-seed-writer
 args: {config: configs/cartpole_ppo_dqn.yaml, fraction: 0.05, train_seeds: "{train}", test_seeds: "{test}",
        meta_steps: 256, top_seed: "{top_seed}", writer: {iterations: 400}, variant: "{name}_top{top_seed}",

@@ -6,7 +6,7 @@ description: >
   then into leaves of seeds 1 and 2 (never seen by the top), on a random 1 %, 2 % and 5 % of the [64, 64]
   Q-net (study function cross-seed-writer; docs/record/transfer.md, "A top that writes a behaviour").
   rein2 study run benchmarks/studies/transfer_cross_seed_writer_tune.yaml --results benchmarks/results --workers 2
-results: cross_seed_writer_tune
+results: cross_seed/writer_tune
 run: cross-seed-writer
 args: {config: configs/cartpole_ppo_dqn.yaml, fraction: "{fraction}", train_seeds: [0], test_seeds: [1, 2],
        meta_steps: 256, variant: "fraction{fraction}", out: "{results}"}

@@ -39,4 +39,5 @@ axes:
   seed: [700, 701, 702, 703, 704, 705]
 outputs: ["{variant}/seed{seed}.json"]
 fields: {MountainCar two: within.two_tier.MountainCarFamily-v0, MountainCar three: within.three_tier.MountainCarFamily-v0, top's inner steps: top_inner_steps}
-report: {run: three-tier-report, args: {root: "{results}", variants: [loud_256]}}
+report: {run: three-tier-report, args: {root: "{results}", variants: [tune/scale0.5_256, tune/scale1_256,
+                                                        tune/loud_256, loud_256]}}

@@ -12,7 +12,7 @@ description: >
   transfer_cartpole_equivariant_tops.yaml, transfer_acrobot_equivariant_tops.yaml and
   transfer_mountaincar_tune.yaml). One trial = one seed, 2-10 min of one core.
   rein2 study run benchmarks/studies/transfer_three_tier_tune.yaml --results benchmarks/results --workers 2
-results: transfer_three_tier_tune
+results: transfer_three_tier/tune
 run: three-tier-families
 args:
   middles:
@@ -39,4 +39,5 @@ axes:
   seed: [0, 1, 2]
 outputs: ["{variant}/seed{seed}.json"]
 fields: {MountainCar two: within.two_tier.MountainCarFamily-v0, MountainCar three: within.three_tier.MountainCarFamily-v0, top's inner steps: top_inner_steps}
-report: {run: three-tier-report, args: {root: "{results}", variants: [scale0.5_256, scale1_256, loud_256]}}
+report: {run: three-tier-report, args: {root: "{results}/..", variants: [tune/scale0.5_256, tune/scale1_256,
+                                                        tune/loud_256, loud_256]}}

@@ -218,7 +218,7 @@ def _within(races: dict[str, dict[str, Any]]) -> int:
 
 
 class ThreeTierReportArgs(BaseModel):
-    """The ``three-tier-families`` results folder, its variants (``<variant>/seed<S>.json``), the report."""
+    """A results folder, its variants' folders below it (``<variant>/seed<S>.json``), the report."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -239,16 +239,16 @@ def paired_difference(
     return float(d.mean()), float(low), float(high)
 
 
-def variant_lines(folder: Path) -> list[str]:
+def variant_lines(folder: Path, title: str) -> list[str]:
     """One variant's table: per seed and family, pairs solved within ``TARGET`` under two and three
     tiers; the totals, the paired difference with its interval, each tier's pre-training cost."""
     runs = sorted((json.loads(p.read_text()) for p in folder.glob("seed*.json")), key=lambda r: r["seed"])
     if not runs:
-        return [f"## {folder.name}", "", "No finished seed yet.", ""]
+        return [f"## {title}", "", "No finished seed yet.", ""]
     names = list(runs[0]["within"]["two_tier"])
     header = " | ".join(f"{n}: two / three" for n in names)
     lines = [
-        f"## {folder.name}",
+        f"## {title}",
         "",
         f"| seed | {header} | all: two / three | top's inner steps |",
         "|---" * (len(names) + 3) + "|",
@@ -263,6 +263,9 @@ def variant_lines(folder: Path) -> list[str]:
             f"| {r['seed']} | {cells} | {two_all[-1]} / {three_all[-1]} | {r['top_inner_steps']:,} |"
         )
     faster, slower = _faster_slower(runs)
+    solved = {k: sum(_solved(r, k) for r in runs) for k in ("two_tier", "three_tier")}
+    first = float(np.mean([np.mean(r["top_rewards"][:32]) for r in runs if r["top_rewards"]] or [np.nan]))
+    last = float(np.mean([np.mean(r["top_rewards"][-32:]) for r in runs if r["top_rewards"]] or [np.nan]))
     members = sum(len(runs[0]["families"][n]["two_tier"]) for n in names)
     mean, low, high = paired_difference(np.array(two_all), np.array(three_all))
     middles = {n: int(np.mean([r["families"][n]["middle_inner_steps"] for r in runs])) for n in names}
@@ -274,13 +277,20 @@ def variant_lines(folder: Path) -> list[str]:
         f"{members * len(runs)} pairs ({len(runs)} seeds x {members} held-out members).",
         f"- Three minus two, per seed: {mean:+.2f} pairs [{low:+.2f}, {high:+.2f}] "
         "(95 % bootstrap over seeds).",
+        f"- Within the budget: two tiers {solved['two_tier']}, three tiers {solved['three_tier']}.",
         f"- Inner steps to a solver (unsolved = the budget): three tiers faster on {faster} pairs, "
         f"slower on {slower}, the same on the rest.",
+        f"- The top's reward, mean over seeds of its first / last 32 steps: {first:.3f} / {last:.3f}.",
         "- Pre-training inner steps per seed (mean): the middles "
         + ", ".join(f"{n} {v:,}" for n, v in middles.items())
         + f"; the third tier adds {top:,}.",
         "",
     ]
+
+
+def _solved(run: dict[str, Any], tiers: str) -> int:
+    """Held-out pairs of one seed confirmed within the race budget under ``tiers``."""
+    return sum(r["steps"] is not None for f in run["families"].values() for r in f[tiers].values())
 
 
 def _faster_slower(runs: list[dict[str, Any]]) -> tuple[int, int]:
@@ -298,7 +308,7 @@ def _faster_slower(runs: list[dict[str, Any]]) -> tuple[int, int]:
 def run_three_tier_report(args: ThreeTierReportArgs) -> None:
     """``three_tier_report.md``: a table per variant (:func:`variant_lines`)."""
     lines = [
-        f"# Three tiers against two: {args.root.name}",
+        f"# Three tiers against two: {args.root.resolve().name}",
         "",
         f"Held-out member x seed pairs confirmed a solver within {TARGET:,} inner steps on the new task,",
         "under each family's two-tier conditioned top (the middle) as it is, and under the same middle",
@@ -307,7 +317,7 @@ def run_three_tier_report(args: ThreeTierReportArgs) -> None:
         "",
     ]
     for variant in args.variants:
-        lines += variant_lines(args.root / variant)
+        lines += variant_lines(args.root / variant, variant)
     out = args.out or args.root / "three_tier_report.md"
     out.write_text("\n".join(lines))
     print(out.read_text(), end="")
