@@ -2,17 +2,16 @@
 
 The harness is ``bad_input.run_case`` (every file, folder and link under the case's folder,
 a sibling finished run included, is the same after as before). Files from elsewhere (run
-directories, checkpoints, agent zips, node ids that try to be paths) are in
-``test_bad_input_paths.py``; sizes under an address-space limit in ``test_memory_bounds.py``.
+directories, checkpoints, agent zips, node ids that try to be paths, a config path that is no
+config file) and the YAML a guard must still accept are in ``test_bad_input_paths.py``; sizes
+under an address-space limit in ``test_memory_bounds.py``.
 """
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
-import yaml
 from bad_input import (
     EVAL,
     N0,
@@ -30,9 +29,6 @@ from bad_input import (
     run_case,
     text,
 )
-from conftest import tiny_dict
-
-from rein2_tiers.config import load_config
 
 L1 = "hierarchy.nodes[1]"
 
@@ -80,8 +76,6 @@ CASES: dict[str, Case] = {
         "broken YAML: could not determine a constructor",
         text("a: !!python/object:os.system x\n"),
     ),
-    "config missing": Case(["validate", "{dir}/nope.yaml"], "cannot read config", None),
-    "config is a folder": Case(["validate", "{dir}"], "cannot read config", None),
     "float string 1e-3": Case(
         TRAIN, "learning_rate: got the string '1e-3'", config(meta_kwargs(learning_rate="1e-3"))
     ),
@@ -378,17 +372,6 @@ CASES: dict[str, Case] = {
     "run name too long": Case(
         TRAIN, "too long for a folder name", config(lambda d: d.update(name="r" * 300))
     ),
-    "config is /dev/zero": Case(
-        ["validate", "/dev/zero"], "cannot read config '/dev/zero': not a regular file"
-    ),
-    "config is a FIFO": Case(
-        ["validate", "{dir}/fifo.yaml"],
-        "fifo.yaml': not a regular file",
-        lambda f, r: os.mkfifo(f / "fifo.yaml"),
-    ),
-    "config too large": Case(
-        ["validate", "{cfg}"], "is larger than 1,000,000 bytes", text("# " + "x" * 1_000_001 + "\n")
-    ),
 }
 
 
@@ -402,18 +385,3 @@ def test_bad_input_is_one_line_exit_2_and_changes_nothing(
     name: str, finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     run_case(CASES[name], finished, tmp_path, capsys)
-
-
-def test_good_yaml_still_loads(tmp_path: Path) -> None:
-    """The guards refuse abuse only: merge keys may override, a few aliases are fine."""
-    from rein2_tiers.config.load import load_yaml
-
-    text = "base: &b {x: 1, y: 2}\nuse:\n  <<: *b\n  y: 3\nlist: [*b, *b]\n"
-    assert load_yaml(text) == {
-        "base": {"x": 1, "y": 2},
-        "use": {"x": 1, "y": 3},
-        "list": [{"x": 1, "y": 2}] * 2,
-    }
-    data = {**tiny_dict(), "name": "café"}
-    (tmp_path / "c.yaml").write_bytes(("\ufeff" + yaml.safe_dump(data, allow_unicode=True)).encode())  # a BOM
-    assert load_config(tmp_path / "c.yaml").name == "café"

@@ -1,11 +1,13 @@
 """The bad-input table, files from elsewhere: node ids that try to be paths, run directories,
-checkpoints, agent zips and planted symbolic links. One line, exit code 2, nothing changed — the
-tree checked includes a sibling finished run (``{root}/sibling``), outside the run directory.
+checkpoints, agent zips, planted symbolic links and config paths that are no config file. One
+line, exit code 2, nothing changed — the tree checked includes a sibling finished run
+(``{root}/sibling``), outside the run directory.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import struct
 import zipfile
 from collections.abc import Callable
@@ -14,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import yaml
 from bad_input import (
     EVAL,
     RESUME,
@@ -28,8 +31,12 @@ from bad_input import (
     rehash,
     run_case,
     state,
+    text,
     zip_without_data,
 )
+from conftest import tiny_dict
+
+from rein2_tiers.config import load_config
 
 ATTACK = ["train", "{cfg}", "--out", "{root}"]
 """The run directory is ``{root}/attacker``: ``../../sibling/...`` from its subfolders is the sibling run."""
@@ -305,6 +312,20 @@ CASES: dict[str, Case] = {
         checkpoint_file("models/meta.zip", b"garbage"),
     ),
     "arrays garbage": Case(RESUME, "cannot be read (arrays.npz", checkpoint_file("arrays.npz", b"garbage")),
+    # -- a config path that is no config file ----------------------------------------------
+    "config missing": Case(["validate", "{dir}/nope.yaml"], "cannot read config", None),
+    "config is a folder": Case(["validate", "{dir}"], "cannot read config", None),
+    "config is /dev/zero": Case(
+        ["validate", "/dev/zero"], "cannot read config '/dev/zero': not a regular file"
+    ),
+    "config is a FIFO": Case(
+        ["validate", "{dir}/fifo.yaml"],
+        "fifo.yaml': not a regular file",
+        lambda f, r: os.mkfifo(f / "fifo.yaml"),
+    ),
+    "config too large": Case(
+        ["validate", "{cfg}"], "is larger than 1,000,000 bytes", text("# " + "x" * 1_000_001 + "\n")
+    ),
 }
 
 
@@ -318,3 +339,18 @@ def test_bad_file_is_one_line_exit_2_and_changes_nothing(
     name: str, finished: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     run_case(CASES[name], finished, tmp_path, capsys)
+
+
+def test_good_yaml_still_loads(tmp_path: Path) -> None:
+    """The guards refuse abuse only: merge keys may override, a few aliases are fine."""
+    from rein2_tiers.config.load import load_yaml
+
+    text = "base: &b {x: 1, y: 2}\nuse:\n  <<: *b\n  y: 3\nlist: [*b, *b]\n"
+    assert load_yaml(text) == {
+        "base": {"x": 1, "y": 2},
+        "use": {"x": 1, "y": 3},
+        "list": [{"x": 1, "y": 2}] * 2,
+    }
+    data = {**tiny_dict(), "name": "café"}
+    (tmp_path / "c.yaml").write_bytes(("\ufeff" + yaml.safe_dump(data, allow_unicode=True)).encode())  # a BOM
+    assert load_config(tmp_path / "c.yaml").name == "café"
