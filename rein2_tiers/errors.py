@@ -15,6 +15,10 @@ class ConfigError(Rein2Error, ValueError):
         self.message = message
         super().__init__(f"{path}: {message}" if path else message)
 
+    def __reduce__(self) -> tuple[type[ConfigError], tuple[str, str]]:
+        """Rebuilt from both arguments: a race worker's error reaches the CLI as itself."""
+        return type(self), (self.path, self.message)
+
 
 class CheckpointError(Rein2Error):
     """A checkpoint that is missing, corrupt or belongs to another run."""

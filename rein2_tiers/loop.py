@@ -33,7 +33,7 @@ from rein2_tiers.envs.agent import AgentEnv
 from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.lockstep import Lockstep, LockstepAgentEnv, run_in_lockstep
 from rein2_tiers.errors import ConfigError
-from rein2_tiers.evaluation import Backend, screening_env
+from rein2_tiers.evaluation import Backend, screened
 from rein2_tiers.evaluation import stop as evaluation_stop
 from rein2_tiers.hierarchy import build_graph, is_leaf, learning_nodes, leaves
 from rein2_tiers.inner.batch import lowest_return
@@ -297,7 +297,7 @@ def _deterministic(model: BaseAlgorithm) -> Any:
 
 def _tracker(system: System, leaf: str) -> BestTracker:
     env = system.graph.nodes[leaf]["config"].env
-    screen = screening_env(env, system.cfg.evaluation.screen_max_steps)  # re-checks stop there too
+    screen = screened(env, system.cfg.evaluation)  # re-checks stop there too
     rng = np.random.default_rng(derived_seed(system.cfg.seed, "fresh", leaf))
     recheck = system.cfg.evaluation.recheck_episodes
     floor = lowest_return(screen.id, screen.kwargs)

@@ -8,7 +8,7 @@ import gymnasium as gym
 import networkx as nx
 
 from rein2_tiers.config.schema import NodeConfig, RunConfig
-from rein2_tiers.evaluation import screening_env
+from rein2_tiers.evaluation import screened
 from rein2_tiers.evaluation.serial import SerialBackend
 from rein2_tiers.hierarchy import children, is_leaf, learning_nodes, roots, tier, tiers
 from rein2_tiers.wiring import System, build_system
@@ -23,7 +23,7 @@ def _max_episode_steps(env_id: str) -> int | None:
 
 def leaf_cost(system: System, leaf: str) -> int | None:
     """Upper bound of inner steps to score one generated agent of ``leaf`` (N full episodes)."""
-    env = screening_env(system.graph.nodes[leaf]["config"].env, system.cfg.evaluation.screen_max_steps)
+    env = screened(system.graph.nodes[leaf]["config"].env, system.cfg.evaluation)
     limit = env.kwargs.get("max_episode_steps") or _max_episode_steps(env.id)
     return None if limit is None else system.cfg.evaluation.episodes * int(limit)
 

@@ -26,7 +26,7 @@ from rein2_tiers.envs.factory import FactoryEnv
 from rein2_tiers.envs.outer import OuterEnv
 from rein2_tiers.envs.outer_vec import OuterVecEnv
 from rein2_tiers.errors import ConfigError, one_line
-from rein2_tiers.evaluation import Backend, make_backend, screening_env
+from rein2_tiers.evaluation import Backend, make_backend, screened
 from rein2_tiers.evaluation.prefetch import PrefetchBackend
 from rein2_tiers.hierarchy import build_graph, children, is_leaf, roots, tiers
 from rein2_tiers.inner.families import family_of, resolve_member
@@ -137,7 +137,7 @@ def _conditioned_env(system: System, node: str, env: OuterEnv, context: ContextC
         child = outer.children[0]
         assert isinstance(child, LeafChild)
         task_env = template.model_copy(update={"kwargs": kwargs})
-        child.env = screening_env(task_env, system.cfg.evaluation.screen_max_steps)
+        child.env = screened(task_env, system.cfg.evaluation)
     own = [kwargs == template.kwargs for kwargs in tasks]
     return ContextVecEnv(
         OuterVecEnv(copies),
@@ -223,7 +223,7 @@ def _children(system: System, node: str, live: bool) -> list[Child]:
         system.subsets[(node, child)] = subset
         child_cfg, learner = graph.nodes[child]["config"], system.learners[child]
         if is_leaf(graph, child):
-            env = screening_env(child_cfg.env, cfg.evaluation.screen_max_steps)
+            env = screened(child_cfg.env, cfg.evaluation)
             out.append(LeafChild(child, env, learner.spec, flat, subset, child_cfg.reference))
             continue
         trainable = live and child_cfg.trainable

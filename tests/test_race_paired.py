@@ -79,6 +79,15 @@ def test_from_results_reprints_a_committed_race_and_pools_seed_sets(
     assert len(lines) == 2 and all(", 40 seeds, paired p = " in line for line in lines)
 
 
+def test_from_results_keeps_only_the_seeds_asked_for(capsys: pytest.CaptureFixture[str]) -> None:
+    csv_path = str(ROOT / "benchmarks" / "results" / "race_norecheck_cartpole_300" / "results.csv")
+    assert rein2(["race", "--from-results", csv_path, "--seeds", "300", "301", "302", "--paired", "ars"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if " / ars = " in line]
+    assert len(lines) == 2 and all(", 3 seeds, paired p = " in line for line in lines)
+    assert rein2(["race", "--from-results", csv_path, "--seeds", "5"]) == 2
+    assert "--from-results: no rows for --seeds 5 in" in capsys.readouterr().err
+
+
 def test_from_results_reads_back_what_a_race_wrote(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

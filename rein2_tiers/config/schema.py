@@ -257,6 +257,13 @@ class EvaluationConfig(_Frozen):
         "env's own limit): hopeless Acrobot agents cost this instead of 500. The final score plays the "
         "whole env. A cut at which a truncated episode still reaches the env's threshold is refused",
     )
+    screen_reset_bounds: list[float] | None = Field(
+        default=None,
+        description="screening and re-check episodes start from states drawn uniformly in [low, high], "
+        "as gymnasium's classic-control reset(options={low, high}) draws them (CartPole-v1's own start is "
+        "[-0.05, 0.05]): a harder start that agents which only balance from easy states fail more often "
+        "than solvers. The final score and the race's referee play the env's own start",
+    )
     batch_rollouts: bool = Field(
         default=True,
         description="meta-learner children scored by a rollout of their own outer env (trainable: false "
@@ -266,6 +273,15 @@ class EvaluationConfig(_Frozen):
     )
     address: str | None = Field(default=None, description="ray only: cluster address")
     num_workers: int = Field(default=2, ge=1, le=MAX_N_ENVS, description="ray only: number of actors")
+
+    @field_validator("screen_reset_bounds")
+    @classmethod
+    def _ordered(cls, bounds: list[float] | None) -> list[float] | None:
+        if bounds is not None and not (
+            len(bounds) == 2 and all(map(math.isfinite, bounds)) and bounds[0] < bounds[1]
+        ):
+            raise ValueError(f"must be two finite numbers [low, high] with low < high, got {bounds}")
+        return bounds
 
 
 class TrainConfig(_Frozen):

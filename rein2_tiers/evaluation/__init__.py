@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from rein2_tiers import registry
-from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult, screening_env
+from rein2_tiers.evaluation.base import Backend, EvalJob, EvalResult, screened, screening_env
 
 
 def make_backend(name: str, **kwargs: Any) -> Backend:
@@ -13,4 +13,4 @@ def make_backend(name: str, **kwargs: Any) -> Backend:
     return registry.resolve("backend", name)(**kwargs)
 
 
-__all__ = ["Backend", "EvalJob", "EvalResult", "make_backend", "screening_env"]
+__all__ = ["Backend", "EvalJob", "EvalResult", "make_backend", "screened", "screening_env"]

@@ -14,9 +14,10 @@ from typing import Protocol
 import gymnasium as gym
 import numpy as np
 
-from rein2_tiers.config.schema import EnvConfig
+from rein2_tiers.config.schema import EnvConfig, EvaluationConfig
 from rein2_tiers.errors import ConfigError, EvaluationError
-from rein2_tiers.inner.batch import lowest_return
+from rein2_tiers.inner.batch import NATIVE_BATCHES, has_native_batch, lowest_return
+from rein2_tiers.inner.batch_base import RESET_BOUNDS
 from rein2_tiers.learners.forward import MLPSpec
 
 SEED_HIGH = 2**31 - 1
@@ -54,9 +55,20 @@ class EvalResult:
         return float(np.mean(self.returns))
 
 
-def screening_env(env: EnvConfig, max_steps: int | None) -> EnvConfig:
+def screening_env(
+    env: EnvConfig, max_steps: int | None, reset_bounds: tuple[float, float] | None = None
+) -> EnvConfig:
     """``env`` with its episodes stopped after ``max_steps`` (``evaluation.screen_max_steps``), never
-    after more steps than its own limit; ``env`` itself when ``max_steps`` is None."""
+    after more steps than its own limit, and started in ``reset_bounds``
+    (``evaluation.screen_reset_bounds``); ``env`` itself when both are None."""
+    if reset_bounds is not None:
+        if not has_native_batch(env.id):
+            raise ConfigError(
+                "evaluation.screen_reset_bounds",
+                f"{env.id} has no start drawn in [low, high] that rein2 knows; it applies to "
+                f"{', '.join(NATIVE_BATCHES)}",
+            )
+        env = env.model_copy(update={"kwargs": {**env.kwargs, RESET_BOUNDS: list(reset_bounds)}})
     if max_steps is None:
         return env
     own = env.kwargs.get("max_episode_steps")
@@ -70,6 +82,12 @@ def screening_env(env: EnvConfig, max_steps: int | None) -> EnvConfig:
     if steps == max_steps:  # the cut, not the env's own limit, ends its episodes
         _refuse_a_cut_everyone_passes(screened, steps)
     return screened
+
+
+def screened(env: EnvConfig, evaluation: EvaluationConfig) -> EnvConfig:
+    """``env`` as screening and re-check episodes play it under ``evaluation``."""
+    bounds = evaluation.screen_reset_bounds
+    return screening_env(env, evaluation.screen_max_steps, None if bounds is None else (bounds[0], bounds[1]))
 
 
 def _refuse_a_cut_everyone_passes(env: EnvConfig, steps: int) -> None:

@@ -26,6 +26,7 @@ from rein2_tiers.inner.batch_base import (
     check_num_envs,
     check_seeds,
     resolve_max_episode_steps,
+    split_reset_bounds,
 )
 from rein2_tiers.inner.family import CARTPOLE_FAMILY_ID, TRANSFORM_NAMES, check_signs
 from rein2_tiers.inner.mountaincar_family import (
@@ -188,6 +189,8 @@ class GymEpisodeBatch:
 
     def __init__(self, env_id: str, env_kwargs: dict[str, Any], num_envs: int) -> None:
         self.num_envs = check_num_envs(num_envs)
+        env_kwargs, bounds = split_reset_bounds(env_kwargs)
+        self._options = None if bounds is None else {"low": bounds[0], "high": bounds[1]}
         self._envs = [gym.make(env_id, **env_kwargs) for _ in range(self.num_envs)]
         self.active: IntArray = np.empty(0, dtype=np.int64)
         self.observation_space = self._envs[0].observation_space
@@ -198,7 +201,8 @@ class GymEpisodeBatch:
     def reset(self, seeds: Sequence[int]) -> Float32Array:
         """Reset env i with ``seeds[i]``."""
         seeds = check_seeds(seeds, self.num_envs)
-        observations = [env.reset(seed=seed)[0] for env, seed in zip(self._envs, seeds, strict=True)]
+        pairs = zip(self._envs, seeds, strict=True)
+        observations = [env.reset(seed=seed, options=self._options)[0] for env, seed in pairs]
         self.active = np.arange(self.num_envs, dtype=np.int64)
         return self._stack(observations)
 
@@ -274,11 +278,17 @@ def has_native_batch(env_id: str) -> bool:
 def make_episode_batch(env_id: str, env_kwargs: dict[str, Any], num_envs: int) -> EpisodeBatch:
     """The native batch when it supports ``env_kwargs``, else :class:`GymEpisodeBatch`.
 
+    ``env_kwargs`` may hold :data:`~rein2_tiers.inner.batch_base.RESET_BOUNDS` (screening episodes'
+    starts), which either batch applies itself instead of passing it to ``gymnasium.make``.
+
     ``render_mode=None`` is ignored for the choice since it does not change the
     dynamics; any other render mode needs the real envs.
     """
     native = NATIVE_BATCHES.get(env_id)
-    kwargs = {k: v for k, v in env_kwargs.items() if not (k == "render_mode" and v is None)}
+    kwargs, bounds = split_reset_bounds(env_kwargs)
+    kwargs = {k: v for k, v in kwargs.items() if not (k == "render_mode" and v is None)}
     if native is not None and kwargs.keys() <= native.supported_kwargs:
-        return native(num_envs, **kwargs)
+        batch = native(num_envs, **kwargs)
+        batch.reset_bounds = bounds
+        return batch
     return GymEpisodeBatch(env_id, env_kwargs, num_envs)

@@ -80,6 +80,18 @@ def check_can_step(active: IntArray, actions: np.ndarray) -> None:
         raise ValueError(f"expected {active.size} actions (one per active episode), got {actions.shape}")
 
 
+RESET_BOUNDS = "reset_bounds"
+"""A batch keyword, not a ``gymnasium.make`` one: every episode's start is drawn in ``(low, high)``,
+as gymnasium's classic-control ``reset(options={"low": low, "high": high})`` draws it."""
+
+
+def split_reset_bounds(env_kwargs: dict[str, Any]) -> tuple[dict[str, Any], tuple[float, float] | None]:
+    """``env_kwargs`` without :data:`RESET_BOUNDS`, and its ``(low, high)`` (None when absent)."""
+    kwargs = dict(env_kwargs)
+    bounds = kwargs.pop(RESET_BOUNDS, None)
+    return kwargs, None if bounds is None else (float(bounds[0]), float(bounds[1]))
+
+
 def resolve_max_episode_steps(env_id: str, max_episode_steps: int | None) -> int | None:
     """The episode limit ``gymnasium.make`` would apply (``None`` = unlimited)."""
     if max_episode_steps is None:
@@ -112,10 +124,12 @@ class NativeEpisodeBatch:
         self._max_episode_steps = resolve_max_episode_steps(env_id, max_episode_steps)
         self.state: StateArray = np.empty((0, 0))
         self._elapsed_steps = 0
+        self.reset_bounds: tuple[float, float] | None = None
+        """``(low, high)`` of the initial-state draw; None: the env's own."""
 
     def reset(self, seeds: Sequence[int]) -> Float32Array:
         """Each episode gets its own generator, as a single env seeded with its seed."""
-        low, high = self._dynamics.reset_bounds
+        low, high = self.reset_bounds or self._dynamics.reset_bounds
         self.state = np.concatenate(
             [
                 self._dynamics.sample_state(seeding.np_random(seed)[0], 1, low, high)

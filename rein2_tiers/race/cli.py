@@ -26,7 +26,10 @@ def add_parser(sub: Any) -> None:
         "--kwargs", default=None, metavar="JSON", help="member kwargs of the family env given as --env"
     )
     p.add_argument("--contestants", nargs="+", default=["ppo", "a2c", "dqn"], metavar="NAME")
-    p.add_argument("--seeds", nargs="+", type=int, default=[10, 11, 12])
+    p.add_argument(
+        "--seeds", nargs="+", type=int, default=None,
+        help="run seeds (default 10 11 12); with --from-results, only these seeds' rows",
+    )  # fmt: skip
     p.add_argument("--budget", type=int, default=200_000, help="env steps per run (default 200000)")
     p.add_argument("--every", type=int, default=2500, help="env steps between checkpoints (default 2500)")
     p.add_argument("--out", default=None, help="folder for results.csv and per-seed JSON/curves (resumable)")
@@ -102,8 +105,11 @@ def pooled(args: argparse.Namespace) -> int:
     from rein2_tiers.race.table import table
 
     results = read_csv([Path(p) for p in args.from_results])
+    if args.seeds is not None:
+        results = [r for r in results if r["seed"] in set(args.seeds)]
     if not results:
-        raise Rein2Error(f"--from-results: no rows in {', '.join(args.from_results)}")
+        among = "" if args.seeds is None else " for --seeds " + " ".join(map(str, args.seeds))
+        raise Rein2Error(f"--from-results: no rows{among} in {', '.join(args.from_results)}")
     print(table(results))
     if args.paired is not None:
         if args.paired not in {r["algo"] for r in results}:

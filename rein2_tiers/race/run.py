@@ -37,13 +37,18 @@ CSV_COLUMNS = (
 """Columns of ``results.csv``: one row per (task, contestant, seed)."""
 
 
+def with_ending(stem: Path, ending: str) -> Path:
+    """``stem`` + ``ending`` (``with_suffix`` would cut a contestant name such as ``w0.2`` at its dot)."""
+    return stem.with_name(stem.name + ending)
+
+
 def result_stem(out: Path, task: Task, contestant: str, seed: int) -> Path:
     return out / task.name / f"{contestant}_seed{seed}"
 
 
 def finished(stem: Path, budget: int) -> bool:
     """Whether a result exists that this budget would not change (solved, or run at least as long)."""
-    path = stem.with_suffix(".json")
+    path = with_ending(stem, ".json")
     if not path.is_file():
         return False
     result = json.loads(path.read_text())
@@ -118,13 +123,13 @@ def race_one(
 
 def _write(stem: Path, result: dict[str, Any], curve: list[tuple[int, float]]) -> None:
     stem.parent.mkdir(parents=True, exist_ok=True)
-    with open(stem.with_suffix(".csv"), "w", newline="") as f:
+    with open(with_ending(stem, ".csv"), "w", newline="") as f:
         writer = csv.writer(f, lineterminator="\n")
         writer.writerow(["env_steps", "score"])
         writer.writerows((s, round(m, 3)) for s, m in curve)
-    tmp = stem.with_suffix(".json.tmp")
+    tmp = with_ending(stem, ".json.tmp")
     tmp.write_text(json.dumps(result, indent=1) + "\n")
-    tmp.replace(stem.with_suffix(".json"))  # the JSON is the "finished" marker: written last
+    tmp.replace(with_ending(stem, ".json"))  # the JSON is the "finished" marker: written last
 
 
 def race(
@@ -147,7 +152,7 @@ def race(
     for i, (c, t, s) in enumerate(jobs):
         stem = result_stem(out, t, c.name, s) if out is not None else None
         if stem is not None and finished(stem, budget):
-            results[i] = json.loads(stem.with_suffix(".json").read_text())
+            results[i] = json.loads(with_ending(stem, ".json").read_text())
             log(f"{t.name} {c.name} seed {s}: finished, skipped")
         else:
             todo.append(i)
