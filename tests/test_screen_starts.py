@@ -83,6 +83,21 @@ def test_screening_plays_the_wider_start_and_the_final_score_the_envs_own(tmp_pa
     assert wide.mean == serial.mean and wide.episodes == 5
 
 
+def test_the_leaf_screens_from_the_bounds_and_the_final_score_starts_as_the_env() -> None:
+    from rein2_tiers.evaluation.serial import SerialBackend
+    from rein2_tiers.loop import _tracker
+    from rein2_tiers.wiring import build_system
+
+    data = tiny_dict("CartPole-v1")
+    data["evaluation"]["screen_reset_bounds"] = [-0.2, 0.2]
+    system = build_system(parse_config(data), SerialBackend())
+    (child,) = system.outer_envs["meta"].children
+    assert child.env.kwargs == {"reset_bounds": [-0.2, 0.2]}  # every generated agent's screening
+    tracker = _tracker(system, child.node)
+    assert tracker.env.kwargs == {"reset_bounds": [-0.2, 0.2]}  # the re-checks of a new best
+    assert tracker.whole_env.kwargs == {}  # the final score: CartPole's own start
+
+
 def test_a_config_error_crosses_a_process_boundary_whole() -> None:
     """A race worker's ConfigError must reach the CLI as itself (it is pickled back to the parent)."""
     err = pickle.loads(pickle.dumps(ConfigError("evaluation.episodes", "must be positive")))
