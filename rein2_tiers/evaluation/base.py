@@ -56,7 +56,7 @@ class EvalResult:
 
 
 def screening_env(
-    env: EnvConfig, max_steps: int | None, reset_bounds: tuple[float, float] | None = None
+    env: EnvConfig, max_steps: int | None, reset_bounds: Sequence[float] | None = None
 ) -> EnvConfig:
     """``env`` with its episodes stopped after ``max_steps`` (``evaluation.screen_max_steps``), never
     after more steps than its own limit, and started in ``reset_bounds``
@@ -86,8 +86,7 @@ def screening_env(
 
 def screened(env: EnvConfig, evaluation: EvaluationConfig) -> EnvConfig:
     """``env`` as screening and re-check episodes play it under ``evaluation``."""
-    bounds = evaluation.screen_reset_bounds
-    return screening_env(env, evaluation.screen_max_steps, None if bounds is None else (bounds[0], bounds[1]))
+    return screening_env(env, evaluation.screen_max_steps, evaluation.screen_reset_bounds)
 
 
 def _refuse_a_cut_everyone_passes(env: EnvConfig, steps: int) -> None:

@@ -106,7 +106,8 @@ def pooled(args: argparse.Namespace) -> int:
 
     results = read_csv([Path(p) for p in args.from_results])
     if args.seeds is not None:
-        results = [r for r in results if r["seed"] in set(args.seeds)]
+        wanted = set(args.seeds)
+        results = [r for r in results if r["seed"] in wanted]
     if not results:
         among = "" if args.seeds is None else " for --seeds " + " ".join(map(str, args.seeds))
         raise Rein2Error(f"--from-results: no rows{among} in {', '.join(args.from_results)}")
