@@ -27,6 +27,7 @@ nav:
   - Research record:
       - Table 1: record/table1.md
       - The race: record/race.md
+      - The race on MountainCar: record/race_mountaincar.md
       - The factory: record/factory.md
       - Transfer: record/transfer.md
       - Transfer, more families: record/families.md

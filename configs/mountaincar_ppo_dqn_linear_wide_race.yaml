@@ -1,6 +1,6 @@
 # REIN-2 for the race by inner-env steps on MountainCar: configs/mountaincar_ppo_dqn_linear_wide_best.yaml
-# with three changes, chosen among 13 variants on the tuning seeds 0-2 only (docs/record/race.md,
-# "MountainCar on every seed"; benchmarks/results/race_tune_mountaincar/report.md):
+# with three changes, chosen among 13 variants on the tuning seeds 0-2 only (docs/record/race_mountaincar.md;
+# benchmarks/results/race_tune_mountaincar/report.md):
 #   evaluation.recheck_episodes 0  the loop keeps the best screened agent without re-scoring it on 100
 #                                  episodes: in the race the referee's 100-episode confirmation is the
 #                                  gate, and the re-checks were up to three quarters of the charged steps
